@@ -1,0 +1,50 @@
+#!/usr/bin/env bash
+# Idempotent set-up for a fresh Debian 12 machine (run as root). Quick when already done.
+# - Debian packages for headless EGL rendering (Mesa on CPU; NVIDIA EGL works too)
+# - MuJoCo 3.17.0's shared library, taken from the PyPI wheel mujoco==3.17.0,
+#   into .deps/mujoco/lib (see .cargo/config.toml and build.rs)
+# - a Rust toolchain is expected (cargo); crates come through cargo itself.
+set -euo pipefail
+cd "$(dirname "$0")/.."
+
+need_pkgs=()
+for p in libegl1 libegl-mesa0 libgl1-mesa-dri python3-pip; do
+  dpkg -s "$p" >/dev/null 2>&1 || need_pkgs+=("$p")
+done
+# python3-pip is only needed where python3 has no pip module.
+if python3 -m pip --version >/dev/null 2>&1; then
+  need_pkgs=("${need_pkgs[@]/python3-pip}")
+fi
+need_pkgs=(${need_pkgs[@]+"${need_pkgs[@]}"})
+if [ ${#need_pkgs[@]} -gt 0 ]; then
+  echo "setup: installing Debian packages: ${need_pkgs[*]}"
+  export DEBIAN_FRONTEND=noninteractive
+  apt-get update -qq
+  apt-get install -y -qq --no-install-recommends "${need_pkgs[@]}"
+fi
+
+lib=.deps/mujoco/lib
+if [ ! -f "$lib/libmujoco.so.3.17.0" ]; then
+  echo "setup: fetching MuJoCo 3.17.0 from the PyPI wheel"
+  tmp=$(mktemp -d)
+  python3 -m pip download --quiet --no-deps --only-binary=:all: \
+    --python-version 3.11 --platform manylinux_2_28_x86_64 \
+    mujoco==3.17.0 -d "$tmp"
+  mkdir -p "$lib.part"
+  python3 - "$tmp" "$lib.part" <<'PY'
+import sys, zipfile, glob, os
+whl = glob.glob(os.path.join(sys.argv[1], "mujoco-3.17.0-*.whl"))[0]
+with zipfile.ZipFile(whl) as z:
+    data = z.read("mujoco/libmujoco.so.3.17.0")
+with open(os.path.join(sys.argv[2], "libmujoco.so.3.17.0"), "wb") as f:
+    f.write(data)
+PY
+  ln -sf libmujoco.so.3.17.0 "$lib.part/libmujoco.so"
+  rm -rf "$lib" && mv "$lib.part" "$lib"
+  rm -rf "$tmp"
+fi
+
+if ! command -v cargo >/dev/null 2>&1; then
+  echo "setup: cargo not found; install a Rust toolchain (rustup) first" >&2
+  exit 1
+fi

@@ -1,0 +1,6 @@
+//! Procedural ProcTHOR-like houses: the `HouseSpec` data model, generation, validity checks and
+//! the navigation grid. Pure Rust: nothing here knows MuJoCo.
+
+pub mod spec;
+
+pub use spec::*;

@@ -1,0 +1,5 @@
+//! Navigation tasks: objectives and weights (ObjectNav, FleeNav).
+
+pub mod weights;
+
+pub use weights::{Objective, TaskKind, Weights, WeightsError};
