@@ -6,4 +6,8 @@
 #![warn(missing_docs)]
 
 pub mod house;
+pub mod mjcf;
+pub mod render;
+#[cfg(feature = "mujoco")]
+pub mod sim;
 pub mod task;

@@ -1,0 +1,372 @@
+//! MJCF emission: `HouseSpec` + robot → one MJCF document (a pure function of its inputs, so the
+//! same house gives byte-identical XML).
+//!
+//! Geom naming scheme (the simulator maps every geom back to its owner through it):
+//! `<owner>__<kind><k>`, where `<owner>` is a wall id (`wall_003`), door id (`door_01`), object
+//! id (`obj_0007`), `floor_r<room>` / `ceiling_r<room>`, or `robot_<link>` for the robot, and
+//! `<kind><k>` numbers the owner's geoms (`b` static box, `p` part, `k` floor/ceiling tile).
+//! The one collision plane is `floor_plane`.
+//!
+//! Geom groups: 0 house geometry (walls, doors, objects, floors), 1 ceilings (hidden from
+//! bird's-eye views), 2 robot visuals (hidden from the robot's own camera), 3 collision-only
+//! geoms (never rendered). Render settings follow `design.md`: no multisampling, no shadows,
+//! coarse tessellation.
+
+pub mod robot;
+pub mod xml;
+
+use crate::house::geometry::static_boxes;
+use crate::house::{HouseSpec, Part, Pose, Shape};
+use robot::Robot;
+use xml::{num, nums, rgba, Writer};
+
+/// Options for [`emit`].
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct EmitOptions {
+    /// Offscreen buffer size (pixels); renders up to this size need no model copy.
+    pub offscreen: (u32, u32),
+    /// Robot pose; `None` uses the house's start pose.
+    pub robot_pose: Option<Pose>,
+    /// Physics time step (s).
+    pub timestep_s: f64,
+}
+
+impl Default for EmitOptions {
+    fn default() -> Self {
+        EmitOptions {
+            offscreen: (400, 300),
+            robot_pose: None,
+            timestep_s: 0.005,
+        }
+    }
+}
+
+/// Splits a rectilinear polygon into axis-aligned rectangles `[x0, y0, x1, y1]` (horizontal
+/// slabs between consecutive vertex y coordinates).
+pub fn rectangles(polygon: &[[f64; 2]]) -> Vec<[f64; 4]> {
+    let mut ys: Vec<f64> = polygon.iter().map(|p| p[1]).collect();
+    ys.sort_by(f64::total_cmp);
+    ys.dedup_by(|a, b| (*a - *b).abs() < 1e-9);
+    let n = polygon.len();
+    let mut out = Vec::new();
+    for w in ys.windows(2) {
+        let ym = 0.5 * (w[0] + w[1]);
+        let mut xs: Vec<f64> = (0..n)
+            .filter_map(|i| {
+                let (p, q) = (polygon[i], polygon[(i + 1) % n]);
+                let vertical = (p[0] - q[0]).abs() < 1e-9;
+                (vertical && (p[1].min(q[1]) < ym) && (ym < p[1].max(q[1]))).then_some(p[0])
+            })
+            .collect();
+        xs.sort_by(f64::total_cmp);
+        for pair in xs.chunks_exact(2) {
+            out.push([pair[0], w[0], pair[1], w[1]]);
+        }
+    }
+    out
+}
+
+fn part_attrs(name: String, p: &Part) -> Vec<(&'static str, String)> {
+    let (ty, size) = match p.shape {
+        Shape::Box { half } => ("box", nums(&half)),
+        Shape::Cylinder {
+            radius,
+            half_length,
+        } => ("cylinder", nums(&[radius, half_length])),
+        Shape::Capsule {
+            radius,
+            half_length,
+        } => ("capsule", nums(&[radius, half_length])),
+        Shape::Sphere { radius } => ("sphere", num(radius)),
+        Shape::Ellipsoid { radii } => ("ellipsoid", nums(&radii)),
+    };
+    let mut a = vec![
+        ("name", name),
+        ("type", ty.to_string()),
+        ("size", size),
+        ("pos", nums(&p.pos)),
+    ];
+    if p.quat != [1.0, 0.0, 0.0, 0.0] {
+        a.push(("quat", nums(&p.quat)));
+    }
+    a.push(("rgba", rgba(p.rgba)));
+    a.push((
+        "class",
+        if p.collide { "solid" } else { "decor" }.to_string(),
+    ));
+    a
+}
+
+fn box_attrs(
+    name: String,
+    min: [f64; 3],
+    max: [f64; 3],
+    colour: [f32; 4],
+    class: &str,
+) -> Vec<(&'static str, String)> {
+    vec![
+        ("name", name),
+        ("type", "box".into()),
+        (
+            "size",
+            nums(&[
+                (max[0] - min[0]) / 2.0,
+                (max[1] - min[1]) / 2.0,
+                (max[2] - min[2]) / 2.0,
+            ]),
+        ),
+        (
+            "pos",
+            nums(&[
+                (max[0] + min[0]) / 2.0,
+                (max[1] + min[1]) / 2.0,
+                (max[2] + min[2]) / 2.0,
+            ]),
+        ),
+        ("rgba", rgba(colour)),
+        ("class", class.into()),
+    ]
+}
+
+/// Bounds of the house floor (x0, y0, x1, y1).
+fn floor_bounds(house: &HouseSpec) -> [f64; 4] {
+    let mut b = [
+        f64::INFINITY,
+        f64::INFINITY,
+        f64::NEG_INFINITY,
+        f64::NEG_INFINITY,
+    ];
+    for p in house.rooms.iter().flat_map(|r| r.polygon.iter()) {
+        b[0] = b[0].min(p[0]);
+        b[1] = b[1].min(p[1]);
+        b[2] = b[2].max(p[0]);
+        b[3] = b[3].max(p[1]);
+    }
+    if !b[0].is_finite() {
+        return [0.0, 0.0, 1.0, 1.0];
+    }
+    b
+}
+
+/// Emits the MJCF document for `house` with `robot` at its start pose (or `opts.robot_pose`).
+pub fn emit(house: &HouseSpec, robot: &Robot, opts: &EmitOptions) -> String {
+    let mut w = Writer::new();
+    w.open("mujoco", &[("model", house.id.clone())]);
+    w.comment(&format!(
+        "promptnav house {} (seed {}, schema {}, room spec {})",
+        house.id, house.seed, house.schema_version, house.room_spec
+    ));
+    w.leaf(
+        "compiler",
+        &[("angle", "radian".into()), ("autolimits", "true".into())],
+    );
+    w.leaf(
+        "option",
+        &[
+            ("timestep", num(opts.timestep_s)),
+            ("integrator", "implicitfast".into()),
+        ],
+    );
+    let b = floor_bounds(house);
+    let extent = ((b[2] - b[0]).hypot(b[3] - b[1]) * 0.5).max(1.0);
+    w.leaf(
+        "statistic",
+        &[
+            ("extent", num(extent)),
+            (
+                "center",
+                nums(&[(b[0] + b[2]) / 2.0, (b[1] + b[3]) / 2.0, 1.0]),
+            ),
+        ],
+    );
+    w.open("visual", &[]);
+    w.leaf(
+        "global",
+        &[
+            ("offwidth", opts.offscreen.0.to_string()),
+            ("offheight", opts.offscreen.1.to_string()),
+        ],
+    );
+    w.leaf(
+        "quality",
+        &[
+            ("shadowsize", "0".into()),
+            ("offsamples", "0".into()),
+            ("numslices", "8".into()),
+            ("numstacks", "4".into()),
+            ("numquads", "1".into()),
+        ],
+    );
+    w.leaf(
+        "headlight",
+        &[
+            ("ambient", "0.35 0.35 0.35".into()),
+            ("diffuse", "0.25 0.25 0.25".into()),
+            ("specular", "0 0 0".into()),
+        ],
+    );
+    w.leaf(
+        "map",
+        &[("znear", num(0.02 / extent)), ("zfar", num(60.0 / extent))],
+    );
+    w.leaf("rgba", &[("haze", "0 0 0 0".into())]);
+    w.close("visual");
+
+    w.open("asset", &[]);
+    w.leaf(
+        "material",
+        &[
+            ("name", "matte".into()),
+            ("specular", "0.05".into()),
+            ("shininess", "0.1".into()),
+        ],
+    );
+    w.close("asset");
+
+    w.open("default", &[]);
+    w.leaf("geom", &[("material", "matte".into())]);
+    for (class, attrs) in [
+        (
+            "solid",
+            vec![("contype", "1"), ("conaffinity", "2"), ("group", "0")],
+        ),
+        (
+            "decor",
+            vec![("contype", "0"), ("conaffinity", "0"), ("group", "0")],
+        ),
+        (
+            "ceiling",
+            vec![("contype", "0"), ("conaffinity", "0"), ("group", "1")],
+        ),
+        (
+            "floorplane",
+            vec![("contype", "1"), ("conaffinity", "2"), ("group", "3")],
+        ),
+    ] {
+        w.open("default", &[("class", class.into())]);
+        let a: Vec<(&str, String)> = attrs.into_iter().map(|(k, v)| (k, v.to_string())).collect();
+        w.leaf("geom", &a);
+        w.close("default");
+    }
+    Robot::write_defaults(&mut w);
+    w.close("default");
+
+    w.open("worldbody", &[]);
+    for (i, l) in house.lights.iter().enumerate() {
+        let d = l.diffuse.map(f64::from);
+        w.leaf(
+            "light",
+            &[
+                ("name", format!("light_{i}")),
+                ("pos", nums(&l.pos)),
+                ("dir", nums(&l.dir)),
+                ("directional", l.directional.to_string()),
+                ("diffuse", nums(&d)),
+                ("specular", "0.05 0.05 0.05".into()),
+                ("castshadow", "false".into()),
+                (
+                    "attenuation",
+                    if l.directional {
+                        "1 0 0"
+                    } else {
+                        "0.6 0.08 0.02"
+                    }
+                    .into(),
+                ),
+            ],
+        );
+    }
+    w.leaf(
+        "geom",
+        &[
+            ("name", "floor_plane".into()),
+            ("type", "plane".into()),
+            (
+                "size",
+                nums(&[(b[2] - b[0]) / 2.0 + 1.0, (b[3] - b[1]) / 2.0 + 1.0, 0.1]),
+            ),
+            (
+                "pos",
+                nums(&[(b[0] + b[2]) / 2.0, (b[1] + b[3]) / 2.0, 0.0]),
+            ),
+            ("class", "floorplane".into()),
+        ],
+    );
+    for room in &house.rooms {
+        for (k, r) in rectangles(&room.polygon).iter().enumerate() {
+            w.leaf(
+                "geom",
+                &box_attrs(
+                    format!("floor_r{}__k{k}", room.id),
+                    [r[0], r[1], -0.02],
+                    [r[2], r[3], 0.0],
+                    room.floor_rgba,
+                    "decor",
+                ),
+            );
+            w.leaf(
+                "geom",
+                &box_attrs(
+                    format!("ceiling_r{}__k{k}", room.id),
+                    [r[0], r[1], house.wall_height_m],
+                    [r[2], r[3], house.wall_height_m + 0.02],
+                    room.wall_rgba,
+                    "ceiling",
+                ),
+            );
+        }
+    }
+    let mut counters = std::collections::BTreeMap::<&str, usize>::new();
+    let boxes = static_boxes(house);
+    for sb in &boxes {
+        let k = counters.entry(sb.owner.as_str()).or_insert(0);
+        w.leaf(
+            "geom",
+            &box_attrs(
+                format!("{}__b{k}", sb.owner),
+                sb.aabb.min,
+                sb.aabb.max,
+                sb.rgba,
+                "solid",
+            ),
+        );
+        *k += 1;
+    }
+    for door in &house.doors {
+        for (k, p) in door.parts.iter().enumerate() {
+            w.leaf("geom", &part_attrs(format!("{}__p{k}", door.id), p));
+        }
+    }
+    for obj in &house.objects {
+        for (k, p) in obj.parts.iter().enumerate() {
+            w.leaf("geom", &part_attrs(format!("{}__p{k}", obj.id), p));
+        }
+    }
+    let pose = opts.robot_pose.unwrap_or(house.start_pose);
+    robot.write_body(&mut w, pose.x, pose.y, pose.yaw_deg.to_radians());
+    w.close("worldbody");
+    robot.write_actuators(&mut w);
+    w.close("mujoco");
+    w.finish()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn l_shaped_polygon_splits_into_two_rectangles() {
+        let l = [
+            [0.0, 0.0],
+            [4.0, 0.0],
+            [4.0, 2.0],
+            [2.0, 2.0],
+            [2.0, 3.0],
+            [0.0, 3.0],
+        ];
+        let r = rectangles(&l);
+        assert_eq!(r, vec![[0.0, 0.0, 4.0, 2.0], [0.0, 2.0, 2.0, 3.0]]);
+        let area: f64 = r.iter().map(|q| (q[2] - q[0]) * (q[3] - q[1])).sum();
+        assert_eq!(area, 10.0);
+    }
+}

@@ -1,0 +1,357 @@
+//! Headless EGL rendering of a compiled MuJoCo world: RGB, depth and per-geom segmentation from
+//! the robot's camera or a free camera, at any resolution.
+//!
+//! One [`Renderer`] owns one EGL context (a pbuffer surface on the first EGL device that opens
+//! one: Mesa's llvmpipe on a CPU machine, the NVIDIA driver on a GPU) plus MuJoCo's `mjvScene`
+//! (abstract scene, `mjv_`) and `mjrContext` (OpenGL resources, `mjr_`). A context belongs to
+//! the thread that made it; a vectorised env makes one per worker thread.
+//!
+//! Frames are flat row-major buffers, top row first: RGB `(h × w × 3) u8`, depth `(h × w) f32`
+//! in metres along the optical axis, segmentation `(h × w) i32` geom ids (−1 = background).
+
+use glutin::api::egl::{
+    context::PossiblyCurrentContext, device::Device, display::Display, surface::Surface,
+};
+use glutin::config::{ConfigSurfaceTypes, ConfigTemplateBuilder};
+use glutin::context::{ContextApi, ContextAttributesBuilder, GlProfile, Version};
+use glutin::prelude::{GlDisplay, NotCurrentGlContext, PossiblyCurrentGlContext};
+use glutin::surface::{PbufferSurface, SurfaceAttributesBuilder};
+use mujoco_rs::mujoco_c::{mjtCatBit, mjtRndFlag, mjtVisFlag};
+use mujoco_rs::prelude::*;
+use mujoco_rs::wrappers::mj_model::traits::ModelType;
+use std::num::NonZero;
+
+/// Debian packages that provide EGL on a CPU machine.
+pub const EGL_PACKAGES: &str = "libegl1 libegl-mesa0 libgl1-mesa-dri";
+
+/// Why rendering failed.
+#[derive(Debug, thiserror::Error)]
+#[non_exhaustive]
+pub enum RenderError {
+    /// No EGL device could open an offscreen OpenGL context.
+    #[error(
+        "no EGL device could open an offscreen OpenGL context ({0}); on Debian install \
+         {EGL_PACKAGES} (Mesa, CPU) or the NVIDIA driver's EGL library (GPU)"
+    )]
+    NoEgl(String),
+    /// Width or height is zero or too large.
+    #[error("invalid render size {width}x{height} (each side must be 1..=8192)")]
+    Size {
+        /// Requested width.
+        width: u32,
+        /// Requested height.
+        height: u32,
+    },
+    /// The model has no camera of that name.
+    #[error("the model has no camera named '{0}'")]
+    NoCamera(String),
+    /// MuJoCo could not read the pixels.
+    #[error("reading pixels failed: {0}")]
+    ReadPixels(String),
+}
+
+/// What a frame shows.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum FrameKind {
+    /// Colour.
+    Rgb,
+    /// Depth in metres.
+    Depth,
+    /// Per-pixel geom id.
+    Segmentation,
+}
+
+/// Where the picture is taken from.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum View {
+    /// The robot's egocentric camera (`robot_camera`); robot geoms are hidden.
+    Robot,
+    /// A free orbit camera looking at `lookat` from `distance` m, azimuth/elevation in degrees.
+    Free {
+        /// Point looked at.
+        lookat: [f64; 3],
+        /// Distance from the point (m).
+        distance: f64,
+        /// Azimuth (degrees).
+        azimuth: f64,
+        /// Elevation (degrees, negative looks down).
+        elevation: f64,
+    },
+}
+
+struct GlState {
+    context: PossiblyCurrentContext,
+    surface: Surface<PbufferSurface>,
+}
+
+impl GlState {
+    fn new(width: u32, height: u32) -> Result<GlState, RenderError> {
+        let size = |v: u32| NonZero::new(v).ok_or(RenderError::Size { width, height });
+        let (w, h) = (size(width)?, size(height)?);
+        let devices = Device::query_devices().map_err(|e| RenderError::NoEgl(e.to_string()))?;
+        let mut last = String::from("no EGL device found");
+        for device in devices {
+            match Self::on_device(&device, w, h) {
+                Ok(s) => return Ok(s),
+                Err(e) => last = e.to_string(),
+            }
+        }
+        Err(RenderError::NoEgl(last))
+    }
+
+    fn on_device(
+        device: &Device,
+        w: NonZero<u32>,
+        h: NonZero<u32>,
+    ) -> glutin::error::Result<GlState> {
+        // SAFETY: `device` comes from `query_devices` and outlives the display.
+        let display = unsafe { Display::with_device(device, None)? };
+        let template = ConfigTemplateBuilder::new()
+            .with_surface_type(ConfigSurfaceTypes::PBUFFER)
+            .with_alpha_size(0)
+            .with_depth_size(24)
+            .with_stencil_size(8)
+            .build();
+        // SAFETY: a valid display and template.
+        let config = unsafe { display.find_configs(template)? }
+            .next()
+            .ok_or(glutin::error::ErrorKind::NotSupported("no pbuffer config"))?;
+        let attrs = ContextAttributesBuilder::new()
+            .with_profile(GlProfile::Compatibility)
+            .with_context_api(ContextApi::OpenGl(Some(Version::new(2, 0))))
+            .build(None);
+        // SAFETY: display and config are valid.
+        let context = unsafe { display.create_context(&config, &attrs)? };
+        let surface_attrs = SurfaceAttributesBuilder::<PbufferSurface>::new().build(w, h);
+        // SAFETY: display and config are valid, the size is non-zero.
+        let surface = unsafe { display.create_pbuffer_surface(&config, &surface_attrs)? };
+        let context = context.make_current(&surface)?;
+        Ok(GlState { context, surface })
+    }
+
+    fn make_current(&self) -> Result<(), RenderError> {
+        self.context
+            .make_current(&self.surface)
+            .map_err(|e| RenderError::NoEgl(e.to_string()))
+    }
+}
+
+/// An offscreen renderer for one model (see the module doc).
+pub struct Renderer {
+    // field order = drop order: MuJoCo's GL resources go before the context
+    context: MjrContext,
+    scene: MjvScene,
+    gl: GlState,
+    opt: MjvOption,
+    camera_id: usize,
+    width: usize,
+    height: usize,
+    rgb: Vec<u8>,
+    depth: Vec<f32>,
+    near: f32,
+    far: f32,
+}
+
+impl std::fmt::Debug for Renderer {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        write!(f, "Renderer({}x{})", self.width, self.height)
+    }
+}
+
+impl Renderer {
+    /// Creates a renderer of `width × height` pixels for `model`.
+    ///
+    /// # Errors
+    /// No EGL device ([`RenderError::NoEgl`]), a bad size, or a model without `robot_camera`.
+    pub fn new(model: &MjModel, width: u32, height: u32) -> Result<Renderer, RenderError> {
+        if width == 0 || height == 0 || width > 8192 || height > 8192 {
+            return Err(RenderError::Size { width, height });
+        }
+        let camera_id = model
+            .name_to_id(MjtObjBase::mjOBJ_CAMERA, "robot_camera")
+            .ok_or_else(|| RenderError::NoCamera("robot_camera".into()))?;
+        let gl = GlState::new(width, height)?;
+        let global = &model.ffi().vis.global;
+        let fits = global.offwidth as u32 >= width && global.offheight as u32 >= height;
+        // SAFETY: `gl` made an OpenGL context current on this thread just above.
+        let mut context = if fits {
+            unsafe { MjrContext::new(model) }
+        } else {
+            // the offscreen buffer is sized from the model: enlarge it on a private copy
+            let mut bigger = model.clone();
+            // SAFETY: only the visual offscreen size changes; nothing else reads it.
+            unsafe {
+                let g = &mut bigger.ffi_mut().vis.global;
+                g.offwidth = g.offwidth.max(width as i32);
+                g.offheight = g.offheight.max(height as i32);
+            }
+            unsafe { MjrContext::new(&bigger) }
+        };
+        context.offscreen();
+        let scene = MjvScene::new(model, model.ffi().ngeom as usize + 50);
+        let extent = model.ffi().stat.extent as f32;
+        let map = &model.ffi().vis.map;
+        let n = (width * height) as usize;
+        Ok(Renderer {
+            context,
+            scene,
+            gl,
+            opt: MjvOption::default(),
+            camera_id,
+            width: width as usize,
+            height: height as usize,
+            rgb: vec![0; n * 3],
+            depth: vec![0.0; n],
+            near: map.znear * extent,
+            far: map.zfar * extent,
+        })
+    }
+
+    /// Frame width in pixels.
+    pub fn width(&self) -> usize {
+        self.width
+    }
+
+    /// Frame height in pixels.
+    pub fn height(&self) -> usize {
+        self.height
+    }
+
+    fn update<M: ModelType>(&mut self, data: &mut MjData<M>, view: View, segment: bool) {
+        let mut cam = MjvCamera::default();
+        self.opt = MjvOption::default();
+        match view {
+            View::Robot => {
+                cam.fix(self.camera_id);
+                self.opt.geomgroup = [1, 1, 0, 0, 0, 0];
+            }
+            View::Free {
+                lookat,
+                distance,
+                azimuth,
+                elevation,
+            } => {
+                cam.free();
+                cam.lookat = lookat;
+                cam.distance = distance;
+                cam.azimuth = azimuth;
+                cam.elevation = elevation;
+                self.opt.geomgroup = [1, 0, 1, 0, 0, 0];
+            }
+        }
+        self.opt.flags[mjtVisFlag::mjVIS_LIGHT as usize] = 0;
+        self.opt.flags[mjtVisFlag::mjVIS_STATIC as usize] = 1;
+        self.scene.update_with_catmask(
+            data,
+            &self.opt,
+            &MjvPerturb::default(),
+            &mut cam,
+            mjtCatBit::mjCAT_ALL as i32,
+        );
+        // SAFETY: the render flags are plain bytes read by mjr_render; no invariant depends on them.
+        unsafe {
+            let flags = &mut self.scene.ffi_mut().flags;
+            flags[mjtRndFlag::mjRND_SEGMENT as usize] = segment as u8;
+            flags[mjtRndFlag::mjRND_IDCOLOR as usize] = segment as u8;
+            flags[mjtRndFlag::mjRND_SKYBOX as usize] = 0;
+            flags[mjtRndFlag::mjRND_SHADOW as usize] = 0;
+            flags[mjtRndFlag::mjRND_REFLECTION as usize] = 0;
+            flags[mjtRndFlag::mjRND_FOG as usize] = 0;
+            flags[mjtRndFlag::mjRND_HAZE as usize] = 0;
+        }
+    }
+
+    fn draw(&mut self, rgb: bool, depth: bool) -> Result<(), RenderError> {
+        self.gl.make_current()?;
+        let vp = MjrRectangle::new(0, 0, self.width as i32, self.height as i32);
+        self.scene.render(&vp, &self.context);
+        let rgb_buf = rgb.then_some(self.rgb.as_mut_slice());
+        let depth_buf = depth.then_some(self.depth.as_mut_slice());
+        self.context
+            .read_pixels(rgb_buf, depth_buf, &vp)
+            .map_err(|e| RenderError::ReadPixels(e.to_string()))?;
+        if rgb {
+            flip_rows(&mut self.rgb, self.height, self.width * 3);
+        }
+        if depth {
+            flip_rows(&mut self.depth, self.height, self.width);
+        }
+        Ok(())
+    }
+
+    /// Renders colour; `data` must hold current kinematics (`mj_kinematics` + `mj_camlight`).
+    ///
+    /// # Errors
+    /// The context could not be made current or pixels not read.
+    pub fn rgb<M: ModelType>(
+        &mut self,
+        data: &mut MjData<M>,
+        view: View,
+    ) -> Result<&[u8], RenderError> {
+        self.update(data, view, false);
+        self.draw(true, false)?;
+        Ok(&self.rgb)
+    }
+
+    /// Renders depth in metres (distance along the optical axis).
+    ///
+    /// # Errors
+    /// As [`Renderer::rgb`].
+    pub fn depth<M: ModelType>(
+        &mut self,
+        data: &mut MjData<M>,
+        view: View,
+    ) -> Result<&[f32], RenderError> {
+        self.update(data, view, false);
+        self.draw(false, true)?;
+        let (near, far) = (self.near, self.far);
+        for d in &mut self.depth {
+            // OpenGL's non-linear depth → metres
+            *d = near / (1.0 - *d * (1.0 - near / far));
+        }
+        Ok(&self.depth)
+    }
+
+    /// Renders per-pixel geom ids (−1 where no geom is seen), appended to `out` after clearing it.
+    ///
+    /// # Errors
+    /// As [`Renderer::rgb`].
+    pub fn segmentation<M: ModelType>(
+        &mut self,
+        data: &mut MjData<M>,
+        view: View,
+        out: &mut Vec<i32>,
+    ) -> Result<(), RenderError> {
+        self.update(data, view, true);
+        self.draw(true, false)?;
+        let geoms = self.scene.geoms();
+        out.clear();
+        out.extend(self.rgb.chunks_exact(3).map(|p| {
+            let code = p[0] as usize | (p[1] as usize) << 8 | (p[2] as usize) << 16;
+            match code.checked_sub(1).and_then(|i| geoms.get(i)) {
+                Some(g) if g.objtype == MjtObj::mjOBJ_GEOM as i32 => g.objid,
+                _ => -1,
+            }
+        }));
+        Ok(())
+    }
+}
+
+fn flip_rows<T: Copy>(buf: &mut [T], rows: usize, row_len: usize) {
+    for r in 0..rows / 2 {
+        let (top, bottom) = buf.split_at_mut((rows - 1 - r) * row_len);
+        top[r * row_len..(r + 1) * row_len].swap_with_slice(&mut bottom[..row_len]);
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::flip_rows;
+
+    #[test]
+    fn flip_rows_reverses_row_order() {
+        let mut v = vec![1, 2, 3, 4, 5, 6];
+        flip_rows(&mut v, 3, 2);
+        assert_eq!(v, vec![5, 6, 3, 4, 1, 2]);
+    }
+}
