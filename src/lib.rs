@@ -5,9 +5,13 @@
 //! `prefs`. See ARCHITECTURE.md.
 #![warn(missing_docs)]
 
+#[cfg(feature = "mujoco")]
+pub mod cli;
 pub mod house;
+pub mod io;
 pub mod mjcf;
 pub mod render;
+pub mod seeding;
 #[cfg(feature = "mujoco")]
 pub mod sim;
 pub mod task;

@@ -1,1 +1,3 @@
+//! promptnav's integration tests: one binary, one module per area.
 
+mod it;

@@ -3,6 +3,7 @@
 
 pub mod fixture;
 pub mod geometry;
+pub mod io;
 pub mod spec;
 
 pub use spec::*;

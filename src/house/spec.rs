@@ -400,3 +400,87 @@ pub struct HouseSpec {
     /// Default robot start pose (reachable).
     pub start_pose: Pose,
 }
+
+/// Whether (x, y) lies inside a polygon (even–odd rule; points on an edge may go either way).
+pub fn point_in_polygon(polygon: &[[f64; 2]], x: f64, y: f64) -> bool {
+    let n = polygon.len();
+    let mut inside = false;
+    for i in 0..n {
+        let (p, q) = (polygon[i], polygon[(i + 1) % n]);
+        if (p[1] > y) != (q[1] > y) {
+            let xc = p[0] + (y - p[1]) / (q[1] - p[1]) * (q[0] - p[0]);
+            if x < xc {
+                inside = !inside;
+            }
+        }
+    }
+    inside
+}
+
+impl HouseSpec {
+    /// Id of the room whose floor polygon contains (x, y), if any.
+    pub fn room_containing(&self, x: f64, y: f64) -> Option<u32> {
+        self.rooms
+            .iter()
+            .find(|r| point_in_polygon(&r.polygon, x, y))
+            .map(|r| r.id)
+    }
+
+    /// Floor bounds `[x_min, y_min, x_max, y_max]` over all rooms.
+    pub fn bounds(&self) -> [f64; 4] {
+        let mut b = [
+            f64::INFINITY,
+            f64::INFINITY,
+            f64::NEG_INFINITY,
+            f64::NEG_INFINITY,
+        ];
+        for p in self.rooms.iter().flat_map(|r| r.polygon.iter()) {
+            b[0] = b[0].min(p[0]);
+            b[1] = b[1].min(p[1]);
+            b[2] = b[2].max(p[0]);
+            b[3] = b[3].max(p[1]);
+        }
+        b
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn point_in_l_shaped_polygon() {
+        let l = [
+            [0.0, 0.0],
+            [4.0, 0.0],
+            [4.0, 2.0],
+            [2.0, 2.0],
+            [2.0, 3.0],
+            [0.0, 3.0],
+        ];
+        assert!(point_in_polygon(&l, 1.0, 2.5));
+        assert!(point_in_polygon(&l, 3.0, 1.0));
+        assert!(!point_in_polygon(&l, 3.0, 2.5));
+        assert!(!point_in_polygon(&l, -0.1, 1.0));
+    }
+
+    #[test]
+    fn aabb_distance_and_overlap() {
+        let a = Aabb {
+            min: [0.0, 0.0, 0.0],
+            max: [1.0, 1.0, 1.0],
+        };
+        assert_eq!(a.xy_distance(0.5, 0.5), 0.0);
+        assert!((a.xy_distance(4.0, 5.0) - 5.0).abs() < 1e-12);
+        let b = Aabb {
+            min: [1.0, 0.0, 0.0],
+            max: [2.0, 1.0, 1.0],
+        };
+        assert!(!a.overlaps_xy(&b));
+        let c = Aabb {
+            min: [0.5, 0.5, 0.0],
+            max: [2.0, 1.0, 1.0],
+        };
+        assert!(a.overlaps_xy(&c));
+    }
+}

@@ -128,26 +128,6 @@ fn box_attrs(
     ]
 }
 
-/// Bounds of the house floor (x0, y0, x1, y1).
-fn floor_bounds(house: &HouseSpec) -> [f64; 4] {
-    let mut b = [
-        f64::INFINITY,
-        f64::INFINITY,
-        f64::NEG_INFINITY,
-        f64::NEG_INFINITY,
-    ];
-    for p in house.rooms.iter().flat_map(|r| r.polygon.iter()) {
-        b[0] = b[0].min(p[0]);
-        b[1] = b[1].min(p[1]);
-        b[2] = b[2].max(p[0]);
-        b[3] = b[3].max(p[1]);
-    }
-    if !b[0].is_finite() {
-        return [0.0, 0.0, 1.0, 1.0];
-    }
-    b
-}
-
 /// Emits the MJCF document for `house` with `robot` at its start pose (or `opts.robot_pose`).
 pub fn emit(house: &HouseSpec, robot: &Robot, opts: &EmitOptions) -> String {
     let mut w = Writer::new();
@@ -167,7 +147,7 @@ pub fn emit(house: &HouseSpec, robot: &Robot, opts: &EmitOptions) -> String {
             ("integrator", "implicitfast".into()),
         ],
     );
-    let b = floor_bounds(house);
+    let b = house.bounds();
     let extent = ((b[2] - b[0]).hypot(b[3] - b[1]) * 0.5).max(1.0);
     w.leaf(
         "statistic",

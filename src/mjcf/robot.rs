@@ -51,12 +51,12 @@ pub struct RobotSpec {
 #[non_exhaustive]
 pub enum RobotError {
     /// The file could not be read.
-    #[error("{path}: cannot read robot URDF: {source}")]
+    #[error("{path}: cannot read robot URDF: {error}")]
     Io {
         /// The file.
         path: String,
         /// The cause.
-        source: std::io::Error,
+        error: std::io::Error,
     },
     /// urdf-rs could not parse it.
     #[error("{origin}: malformed URDF: {message}")]
@@ -164,9 +164,9 @@ impl Robot {
     /// # Errors
     /// Unreadable file, malformed URDF, or a broken convention (see the module doc).
     pub fn from_path(path: &Path) -> Result<Robot, RobotError> {
-        let text = std::fs::read_to_string(path).map_err(|source| RobotError::Io {
+        let text = std::fs::read_to_string(path).map_err(|error| RobotError::Io {
             path: path.display().to_string(),
-            source,
+            error,
         })?;
         Robot::from_urdf_str(&text, &path.display().to_string())
     }

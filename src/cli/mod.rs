@@ -1,0 +1,97 @@
+//! The `promptnav` command line: clap subcommands, progress bars and exit codes. Logic lives in
+//! the library modules; each subcommand only parses, validates and calls them.
+//!
+//! Exit codes: 0 success, 1 a failure while working (I/O, simulation), 2 bad input (arguments,
+//! files, values).
+
+//mod generate;
+//mod inspect;
+mod render;
+
+use clap::{Parser, Subcommand};
+use std::process::ExitCode;
+
+/// A bad input (exit code 2), as opposed to a failure while working (exit code 1).
+#[derive(Debug, thiserror::Error)]
+#[error("{0}")]
+pub struct BadInput(pub String);
+
+/// Shorthand for a bad-input error.
+pub fn bad(msg: impl Into<String>) -> anyhow::Error {
+    anyhow::Error::new(BadInput(msg.into()))
+}
+
+#[derive(Parser, Debug)]
+#[command(
+    name = "promptnav",
+    version,
+    about = "Promptable Behaviors benchmark: procedural houses, MuJoCo simulation, EGL rendering"
+)]
+struct Cli {
+    #[command(subcommand)]
+    command: Command,
+}
+
+#[derive(Subcommand, Debug)]
+enum Command {
+    /// Generate procedural houses: spec JSON, MJCF with the robot, top-down map, manifest.
+    Generate,
+    /// Render RGB, depth or segmentation frames from the robot camera.
+    Render(render::Args),
+    /// Print a readable summary of a house.
+    Inspect,
+}
+
+/// Runs the command line and returns the process exit code.
+pub fn main() -> ExitCode {
+    let cli = Cli::parse();
+    let result = match cli.command {
+        Command::Generate => todo!(),
+        Command::Render(a) => render::run(a),
+        Command::Inspect => todo!(),
+    };
+    match result {
+        Ok(()) => ExitCode::SUCCESS,
+        Err(e) => {
+            eprintln!("promptnav: error: {e:#}");
+            if e.chain().any(|c| c.is::<BadInput>() || is_input_error(c)) {
+                ExitCode::from(2)
+            } else {
+                ExitCode::from(1)
+            }
+        }
+    }
+}
+
+fn is_input_error(e: &(dyn std::error::Error + 'static)) -> bool {
+    use crate::render::job::JobError;
+    if let Some(j) = e.downcast_ref::<JobError>() {
+        return matches!(
+            j,
+            JobError::Spec(_)
+                | JobError::PoseOutside { .. }
+                | JobError::Pitch { .. }
+                | JobError::JobLine { .. }
+        );
+    }
+    e.is::<crate::house::io::SpecError>()
+        || e.is::<crate::mjcf::robot::RobotError>()
+        || e.is::<crate::task::WeightsError>()
+}
+
+/// A progress bar on stderr (hidden with `quiet`).
+pub fn progress(len: u64, quiet: bool, what: &str) -> indicatif::ProgressBar {
+    if quiet {
+        return indicatif::ProgressBar::hidden();
+    }
+    let pb = indicatif::ProgressBar::new(len);
+    pb.set_style(
+        indicatif::ProgressStyle::with_template(
+            "{msg:>10} [{bar:40}] {pos}/{len} {per_sec} eta {eta}",
+        )
+        .expect("valid template")
+        .progress_chars("=> "),
+    );
+    pb.set_message(what.to_string());
+    pb
+}

@@ -1,0 +1,147 @@
+//! `promptnav render` end to end: single frames of each kind, batch jobs, and bad input.
+
+use super::run;
+use promptnav::house::{fixture, io::to_json};
+
+fn house_file(dir: &std::path::Path) -> std::path::PathBuf {
+    let mut h = fixture::single_room();
+    fixture::with_box(
+        &mut h,
+        "Vase",
+        1,
+        3.2,
+        1.5,
+        0.0,
+        [0.2, 0.2, 1.2],
+        [0.9, 0.1, 0.1, 1.0],
+    );
+    let p = dir.join("house.json");
+    std::fs::write(&p, to_json(&h)).unwrap();
+    p
+}
+
+#[test]
+fn render_writes_rgb_depth_and_seg_pngs() {
+    let dir = tempfile::tempdir().unwrap();
+    let house = house_file(dir.path());
+    let h = house.to_str().unwrap();
+    let (code, _, err) = run(
+        &[
+            "render", "--house", h, "--size", "64x48", "--out", "rgb.png",
+        ],
+        dir.path(),
+    );
+    assert_eq!(code, 0, "{err}");
+    let img = image::open(dir.path().join("rgb.png")).unwrap().to_rgb8();
+    assert_eq!(img.dimensions(), (64, 48));
+    let c = img.get_pixel(32, 24).0;
+    assert!(c[0] > 120 && c[1] < 60, "{c:?}");
+    let (code, _, err) = run(
+        &["render", "--house", h, "--kind", "depth", "--out", "d.png"],
+        dir.path(),
+    );
+    assert_eq!(code, 0, "{err}");
+    let d = image::open(dir.path().join("d.png")).unwrap().to_luma16();
+    // the pillar's front face is 3.0 − 1.02 = 1.98 m from the camera
+    let mm = d.get_pixel(112, 112).0[0];
+    assert!((1960..=2000).contains(&mm), "{mm}");
+    let (code, _, err) = run(
+        &[
+            "render",
+            "--house",
+            h,
+            "--kind",
+            "seg",
+            "--pose",
+            "1,1.5,0,30",
+            "--out",
+            "s.png",
+        ],
+        dir.path(),
+    );
+    assert_eq!(code, 0, "{err}");
+    let legend: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(dir.path().join("s.json")).unwrap()).unwrap();
+    let cats: Vec<&str> = legend
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|e| e["category"].as_str().unwrap())
+        .collect();
+    assert!(
+        cats.contains(&"Vase") && cats.contains(&"Floor"),
+        "{cats:?}"
+    );
+}
+
+#[test]
+fn render_batch_jobs_and_summary() {
+    let dir = tempfile::tempdir().unwrap();
+    house_file(dir.path());
+    let jobs = "{\"house\": \"house.json\"}\n\
+                {\"house\": \"house.json\", \"pose\": [1, 1.5, 90], \"size\": \"32x32\", \"kind\": \"depth\", \"out\": \"b.png\"}\n";
+    std::fs::write(dir.path().join("jobs.jsonl"), jobs).unwrap();
+    let (code, out, err) = run(
+        &[
+            "render",
+            "--jobs",
+            "jobs.jsonl",
+            "--out",
+            "frames",
+            "--quiet",
+        ],
+        dir.path(),
+    );
+    assert_eq!(code, 0, "{err}");
+    assert!(out.contains("rendered 2 frames from 1 houses"), "{out}");
+    assert!(dir.path().join("frames/frame-000001.png").exists());
+    let b = image::open(dir.path().join("frames/b.png")).unwrap();
+    assert_eq!((b.width(), b.height()), (32, 32));
+}
+
+#[test]
+fn render_bad_input_is_a_clear_error_with_no_output() {
+    let dir = tempfile::tempdir().unwrap();
+    let house = house_file(dir.path());
+    let h = house.to_str().unwrap();
+    let cases: Vec<(Vec<&str>, &str)> = vec![
+        (vec!["--house", h, "--pose", "9,9,0"], "outside the house"),
+        (vec!["--house", h, "--pose", "1,1.5,0,80"], "tilt range"),
+        (vec!["--house", h, "--pose", "1,x,0"], "not X,Y,YAW_DEG"),
+        (vec!["--house", h, "--size", "0x5"], "1..=8192"),
+        (
+            vec!["--house", h, "--kind", "normals"],
+            "not rgb, depth or seg",
+        ),
+        (vec!["--house", "missing.json"], "missing.json: cannot read"),
+    ];
+    for (args, msg) in cases {
+        let mut full = vec!["render"];
+        full.extend(args.iter());
+        full.extend(["--out", "x.png"]);
+        let (code, _, err) = run(&full, dir.path());
+        assert_eq!(code, 2, "{args:?}: {err}");
+        assert!(err.contains(msg), "{args:?}: {err}");
+        assert!(!dir.path().join("x.png").exists());
+    }
+    let text = std::fs::read_to_string(&house).unwrap();
+    std::fs::write(dir.path().join("t.json"), &text[..text.len() / 3]).unwrap();
+    let (code, _, err) = run(
+        &["render", "--house", "t.json", "--out", "x.png"],
+        dir.path(),
+    );
+    assert_eq!(code, 2);
+    assert!(err.contains("t.json: malformed house JSON"), "{err}");
+    std::fs::write(
+        dir.path().join("jobs.jsonl"),
+        "{\"house\": \"house.json\"}\n{\"hous\": 1}\n",
+    )
+    .unwrap();
+    let (code, _, err) = run(
+        &["render", "--jobs", "jobs.jsonl", "--out", "f"],
+        dir.path(),
+    );
+    assert_eq!(code, 2);
+    assert!(err.contains("jobs.jsonl:2:"), "{err}");
+    assert!(!dir.path().join("f/frame-000001.png").exists());
+}

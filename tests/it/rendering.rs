@@ -1,0 +1,132 @@
+//! What frames show: a known object's colour at the centre, segmentation naming it, nothing
+//! behind a wall, the AI2-THOR horizontal field of view, depth in metres.
+
+use promptnav::house::{fixture, HouseSpec, Pose};
+use promptnav::mjcf::{robot::Robot, EmitOptions};
+use promptnav::render::camera::{Renderer, View};
+use promptnav::sim::{GeomOwner, World};
+
+const RED: [f32; 4] = [0.9, 0.1, 0.1, 1.0];
+
+fn build(h: HouseSpec) -> World {
+    World::build(h, &Robot::builtin(), &EmitOptions::default()).unwrap()
+}
+
+/// Ids of objects with at least one pixel in the segmentation of `pose`.
+fn seen(w: &World, r: &mut Renderer, pose: Pose) -> Vec<String> {
+    let mut d = w.make_data();
+    w.set_pose(&mut d, pose);
+    let mut seg = Vec::new();
+    r.segmentation(&mut d, View::Robot, &mut seg).unwrap();
+    let mut ids: Vec<String> = seg
+        .iter()
+        .filter_map(|&g| match w.geom_owner.get(usize::try_from(g).ok()?) {
+            Some(GeomOwner::Object(i)) => Some(w.house.objects[*i].id.clone()),
+            _ => None,
+        })
+        .collect();
+    ids.sort();
+    ids.dedup();
+    ids
+}
+
+#[test]
+fn facing_a_known_object_shows_its_colour_and_segmentation_names_it() {
+    let mut h = fixture::single_room();
+    // a red pillar 2 m ahead of the camera, taller than the camera
+    let id = fixture::with_box(&mut h, "Vase", 1, 3.2, 1.5, 0.0, [0.2, 0.2, 1.2], RED);
+    let w = build(h);
+    let mut r = Renderer::new(&w.model, 224, 224).unwrap();
+    let mut d = w.make_data();
+    let rgb = r.rgb(&mut d, View::Robot).unwrap();
+    let c = &rgb[(112 * 224 + 112) * 3..][..3];
+    assert!(
+        c[0] > 120 && c[1] < 60 && c[2] < 60,
+        "centre pixel {c:?} is not red"
+    );
+    let mut seg = Vec::new();
+    r.segmentation(&mut d, View::Robot, &mut seg).unwrap();
+    let g = seg[112 * 224 + 112];
+    assert_eq!(w.geom_owner[g as usize], GeomOwner::Object(0));
+    assert_eq!(w.house.objects[0].id, id);
+    // a corner pixel sees the room, not the object
+    assert!(!matches!(
+        w.geom_owner.get(seg[0] as usize),
+        Some(GeomOwner::Object(_))
+    ));
+}
+
+#[test]
+fn an_object_behind_a_wall_does_not_appear_but_one_seen_through_the_door_does() {
+    let mut h = fixture::two_rooms();
+    // behind the solid part of the wall x = 4 (the doorway spans y ∈ [1, 2])
+    let hidden = fixture::with_box(&mut h, "Vase", 2, 5.5, 0.6, 0.0, [0.2, 0.2, 1.0], RED);
+    // in line with the doorway
+    let through = fixture::with_box(&mut h, "Mug", 2, 5.5, 1.9, 0.0, [0.2, 0.2, 1.0], RED);
+    let w = build(h);
+    let mut r = Renderer::new(&w.model, 224, 224).unwrap();
+    let pose = Pose {
+        x: 1.0,
+        y: 0.6,
+        yaw_deg: 0.0,
+        pitch_deg: 0.0,
+    };
+    let ids = seen(&w, &mut r, pose);
+    assert!(!ids.contains(&hidden), "{ids:?}");
+    assert!(ids.contains(&through), "{ids:?}");
+}
+
+#[test]
+fn horizontal_field_of_view_is_ai2thors_79_degrees_at_any_resolution() {
+    let mut h = fixture::single_room();
+    // thin posts 1.5 m from the camera at ±35° (inside a 79° view) and ±45° (outside)
+    let cam = [1.0 + 0.02, 1.5];
+    let mut at = |deg: f64| {
+        let a = deg.to_radians();
+        let (x, y) = (cam[0] + 1.5 * a.cos(), cam[1] + 1.5 * a.sin());
+        fixture::with_box(&mut h, "Vase", 1, x, y, 0.0, [0.03, 0.03, 1.2], RED)
+    };
+    let inside = [at(35.0), at(-35.0)];
+    let outside = [at(45.0), at(-45.0)];
+    let w = build(h);
+    for (width, height) in [(224, 224), (400, 300), (96, 64)] {
+        let mut r = Renderer::new(&w.model, width, height).unwrap();
+        let ids = seen(&w, &mut r, w.house.start_pose);
+        for id in &inside {
+            assert!(
+                ids.contains(id),
+                "{width}x{height}: {id} at ±35° not seen: {ids:?}"
+            );
+        }
+        for id in &outside {
+            assert!(
+                !ids.contains(id),
+                "{width}x{height}: {id} at ±45° seen: {ids:?}"
+            );
+        }
+    }
+}
+
+#[test]
+fn depth_is_metric_distance_along_the_optical_axis() {
+    let w = build(fixture::single_room());
+    let mut r = Renderer::new(&w.model, 64, 64).unwrap();
+    let mut d = w.make_data();
+    let depth = r.depth(&mut d, View::Robot).unwrap();
+    // camera 0.02 m ahead of x = 1, wall face at x = 4 − 0.06
+    let centre = depth[32 * 64 + 32];
+    assert!((centre - 2.92).abs() < 0.02, "depth {centre}");
+}
+
+#[test]
+fn renders_are_deterministic() {
+    let mut h = fixture::single_room();
+    fixture::with_box(&mut h, "Vase", 1, 3.0, 1.0, 0.0, [0.2, 0.3, 0.5], RED);
+    let w = build(h);
+    let mut r = Renderer::new(&w.model, 128, 96).unwrap();
+    let mut d = w.make_data();
+    let a = r.rgb(&mut d, View::Robot).unwrap().to_vec();
+    let b = r.rgb(&mut d, View::Robot).unwrap().to_vec();
+    assert_eq!(a, b);
+    assert!(a.iter().any(|&v| v != a[0]), "frame is uniform");
+}
