@@ -79,7 +79,15 @@ pub enum View {
     },
 }
 
+thread_local! {
+    /// Id of the `GlState` whose context is current on this thread (0 = none known).
+    static CURRENT: std::cell::Cell<u64> = const { std::cell::Cell::new(0) };
+}
+
+static NEXT_ID: std::sync::atomic::AtomicU64 = std::sync::atomic::AtomicU64::new(1);
+
 struct GlState {
+    id: u64,
     context: PossiblyCurrentContext,
     surface: Surface<PbufferSurface>,
 }
@@ -126,13 +134,36 @@ impl GlState {
         // SAFETY: display and config are valid, the size is non-zero.
         let surface = unsafe { display.create_pbuffer_surface(&config, &surface_attrs)? };
         let context = context.make_current(&surface)?;
-        Ok(GlState { context, surface })
+        let id = NEXT_ID.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
+        CURRENT.with(|c| c.set(id));
+        Ok(GlState {
+            id,
+            context,
+            surface,
+        })
     }
 
     fn make_current(&self) -> Result<(), RenderError> {
+        // eglMakeCurrent flushes; skip it when this context is already current on this thread
+        let me = self.id;
+        if CURRENT.with(|c| c.get()) == me {
+            return Ok(());
+        }
         self.context
             .make_current(&self.surface)
-            .map_err(|e| RenderError::NoEgl(e.to_string()))
+            .map_err(|e| RenderError::NoEgl(e.to_string()))?;
+        CURRENT.with(|c| c.set(me));
+        Ok(())
+    }
+}
+
+impl Drop for GlState {
+    fn drop(&mut self) {
+        CURRENT.with(|c| {
+            if c.get() == self.id {
+                c.set(0);
+            }
+        });
     }
 }
 

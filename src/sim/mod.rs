@@ -1,5 +1,7 @@
 //! Simulation: the compiled `World` of a house, robot poses and (later) action primitives.
 
+pub mod actions;
 pub mod world;
 
+pub use actions::{execute, Action, ActionParams, Mode, Outcome};
 pub use world::{GeomOwner, RobotIds, SimError, World};

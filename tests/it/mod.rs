@@ -1,5 +1,6 @@
 //! Integration test modules.
 
+mod actions;
 mod cli_render;
 mod physics;
 mod rendering;

@@ -1,0 +1,346 @@
+//! The six discrete actions, carried out physically: each is a closed-loop controller over the
+//! robot's wheel and tilt actuators, stepping MuJoCo until the target is reached, the robot is
+//! blocked, or a timeout passes. A `Kinematic` mode (AI2-THOR semantics: sweep the base along
+//! the move; on contact the action fails and the pose is unchanged) is selectable for parity
+//! runs.
+//!
+//! Collisions are MuJoCo contacts between a robot geom and any non-floor geom; an action
+//! "collided" if such a contact existed at any simulation step during it. MuJoCo warnings
+//! (bad accelerations, which make MuJoCo reset the data) are reported, never hidden.
+
+use super::world::{GeomOwner, World};
+use mujoco_rs::prelude::*;
+use mujoco_rs::wrappers::mj_model::traits::ModelType;
+use serde::{Deserialize, Serialize};
+
+/// The official six actions, in the official index order.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Serialize, Deserialize)]
+pub enum Action {
+    /// Move 0.25 m forward.
+    MoveAhead = 0,
+    /// Turn 30° left (counter-clockwise).
+    RotateLeft = 1,
+    /// Turn 30° right.
+    RotateRight = 2,
+    /// Declare the episode done.
+    End = 3,
+    /// Tilt the camera 30° up.
+    LookUp = 4,
+    /// Tilt the camera 30° down.
+    LookDown = 5,
+}
+
+impl Action {
+    /// All actions in index order.
+    pub const ALL: [Action; 6] = [
+        Action::MoveAhead,
+        Action::RotateLeft,
+        Action::RotateRight,
+        Action::End,
+        Action::LookUp,
+        Action::LookDown,
+    ];
+
+    /// The action with index `i` (0..6).
+    pub fn from_index(i: usize) -> Option<Action> {
+        Action::ALL.get(i).copied()
+    }
+
+    /// Index in the official order.
+    pub fn index(self) -> usize {
+        self as usize
+    }
+
+    /// The mirrored action (RotateLeft ↔ RotateRight), for mirroring augmentation.
+    pub fn mirrored(self) -> Action {
+        match self {
+            Action::RotateLeft => Action::RotateRight,
+            Action::RotateRight => Action::RotateLeft,
+            a => a,
+        }
+    }
+}
+
+/// How actions are carried out.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, Default)]
+#[serde(rename_all = "lowercase")]
+pub enum Mode {
+    /// Physically simulated wheels and tilt (default).
+    #[default]
+    Dynamic,
+    /// Teleport with a swept collision check (AI2-THOR semantics).
+    Kinematic,
+}
+
+/// Action sizes and controller limits. Defaults are the paper's action sizes.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct ActionParams {
+    /// MoveAhead distance (m). Default 0.25.
+    pub step_m: f64,
+    /// Rotation per RotateLeft/Right (degrees). Default 30.
+    pub rotate_deg: f64,
+    /// Tilt per LookUp/LookDown (degrees). Default 30.
+    pub look_deg: f64,
+    /// Top forward speed (m/s). Default 0.6.
+    pub max_speed_mps: f64,
+    /// Top turn rate (rad/s). Default 2.5.
+    pub max_turn_rps: f64,
+    /// Give up on an action after this much simulated time (s). Default 3.
+    pub timeout_s: f64,
+    /// Position tolerance for a completed move (m). Default 0.002.
+    pub tol_m: f64,
+    /// Heading tolerance for a completed turn (degrees). Default 0.5.
+    pub tol_deg: f64,
+}
+
+impl Default for ActionParams {
+    fn default() -> Self {
+        ActionParams {
+            step_m: 0.25,
+            rotate_deg: 30.0,
+            look_deg: 30.0,
+            max_speed_mps: 0.6,
+            max_turn_rps: 2.5,
+            timeout_s: 3.0,
+            tol_m: 0.002,
+            tol_deg: 0.5,
+        }
+    }
+}
+
+/// What happened during one action.
+#[derive(Debug, Clone, Copy, PartialEq, Default, Serialize, Deserialize)]
+pub struct Outcome {
+    /// The robot touched a non-floor geom during the action.
+    pub collided: bool,
+    /// Simulation steps with at least one such contact.
+    pub contact_steps: u32,
+    /// The action reached its target (false for a blocked or timed-out move, or a tilt at its
+    /// limit).
+    pub success: bool,
+    /// Horizontal distance the base moved (m).
+    pub moved_m: f64,
+    /// Simulation steps taken.
+    pub sim_steps: u32,
+    /// MuJoCo raised a bad-acceleration (or other) warning; the episode must be truncated.
+    pub warning: bool,
+}
+
+/// A speed command that decelerates at `accel` to stop on the target: `sqrt(2·accel·|err|)`
+/// toward it, at least `min` until within `tol`.
+fn profile(err: f64, accel: f64, min: f64, tol: f64) -> f64 {
+    if err.abs() < tol {
+        return 0.0;
+    }
+    err.signum() * (2.0 * accel * err.abs()).sqrt().max(min)
+}
+
+fn wrap_deg(a: f64) -> f64 {
+    (a + 180.0).rem_euclid(360.0) - 180.0
+}
+
+/// Whether any contact pairs a robot geom with a non-floor, non-robot geom.
+pub fn robot_in_contact<M: ModelType>(world: &World, d: &MjData<M>) -> bool {
+    d.contact().iter().any(|c| {
+        let a = world.geom_owner.get(c.geom[0] as usize);
+        let b = world.geom_owner.get(c.geom[1] as usize);
+        let robot = |o: Option<&GeomOwner>| matches!(o, Some(GeomOwner::Robot));
+        let other = |o: Option<&GeomOwner>| {
+            !matches!(o, Some(GeomOwner::Robot) | Some(GeomOwner::Floor) | None)
+        };
+        (robot(a) && other(b)) || (robot(b) && other(a))
+    })
+}
+
+fn warnings<M: ModelType>(d: &MjData<M>) -> i32 {
+    d.ffi().warning.iter().map(|w| w.number).sum::<i32>()
+}
+
+/// Carries out `action` on `d` (see the module doc).
+pub fn execute<M: ModelType>(
+    world: &World,
+    d: &mut MjData<M>,
+    action: Action,
+    mode: Mode,
+    p: &ActionParams,
+) -> Outcome {
+    let start = world.pose(d);
+    let mut out = match (mode, action) {
+        (_, Action::End) => Outcome {
+            success: true,
+            ..Outcome::default()
+        },
+        (Mode::Kinematic, _) => kinematic(world, d, action, p),
+        (Mode::Dynamic, _) => dynamic(world, d, action, p),
+    };
+    let end = world.pose(d);
+    out.moved_m = (end.x - start.x).hypot(end.y - start.y);
+    out
+}
+
+fn dynamic<M: ModelType>(
+    world: &World,
+    d: &mut MjData<M>,
+    action: Action,
+    p: &ActionParams,
+) -> Outcome {
+    let ids = world.ids;
+    let dt = world.model.ffi().opt.timestep;
+    let r = world.robot.wheel_radius_m;
+    let track = world.robot.wheel_track_m;
+    let max_steps = (p.timeout_s / dt).ceil() as u32;
+    let start = world.pose(d);
+    let yaw0 = start.yaw_deg;
+    let (gx, gy) = {
+        let a = yaw0.to_radians();
+        (start.x + p.step_m * a.cos(), start.y + p.step_m * a.sin())
+    };
+    let target_yaw = match action {
+        Action::RotateLeft => yaw0 + p.rotate_deg,
+        Action::RotateRight => yaw0 - p.rotate_deg,
+        _ => yaw0,
+    };
+    let (pmin, pmax) = (world.robot.pitch_min_deg, world.robot.pitch_max_deg);
+    let target_pitch = match action {
+        Action::LookUp => (start.pitch_deg - p.look_deg).max(pmin),
+        Action::LookDown => (start.pitch_deg + p.look_deg).min(pmax),
+        _ => start.pitch_deg,
+    };
+    let warn0 = warnings(d);
+    let mut out = Outcome::default();
+    let mut best_remaining = f64::INFINITY;
+    let mut stalled = 0u32;
+    for _ in 0..max_steps {
+        let pose = world.pose(d);
+        let (mut v, mut w) = (0.0, 0.0);
+        let done = match action {
+            Action::MoveAhead => {
+                let (ex, ey) = (gx - pose.x, gy - pose.y);
+                let a = yaw0.to_radians();
+                // remaining distance along the original heading; lateral error steers
+                let along = ex * a.cos() + ey * a.sin();
+                let lateral = -ex * a.sin() + ey * a.cos();
+                let heading_err = wrap_deg(yaw0 - pose.yaw_deg).to_radians();
+                v = profile(along, 1.5, 0.03, p.tol_m).clamp(-0.2, p.max_speed_mps);
+                w = (6.0 * heading_err + 8.0 * lateral).clamp(-p.max_turn_rps, p.max_turn_rps);
+                if along < best_remaining - 1e-4 {
+                    best_remaining = along;
+                    stalled = 0;
+                } else {
+                    stalled += 1;
+                }
+                along.abs() < p.tol_m
+            }
+            Action::RotateLeft | Action::RotateRight => {
+                let err = wrap_deg(target_yaw - pose.yaw_deg);
+                w = profile(err.to_radians(), 8.0, 0.05, p.tol_deg.to_radians())
+                    .clamp(-p.max_turn_rps, p.max_turn_rps);
+                err.abs() < p.tol_deg
+            }
+            _ => (pose.pitch_deg - target_pitch).abs() < p.tol_deg,
+        };
+        let qv = d.qvel();
+        let speed = qv[ids.root_qvel].hypot(qv[ids.root_qvel + 1]);
+        let spin = qv[ids.root_qvel + 5].abs();
+        let tilt_rate = qv[ids.tilt_qvel].abs();
+        if done && speed < 0.03 && spin < 0.1 && tilt_rate < 0.1 {
+            out.success = true;
+            break;
+        }
+        // blocked: no progress for 0.25 s while pushing into something
+        if action == Action::MoveAhead && stalled as f64 * dt > 0.25 && out.contact_steps > 0 {
+            break;
+        }
+        {
+            let c = d.ctrl_mut();
+            c[ids.actuators[0]] = v / r;
+            c[ids.actuators[1]] = w * track / (2.0 * r);
+            c[ids.actuators[2]] = target_pitch.to_radians();
+        }
+        d.step();
+        out.sim_steps += 1;
+        if robot_in_contact(world, d) {
+            out.collided = true;
+            out.contact_steps += 1;
+        }
+        if warnings(d) != warn0 {
+            out.warning = true;
+            break;
+        }
+    }
+    // hold still
+    let c = d.ctrl_mut();
+    c[ids.actuators[0]] = 0.0;
+    c[ids.actuators[1]] = 0.0;
+    out
+}
+
+fn kinematic<M: ModelType>(
+    world: &World,
+    d: &mut MjData<M>,
+    action: Action,
+    p: &ActionParams,
+) -> Outcome {
+    let start = world.pose(d);
+    let mut target = start;
+    match action {
+        Action::MoveAhead => {
+            let a = start.yaw_deg.to_radians();
+            target.x += p.step_m * a.cos();
+            target.y += p.step_m * a.sin();
+        }
+        Action::RotateLeft => target.yaw_deg = wrap_deg(start.yaw_deg + p.rotate_deg),
+        Action::RotateRight => target.yaw_deg = wrap_deg(start.yaw_deg - p.rotate_deg),
+        Action::LookUp => target.pitch_deg = start.pitch_deg - p.look_deg,
+        Action::LookDown => target.pitch_deg = start.pitch_deg + p.look_deg,
+        Action::End => {}
+    }
+    let (pmin, pmax) = (world.robot.pitch_min_deg, world.robot.pitch_max_deg);
+    let mut out = Outcome::default();
+    if target.pitch_deg < pmin - 1e-6 || target.pitch_deg > pmax + 1e-6 {
+        return out; // at the tilt limit: nothing happens, the action fails
+    }
+    // sweep in 0.05 m (or 10°) sub-steps
+    let n = match action {
+        Action::MoveAhead => (p.step_m / 0.05).ceil() as usize,
+        Action::RotateLeft | Action::RotateRight => (p.rotate_deg / 10.0).ceil() as usize,
+        _ => 1,
+    }
+    .max(1);
+    for k in 1..=n {
+        let t = k as f64 / n as f64;
+        let mut q = start;
+        q.x += t * (target.x - start.x);
+        q.y += t * (target.y - start.y);
+        q.yaw_deg = start.yaw_deg + t * wrap_deg(target.yaw_deg - start.yaw_deg);
+        q.pitch_deg += t * (target.pitch_deg - start.pitch_deg);
+        world.set_pose(d, q);
+        out.sim_steps += 1;
+        if robot_in_contact(world, d) {
+            out.collided = true;
+            out.contact_steps += 1;
+            world.set_pose(d, start);
+            return out;
+        }
+    }
+    out.success = true;
+    out
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn action_indices_follow_the_official_order() {
+        for (i, a) in Action::ALL.iter().enumerate() {
+            assert_eq!(a.index(), i);
+            assert_eq!(Action::from_index(i), Some(*a));
+        }
+        assert_eq!(Action::from_index(6), None);
+        assert_eq!(Action::RotateLeft.mirrored(), Action::RotateRight);
+        assert_eq!(Action::MoveAhead.mirrored(), Action::MoveAhead);
+        assert_eq!(wrap_deg(190.0), -170.0);
+    }
+}
