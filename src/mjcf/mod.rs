@@ -20,9 +20,38 @@ use crate::house::{HouseSpec, Part, Pose, Shape};
 use robot::Robot;
 use xml::{num, nums, rgba, Writer};
 
+/// Render-quality presets written into `<visual><quality>` and the lights.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, serde::Serialize, serde::Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum Quality {
+    /// promptnav's fast settings (design.md): no multisampling, no shadows, coarse
+    /// tessellation — about 3× faster on a CPU.
+    #[default]
+    Fast,
+    /// MuJoCo's own defaults (4× multisampling, shadows, fine tessellation): what a plain
+    /// MJCF renders with, used as the peer baseline.
+    MujocoDefault,
+    /// Pretty pictures: multisampling, shadows from the lights, fine tessellation.
+    Pretty,
+}
+
+impl Quality {
+    /// Parses `fast`, `default` (or `mujoco-default`) or `pretty`.
+    pub fn parse(s: &str) -> Option<Quality> {
+        match s {
+            "fast" => Some(Quality::Fast),
+            "default" | "mujoco-default" => Some(Quality::MujocoDefault),
+            "pretty" => Some(Quality::Pretty),
+            _ => None,
+        }
+    }
+}
+
 /// Options for [`emit`].
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct EmitOptions {
+    /// Render-quality preset.
+    pub quality: Quality,
     /// Offscreen buffer size (pixels); renders up to this size need no model copy.
     pub offscreen: (u32, u32),
     /// Robot pose; `None` uses the house's start pose.
@@ -34,6 +63,7 @@ pub struct EmitOptions {
 impl Default for EmitOptions {
     fn default() -> Self {
         EmitOptions {
+            quality: Quality::Fast,
             offscreen: (400, 300),
             robot_pose: None,
             timestep_s: 0.005,
@@ -167,16 +197,28 @@ pub fn emit(house: &HouseSpec, robot: &Robot, opts: &EmitOptions) -> String {
             ("offheight", opts.offscreen.1.to_string()),
         ],
     );
-    w.leaf(
-        "quality",
-        &[
-            ("shadowsize", "0".into()),
-            ("offsamples", "0".into()),
-            ("numslices", "8".into()),
-            ("numstacks", "4".into()),
-            ("numquads", "1".into()),
-        ],
-    );
+    match opts.quality {
+        Quality::Fast => w.leaf(
+            "quality",
+            &[
+                ("shadowsize", "0".into()),
+                ("offsamples", "0".into()),
+                ("numslices", "8".into()),
+                ("numstacks", "4".into()),
+                ("numquads", "1".into()),
+            ],
+        ),
+        Quality::MujocoDefault => {}
+        Quality::Pretty => w.leaf(
+            "quality",
+            &[
+                ("shadowsize", "2048".into()),
+                ("offsamples", "4".into()),
+                ("numslices", "28".into()),
+                ("numstacks", "16".into()),
+            ],
+        ),
+    }
     w.leaf(
         "headlight",
         &[
@@ -243,7 +285,7 @@ pub fn emit(house: &HouseSpec, robot: &Robot, opts: &EmitOptions) -> String {
                 ("directional", l.directional.to_string()),
                 ("diffuse", nums(&d)),
                 ("specular", "0.05 0.05 0.05".into()),
-                ("castshadow", "false".into()),
+                ("castshadow", (opts.quality != Quality::Fast).to_string()),
                 (
                     "attenuation",
                     if l.directional {

@@ -4,4 +4,4 @@ pub mod actions;
 pub mod world;
 
 pub use actions::{execute, Action, ActionParams, Mode, Outcome};
-pub use world::{GeomOwner, RobotIds, SimError, World};
+pub use world::{compile_check, GeomOwner, RobotIds, SimError, World};

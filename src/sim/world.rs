@@ -34,6 +34,30 @@ pub enum SimError {
     },
 }
 
+/// Compiles MJCF text once to check it: `Ok(None)` when MuJoCo compiles it with no warning,
+/// `Ok(Some(warning))` when it compiles with one, `Err(message)` when it does not compile.
+pub fn compile_check(xml: &str) -> Result<Option<String>, String> {
+    use mujoco_rs::mujoco_c::{mj_deleteModel, mj_loadXML};
+    let mut vfs = mujoco_rs::wrappers::mj_auxiliary::MjVfs::new();
+    vfs.add_from_buffer("model.xml", xml.as_bytes())
+        .map_err(|e| e.to_string())?;
+    let mut buf = [0 as std::os::raw::c_char; 1000];
+    let name = c"model.xml";
+    // SAFETY: `name` and `vfs` outlive the call; MuJoCo NUL-terminates what it writes to `buf`.
+    let m = unsafe { mj_loadXML(name.as_ptr(), vfs.ffi(), buf.as_mut_ptr(), buf.len() as i32) };
+    // SAFETY: `buf` holds a NUL-terminated string (zero-initialised, MuJoCo terminates it).
+    let msg = unsafe { std::ffi::CStr::from_ptr(buf.as_ptr()) }
+        .to_string_lossy()
+        .trim()
+        .to_string();
+    if m.is_null() {
+        return Err(msg);
+    }
+    // SAFETY: `m` was returned by mj_loadXML and is not used afterwards.
+    unsafe { mj_deleteModel(m) };
+    Ok((!msg.is_empty()).then_some(msg))
+}
+
 /// What a geom belongs to.
 #[derive(Debug, Clone, PartialEq, Eq)]
 pub enum GeomOwner {
