@@ -50,6 +50,16 @@ pub fn write_atomic(path: &Path, bytes: &[u8]) -> Result<(), IoError> {
 /// As [`write_atomic`], or the buffer does not match the size.
 pub fn write_png(path: &Path, rgb: &[u8], width: u32, height: u32) -> Result<(), IoError> {
     use image::ImageEncoder;
+    let expected = width as usize * height as usize * 3;
+    if rgb.len() != expected {
+        return Err(IoError {
+            path: path.to_path_buf(),
+            error: std::io::Error::other(format!(
+                "RGB buffer of {} bytes does not match {width}x{height} ({expected} bytes)",
+                rgb.len()
+            )),
+        });
+    }
     let mut out = Vec::new();
     image::codecs::png::PngEncoder::new(&mut out)
         .write_image(rgb, width, height, image::ExtendedColorType::Rgb8)

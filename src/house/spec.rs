@@ -401,28 +401,12 @@ pub struct HouseSpec {
     pub start_pose: Pose,
 }
 
-/// Whether (x, y) lies inside a polygon (even–odd rule; points on an edge may go either way).
-pub fn point_in_polygon(polygon: &[[f64; 2]], x: f64, y: f64) -> bool {
-    let n = polygon.len();
-    let mut inside = false;
-    for i in 0..n {
-        let (p, q) = (polygon[i], polygon[(i + 1) % n]);
-        if (p[1] > y) != (q[1] > y) {
-            let xc = p[0] + (y - p[1]) / (q[1] - p[1]) * (q[0] - p[0]);
-            if x < xc {
-                inside = !inside;
-            }
-        }
-    }
-    inside
-}
-
 impl HouseSpec {
     /// Id of the room whose floor polygon contains (x, y), if any.
     pub fn room_containing(&self, x: f64, y: f64) -> Option<u32> {
         self.rooms
             .iter()
-            .find(|r| point_in_polygon(&r.polygon, x, y))
+            .find(|r| super::geometry::point_in_polygon(&r.polygon, x, y))
             .map(|r| r.id)
     }
 
@@ -447,22 +431,6 @@ impl HouseSpec {
 #[cfg(test)]
 mod tests {
     use super::*;
-
-    #[test]
-    fn point_in_l_shaped_polygon() {
-        let l = [
-            [0.0, 0.0],
-            [4.0, 0.0],
-            [4.0, 2.0],
-            [2.0, 2.0],
-            [2.0, 3.0],
-            [0.0, 3.0],
-        ];
-        assert!(point_in_polygon(&l, 1.0, 2.5));
-        assert!(point_in_polygon(&l, 3.0, 1.0));
-        assert!(!point_in_polygon(&l, 3.0, 2.5));
-        assert!(!point_in_polygon(&l, -0.1, 1.0));
-    }
 
     #[test]
     fn aabb_distance_and_overlap() {

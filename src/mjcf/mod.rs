@@ -15,7 +15,7 @@
 pub mod robot;
 pub mod xml;
 
-use crate::house::geometry::static_boxes;
+use crate::house::geometry::{row_spans, static_boxes};
 use crate::house::{HouseSpec, Part, Pose, Shape};
 use robot::Robot;
 use xml::{num, nums, rgba, Writer};
@@ -77,23 +77,13 @@ pub fn rectangles(polygon: &[[f64; 2]]) -> Vec<[f64; 4]> {
     let mut ys: Vec<f64> = polygon.iter().map(|p| p[1]).collect();
     ys.sort_by(f64::total_cmp);
     ys.dedup_by(|a, b| (*a - *b).abs() < 1e-9);
-    let n = polygon.len();
-    let mut out = Vec::new();
-    for w in ys.windows(2) {
-        let ym = 0.5 * (w[0] + w[1]);
-        let mut xs: Vec<f64> = (0..n)
-            .filter_map(|i| {
-                let (p, q) = (polygon[i], polygon[(i + 1) % n]);
-                let vertical = (p[0] - q[0]).abs() < 1e-9;
-                (vertical && (p[1].min(q[1]) < ym) && (ym < p[1].max(q[1]))).then_some(p[0])
-            })
-            .collect();
-        xs.sort_by(f64::total_cmp);
-        for pair in xs.chunks_exact(2) {
-            out.push([pair[0], w[0], pair[1], w[1]]);
-        }
-    }
-    out
+    ys.windows(2)
+        .flat_map(|w| {
+            row_spans(polygon, 0.5 * (w[0] + w[1]))
+                .into_iter()
+                .map(move |s| [s[0], w[0], s[1], w[1]])
+        })
+        .collect()
 }
 
 fn part_attrs(name: String, p: &Part) -> Vec<(&'static str, String)> {
@@ -365,7 +355,7 @@ pub fn emit(house: &HouseSpec, robot: &Robot, opts: &EmitOptions) -> String {
         }
     }
     let pose = opts.robot_pose.unwrap_or(house.start_pose);
-    robot.write_body(&mut w, pose.x, pose.y, pose.yaw_deg.to_radians());
+    robot.write_body(&mut w, pose.x, pose.y, pose.yaw_deg);
     w.close("worldbody");
     robot.write_actuators(&mut w);
     w.close("mujoco");

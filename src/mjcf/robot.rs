@@ -13,6 +13,7 @@
 //! whose control is the tendon's target rate in rad/s. A position actuator holds the tilt.
 
 use super::xml::{num, nums, rgba, Writer};
+use crate::house::geometry::{euler_quat, yaw_quat};
 use serde::{Deserialize, Serialize};
 use std::collections::BTreeMap;
 use std::path::Path;
@@ -85,33 +86,9 @@ pub struct Robot {
     pub spec: RobotSpec,
 }
 
-type Quat = [f64; 4];
-
-fn quat_mul(a: Quat, b: Quat) -> Quat {
-    [
-        a[0] * b[0] - a[1] * b[1] - a[2] * b[2] - a[3] * b[3],
-        a[0] * b[1] + a[1] * b[0] + a[2] * b[3] - a[3] * b[2],
-        a[0] * b[2] - a[1] * b[3] + a[2] * b[0] + a[3] * b[1],
-        a[0] * b[3] + a[1] * b[2] - a[2] * b[1] + a[3] * b[0],
-    ]
-}
-
-/// URDF roll-pitch-yaw (fixed axes x, y, z) as a quaternion (w, x, y, z).
-fn rpy_quat(rpy: [f64; 3]) -> Quat {
-    let h = |a: f64| (a * 0.5).sin_cos();
-    let (sr, cr) = h(rpy[0]);
-    let (sp, cp) = h(rpy[1]);
-    let (sy, cy) = h(rpy[2]);
-    let qx = [cr, sr, 0.0, 0.0];
-    let qy = [cp, 0.0, sp, 0.0];
-    let qz = [cy, 0.0, 0.0, sy];
-    quat_mul(qz, quat_mul(qy, qx))
-}
-
-/// A yaw rotation about +z as a quaternion.
-pub fn yaw_quat(yaw_rad: f64) -> Quat {
-    let (s, c) = (yaw_rad * 0.5).sin_cos();
-    [c, 0.0, 0.0, s]
+/// URDF roll-pitch-yaw (fixed axes x, then y, then z; radians) as a quaternion (w, x, y, z).
+fn rpy_quat(rpy: [f64; 3]) -> [f64; 4] {
+    euler_quat(rpy.map(f64::to_degrees))
 }
 
 fn geom_attrs(
@@ -322,10 +299,10 @@ impl Robot {
     }
 
     /// Writes the robot's body tree into `<worldbody>`, its base at floor position (x, y) with
-    /// heading `yaw_rad`, and its camera named `robot_camera`.
-    pub fn write_body(&self, w: &mut Writer, x: f64, y: f64, yaw_rad: f64) {
+    /// heading `yaw_deg`, and its camera named `robot_camera`.
+    pub fn write_body(&self, w: &mut Writer, x: f64, y: f64, yaw_deg: f64) {
         let pos = nums(&[x, y, 0.0]);
-        let quat = nums(&yaw_quat(yaw_rad));
+        let quat = nums(&yaw_quat(yaw_deg));
         self.write_link(w, &self.root, vec![("pos", pos), ("quat", quat)], None);
     }
 
