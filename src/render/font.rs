@@ -341,4 +341,23 @@ mod tests {
         draw_text(&mut img, i32::MAX - 2, i32::MIN, "W", INK, 1);
         assert!(!pixels_of(&img, INK).is_empty());
     }
+
+    #[test]
+    #[ignore = "writes /tmp/font_specimen.png for a person to look at"]
+    fn font_specimen_png() {
+        let lines = [
+            " !\"#$%&'()*+,-./0123456789:;<=>?",
+            "@ABCDEFGHIJKLMNOPQRSTUVWXYZ[\\]^_",
+            "`abcdefghijklmnopqrstuvwxyz{|}~",
+            "DiningTable AlarmClock Refrigerator",
+            "w = [0.10, 0.60, 0.30] (safe)",
+        ];
+        let mut img = paper(text_width(lines[3], 3) + 8, 5 * 32 + 8);
+        for (i, line) in lines.iter().enumerate() {
+            let y = 4 + 32 * i as i32;
+            draw_text_with_halo(&mut img, 4, y, line, [30, 30, 30], [255, 200, 0], 3);
+        }
+        let path = std::path::Path::new("/tmp/font_specimen.png");
+        crate::render::save_png_atomic(path, &img).unwrap();
+    }
 }
