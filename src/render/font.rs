@@ -6,7 +6,7 @@
 //! any other character is drawn as `?`. Text is scaled by whole pixels (`scale` = 2 doubles every
 //! pixel) and can carry a 1-pixel halo of another colour so it stays readable on any background.
 //!
-//! The glyphs live in [`SHEET`] as a picture (`#` = ink, `.` = paper) that is parsed at compile
+//! The glyphs live in `SHEET` as a picture (`#` = ink, `.` = paper) that is parsed at compile
 //! time, so a malformed sheet fails the build rather than a run.
 
 use image::RgbImage;

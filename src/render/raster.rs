@@ -49,6 +49,20 @@ pub(crate) fn frame_rect(img: &mut RgbImage, a: Px, b: Px, thickness: f64, colou
     fill_rect(img, [x1 - t, y0 + t], [x1, y1 - t], colour);
 }
 
+/// The x coordinates where the horizontal line at `y` crosses the edges of the closed polygon
+/// `pts` (each edge counted half-open in y, so a vertex on the line is crossed once).
+fn crossings(pts: &[[f64; 2]], y: f64) -> impl Iterator<Item = f64> + '_ {
+    pts.iter().enumerate().filter_map(move |(i, p)| {
+        let q = pts[(i + 1) % pts.len()];
+        ((p[1] <= y) != (q[1] <= y)).then(|| p[0] + (y - p[1]) * (q[0] - p[0]) / (q[1] - p[1]))
+    })
+}
+
+/// Whether `p` lies inside the closed polygon `pts` (even–odd rule), in any coordinates.
+pub(crate) fn polygon_contains(pts: &[[f64; 2]], p: [f64; 2]) -> bool {
+    crossings(pts, p[1]).filter(|&x| p[0] < x).count() % 2 == 1
+}
+
 /// Fills a closed polygon (even–odd rule; the last point joins the first).
 pub(crate) fn fill_polygon(img: &mut RgbImage, pts: &[Px], colour: [u8; 3]) {
     let (w, h) = img.dimensions();
@@ -59,15 +73,8 @@ pub(crate) fn fill_polygon(img: &mut RgbImage, pts: &[Px], colour: [u8; 3]) {
         });
     let mut xs: Vec<f64> = Vec::with_capacity(pts.len());
     for y in centres_in(lo, hi, h) {
-        let yc = f64::from(y) + 0.5;
-        // crossings of the scan line with each edge, half-open in y
         xs.clear();
-        for (i, p) in pts.iter().enumerate() {
-            let q = pts[(i + 1) % pts.len()];
-            if (p[1] <= yc) != (q[1] <= yc) {
-                xs.push(p[0] + (yc - p[1]) * (q[0] - p[0]) / (q[1] - p[1]));
-            }
-        }
+        xs.extend(crossings(pts, f64::from(y) + 0.5));
         xs.sort_by(f64::total_cmp);
         for span in xs.chunks_exact(2) {
             for x in centres_in(span[0], span[1], w) {
@@ -75,6 +82,14 @@ pub(crate) fn fill_polygon(img: &mut RgbImage, pts: &[Px], colour: [u8; 3]) {
             }
         }
     }
+}
+
+/// Fills the rectangle `a`–`b` with `fill` inside a 1-pixel `rim`.
+pub(crate) fn fill_rect_rimmed(img: &mut RgbImage, a: Px, b: Px, fill: [u8; 3], rim: [u8; 3]) {
+    fill_rect(img, a, b, rim);
+    let (x0, x1) = (a[0].min(b[0]), a[0].max(b[0]));
+    let (y0, y1) = (a[1].min(b[1]), a[1].max(b[1]));
+    fill_rect(img, [x0 + 1.0, y0 + 1.0], [x1 - 1.0, y1 - 1.0], fill);
 }
 
 /// Paints every pixel whose centre lies within `half_width` of the segment `a`–`b` (a thick
@@ -191,6 +206,35 @@ mod tests {
         assert_eq!(img.get_pixel(6, 6).0, [0, 0, 0]);
         assert_eq!(img.get_pixel(6, 1).0, INK);
         assert_eq!(img.get_pixel(1, 6).0, INK);
+    }
+
+    #[test]
+    fn containment_agrees_with_filling() {
+        let l = [
+            [0.0, 0.0],
+            [8.0, 0.0],
+            [8.0, 4.0],
+            [4.0, 4.0],
+            [4.0, 8.0],
+            [0.0, 8.0],
+        ];
+        let mut img = blank(8, 8);
+        fill_polygon(&mut img, &l, INK);
+        for (x, y, px) in img.enumerate_pixels() {
+            let centre = [f64::from(x) + 0.5, f64::from(y) + 0.5];
+            assert_eq!(polygon_contains(&l, centre), px.0 == INK, "at {centre:?}");
+        }
+        assert!(!polygon_contains(&[], [0.0, 0.0]));
+    }
+
+    #[test]
+    fn rimmed_rect_has_a_one_pixel_rim() {
+        let mut img = blank(6, 6);
+        fill_rect_rimmed(&mut img, [1.0, 1.0], [5.0, 5.0], INK, [1, 1, 1]);
+        assert_eq!(inked(&img), [(2, 2), (3, 2), (2, 3), (3, 3)]);
+        assert_eq!(img.get_pixel(1, 1).0, [1, 1, 1]);
+        assert_eq!(img.get_pixel(4, 3).0, [1, 1, 1]);
+        assert_eq!(img.get_pixel(5, 5).0, [0, 0, 0]);
     }
 
     #[test]

@@ -102,10 +102,12 @@ impl Default for TopDownColours {
 impl TopDownColours {
     /// Floor tint of a room type.
     pub fn room(&self, room_type: RoomType) -> [u8; 3] {
-        let index = RoomType::ALL
-            .iter()
-            .position(|&t| t == room_type)
-            .unwrap_or(0);
+        let index = match room_type {
+            RoomType::Kitchen => 0,
+            RoomType::LivingRoom => 1,
+            RoomType::Bedroom => 2,
+            RoomType::Bathroom => 3,
+        };
         self.rooms[index]
     }
 }
@@ -392,12 +394,7 @@ fn overlay_colour(overlays: &[Trajectory], i: usize) -> [u8; 3] {
 
 /// Footprint area of an object's AABB in m² (0 when degenerate or not finite).
 fn footprint_area(o: &ObjectSpec) -> f64 {
-    let a = (o.aabb.max[0] - o.aabb.min[0]) * (o.aabb.max[1] - o.aabb.min[1]);
-    if a.is_finite() {
-        a.max(0.0)
-    } else {
-        0.0
-    }
+    finite_or_zero((o.aabb.max[0] - o.aabb.min[0]) * (o.aabb.max[1] - o.aabb.min[1])).max(0.0)
 }
 
 /// The house's objects, largest footprint first (ties keep the house's order).
@@ -411,6 +408,9 @@ fn objects_by_size(house: &HouseSpec) -> Vec<&ObjectSpec> {
 fn is_target(o: &ObjectSpec, style: &TopDownStyle) -> bool {
     style.targets.iter().any(|t| *t == o.category || *t == o.id)
 }
+
+/// How much darker than its fill a footprint's (or legend swatch's) rim is.
+const RIM_SHADE: f64 = 0.65;
 
 /// Smallest side of a drawn object footprint in pixels, so tiny objects stay visible.
 const MIN_OBJECT_PX: f64 = 3.0;
@@ -441,13 +441,7 @@ fn draw_objects(
         let [a, b] = object_rect(frame, o);
         let fill = category_colour(&o.category);
         if b[0] - a[0] >= 5.0 && b[1] - a[1] >= 5.0 {
-            raster::fill_rect(img, a, b, raster::shade(fill, 0.65));
-            raster::fill_rect(
-                img,
-                [a[0] + 1.0, a[1] + 1.0],
-                [b[0] - 1.0, b[1] - 1.0],
-                fill,
-            );
+            raster::fill_rect_rimmed(img, a, b, fill, raster::shade(fill, RIM_SHADE));
         } else {
             raster::fill_rect(img, a, b, fill);
         }
@@ -496,10 +490,9 @@ struct Label {
 
 /// Places a label per object: targets first and always, then the others largest first. A label
 /// goes on its footprint when it fits there (overhanging by at most a character a side), else
-/// above, below, right or left of it, at the
-/// first of these places whose box (halo and a small gap included) overlaps no label placed
-/// before; a non-target label with no free place is skipped, a target's takes its first place.
-/// Names longer than the footprint's width plus two characters (and more than eight characters)
+/// above, below, right or left of it, at the first of these places whose box (halo and a small
+/// gap included) overlaps no label placed before; a non-target label with no free place is
+/// skipped, a target's takes its first place. Names longer than the footprint's width plus two characters (and more than eight characters)
 /// are abbreviated.
 fn place_labels(frame: &MapFrame, objects: &[&ObjectSpec], style: &TopDownStyle) -> Vec<Label> {
     let scale = style.label_scale;
@@ -537,6 +530,7 @@ fn place_labels(frame: &MapFrame, objects: &[&ObjectSpec], style: &TopDownStyle)
             .then_some(inside)
             .into_iter()
             .chain(beside)
+            .filter(|p| p[0].is_finite() && p[1].is_finite())
             .filter_map(|[x, y]| {
                 let (x, y) = (x.round() as i64, y.round() as i64);
                 let bx = [
@@ -721,27 +715,12 @@ fn door_side(house: &HouseSpec, wall: &Wall, line: &WallLine, s: f64) -> f64 {
             continue;
         };
         for side in [1.0, -1.0] {
-            if point_in_polygon(line.at(s, side * probe), &room.polygon) {
+            if raster::polygon_contains(&room.polygon, line.at(s, side * probe)) {
                 return side;
             }
         }
     }
     1.0
-}
-
-/// Even–odd point-in-polygon test.
-fn point_in_polygon(p: [f64; 2], poly: &[[f64; 2]]) -> bool {
-    let mut inside = false;
-    for (i, a) in poly.iter().enumerate() {
-        let b = poly[(i + 1) % poly.len()];
-        if (a[1] <= p[1]) != (b[1] <= p[1]) {
-            let x = a[0] + (p[1] - a[1]) * (b[0] - a[0]) / (b[1] - a[1]);
-            if p[0] < x {
-                inside = !inside;
-            }
-        }
-    }
-    inside
 }
 
 /// A door from `s0` (the hinge) to `s1` along the wall: the open leaf at right angles to the
@@ -1000,8 +979,13 @@ fn draw_legend(
         let mid = [x + 0.5 * s, y + 0.5 * s];
         match e.swatch {
             Swatch::Fill(c) => {
-                raster::fill_rect(img, [x, y], [x + s, y + s], raster::shade(c, 0.7));
-                raster::fill_rect(img, [x + 1.0, y + 1.0], [x + s - 1.0, y + s - 1.0], c);
+                raster::fill_rect_rimmed(
+                    img,
+                    [x, y],
+                    [x + s, y + s],
+                    c,
+                    raster::shade(c, RIM_SHADE),
+                );
             }
             Swatch::Line(c) => {
                 let (a, b) = ([x + 1.0, mid[1]], [x + s - 1.0, mid[1]]);
@@ -1358,6 +1342,33 @@ mod tests {
         assert_ne!(trajectory_colour(0), trajectory_colour(1));
         assert_eq!(at(&img, &frame, [2.0, 0.5]), trajectory_colour(0));
         assert_eq!(at(&img, &frame, [2.0, 2.5]), trajectory_colour(1));
+    }
+
+    #[test]
+    fn label_scale_zero_hides_labels_and_legend_and_mark_scale_grows_marks() {
+        let h = one_room();
+        let t = Trajectory {
+            label: "ours".to_string(),
+            poses: vec![[0.5, 2.5, 0.0], [3.5, 2.5, 0.0]],
+            collisions: vec![[3.0, 0.7]],
+            ..Trajectory::default()
+        };
+        let style = TopDownStyle {
+            labels: true,
+            label_scale: 0,
+            mark_scale: 2.0,
+            ..plain_style()
+        };
+        let frame = MapFrame::new(&h, &style);
+        let img = render_topdown(&h, std::slice::from_ref(&t), &style);
+        assert_eq!(img.height(), frame.map_height_px());
+        assert!(!img.pixels().any(|p| p.0 == style.colours.text));
+        // the cross at pixel (142, 114) now reaches 6 px along each diagonal
+        let red = style.colours.collision;
+        assert_eq!(img.get_pixel(142 + 6, 114 + 6).0, red);
+        assert_eq!(img.get_pixel(142 - 6, 114 + 6).0, red);
+        let thin = render_topdown(&h, std::slice::from_ref(&t), &plain_style());
+        assert_ne!(thin.get_pixel(142 + 6, 114 + 6).0, red);
     }
 
     #[test]
