@@ -9,13 +9,25 @@ use promptnav::sim::World;
 use std::time::Instant;
 
 fn main() {
-    let n: usize = std::env::args().nth(1).and_then(|s| s.parse().ok()).unwrap_or(120);
+    let n: usize = std::env::args()
+        .nth(1)
+        .and_then(|s| s.parse().ok())
+        .unwrap_or(120);
     let mut h = fixture::two_rooms();
     for i in 0..n {
         let x = 0.4 + (i % 15) as f64 * 0.5;
         let y = 0.3 + (i / 15 % 5) as f64 * 0.5;
         let c = [(i % 7) as f32 / 7.0, 0.5, 0.3, 1.0];
-        fixture::with_box(&mut h, "Vase", 1, x, y, 0.0, [0.05, 0.05, 0.1 + 0.02 * (i % 5) as f64], c);
+        fixture::with_box(
+            &mut h,
+            "Vase",
+            1,
+            x,
+            y,
+            0.0,
+            [0.05, 0.05, 0.1 + 0.02 * (i % 5) as f64],
+            c,
+        );
     }
     let robot = Robot::builtin();
     let xml = emit(&h, &robot, &EmitOptions::default());

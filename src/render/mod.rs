@@ -1,8 +1,14 @@
-//! Rendering: EGL offscreen cameras (RGB, depth, segmentation) over a compiled world, render
-//! jobs, and frame encodings.
+//! Rendering: EGL offscreen cameras (RGB, depth, segmentation) over a compiled world and render
+//! jobs (behind the `mujoco` feature); top-down maps of houses with the bitmap font they use,
+//! and frame encodings (pure Rust, always built).
 
 #[cfg(feature = "mujoco")]
 pub mod camera;
+pub mod font;
 pub mod frames;
 #[cfg(feature = "mujoco")]
 pub mod job;
+mod raster;
+pub mod topdown;
+
+pub use topdown::{render_topdown, MapFrame, TopDownColours, TopDownStyle, Trajectory};
