@@ -7,6 +7,7 @@
 
 #[cfg(feature = "mujoco")]
 pub mod cli;
+pub mod env;
 pub mod house;
 pub mod io;
 pub mod mjcf;

@@ -265,8 +265,8 @@ impl Robot {
                     j.name
                 )));
             }
-            for k in 0..3 {
-                cam[k] += j.origin.xyz[k];
+            for (c, o) in cam.iter_mut().zip(j.origin.xyz.0) {
+                *c += o;
             }
             link = j.parent.link.as_str();
         }

@@ -1,6 +1,9 @@
 //! Navigation tasks: objectives and weights (ObjectNav, FleeNav).
 
+pub mod action;
+pub mod metrics;
 pub mod terms;
 pub mod weights;
 
+pub use action::Action;
 pub use weights::{Objective, TaskKind, Weights, WeightsError};
