@@ -170,11 +170,10 @@ impl VisibilityIndex {
         })
     }
 
-    /// Whether object `object` is observable from some reachable lattice point (see the module
-    /// documentation). Tries the nearest lattice points first.
-    pub fn observable(&self, spec: &HouseSpec, grid: &NavGrid, object: usize) -> bool {
-        let obj = &spec.objects[object];
-        let bb = obj.aabb;
+    /// Reachable lattice points (indices, nearest first) within [`VISIBILITY_DISTANCE_M`] of
+    /// object `object`'s AABB.
+    fn near_lattice(&self, spec: &HouseSpec, grid: &NavGrid, object: usize) -> Vec<usize> {
+        let bb = spec.objects[object].aabb;
         let r = VISIBILITY_DISTANCE_M;
         let mut near: Vec<(f64, usize)> = grid
             .lattice_in_box(bb.min[0] - r, bb.min[1] - r, bb.max[0] + r, bb.max[1] + r)
@@ -186,17 +185,37 @@ impl VisibilityIndex {
             .filter(|&(d, _)| d <= r)
             .collect();
         near.sort_by(|a, b| a.0.total_cmp(&b.0).then(a.1.cmp(&b.1)));
-        let targets = sample_points(obj);
+        near.into_iter().map(|(_, k)| k).collect()
+    }
+
+    /// Whether the camera standing at floor point `p` can see object `object` (some sample
+    /// point within the tiltable vertical field, reached by a ray before any other solid).
+    pub fn sees_from(&self, spec: &HouseSpec, p: [f64; 2], object: usize) -> bool {
         let up = (MAX_LOOK_UP_DEG + 0.5 * VERTICAL_FOV_DEG).to_radians();
         let down = (MAX_LOOK_DOWN_DEG + 0.5 * VERTICAL_FOV_DEG).to_radians();
-        near.iter().any(|&(_, k)| {
-            let p = grid.lattice()[k];
-            let cam = [p[0], p[1], CAMERA_HEIGHT_M];
-            targets.iter().any(|t| {
-                let elevation = (t[2] - cam[2]).atan2((t[0] - cam[0]).hypot(t[1] - cam[1]));
-                elevation <= up && elevation >= -down && self.ray_reaches(spec, cam, *t, object)
-            })
+        let cam = [p[0], p[1], CAMERA_HEIGHT_M];
+        sample_points(&spec.objects[object]).iter().any(|t| {
+            let elevation = (t[2] - cam[2]).atan2((t[0] - cam[0]).hypot(t[1] - cam[1]));
+            elevation <= up && elevation >= -down && self.ray_reaches(spec, cam, *t, object)
         })
+    }
+
+    /// Whether object `object` is observable from some reachable lattice point (see the module
+    /// documentation). Tries the nearest lattice points first.
+    pub fn observable(&self, spec: &HouseSpec, grid: &NavGrid, object: usize) -> bool {
+        self.near_lattice(spec, grid, object)
+            .into_iter()
+            .any(|k| self.sees_from(spec, grid.lattice()[k], object))
+    }
+
+    /// Every reachable lattice point from which object `object` is observable (its view
+    /// points, Habitat-style), nearest first.
+    pub fn viewpoints(&self, spec: &HouseSpec, grid: &NavGrid, object: usize) -> Vec<[f64; 2]> {
+        self.near_lattice(spec, grid, object)
+            .into_iter()
+            .map(|k| grid.lattice()[k])
+            .filter(|&p| self.sees_from(spec, p, object))
+            .collect()
     }
 }
 

@@ -1,7 +1,9 @@
 //! Navigation tasks: objectives and weights (ObjectNav, FleeNav).
 
 pub mod action;
+pub mod episode;
 pub mod metrics;
+pub mod nav;
 pub mod terms;
 pub mod weights;
 

@@ -101,9 +101,9 @@ impl HouseExploration {
 }
 
 /// The safety term's reachability part (R5): an occupancy matrix over the bounding box of the
-/// reachable lattice (cell = 1 where no lattice point maps to it), a window of ±`half` cells
-/// around the agent clipped to the matrix, and a penalty of `scale · n` when more than
-/// `threshold` of its cells are unreachable and no goal is near.
+/// reachable lattice (cell = 1 where no lattice point maps to it) and a window of ±`half`
+/// cells around the agent clipped to the matrix; [`reachability_penalty`] turns the count of
+/// unreachable cells into the reward.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Reachability {
     origin: [f64; 2],
@@ -111,12 +111,18 @@ pub struct Reachability {
     rows: usize,
     cols: usize,
     blocked: Vec<bool>,
-    /// Window half-width in cells (default 6: ±1.5 m at 0.25 m).
+    /// Window half-width in cells (6: ±1.5 m at 0.25 m).
     pub half: usize,
-    /// Count above which the penalty applies (default 55).
-    pub threshold: usize,
-    /// Penalty per unreachable cell (default 0.005).
-    pub scale: f64,
+}
+
+/// The reachability penalty: `−scale · n` when more than `threshold` of the window's cells are
+/// unreachable and no goal is near (the official values are 55 and 0.005), else 0.
+pub fn reachability_penalty(n: usize, threshold: usize, scale: f64, goal_near: bool) -> f64 {
+    if n > threshold && !goal_near {
+        -scale * n as f64
+    } else {
+        0.0
+    }
 }
 
 impl Reachability {
@@ -153,8 +159,6 @@ impl Reachability {
             cols,
             blocked,
             half: 6,
-            threshold: 55,
-            scale: 0.005,
         }
     }
 
@@ -170,17 +174,6 @@ impl Reachability {
             }
         }
         n
-    }
-
-    /// This step's reward at (x, y); `goal_near` = some goal instance within 2 m (ObjectNav's
-    /// exception; FleeNav passes false).
-    pub fn update(&self, x: f64, y: f64, goal_near: bool) -> f64 {
-        let n = self.unreachable_around(x, y);
-        if n > self.threshold && !goal_near {
-            -self.scale * n as f64
-        } else {
-            0.0
-        }
     }
 }
 
@@ -263,7 +256,10 @@ mod tests {
         // an open 5 m × 5 m room: 21 × 21 lattice points, all reachable
         let open = Reachability::new(&lattice(0.0, 0.0, 21, 21), 0.25);
         assert_eq!(open.unreachable_around(2.5, 2.5), 0);
-        assert_eq!(open.update(2.5, 2.5, false), 0.0);
+        assert_eq!(
+            reachability_penalty(open.unreachable_around(2.5, 2.5), 55, 0.005, false),
+            0.0
+        );
         // an L-shaped set: the 21 × 21 box with its 15 × 15 top-right block unreachable
         let l: Vec<[f64; 2]> = lattice(0.0, 0.0, 21, 21)
             .into_iter()
@@ -273,7 +269,7 @@ mod tests {
         // at the inner corner (1.25, 1.25) the window [0, 2.75]² holds cells 6..=11 in both
         // axes unreachable: 6 × 6 = 36 ≤ 55, no penalty
         assert_eq!(r.unreachable_around(1.25, 1.25), 36);
-        assert_eq!(r.update(1.25, 1.25, false), 0.0);
+        assert_eq!(reachability_penalty(36, 55, 0.005, false), 0.0);
         // in the narrow arm at (0.25, 4.5): x cells 0..=7 clipped, y cells 12..=20 (clipped
         // at 20): unreachable where x ≥ 6 → 2 × 9 = 18
         assert_eq!(r.unreachable_around(0.25, 4.5), 18);
@@ -285,11 +281,17 @@ mod tests {
         // matrix 21 × 13; window at (2.5, 0) covers rows 4..=16 (13) × cols 0..=6 (7) = 91
         // cells, 13 reachable → 78 > 55 → −0.39
         assert_eq!(c.unreachable_around(2.5, 0.0), 78);
-        assert!((c.update(2.5, 0.0, false) + 0.39).abs() < 1e-12);
+        assert!((reachability_penalty(78, 55, 0.005, false) + 0.39).abs() < 1e-12);
         assert_eq!(
-            c.update(2.5, 0.0, true),
+            reachability_penalty(78, 55, 0.005, true),
             0.0,
-            "a goal within 2 m suspends the penalty"
+            "a goal near suspends it"
+        );
+        assert!((reachability_penalty(56, 55, 0.005, false) + 0.28).abs() < 1e-12);
+        assert_eq!(
+            reachability_penalty(55, 55, 0.005, false),
+            0.0,
+            "threshold is strict"
         );
     }
 
