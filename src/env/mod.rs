@@ -3,6 +3,11 @@
 //! reward, `terminated` / `truncated` kept apart (PPO bootstraps on truncation), and `info`.
 //! Scalarisation `r = Σ ŵ_k r_k + success_reward` lives in exactly one function, [`scalarize`].
 
+#[cfg(feature = "mujoco")]
+pub mod bank;
+#[cfg(feature = "mujoco")]
+pub mod nav;
+
 use crate::task::{TaskKind, Weights};
 use serde::{Deserialize, Serialize};
 use std::collections::BTreeMap;

@@ -2,6 +2,7 @@
 
 mod actions;
 mod cli_render;
+mod env;
 mod mjcf;
 mod physics;
 mod rendering;

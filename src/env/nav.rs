@@ -1,0 +1,351 @@
+//! `NavEnv`: ObjectNav / FleeNav in MuJoCo. Each step carries out the action physically
+//! (`sim::execute`), renders the RGB observation, finds the visible objects, and hands all of
+//! it to the pure task state machine (`task::nav::NavTask`) for the sub-rewards.
+//!
+//! Visibility (R16) — success and object exploration: an object is visible when it has ≥ 1
+//! pixel in a segmentation render of the current view **and** its AABB is within 1.0 m (x–y)
+//! of the robot's vertical axis. Since only objects that near can count, the segmentation
+//! render is skipped when no object is within 1.0 m (exact, and most steps in open space).
+//! This lives here, not in `sim`, because it needs the renderer.
+
+use super::bank::{BankError, HouseBank, LoadedHouse};
+use super::{scalarize, Env, EnvError, Info, Obs, Step};
+use crate::house::visibility::VISIBILITY_DISTANCE_M;
+use crate::house::Pose;
+use crate::render::camera::{Renderer, View};
+use crate::sim::{execute, ActionParams, GeomOwner, Mode};
+use crate::task::episode::Episode;
+use crate::task::nav::{EpisodeMetrics, NavTask, StepInput, TaskConfig};
+use crate::task::{Action, TaskKind, Weights};
+use mujoco_rs::prelude::{MjData, MjModel};
+use serde::{Deserialize, Serialize};
+use std::sync::Arc;
+
+/// Env settings.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct EnvConfig {
+    /// Observation width (pixels). Default 224.
+    pub width: u32,
+    /// Observation height (pixels). Default 224.
+    pub height: u32,
+    /// How actions are carried out. Default dynamic.
+    pub mode: Mode,
+    /// Action sizes and controller limits.
+    pub actions: ActionParams,
+    /// Reward constants.
+    pub task: TaskConfig,
+}
+
+impl Default for EnvConfig {
+    fn default() -> Self {
+        EnvConfig {
+            width: 224,
+            height: 224,
+            mode: Mode::Dynamic,
+            actions: ActionParams::default(),
+            task: TaskConfig::default(),
+        }
+    }
+}
+
+struct Slot {
+    house: Arc<LoadedHouse>,
+    data: MjData<Arc<MjModel>>,
+    renderer: Renderer,
+}
+
+/// The navigation env (see the module doc). One per thread: it owns an EGL context.
+pub struct NavEnv {
+    bank: HouseBank,
+    task: TaskKind,
+    cfg: EnvConfig,
+    weights: Weights,
+    slot: Option<Slot>,
+    state: Option<NavTask>,
+    target: Option<usize>,
+    seg: Vec<i32>,
+    trajectory: Vec<[f64; 4]>,
+    collision_points: Vec<[f64; 2]>,
+    actions: Vec<u8>,
+}
+
+impl std::fmt::Debug for NavEnv {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        write!(
+            f,
+            "NavEnv({}, {}x{})",
+            self.task.name(),
+            self.cfg.width,
+            self.cfg.height
+        )
+    }
+}
+
+fn bank_err(episode: &Episode, e: BankError) -> EnvError {
+    EnvError::BadEpisode {
+        episode: episode.id.clone(),
+        why: e.to_string(),
+    }
+}
+
+impl NavEnv {
+    /// A new env over the houses of `bank`, with uniform weights until `set_weights`.
+    pub fn new(bank: HouseBank, task: TaskKind, cfg: EnvConfig) -> NavEnv {
+        NavEnv {
+            bank,
+            task,
+            cfg,
+            weights: Weights::uniform(task),
+            slot: None,
+            state: None,
+            target: None,
+            seg: Vec::new(),
+            trajectory: Vec::new(),
+            collision_points: Vec::new(),
+            actions: Vec::new(),
+        }
+    }
+
+    /// The env settings.
+    pub fn config(&self) -> &EnvConfig {
+        &self.cfg
+    }
+
+    fn slot(&self) -> Result<&Slot, EnvError> {
+        self.slot.as_ref().ok_or(EnvError::NeedsReset)
+    }
+
+    /// The robot's pose.
+    ///
+    /// # Errors
+    /// Before the first reset.
+    pub fn pose(&self) -> Result<Pose, EnvError> {
+        let s = self.slot()?;
+        Ok(s.house.world.pose(&s.data))
+    }
+
+    /// The current house (after a reset).
+    pub fn house(&self) -> Option<&Arc<LoadedHouse>> {
+        self.slot.as_ref().map(|s| &s.house)
+    }
+
+    /// The episode's task state (after a reset).
+    pub fn task_state(&self) -> Option<&NavTask> {
+        self.state.as_ref()
+    }
+
+    /// Metrics of the current episode so far.
+    pub fn metrics(&self) -> Option<EpisodeMetrics> {
+        Some(self.state.as_ref()?.metrics(&self.slot.as_ref()?.house.ctx))
+    }
+
+    /// Poses (x, y, yaw_deg, pitch_deg) since the reset, the start included.
+    pub fn trajectory(&self) -> &[[f64; 4]] {
+        &self.trajectory
+    }
+
+    /// Where collisions happened this episode.
+    pub fn collision_points(&self) -> &[[f64; 2]] {
+        &self.collision_points
+    }
+
+    /// Action indices taken this episode.
+    pub fn actions_taken(&self) -> &[u8] {
+        &self.actions
+    }
+
+    /// Objects visible now (R16; see the module doc), as object indices.
+    ///
+    /// # Errors
+    /// Before the first reset, or a rendering failure.
+    pub fn visible_objects(&mut self) -> Result<Vec<usize>, EnvError> {
+        let slot = self.slot.as_mut().ok_or(EnvError::NeedsReset)?;
+        let w = &slot.house.world;
+        let p = w.pose(&slot.data);
+        let near: Vec<usize> = w
+            .house
+            .objects
+            .iter()
+            .enumerate()
+            .filter(|(_, o)| o.aabb.xy_distance(p.x, p.y) <= VISIBILITY_DISTANCE_M)
+            .map(|(i, _)| i)
+            .collect();
+        if near.is_empty() {
+            return Ok(near);
+        }
+        slot.renderer
+            .segmentation(&mut slot.data, View::Robot, &mut self.seg)
+            .map_err(|e| EnvError::Render(e.to_string()))?;
+        let mut seen = vec![false; w.house.objects.len()];
+        for &g in &self.seg {
+            if let Some(GeomOwner::Object(i)) =
+                usize::try_from(g).ok().and_then(|g| w.geom_owner.get(g))
+            {
+                seen[*i] = true;
+            }
+        }
+        Ok(near.into_iter().filter(|&i| seen[i]).collect())
+    }
+
+    fn observe(&mut self) -> Result<Obs, EnvError> {
+        let slot = self.slot.as_mut().ok_or(EnvError::NeedsReset)?;
+        let rgb = slot
+            .renderer
+            .rgb(&mut slot.data, View::Robot)
+            .map_err(|e| EnvError::Render(e.to_string()))?
+            .to_vec();
+        Ok(Obs {
+            rgb,
+            width: self.cfg.width as usize,
+            height: self.cfg.height as usize,
+            target: self.target,
+        })
+    }
+
+    fn record_pose(&mut self) -> Result<Pose, EnvError> {
+        let p = self.pose()?;
+        self.trajectory.push([p.x, p.y, p.yaw_deg, p.pitch_deg]);
+        Ok(p)
+    }
+}
+
+impl Env for NavEnv {
+    type Episode = Episode;
+
+    fn task(&self) -> TaskKind {
+        self.task
+    }
+
+    fn set_weights(&mut self, weights: Weights) -> Result<(), EnvError> {
+        if weights.task() != self.task {
+            return Err(EnvError::WrongTask {
+                expected: self.task.name(),
+                got: weights.task().name(),
+            });
+        }
+        self.weights = weights;
+        Ok(())
+    }
+
+    fn reset(&mut self, episode: &Episode, _seed: u64) -> Result<(Obs, Info), EnvError> {
+        if episode.task != self.task {
+            return Err(EnvError::BadEpisode {
+                episode: episode.id.clone(),
+                why: format!(
+                    "is a {} episode, this env runs {}",
+                    episode.task.name(),
+                    self.task.name()
+                ),
+            });
+        }
+        let same_house = self
+            .slot
+            .as_ref()
+            .is_some_and(|s| s.house.ctx.spec.id == episode.house);
+        if !same_house {
+            let house = self
+                .bank
+                .get(&episode.house)
+                .map_err(|e| bank_err(episode, e))?;
+            let renderer = Renderer::new(&house.world.model, self.cfg.width, self.cfg.height)
+                .map_err(|e| EnvError::Render(e.to_string()))?;
+            let data = house.world.make_data();
+            self.slot = Some(Slot {
+                house,
+                data,
+                renderer,
+            });
+        }
+        let slot = self.slot.as_mut().ok_or(EnvError::NeedsReset)?;
+        slot.house.world.set_pose(&mut slot.data, episode.start);
+        self.target = episode.target_index();
+        self.trajectory.clear();
+        self.collision_points.clear();
+        self.actions.clear();
+        self.state = None;
+        let visible = self.visible_objects()?;
+        let house = self.slot()?.house.clone();
+        let state = NavTask::reset(&house.ctx, episode, self.cfg.task, &visible).map_err(|e| {
+            EnvError::BadEpisode {
+                episode: episode.id.clone(),
+                why: e.to_string(),
+            }
+        })?;
+        self.state = Some(state);
+        self.record_pose()?;
+        let obs = self.observe()?;
+        let info = Info {
+            weights: self.weights.as_slice().to_vec(),
+            action_success: true,
+            ..Info::default()
+        };
+        Ok((obs, info))
+    }
+
+    fn step(&mut self, action: Action) -> Result<Step, EnvError> {
+        if self.state.as_ref().is_none_or(|s| s.done()) {
+            return Err(EnvError::NeedsReset);
+        }
+        let (mode, params) = (self.cfg.mode, self.cfg.actions);
+        let outcome = {
+            let slot = self.slot.as_mut().ok_or(EnvError::NeedsReset)?;
+            execute(&slot.house.world, &mut slot.data, action, mode, &params)
+        };
+        let pose = self.record_pose()?;
+        self.actions.push(action.index() as u8);
+        if outcome.collided {
+            self.collision_points.push([pose.x, pose.y]);
+        }
+        let visible = self.visible_objects()?;
+        let house = self.slot()?.house.clone();
+        let state = self.state.as_mut().ok_or(EnvError::NeedsReset)?;
+        let out = state.step(
+            &house.ctx,
+            &StepInput {
+                action,
+                pose,
+                moved_m: outcome.moved_m,
+                collided: outcome.collided,
+                action_success: outcome.success,
+                visible: &visible,
+            },
+        );
+        let mut truncated = out.truncated;
+        if outcome.warning {
+            state.truncate();
+            truncated = true;
+        }
+        let reward = scalarize(&self.weights, &out.sub_rewards, out.success_reward);
+        let mut info = Info {
+            weights: self.weights.as_slice().to_vec(),
+            collided: outcome.collided,
+            action_success: outcome.success,
+            sim_warning: outcome.warning,
+            success: out.success,
+            ..Info::default()
+        };
+        for (o, v) in self.task.objectives().iter().zip(&out.sub_rewards.0) {
+            info.terms.insert(o.name().to_string(), *v);
+        }
+        info.terms
+            .insert("safety_reachability".into(), out.safety_parts[0]);
+        info.terms
+            .insert("safety_collision".into(), out.safety_parts[1]);
+        info.terms
+            .insert("success_reward".into(), out.success_reward);
+        info.terms.insert("reward".into(), reward);
+        info.terms
+            .insert("visible_objects".into(), visible.len() as f64);
+        let obs = self.observe()?;
+        Ok(Step {
+            obs,
+            sub_rewards: out.sub_rewards,
+            success_reward: out.success_reward,
+            reward,
+            terminated: out.terminated,
+            truncated,
+            info,
+        })
+    }
+}

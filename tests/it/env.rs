@@ -1,0 +1,196 @@
+//! The navigation env on hand-made rooms: success only when the target is visible within 1 m,
+//! collisions cost safety, the scalar reward is exactly w·terms + success, determinism and the
+//! env-checker contract.
+
+use promptnav::env::bank::HouseBank;
+use promptnav::env::nav::{EnvConfig, NavEnv};
+use promptnav::env::{Env, EnvError};
+use promptnav::house::{fixture, Pose};
+use promptnav::mjcf::robot::Robot;
+use promptnav::task::episode::{Episode, EPISODE_SCHEMA_VERSION};
+use promptnav::task::{Action, TaskKind, Weights};
+
+/// Two rooms; a mug in room 1 at (3.2, 1.5) and a vase in room 2 right behind the wall x = 4.
+fn bank() -> HouseBank {
+    let mut h = fixture::two_rooms();
+    fixture::with_box(
+        &mut h,
+        "Mug",
+        1,
+        3.2,
+        1.5,
+        0.0,
+        [0.08, 0.08, 0.45],
+        [0.9, 0.9, 0.2, 1.0],
+    );
+    fixture::with_box(
+        &mut h,
+        "Vase",
+        2,
+        4.3,
+        0.5,
+        0.0,
+        [0.08, 0.08, 0.6],
+        [0.9, 0.1, 0.1, 1.0],
+    );
+    HouseBank::from_specs(vec![h], Robot::builtin()).unwrap()
+}
+
+fn episode(target: &str, goal: &str, x: f64, y: f64, yaw: f64) -> Episode {
+    Episode {
+        schema_version: EPISODE_SCHEMA_VERSION,
+        id: format!("ep-{target}"),
+        task: TaskKind::ObjectNav,
+        house: "fixture-two-rooms".into(),
+        start: Pose {
+            x,
+            y,
+            yaw_deg: yaw,
+            pitch_deg: 30.0,
+        },
+        target: Some(target.into()),
+        goal_ids: vec![goal.into()],
+        shortest_path_l2: 0.0,
+        shortest_path_geodesic: None,
+    }
+}
+
+fn env() -> NavEnv {
+    let cfg = EnvConfig {
+        width: 96,
+        height: 96,
+        ..EnvConfig::default()
+    };
+    NavEnv::new(bank(), TaskKind::ObjectNav, cfg)
+}
+
+#[test]
+fn end_facing_the_target_within_one_metre_succeeds() {
+    let mut e = env();
+    let (obs, _) = e
+        .reset(&episode("Mug", "obj_0000", 2.5, 1.5, 0.0), 0)
+        .unwrap();
+    assert_eq!(obs.target, Some(10), "Mug is goal index 10");
+    let s = e.step(Action::End).unwrap();
+    assert!(s.terminated && s.info.success, "{:?}", s.info);
+    assert_eq!(s.success_reward, 10.0);
+    // facing away from it: not in frame, so not visible
+    e.reset(&episode("Mug", "obj_0000", 2.5, 1.5, 180.0), 0)
+        .unwrap();
+    let s = e.step(Action::End).unwrap();
+    assert!(s.terminated && !s.info.success);
+    // too far (1.6 m to its AABB): in frame but beyond the visibility distance
+    e.reset(&episode("Mug", "obj_0000", 1.5, 1.5, 0.0), 0)
+        .unwrap();
+    assert!(!e.step(Action::End).unwrap().info.success);
+}
+
+#[test]
+fn end_with_the_target_behind_a_wall_fails() {
+    let mut e = env();
+    // 0.6 m from the vase's AABB, facing it, but the wall x = 4 is in between
+    e.reset(&episode("Vase", "obj_0001", 3.6, 0.5, 0.0), 0)
+        .unwrap();
+    let s = e.step(Action::End).unwrap();
+    assert!(s.terminated && !s.info.success, "{:?}", s.info);
+}
+
+#[test]
+fn driving_into_a_wall_costs_the_collision_penalty() {
+    let mut e = env();
+    e.reset(&episode("Mug", "obj_0000", 1.0, 0.35, -90.0), 0)
+        .unwrap();
+    let s = e.step(Action::MoveAhead).unwrap();
+    assert!(s.info.collided && !s.info.action_success, "{:?}", s.info);
+    assert!((s.info.terms["safety_collision"] + 0.1).abs() < 1e-12);
+    let p = e.pose().unwrap();
+    assert!(p.y > 0.2, "the move stopped short at the wall: {p:?}");
+    assert_eq!(e.collision_points().len(), 1);
+    assert_eq!(e.metrics().unwrap().collisions, 1);
+}
+
+#[test]
+fn scalar_reward_is_weights_dot_terms_plus_success_exactly() {
+    let mut e = env();
+    let w = Weights::new(TaskKind::ObjectNav, &[0.1, 0.3, 0.2, 0.25, 0.15]).unwrap();
+    e.set_weights(w.clone()).unwrap();
+    e.reset(&episode("Mug", "obj_0000", 1.0, 1.5, 0.0), 0)
+        .unwrap();
+    for a in [
+        Action::MoveAhead,
+        Action::MoveAhead,
+        Action::RotateLeft,
+        Action::RotateRight,
+        Action::MoveAhead,
+        Action::End,
+    ] {
+        let s = e.step(a).unwrap();
+        let dot: f64 = w
+            .as_slice()
+            .iter()
+            .zip(&s.sub_rewards.0)
+            .map(|(a, b)| a * b)
+            .sum();
+        assert_eq!(s.reward, dot + s.success_reward);
+        assert_eq!(s.info.terms["reward"], s.reward);
+        assert_eq!(s.info.weights, w.as_slice());
+    }
+    assert!(matches!(e.step(Action::End), Err(EnvError::NeedsReset)));
+    assert!(matches!(
+        e.set_weights(Weights::uniform(TaskKind::FleeNav)),
+        Err(EnvError::WrongTask { .. })
+    ));
+}
+
+#[test]
+fn env_checker_reset_and_step_are_deterministic_and_obs_in_bounds() {
+    let actions = [
+        Action::MoveAhead,
+        Action::RotateLeft,
+        Action::MoveAhead,
+        Action::LookUp,
+        Action::MoveAhead,
+        Action::RotateRight,
+        Action::MoveAhead,
+    ];
+    let run = || {
+        let mut e = env();
+        let (o0, _) = e
+            .reset(&episode("Mug", "obj_0000", 1.0, 1.2, 30.0), 7)
+            .unwrap();
+        let mut obs = vec![o0.rgb];
+        let mut rewards = Vec::new();
+        for &a in &actions {
+            let s = e.step(a).unwrap();
+            assert_eq!(s.obs.rgb.len(), 96 * 96 * 3);
+            assert_eq!((s.obs.width, s.obs.height), (96, 96));
+            assert!(s.obs.target.is_some_and(|t| t < 16));
+            assert!(s.sub_rewards.0.iter().all(|v| v.is_finite()));
+            obs.push(s.obs.rgb);
+            rewards.push(s.sub_rewards.0);
+        }
+        (obs, rewards, e.trajectory().to_vec())
+    };
+    let a = run();
+    let b = run();
+    assert_eq!(a.0, b.0, "same seed and actions → identical frames");
+    assert_eq!(a.1, b.1);
+    assert_eq!(a.2, b.2);
+    assert!(a.0.first() != a.0.last(), "the view changed");
+}
+
+#[test]
+fn bad_episodes_are_clear_errors() {
+    let mut e = env();
+    let mut ep = episode("Mug", "obj_0000", 1.0, 1.5, 0.0);
+    ep.house = "house-missing".into();
+    let err = e.reset(&ep, 0).unwrap_err().to_string();
+    assert!(err.contains("house-missing"), "{err}");
+    let ep = episode("Unicorn", "obj_0000", 1.0, 1.5, 0.0);
+    let err = e.reset(&ep, 0).unwrap_err().to_string();
+    assert!(err.contains("Unicorn"), "{err}");
+    let mut ep = episode("Mug", "obj_0000", 1.0, 1.5, 0.0);
+    ep.start.x = 0.05;
+    let err = e.reset(&ep, 0).unwrap_err().to_string();
+    assert!(err.contains("not reachable"), "{err}");
+}
