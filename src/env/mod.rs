@@ -7,6 +7,8 @@
 pub mod bank;
 #[cfg(feature = "mujoco")]
 pub mod nav;
+#[cfg(feature = "mujoco")]
+pub mod threaded;
 
 use crate::task::{TaskKind, Weights};
 use serde::{Deserialize, Serialize};

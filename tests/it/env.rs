@@ -194,3 +194,45 @@ fn bad_episodes_are_clear_errors() {
     let err = e.reset(&ep, 0).unwrap_err().to_string();
     assert!(err.contains("not reachable"), "{err}");
 }
+
+#[test]
+fn threaded_vector_env_matches_single_envs() {
+    use promptnav::env::threaded::ThreadedVecEnv;
+    use promptnav::env::VectorEnv;
+    let cfg = EnvConfig {
+        width: 64,
+        height: 64,
+        ..EnvConfig::default()
+    };
+    let eps = [
+        episode("Mug", "obj_0000", 1.0, 1.5, 0.0),
+        episode("Mug", "obj_0000", 1.0, 1.0, 60.0),
+    ];
+    let acts = [
+        Action::MoveAhead,
+        Action::RotateLeft,
+        Action::MoveAhead,
+        Action::End,
+    ];
+    let mut v = ThreadedVecEnv::new(2, bank(), TaskKind::ObjectNav, cfg);
+    assert_eq!(v.num_envs(), 2);
+    for (i, ep) in eps.iter().enumerate() {
+        v.reset(i, ep, Weights::uniform(TaskKind::ObjectNav), 0)
+            .unwrap();
+    }
+    let mut vec_rewards = Vec::new();
+    for &a in &acts {
+        let steps = v.step(&[a, a]).unwrap();
+        vec_rewards.push(steps.iter().map(|s| s.reward).collect::<Vec<_>>());
+    }
+    for (i, ep) in eps.iter().enumerate() {
+        let mut e = NavEnv::new(bank(), TaskKind::ObjectNav, cfg);
+        e.reset(ep, 0).unwrap();
+        for (k, &a) in acts.iter().enumerate() {
+            assert_eq!(e.step(a).unwrap().reward, vec_rewards[k][i]);
+        }
+        let (m, traj, _) = v.episode_summary(i).unwrap();
+        assert_eq!(m.unwrap(), e.metrics().unwrap());
+        assert_eq!(traj, e.trajectory());
+    }
+}

@@ -1,0 +1,162 @@
+//! A [`VectorEnv`] of navigation envs on worker threads: one `NavEnv` (its own `MjData` and EGL
+//! context) per worker, the compiled houses shared through the `HouseBank`. Autoreset mode:
+//! none (see [`VectorEnv`]).
+
+use super::bank::HouseBank;
+use super::nav::{EnvConfig, NavEnv};
+use super::{Action, Env, EnvError, Obs, Step, VectorEnv};
+use crate::task::episode::Episode;
+use crate::task::nav::EpisodeMetrics;
+use crate::task::{TaskKind, Weights};
+use std::sync::mpsc::{channel, Receiver, Sender};
+use std::thread::JoinHandle;
+
+enum Cmd {
+    Reset(Box<Episode>, Weights, u64),
+    Step(Action),
+    Metrics,
+}
+
+enum Reply {
+    Obs(Result<Obs, EnvError>),
+    Step(Box<Result<Step, EnvError>>),
+    Metrics(Option<EpisodeMetrics>, Vec<[f64; 4]>, Vec<[f64; 2]>),
+}
+
+struct Worker {
+    tx: Sender<Cmd>,
+    rx: Receiver<Reply>,
+    handle: Option<JoinHandle<()>>,
+}
+
+/// N `NavEnv`s on N threads.
+pub struct ThreadedVecEnv {
+    task: TaskKind,
+    workers: Vec<Worker>,
+}
+
+impl std::fmt::Debug for ThreadedVecEnv {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        write!(
+            f,
+            "ThreadedVecEnv({} x {})",
+            self.workers.len(),
+            self.task.name()
+        )
+    }
+}
+
+fn worker_gone() -> EnvError {
+    EnvError::Render("an env worker thread stopped".into())
+}
+
+impl ThreadedVecEnv {
+    /// Starts `n` workers (at least one).
+    pub fn new(n: usize, bank: HouseBank, task: TaskKind, cfg: EnvConfig) -> ThreadedVecEnv {
+        let workers = (0..n.max(1))
+            .map(|_| {
+                let (tx, crx) = channel::<Cmd>();
+                let (ctx, rx) = channel::<Reply>();
+                let bank = bank.clone();
+                let handle = std::thread::spawn(move || {
+                    let mut env = NavEnv::new(bank, task, cfg);
+                    for cmd in crx {
+                        let reply = match cmd {
+                            Cmd::Reset(ep, w, seed) => Reply::Obs(
+                                env.set_weights(w)
+                                    .and_then(|_| env.reset(&ep, seed))
+                                    .map(|r| r.0),
+                            ),
+                            Cmd::Step(a) => Reply::Step(Box::new(env.step(a))),
+                            Cmd::Metrics => Reply::Metrics(
+                                env.metrics(),
+                                env.trajectory().to_vec(),
+                                env.collision_points().to_vec(),
+                            ),
+                        };
+                        if ctx.send(reply).is_err() {
+                            break;
+                        }
+                    }
+                });
+                Worker {
+                    tx,
+                    rx,
+                    handle: Some(handle),
+                }
+            })
+            .collect();
+        ThreadedVecEnv { task, workers }
+    }
+
+    /// Metrics, trajectory and collision points of env `i`'s current (or just ended) episode.
+    ///
+    /// # Errors
+    /// The worker stopped.
+    pub fn episode_summary(
+        &mut self,
+        i: usize,
+    ) -> Result<(Option<EpisodeMetrics>, Vec<[f64; 4]>, Vec<[f64; 2]>), EnvError> {
+        let w = &self.workers[i];
+        w.tx.send(Cmd::Metrics).map_err(|_| worker_gone())?;
+        match w.rx.recv().map_err(|_| worker_gone())? {
+            Reply::Metrics(m, t, c) => Ok((m, t, c)),
+            _ => Err(worker_gone()),
+        }
+    }
+}
+
+impl VectorEnv for ThreadedVecEnv {
+    type Episode = Episode;
+
+    fn num_envs(&self) -> usize {
+        self.workers.len()
+    }
+
+    fn task(&self) -> TaskKind {
+        self.task
+    }
+
+    fn reset(
+        &mut self,
+        i: usize,
+        episode: &Episode,
+        weights: Weights,
+        seed: u64,
+    ) -> Result<Obs, EnvError> {
+        let w = &self.workers[i];
+        w.tx.send(Cmd::Reset(Box::new(episode.clone()), weights, seed))
+            .map_err(|_| worker_gone())?;
+        match w.rx.recv().map_err(|_| worker_gone())? {
+            Reply::Obs(r) => r,
+            _ => Err(worker_gone()),
+        }
+    }
+
+    fn step(&mut self, actions: &[Action]) -> Result<Vec<Step>, EnvError> {
+        assert_eq!(actions.len(), self.workers.len(), "one action per env");
+        for (w, &a) in self.workers.iter().zip(actions) {
+            w.tx.send(Cmd::Step(a)).map_err(|_| worker_gone())?;
+        }
+        self.workers
+            .iter()
+            .map(|w| match w.rx.recv().map_err(|_| worker_gone())? {
+                Reply::Step(r) => *r,
+                _ => Err(worker_gone()),
+            })
+            .collect()
+    }
+}
+
+impl Drop for ThreadedVecEnv {
+    fn drop(&mut self) {
+        for w in &mut self.workers {
+            // closing the command channel ends the worker's loop
+            let (dead, _) = channel();
+            drop(std::mem::replace(&mut w.tx, dead));
+            if let Some(h) = w.handle.take() {
+                let _ = h.join();
+            }
+        }
+    }
+}
