@@ -6,6 +6,8 @@
 #![warn(missing_docs)]
 
 #[cfg(feature = "mujoco")]
+pub mod agents;
+#[cfg(feature = "mujoco")]
 pub mod cli;
 pub mod env;
 pub mod house;

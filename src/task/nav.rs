@@ -369,6 +369,19 @@ impl NavTask {
         self.geo_goal.as_ref()?.at(x, y)
     }
 
+    /// The geodesic distance field to the goal view points (ObjectNav).
+    pub fn goal_field(&self) -> Option<&DistanceField> {
+        self.geo_goal.as_ref()
+    }
+
+    /// FleeNav: the furthest reachable point from the start.
+    pub fn furthest_point(&self) -> Option<[f64; 2]> {
+        match &self.kind {
+            Kind::FleeNav { furthest, .. } => Some(*furthest),
+            Kind::ObjectNav { .. } => None,
+        }
+    }
+
     /// The goal object indices (ObjectNav; empty for FleeNav).
     pub fn goals(&self) -> &[usize] {
         match &self.kind {

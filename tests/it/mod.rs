@@ -1,6 +1,7 @@
 //! Integration test modules.
 
 mod actions;
+mod agents;
 mod cli_render;
 mod env;
 mod mjcf;

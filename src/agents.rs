@@ -1,0 +1,197 @@
+//! Reference agents: a uniformly random agent, and a privileged shortest-path oracle that uses
+//! the navigation grid and the goal positions (ObjectNav: follow the geodesic path to the
+//! nearest goal view point, turn and tilt to face the goal, call End once it is visible;
+//! FleeNav: follow the path to the furthest point and call End there). The oracle proves that
+//! targets are reachable and the metrics are right.
+
+use crate::env::nav::NavEnv;
+use crate::env::{Env, EnvError};
+use crate::house::navgrid::DistanceField;
+use crate::task::{Action, TaskKind};
+use rand::Rng;
+use rand_chacha::ChaCha8Rng;
+
+/// Something that picks actions in a `NavEnv`.
+pub trait Agent {
+    /// Name used in records (`random`, `oracle`, `policy:<ckpt>`).
+    fn name(&self) -> String;
+    /// Called at each episode start with the episode's seed.
+    fn reset(&mut self, seed: u64);
+    /// The next action (the env is mutable only for privileged queries such as visibility).
+    ///
+    /// # Errors
+    /// A failing env query.
+    fn act(&mut self, env: &mut NavEnv) -> Result<Action, EnvError>;
+}
+
+/// Uniformly random over the six actions (End included, as the official random baseline).
+#[derive(Debug, Clone)]
+pub struct RandomAgent {
+    rng: ChaCha8Rng,
+}
+
+impl Default for RandomAgent {
+    fn default() -> Self {
+        RandomAgent {
+            rng: crate::seeding::rng(0, "random-agent", 0),
+        }
+    }
+}
+
+impl Agent for RandomAgent {
+    fn name(&self) -> String {
+        "random".into()
+    }
+
+    fn reset(&mut self, seed: u64) {
+        self.rng = crate::seeding::rng(seed, "random-agent", 0);
+    }
+
+    fn act(&mut self, _env: &mut NavEnv) -> Result<Action, EnvError> {
+        Ok(Action::ALL[self.rng.random_range(0..Action::ALL.len())])
+    }
+}
+
+/// The privileged shortest-path oracle (see the module doc).
+#[derive(Debug, Clone, Default)]
+pub struct OracleAgent {
+    flee_field: Option<DistanceField>,
+    /// Consecutive steps at a view point without seeing the goal.
+    stuck_at_goal: u32,
+}
+
+fn wrap_deg(a: f64) -> f64 {
+    (a + 180.0).rem_euclid(360.0) - 180.0
+}
+
+/// Turn towards `heading_deg` if more than 15° off, else `None`.
+fn turn_towards(yaw_deg: f64, heading_deg: f64) -> Option<Action> {
+    let err = wrap_deg(heading_deg - yaw_deg);
+    if err > 15.0 {
+        Some(Action::RotateLeft)
+    } else if err < -15.0 {
+        Some(Action::RotateRight)
+    } else {
+        None
+    }
+}
+
+impl Agent for OracleAgent {
+    fn name(&self) -> String {
+        "oracle".into()
+    }
+
+    fn reset(&mut self, _seed: u64) {
+        self.flee_field = None;
+        self.stuck_at_goal = 0;
+    }
+
+    fn act(&mut self, env: &mut NavEnv) -> Result<Action, EnvError> {
+        let pose = env.pose()?;
+        let house = env.house().ok_or(EnvError::NeedsReset)?.clone();
+        let state = env.task_state().ok_or(EnvError::NeedsReset)?;
+        let nav = &house.ctx.nav;
+        let step = env.config().actions.step_m;
+        // a MoveAhead from heading `yaw` stays on reachable cells and gets closer
+        let ahead_gain = |field: &DistanceField, yaw: f64| -> Option<f64> {
+            let (s, c) = yaw.to_radians().sin_cos();
+            let clear = (1..=5).all(|k| {
+                let t = step * k as f64 / 5.0;
+                nav.is_reachable(pose.x + t * c, pose.y + t * s)
+            });
+            let now = field.at(pose.x, pose.y).or_else(|| {
+                let i = nav.nearest_lattice_index(pose.x, pose.y)?;
+                let q = nav.lattice()[i];
+                field.at(q[0], q[1])
+            })?;
+            let next = field.at(pose.x + step * c, pose.y + step * s)?;
+            (clear && next < now - 0.02).then_some(now - next)
+        };
+        // greedy descent of the geodesic field in MoveAhead steps: among the twelve headings
+        // reachable by turning, take the one whose move gains most; move if the current
+        // heading gains nearly as much, else turn towards it. `None` = arrived / no progress.
+        let follow = |field: &DistanceField| -> Option<Action> {
+            if field.at(pose.x, pose.y).is_some_and(|d| d < 0.12) {
+                return None;
+            }
+            let (k, gain) = (0..12)
+                .filter_map(|k| ahead_gain(field, pose.yaw_deg + 30.0 * k as f64).map(|g| (k, g)))
+                .max_by(|a, b| a.1.total_cmp(&b.1))?;
+            let here = ahead_gain(field, pose.yaw_deg).unwrap_or(0.0);
+            Some(if here >= 0.8 * gain {
+                Action::MoveAhead
+            } else if k <= 6 {
+                Action::RotateLeft
+            } else {
+                Action::RotateRight
+            })
+        };
+        match env.task() {
+            TaskKind::FleeNav => {
+                if self.flee_field.is_none() {
+                    let far = state.furthest_point().ok_or(EnvError::NeedsReset)?;
+                    self.flee_field = Some(house.ctx.nav.distance_field(&[far]));
+                }
+                let field = self.flee_field.as_ref().ok_or(EnvError::NeedsReset)?;
+                Ok(follow(field).unwrap_or(Action::End))
+            }
+            TaskKind::ObjectNav => {
+                let goals = state.goals().to_vec();
+                let visible = env.visible_objects()?;
+                if goals.iter().any(|g| visible.contains(g)) {
+                    return Ok(Action::End);
+                }
+                let state = env.task_state().ok_or(EnvError::NeedsReset)?;
+                let field = state.goal_field().ok_or(EnvError::NeedsReset)?;
+                let at_goal = field.at(pose.x, pose.y).is_some_and(|d| d < 0.12);
+                if !at_goal || self.stuck_at_goal > 12 {
+                    if let Some(a) = follow(field) {
+                        return Ok(a);
+                    }
+                }
+                // at a view point: face the nearest goal and tilt towards it
+                self.stuck_at_goal += 1;
+                let spec = &house.ctx.spec;
+                let c = goals
+                    .iter()
+                    .map(|&g| spec.objects[g].aabb.center())
+                    .min_by(|a, b| {
+                        let da = (a[0] - pose.x).hypot(a[1] - pose.y);
+                        let db = (b[0] - pose.x).hypot(b[1] - pose.y);
+                        da.total_cmp(&db)
+                    })
+                    .ok_or(EnvError::NeedsReset)?;
+                let heading = (c[1] - pose.y).atan2(c[0] - pose.x).to_degrees();
+                if let Some(a) = turn_towards(pose.yaw_deg, heading) {
+                    return Ok(a);
+                }
+                let horizontal = (c[0] - pose.x).hypot(c[1] - pose.y).max(0.05);
+                let down = (crate::task::episode::AGENT_POINT_HEIGHT_M - c[2])
+                    .atan2(horizontal)
+                    .to_degrees();
+                let want = ((down / 30.0).round() * 30.0).clamp(-30.0, 60.0);
+                if want > pose.pitch_deg + 15.0 {
+                    Ok(Action::LookDown)
+                } else if want < pose.pitch_deg - 15.0 {
+                    Ok(Action::LookUp)
+                } else {
+                    // facing it and tilted towards it but not seeing it: nudge forward
+                    Ok(Action::MoveAhead)
+                }
+            }
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn turning_picks_the_short_way() {
+        assert_eq!(turn_towards(0.0, 40.0), Some(Action::RotateLeft));
+        assert_eq!(turn_towards(170.0, -170.0), Some(Action::RotateLeft));
+        assert_eq!(turn_towards(10.0, -30.0), Some(Action::RotateRight));
+        assert_eq!(turn_towards(0.0, 10.0), None);
+    }
+}
