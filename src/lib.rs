@@ -6,4 +6,5 @@
 #![warn(missing_docs)]
 
 pub mod house;
+pub mod prefs;
 pub mod task;

@@ -1,0 +1,966 @@
+//! Group trajectory comparison with probabilistic rejection (paper §7.3, supplement Algorithm 1,
+//! constants of R12), plus an active query design and the Theorem 1 calculator.
+//!
+//! Query `n` is a pair of hyperplanes with a margin: `G1 = {w ∈ Δ : a·w > b1}`,
+//! `G2 = {w ∈ Δ : a·w < b2}`, `b1 − b2 = 0.5` after scaling `a` ([`MARGIN`]). `M` weights are
+//! drawn uniformly from each group (rejection sampling from Dirichlet(1)), rolled out in `M`
+//! shared episodes, and the person labels the `M` pairs. G1 is preferred when it wins at least
+//! `⌈α·M⌉` pairs (α = 2/3), G2 likewise, and otherwise the query is rejected ([`vote`]). A
+//! preference removes the loser's volume: "G1 ≻ G2" adds `a·w ≥ b2`, "G2 ≻ G1" adds `a·w ≤ b1`.
+//! The estimate maximises `Σ_n ln σ(±c (a_n·w − (b1+b2)/2))`, `c = 2.8`, over the simplex and all
+//! constraints: at least 10⁵ Dirichlet candidates plus the feasible pool are scored, the best
+//! feasible one is kept and refined by projected gradient ascent that only accepts feasible
+//! steps.
+//!
+//! Hyperplanes have directions `e_i − e_j` (R12). The feasible set is tracked by a pool of
+//! points uniform in it ([`FeasibleSet`]: Dirichlet draws filtered by the constraints,
+//! replenished by hit-and-run), and group boundaries are quantiles of the pool's projections
+//! `w_i − w_j`, so each group holds at least 10 % of the feasible volume:
+//! * [`Selection::Random`] (the paper): a random ordered pair `(i, j)`, `b2` at the `q_lo`
+//!   quantile and `b1` at the `q_hi` quantile, `q_lo ~ U(0.1, 0.4)`, `q_hi ~ U(0.6, 0.9)`.
+//! * [`Selection::Active`] (ours): `q ~ U(0.1, 0.4)` and boundaries at the `q` and `1 − q`
+//!   quantiles, so either answer removes the same share `q` of the feasible volume (an even
+//!   split); among all pairs it takes the one whose groups are furthest apart in weight space,
+//!   i.e. where the feasible set is widest, so the two groups' behaviours differ most and the
+//!   answer is most reliable for the same volume removed.
+//!
+//! If a preference contradicts earlier ones so that no feasible point is left, the constraint is
+//! not added, a [`GroupWarning::Infeasible`] is recorded, and the estimate is the likelihood
+//! maximum under the remaining constraints (the contradicting answer stays in the likelihood).
+
+use rand::seq::SliceRandom;
+use rand::Rng;
+use rand_distr::{Distribution, StandardNormal};
+use serde::{Deserialize, Serialize};
+
+use super::simplex::{dot, log_sigmoid, on_truncated_simplex, project_truncated, sigmoid, uniform};
+use super::{
+    check_vector, rollout_in_space, Labeler, PrefSpace, Preferred, PrefsError, RolloutSource,
+};
+
+/// `b1 − b2` after scaling `a` (R12).
+pub const MARGIN: f64 = 0.5;
+/// The likelihood's slope `c = 1.4 / (b1 − b2)` (supplement A.2).
+pub const DEFAULT_C: f64 = 2.8;
+/// The group-preference threshold α of the analysis.
+pub const DEFAULT_ALPHA: f64 = 2.0 / 3.0;
+/// Smallest share of the feasible pool a group may hold.
+pub const MIN_GROUP_FRACTION: f64 = 0.1;
+
+/// Theorem 1's sufficient group size: with
+/// `M ≥ (−ln δ − 1/2) / (α(1 + 0.25c) − 1 − (1−α) ln(1−α))`,
+/// `P(G2 ≻ G1 | w* ∈ G1) ≤ δ`. For α = 2/3, δ = 0.05, c = 2.8 it is 4.99609.
+///
+/// Returns NaN unless `0 < α < 1` and `0 < δ < 1`, and +∞ when the denominator is not positive
+/// (no group size suffices for that α and c).
+pub fn min_group_size(alpha: f64, delta: f64, c: f64) -> f64 {
+    if !(alpha > 0.0 && alpha < 1.0 && delta > 0.0 && delta < 1.0 && c.is_finite()) {
+        return f64::NAN;
+    }
+    let denom = alpha * (1.0 + 0.25 * c) - 1.0 - (1.0 - alpha) * (1.0 - alpha).ln();
+    if denom <= 0.0 {
+        return f64::INFINITY;
+    }
+    (-delta.ln() - 0.5) / denom
+}
+
+/// Which group the person prefers.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum GroupLabel {
+    /// `G1 = {a·w > b1}` won.
+    G1,
+    /// `G2 = {a·w < b2}` won.
+    G2,
+}
+
+/// A linear constraint `normal·w ≥ offset`.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct Constraint {
+    /// The normal.
+    pub normal: Vec<f64>,
+    /// The offset.
+    pub offset: f64,
+}
+
+impl Constraint {
+    /// True if `w` satisfies it.
+    pub fn satisfied(&self, w: &[f64]) -> bool {
+        dot(&self.normal, w) >= self.offset
+    }
+}
+
+/// The two groups of one query.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct Hyperplane {
+    a: Vec<f64>,
+    b1: f64,
+    b2: f64,
+}
+
+impl Hyperplane {
+    /// Groups `G2 = {u·w < lo}` and `G1 = {u·w > hi}`, scaled so that `b1 − b2 =` [`MARGIN`]:
+    /// `a = s·u`, `b1 = s·hi`, `b2 = s·lo` with `s = 0.5 / (hi − lo)`.
+    ///
+    /// # Errors
+    /// [`PrefsError::InvalidConfig`] unless `lo < hi` (both finite), [`PrefsError::NotFinite`]
+    /// for a non-finite direction.
+    pub fn from_split(u: &[f64], lo: f64, hi: f64) -> Result<Self, PrefsError> {
+        check_vector("hyperplane direction", u, u.len())?;
+        if !(lo.is_finite() && hi.is_finite() && hi > lo) {
+            return Err(PrefsError::InvalidConfig {
+                field: "hyperplane split",
+                value: hi - lo,
+                reason: "needs finite lo < hi",
+            });
+        }
+        let s = MARGIN / (hi - lo);
+        Ok(Hyperplane {
+            a: u.iter().map(|x| s * x).collect(),
+            b1: s * hi,
+            b2: s * lo,
+        })
+    }
+
+    /// The (scaled) normal `a`.
+    pub fn a(&self) -> &[f64] {
+        &self.a
+    }
+
+    /// Lower edge of G1.
+    pub fn b1(&self) -> f64 {
+        self.b1
+    }
+
+    /// Upper edge of G2.
+    pub fn b2(&self) -> f64 {
+        self.b2
+    }
+
+    /// True if `w ∈ G1` (`a·w > b1`).
+    pub fn in_g1(&self, w: &[f64]) -> bool {
+        dot(&self.a, w) > self.b1
+    }
+
+    /// True if `w ∈ G2` (`a·w < b2`).
+    pub fn in_g2(&self, w: &[f64]) -> bool {
+        dot(&self.a, w) < self.b2
+    }
+
+    /// The constraint a preference adds: G1 preferred keeps `a·w ≥ b2`, G2 preferred keeps
+    /// `a·w ≤ b1`.
+    pub fn constraint(&self, label: GroupLabel) -> Constraint {
+        match label {
+            GroupLabel::G1 => Constraint {
+                normal: self.a.clone(),
+                offset: self.b2,
+            },
+            GroupLabel::G2 => Constraint {
+                normal: self.a.iter().map(|x| -x).collect(),
+                offset: -self.b1,
+            },
+        }
+    }
+
+    /// Signed margin `±c (a·w − (b1+b2)/2)` whose logistic is the answer's likelihood.
+    fn signed_margin(&self, label: GroupLabel, c: f64, w: &[f64]) -> f64 {
+        let sign = match label {
+            GroupLabel::G1 => 1.0,
+            GroupLabel::G2 => -1.0,
+        };
+        sign * c * (dot(&self.a, w) - 0.5 * (self.b1 + self.b2))
+    }
+}
+
+/// Wins of each group in one query and the resulting preference.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+pub struct GroupVote {
+    /// Pairs won by G1's trajectory.
+    pub g1_wins: usize,
+    /// Pairs won by G2's trajectory.
+    pub g2_wins: usize,
+    /// The preferred group, `None` if the query is rejected.
+    pub label: Option<GroupLabel>,
+}
+
+/// Wins a group needs out of `m` pairs: `⌈α·m⌉`, and always more than half, so the two groups
+/// cannot both qualify.
+pub fn win_threshold(m: usize, alpha: f64) -> usize {
+    let by_alpha = (alpha * m as f64 - 1e-9).ceil().max(0.0) as usize;
+    by_alpha.max(m / 2 + 1)
+}
+
+/// Algorithm 1's group preference from G1's pair wins out of `m`: G1 if it reaches
+/// [`win_threshold`], G2 if G2 does, otherwise rejected (`None`).
+pub fn group_preference(g1_wins: usize, m: usize, alpha: f64) -> Option<GroupLabel> {
+    let t = win_threshold(m, alpha);
+    if g1_wins >= t {
+        Some(GroupLabel::G1)
+    } else if m.saturating_sub(g1_wins) >= t {
+        Some(GroupLabel::G2)
+    } else {
+        None
+    }
+}
+
+/// Asks `labeler` about each pair `(G1 trajectory, G2 trajectory)` and applies
+/// [`group_preference`].
+///
+/// # Errors
+/// The labeler's errors.
+pub fn vote(
+    labeler: &mut dyn Labeler,
+    pairs: &[(Vec<f64>, Vec<f64>)],
+    alpha: f64,
+) -> Result<GroupVote, PrefsError> {
+    let mut g1_wins = 0;
+    for (r1, r2) in pairs {
+        if labeler.prefer(r1, r2)? == Preferred::A {
+            g1_wins += 1;
+        }
+    }
+    Ok(GroupVote {
+        g1_wins,
+        g2_wins: pairs.len() - g1_wins,
+        label: group_preference(g1_wins, pairs.len(), alpha),
+    })
+}
+
+/// How the next hyperplane is chosen (module docs).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum Selection {
+    /// A random objective pair and random quantile boundaries (the paper, R12).
+    Random,
+    /// An even split along the pair where the feasible set is widest.
+    Active,
+}
+
+/// The feasible set `Δ ∩ {constraints}`, tracked by a pool of points spread uniformly in it.
+#[derive(Debug, Clone)]
+pub struct FeasibleSet {
+    k: usize,
+    constraints: Vec<Constraint>,
+    pool: Vec<Vec<f64>>,
+    target: usize,
+}
+
+/// Fresh Dirichlet draws tried when a new constraint removes the whole pool.
+const RESCUE_DRAWS: usize = 20_000;
+/// Hit-and-run steps per replenished pool point.
+const HIT_AND_RUN_STEPS: usize = 4;
+
+impl FeasibleSet {
+    /// The whole simplex, tracked by `pool_size` Dirichlet(1) points.
+    pub fn new<R: Rng + ?Sized>(k: usize, pool_size: usize, rng: &mut R) -> Self {
+        FeasibleSet {
+            k,
+            constraints: Vec::new(),
+            pool: (0..pool_size.max(1)).map(|_| uniform(k, rng)).collect(),
+            target: pool_size.max(1),
+        }
+    }
+
+    /// The accumulated constraints.
+    pub fn constraints(&self) -> &[Constraint] {
+        &self.constraints
+    }
+
+    /// The current pool (every point satisfies [`FeasibleSet::contains`]).
+    pub fn pool(&self) -> &[Vec<f64>] {
+        &self.pool
+    }
+
+    /// True if `w` is on the simplex and satisfies every constraint.
+    pub fn contains(&self, w: &[f64]) -> bool {
+        w.len() == self.k
+            && on_truncated_simplex(w, 0.0)
+            && self.constraints.iter().all(|c| c.satisfied(w))
+    }
+
+    /// Adds a constraint and replenishes the pool. If no pool point and none of
+    /// `RESCUE_DRAWS` fresh Dirichlet draws satisfies all constraints, the set is taken to be
+    /// empty: the constraint is not added and `false` is returned.
+    pub fn try_add<R: Rng + ?Sized>(&mut self, c: Constraint, rng: &mut R) -> bool {
+        let mut kept: Vec<Vec<f64>> = self
+            .pool
+            .iter()
+            .filter(|w| c.satisfied(w))
+            .cloned()
+            .collect();
+        if kept.is_empty() {
+            kept = (0..RESCUE_DRAWS)
+                .map(|_| uniform(self.k, rng))
+                .filter(|w| c.satisfied(w) && self.contains(w))
+                .collect();
+            if kept.is_empty() {
+                return false;
+            }
+        }
+        self.constraints.push(c);
+        self.pool = kept;
+        self.replenish(rng);
+        true
+    }
+
+    /// Tops the pool up to its target size by hit-and-run walks from random pool points.
+    fn replenish<R: Rng + ?Sized>(&mut self, rng: &mut R) {
+        while self.pool.len() < self.target {
+            let start = rng.random_range(0..self.pool.len());
+            let mut w = self.pool[start].clone();
+            for _ in 0..HIT_AND_RUN_STEPS {
+                if let Some(next) = self.hit_and_run_step(&w, rng) {
+                    w = next;
+                }
+            }
+            self.pool.push(w);
+        }
+    }
+
+    /// One hit-and-run move inside the set: a random direction in the plane `Σ w = 1`, the
+    /// feasible segment along it, a uniform point on the segment. `None` if rounding put the
+    /// point outside (the walk then stays where it is).
+    fn hit_and_run_step<R: Rng + ?Sized>(&self, w: &[f64], rng: &mut R) -> Option<Vec<f64>> {
+        let mut d: Vec<f64> = (0..self.k).map(|_| StandardNormal.sample(rng)).collect();
+        let mean = d.iter().sum::<f64>() / self.k as f64;
+        d.iter_mut().for_each(|x| *x -= mean);
+        let (mut lo, mut hi) = (f64::NEG_INFINITY, f64::INFINITY);
+        let mut bound = |slope: f64, slack: f64| {
+            // slope·t ≥ −slack
+            if slope > 0.0 {
+                lo = lo.max(-slack / slope);
+            } else if slope < 0.0 {
+                hi = hi.min(-slack / slope);
+            }
+        };
+        for (wi, di) in w.iter().zip(&d) {
+            bound(*di, *wi);
+        }
+        for c in &self.constraints {
+            bound(dot(&c.normal, &d), dot(&c.normal, w) - c.offset);
+        }
+        if !(lo.is_finite() && hi.is_finite() && hi > lo) {
+            return None;
+        }
+        let t = rng.random_range(lo..hi);
+        let mut next: Vec<f64> = w
+            .iter()
+            .zip(&d)
+            .map(|(x, y)| (x + t * y).max(0.0))
+            .collect();
+        let s: f64 = next.iter().sum();
+        next.iter_mut().for_each(|x| *x /= s);
+        self.contains(&next).then_some(next)
+    }
+
+    /// The next query's hyperplane (module docs for the two rules).
+    ///
+    /// # Errors
+    /// [`PrefsError::InvalidConfig`] if the feasible set has no spread along any pair `e_i − e_j`.
+    pub fn select<R: Rng + ?Sized>(
+        &self,
+        selection: Selection,
+        rng: &mut R,
+    ) -> Result<Hyperplane, PrefsError> {
+        let mut pairs: Vec<(usize, usize)> = (0..self.k)
+            .flat_map(|i| (0..self.k).filter(move |&j| j != i).map(move |j| (i, j)))
+            .collect();
+        let split = |i: usize, j: usize, q_lo: f64, q_hi: f64| {
+            let mut p: Vec<f64> = self.pool.iter().map(|w| w[i] - w[j]).collect();
+            (quantile(&mut p, q_lo), quantile(&mut p, q_hi))
+        };
+        let chosen = match selection {
+            Selection::Random => {
+                pairs.shuffle(rng);
+                let q_lo = rng.random_range(MIN_GROUP_FRACTION..0.4);
+                let q_hi = rng.random_range(0.6..1.0 - MIN_GROUP_FRACTION);
+                pairs
+                    .iter()
+                    .map(|&(i, j)| (i, j, split(i, j, q_lo, q_hi)))
+                    .find(|(_, _, (lo, hi))| hi - lo > MIN_SPREAD)
+            }
+            Selection::Active => {
+                let q = rng.random_range(MIN_GROUP_FRACTION..0.4);
+                pairs
+                    .iter()
+                    .filter(|(i, j)| i < j)
+                    .map(|&(i, j)| (i, j, split(i, j, q, 1.0 - q)))
+                    .filter(|(_, _, (lo, hi))| hi - lo > MIN_SPREAD)
+                    .max_by(|x, y| (x.2 .1 - x.2 .0).total_cmp(&(y.2 .1 - y.2 .0)))
+            }
+        };
+        let (i, j, (lo, hi)) = chosen.ok_or(PrefsError::InvalidConfig {
+            field: "feasible set",
+            value: 0.0,
+            reason: "no spread along any objective pair",
+        })?;
+        let mut u = vec![0.0; self.k];
+        u[i] = 1.0;
+        u[j] = -1.0;
+        Hyperplane::from_split(&u, lo, hi)
+    }
+}
+
+/// Smallest quantile gap accepted for a hyperplane (a flatter direction is skipped).
+const MIN_SPREAD: f64 = 1e-6;
+
+/// Nearest-rank quantile (the order statistic at `round(q·(n−1))`), by selection in `O(n)`;
+/// reorders `data`.
+fn quantile(data: &mut [f64], q: f64) -> f64 {
+    let rank = (q * (data.len() - 1) as f64).round() as usize;
+    *data.select_nth_unstable_by(rank, f64::total_cmp).1
+}
+
+/// Something noteworthy that did not stop the estimate.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(tag = "kind", rename_all = "snake_case")]
+pub enum GroupWarning {
+    /// The answer to this query contradicted the earlier ones (no feasible point left): its
+    /// constraint was dropped and the estimate uses the likelihood without it.
+    Infeasible {
+        /// Index of the query.
+        query: usize,
+    },
+}
+
+/// Settings of a group-comparison run.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct GroupConfig {
+    /// Trajectories per group `M` (Table 3: 2 or 5).
+    pub m: usize,
+    /// Queries `N`.
+    pub n_queries: usize,
+    /// Group-preference threshold α (default 2/3).
+    pub alpha: f64,
+    /// Likelihood slope `c` (default 2.8).
+    pub c: f64,
+    /// Hyperplane rule (default random, the paper's).
+    pub selection: Selection,
+    /// Points tracking the feasible set (default 4000).
+    pub pool_size: usize,
+    /// Dirichlet candidates of the final maximisation (default 10⁵, R12).
+    pub candidates: usize,
+    /// Projected-gradient refinement iterations (default 200).
+    pub refine_iters: usize,
+    /// Dirichlet draws allowed per group sample before giving up (default 10⁶).
+    pub max_group_draws: usize,
+}
+
+impl GroupConfig {
+    /// Defaults for `m` trajectories per group and `n_queries` queries.
+    pub fn new(m: usize, n_queries: usize) -> Self {
+        GroupConfig {
+            m,
+            n_queries,
+            alpha: DEFAULT_ALPHA,
+            c: DEFAULT_C,
+            selection: Selection::Random,
+            pool_size: 4000,
+            candidates: 100_000,
+            refine_iters: 200,
+            max_group_draws: 1_000_000,
+        }
+    }
+}
+
+/// What happened in one query.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct QueryRecord {
+    /// The two groups.
+    pub hyperplane: Hyperplane,
+    /// The pair wins and the preference.
+    pub vote: GroupVote,
+    /// Whether the preference's constraint was added.
+    pub constrained: bool,
+}
+
+/// The estimate and the record of a run.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct GroupOutcome {
+    /// `ŵ` in the run's space.
+    pub weights: Vec<f64>,
+    /// Log-likelihood of the answered queries at `ŵ`.
+    pub log_likelihood: f64,
+    /// Candidates that satisfied every constraint.
+    pub feasible_candidates: usize,
+    /// Per-query records.
+    pub queries: Vec<QueryRecord>,
+    /// The constraints in force at the end.
+    pub constraints: Vec<Constraint>,
+    /// Warnings such as infeasible answers.
+    pub warnings: Vec<GroupWarning>,
+}
+
+/// Algorithm 1 as a state machine: ask [`GroupEstimator::next_query`], record the vote, and
+/// finally [`GroupEstimator::estimate`]. [`run`] drives it with rollouts; a front end for people
+/// (or a replay of recorded answers) can drive it directly.
+#[derive(Debug, Clone)]
+pub struct GroupEstimator {
+    cfg: GroupConfig,
+    feasible: FeasibleSet,
+    answered: Vec<(Hyperplane, GroupLabel)>,
+    queries: Vec<QueryRecord>,
+    warnings: Vec<GroupWarning>,
+}
+
+impl GroupEstimator {
+    /// A fresh estimator over the `k`-simplex.
+    ///
+    /// # Errors
+    /// [`PrefsError::InvalidConfig`] for `k < 2`, `m = 0`, `α ∉ [1/2, 1]` or a non-positive `c`.
+    pub fn new<R: Rng + ?Sized>(
+        k: usize,
+        cfg: GroupConfig,
+        rng: &mut R,
+    ) -> Result<Self, PrefsError> {
+        let bad = |field, value: f64, reason| {
+            Err(PrefsError::InvalidConfig {
+                field,
+                value,
+                reason,
+            })
+        };
+        if k < 2 {
+            return bad("k", k as f64, "needs at least two objectives");
+        }
+        if cfg.m == 0 {
+            return bad("m", 0.0, "needs at least one trajectory per group");
+        }
+        if !(0.5..=1.0).contains(&cfg.alpha) {
+            return bad("alpha", cfg.alpha, "must lie in [1/2, 1]");
+        }
+        if !(cfg.c.is_finite() && cfg.c > 0.0) {
+            return bad("c", cfg.c, "must be positive and finite");
+        }
+        Ok(GroupEstimator {
+            feasible: FeasibleSet::new(k, cfg.pool_size, rng),
+            cfg,
+            answered: Vec::new(),
+            queries: Vec::new(),
+            warnings: Vec::new(),
+        })
+    }
+
+    /// The feasible set so far.
+    pub fn feasible(&self) -> &FeasibleSet {
+        &self.feasible
+    }
+
+    /// Warnings so far.
+    pub fn warnings(&self) -> &[GroupWarning] {
+        &self.warnings
+    }
+
+    /// The next hyperplane, by the configured [`Selection`].
+    ///
+    /// # Errors
+    /// As [`FeasibleSet::select`].
+    pub fn next_query<R: Rng + ?Sized>(&self, rng: &mut R) -> Result<Hyperplane, PrefsError> {
+        self.feasible.select(self.cfg.selection, rng)
+    }
+
+    /// Records a query's vote: a preference enters the likelihood and, unless it empties the
+    /// feasible set (then a [`GroupWarning::Infeasible`] is recorded), adds its constraint.
+    /// Returns whether the constraint was added.
+    pub fn record<R: Rng + ?Sized>(
+        &mut self,
+        hyperplane: Hyperplane,
+        vote: GroupVote,
+        rng: &mut R,
+    ) -> bool {
+        let query = self.queries.len();
+        let constrained = match vote.label {
+            None => false,
+            Some(label) => {
+                self.answered.push((hyperplane.clone(), label));
+                let added = self.feasible.try_add(hyperplane.constraint(label), rng);
+                if !added {
+                    self.warnings.push(GroupWarning::Infeasible { query });
+                }
+                added
+            }
+        };
+        self.queries.push(QueryRecord {
+            hyperplane,
+            vote,
+            constrained,
+        });
+        constrained
+    }
+
+    fn log_likelihood(&self, w: &[f64]) -> f64 {
+        self.answered
+            .iter()
+            .map(|(h, l)| log_sigmoid(h.signed_margin(*l, self.cfg.c, w)))
+            .sum()
+    }
+
+    fn gradient(&self, w: &[f64]) -> Vec<f64> {
+        let mut g = vec![0.0; w.len()];
+        for (h, l) in &self.answered {
+            let sign = match l {
+                GroupLabel::G1 => 1.0,
+                GroupLabel::G2 => -1.0,
+            };
+            let coef = sign * self.cfg.c * sigmoid(-h.signed_margin(*l, self.cfg.c, w));
+            g.iter_mut()
+                .zip(h.a())
+                .for_each(|(gi, ai)| *gi += coef * ai);
+        }
+        g
+    }
+
+    /// The constrained maximum-likelihood estimate (module docs). With no answered query the
+    /// likelihood is flat and the estimate is the mean of the feasible pool.
+    pub fn estimate<R: Rng + ?Sized>(&self, rng: &mut R) -> GroupOutcome {
+        let pool = self.feasible.pool();
+        let (mut best, feasible_candidates) = if self.answered.is_empty() {
+            let k = self.feasible.k;
+            let mean: Vec<f64> = (0..k)
+                .map(|i| pool.iter().map(|w| w[i]).sum::<f64>() / pool.len() as f64)
+                .collect();
+            (project_truncated(&mean, 0.0), pool.len())
+        } else {
+            let mut count = 0;
+            let mut best: Option<(f64, Vec<f64>)> = None;
+            let fresh = (0..self.cfg.candidates).map(|_| uniform(self.feasible.k, rng));
+            for w in fresh.chain(pool.iter().cloned()) {
+                if !self.feasible.contains(&w) {
+                    continue;
+                }
+                count += 1;
+                let ll = self.log_likelihood(&w);
+                if best.as_ref().is_none_or(|(b, _)| ll > *b) {
+                    best = Some((ll, w));
+                }
+            }
+            // the pool is feasible and non-empty, so a best point exists
+            (
+                best.map(|(_, w)| w).unwrap_or_else(|| pool[0].clone()),
+                count,
+            )
+        };
+        self.refine(&mut best);
+        GroupOutcome {
+            log_likelihood: self.log_likelihood(&best),
+            weights: best,
+            feasible_candidates,
+            queries: self.queries.clone(),
+            constraints: self.feasible.constraints().to_vec(),
+            warnings: self.warnings.clone(),
+        }
+    }
+
+    /// Projected gradient ascent from a feasible `w` that only takes feasible, non-worsening
+    /// steps: step `1/L` with `L = c² Σ‖a_n‖² / 4`, halved up to 30 times when the projected
+    /// point leaves the constraints; stops when no weight moves by more than 1e-10.
+    fn refine(&self, w: &mut Vec<f64>) {
+        let lipschitz: f64 = self
+            .answered
+            .iter()
+            .map(|(h, _)| dot(h.a(), h.a()))
+            .sum::<f64>()
+            * self.cfg.c
+            * self.cfg.c
+            / 4.0;
+        if lipschitz == 0.0 {
+            return;
+        }
+        let mut current = self.log_likelihood(w);
+        for _ in 0..self.cfg.refine_iters {
+            let g = self.gradient(w);
+            let mut step = 1.0 / lipschitz;
+            let mut accepted = None;
+            for _ in 0..30 {
+                let v: Vec<f64> = w.iter().zip(&g).map(|(x, y)| x + step * y).collect();
+                let next = project_truncated(&v, 0.0);
+                if self.feasible.contains(&next) {
+                    let ll = self.log_likelihood(&next);
+                    if ll >= current {
+                        accepted = Some((next, ll));
+                        break;
+                    }
+                }
+                step *= 0.5;
+            }
+            let Some((next, ll)) = accepted else { break };
+            let moved = w
+                .iter()
+                .zip(&next)
+                .map(|(a, b)| (a - b).abs())
+                .fold(0.0, f64::max);
+            *w = next;
+            current = ll;
+            if moved <= 1e-10 {
+                break;
+            }
+        }
+    }
+}
+
+/// Draws `m` weights uniformly from one group by rejection from Dirichlet(1).
+///
+/// # Errors
+/// [`PrefsError::GroupSampling`] after `max_draws` draws without filling the group.
+pub fn sample_group<R: Rng + ?Sized>(
+    hyperplane: &Hyperplane,
+    group: GroupLabel,
+    m: usize,
+    max_draws: usize,
+    rng: &mut R,
+) -> Result<Vec<Vec<f64>>, PrefsError> {
+    let k = hyperplane.a().len();
+    let mut out = Vec::with_capacity(m);
+    let mut draws = 0;
+    while out.len() < m {
+        if draws >= max_draws {
+            return Err(PrefsError::GroupSampling { draws });
+        }
+        draws += 1;
+        let w = uniform(k, rng);
+        let inside = match group {
+            GroupLabel::G1 => hyperplane.in_g1(&w),
+            GroupLabel::G2 => hyperplane.in_g2(&w),
+        };
+        if inside {
+            out.push(w);
+        }
+    }
+    Ok(out)
+}
+
+/// Runs Algorithm 1 against a rollout source and a labeler: `n_queries` queries, pair `j` of
+/// query `n` in episode `first_episode + n·M + j`, then the constrained estimate.
+///
+/// # Errors
+/// Configuration, rollout, labeler and group-sampling errors.
+pub fn run<R: Rng + ?Sized>(
+    space: PrefSpace,
+    source: &mut dyn RolloutSource,
+    labeler: &mut dyn Labeler,
+    cfg: GroupConfig,
+    first_episode: u64,
+    rng: &mut R,
+) -> Result<GroupOutcome, PrefsError> {
+    let mut est = GroupEstimator::new(space.k(), cfg, rng)?;
+    let m = cfg.m as u64;
+    for n in 0..cfg.n_queries as u64 {
+        let h = est.next_query(rng)?;
+        let w1 = sample_group(&h, GroupLabel::G1, cfg.m, cfg.max_group_draws, rng)?;
+        let w2 = sample_group(&h, GroupLabel::G2, cfg.m, cfg.max_group_draws, rng)?;
+        let pairs = (0..m)
+            .map(|j| {
+                let episode = first_episode + n * m + j;
+                let r1 = rollout_in_space(space, source, &w1[j as usize], episode)?;
+                let r2 = rollout_in_space(space, source, &w2[j as usize], episode)?;
+                Ok((r1, r2))
+            })
+            .collect::<Result<Vec<_>, PrefsError>>()?;
+        let v = vote(labeler, &pairs, cfg.alpha)?;
+        est.record(h, v, rng);
+    }
+    Ok(est.estimate(rng))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::prefs::simplex::unique_argmax;
+    use crate::prefs::simulate::{calibrate, LabelMode, SimulatedLabeler, SimulatedUser};
+    use crate::prefs::stream_seed;
+    use crate::prefs::synthetic::LinearBehaviour;
+    use crate::task::TaskKind;
+    use proptest::prelude::*;
+    use rand::{Rng, SeedableRng};
+    use rand_chacha::ChaCha8Rng;
+
+    const OBJ: PrefSpace = PrefSpace::Task(TaskKind::ObjectNav);
+
+    #[test]
+    fn theorem_1_bound() {
+        let m = min_group_size(2.0 / 3.0, 0.05, 2.8);
+        assert!((m - 4.99609).abs() < 1e-4, "{m}");
+        // a stricter δ needs bigger groups, a larger c smaller ones
+        assert!(min_group_size(2.0 / 3.0, 0.01, 2.8) > m);
+        assert!(min_group_size(2.0 / 3.0, 0.05, 4.0) < m);
+        assert!(min_group_size(0.0, 0.05, 2.8).is_nan());
+        assert!(min_group_size(2.0 / 3.0, 1.5, 2.8).is_nan());
+        assert_eq!(min_group_size(0.5, 0.05, 0.0), f64::INFINITY);
+    }
+
+    #[test]
+    fn thresholds_follow_r12() {
+        assert_eq!(win_threshold(2, 2.0 / 3.0), 2);
+        assert_eq!(win_threshold(3, 2.0 / 3.0), 2);
+        assert_eq!(win_threshold(5, 2.0 / 3.0), 4);
+        assert_eq!(win_threshold(4, 0.5), 3);
+        assert_eq!(group_preference(4, 5, 2.0 / 3.0), Some(GroupLabel::G1));
+        assert_eq!(group_preference(1, 5, 2.0 / 3.0), Some(GroupLabel::G2));
+        assert_eq!(group_preference(3, 5, 2.0 / 3.0), None);
+        assert_eq!(group_preference(1, 2, 2.0 / 3.0), None);
+    }
+
+    #[test]
+    fn hyperplane_margin_and_constraints() {
+        let h = Hyperplane::from_split(&[1.0, -1.0, 0.0], -0.1, 0.15).unwrap();
+        assert!((h.b1() - h.b2() - MARGIN).abs() < 1e-12);
+        let w = [0.5, 0.2, 0.3];
+        assert!(h.in_g1(&w) && !h.in_g2(&w));
+        let v = [0.2, 0.5, 0.3];
+        assert!(h.in_g2(&v));
+        assert!(h.constraint(GroupLabel::G1).satisfied(&w));
+        assert!(!h.constraint(GroupLabel::G1).satisfied(&v));
+        assert!(h.constraint(GroupLabel::G2).satisfied(&v));
+        assert!(!h.constraint(GroupLabel::G2).satisfied(&w));
+        assert!(Hyperplane::from_split(&[1.0, -1.0], 0.2, 0.2).is_err());
+    }
+
+    #[test]
+    fn groups_hold_at_least_a_tenth_of_the_pool() {
+        let mut rng = ChaCha8Rng::seed_from_u64(1);
+        let fs = FeasibleSet::new(5, 4000, &mut rng);
+        for sel in [Selection::Random, Selection::Active] {
+            for _ in 0..20 {
+                let h = fs.select(sel, &mut rng).unwrap();
+                let n = fs.pool().len() as f64;
+                let g1 = fs.pool().iter().filter(|w| h.in_g1(w)).count() as f64 / n;
+                let g2 = fs.pool().iter().filter(|w| h.in_g2(w)).count() as f64 / n;
+                assert!(g1 >= 0.095 && g2 >= 0.095, "{sel:?}: {g1} {g2}");
+                if sel == Selection::Active {
+                    assert!((g1 - g2).abs() < 0.01, "active splits evenly: {g1} {g2}");
+                }
+            }
+        }
+    }
+
+    #[test]
+    fn contradictory_answers_are_reported_and_dropped() {
+        let mut rng = ChaCha8Rng::seed_from_u64(2);
+        let mut est = GroupEstimator::new(3, GroupConfig::new(2, 2), &mut rng).unwrap();
+        let yes = GroupVote {
+            g1_wins: 2,
+            g2_wins: 0,
+            label: Some(GroupLabel::G1),
+        };
+        // w0 − w1 ≥ 0.6, then w1 − w0 ≥ 0.6: impossible together
+        let h1 = Hyperplane::from_split(&[1.0, -1.0, 0.0], 0.6, 0.7).unwrap();
+        let h2 = Hyperplane::from_split(&[-1.0, 1.0, 0.0], 0.6, 0.7).unwrap();
+        assert!(est.record(h1, yes, &mut rng));
+        assert!(!est.record(h2, yes, &mut rng));
+        assert_eq!(est.warnings(), &[GroupWarning::Infeasible { query: 1 }]);
+        let out = est.estimate(&mut rng);
+        assert_eq!(out.constraints.len(), 1);
+        assert!(out.weights[0] - out.weights[1] >= 0.6 - 1e-12);
+        assert!(out.queries[1].vote.label.is_some() && !out.queries[1].constrained);
+    }
+
+    /// A random sequence of votes on random hyperplanes: the pool and the estimate always
+    /// satisfy every constraint in force and stay on the simplex.
+    fn random_run(seed: u64, k: usize, steps: usize) -> (GroupEstimator, GroupOutcome) {
+        let mut rng = ChaCha8Rng::seed_from_u64(seed);
+        let cfg = GroupConfig {
+            pool_size: 300,
+            candidates: 2000,
+            ..GroupConfig::new(3, steps)
+        };
+        let mut est = GroupEstimator::new(k, cfg, &mut rng).unwrap();
+        for s in 0..steps {
+            // alternate designed and arbitrary (possibly contradictory) hyperplanes
+            let h = if s % 2 == 0 {
+                est.next_query(&mut rng).unwrap()
+            } else {
+                let u: Vec<f64> = (0..k).map(|_| rng.random_range(-1.0..1.0)).collect();
+                let lo = rng.random_range(-0.5..0.5);
+                Hyperplane::from_split(&u, lo, lo + rng.random_range(0.01..0.5)).unwrap()
+            };
+            let label = if rng.random::<bool>() {
+                GroupLabel::G1
+            } else {
+                GroupLabel::G2
+            };
+            let vote = GroupVote {
+                g1_wins: 0,
+                g2_wins: 0,
+                label: Some(label),
+            };
+            est.record(h, vote, &mut rng);
+        }
+        let out = est.estimate(&mut rng);
+        (est, out)
+    }
+
+    proptest! {
+        #![proptest_config(ProptestConfig::with_cases(24))]
+        #[test]
+        fn constraint_handling_never_leaves_the_feasible_set(seed in any::<u64>(), k in 2usize..6, steps in 1usize..12) {
+            let (est, out) = random_run(seed, k, steps);
+            for w in est.feasible().pool() {
+                prop_assert!(on_truncated_simplex(w, 0.0));
+                prop_assert!(est.feasible().constraints().iter().all(|c| c.satisfied(w)));
+            }
+            prop_assert!(est.feasible().contains(&out.weights), "{:?}", out.weights);
+        }
+    }
+
+    /// Top-1 accuracy of group comparison on the synthetic source over `users` prioritised
+    /// (10×) users cycling over the objectives; user `u` has the same seeds and episodes under
+    /// both selections.
+    fn accuracy(selection: Selection, mode: LabelMode, m: usize, n: usize, users: usize) -> f64 {
+        let mut source = LinearBehaviour::new(TaskKind::ObjectNav, 5);
+        let mut rng = ChaCha8Rng::seed_from_u64(5);
+        let scale = calibrate(OBJ, &mut source, 400, 1 << 40, &mut rng).unwrap();
+        let objs = TaskKind::ObjectNav.objectives();
+        let mut hits = 0;
+        for u in 0..users as u64 {
+            let user = SimulatedUser::prioritized(OBJ, objs[u as usize % objs.len()], 10.0)
+                .unwrap()
+                .with_scale(scale.std().to_vec())
+                .unwrap()
+                .with_mode(mode);
+            let mut labeler =
+                SimulatedLabeler::new(&user, ChaCha8Rng::seed_from_u64(stream_seed(&[u, 1])));
+            let mut rng = ChaCha8Rng::seed_from_u64(stream_seed(&[u, 2]));
+            let cfg = GroupConfig {
+                selection,
+                candidates: 20_000,
+                pool_size: 2000,
+                ..GroupConfig::new(m, n)
+            };
+            let out = run(OBJ, &mut source, &mut labeler, cfg, u * 1000, &mut rng).unwrap();
+            if unique_argmax(&out.weights) == Some(user.top_objective()) {
+                hits += 1;
+            }
+        }
+        hits as f64 / users as f64
+    }
+
+    /// Group comparison with M = 5, N = 10 over 100 users: random reaches `floor`, active is
+    /// at least as good on the same seeds and episodes.
+    fn check_m5_n10(mode: LabelMode, floor: f64) {
+        let random = accuracy(Selection::Random, mode, 5, 10, 100);
+        let active = accuracy(Selection::Active, mode, 5, 10, 100);
+        eprintln!("group M=5 N=10, {mode:?} labels, 100 users: top-1 random {random:.2}, active {active:.2}");
+        assert!(random >= floor, "{mode:?}: random {random}");
+        assert!(
+            active >= random,
+            "{mode:?}: active {active} < random {random}"
+        );
+    }
+
+    #[test]
+    fn group_m5_n10_deterministic_users() {
+        check_m5_n10(LabelMode::Deterministic, 0.9);
+    }
+
+    #[test]
+    fn group_m5_n10_bradley_terry_users() {
+        check_m5_n10(LabelMode::Sampled, 0.7);
+    }
+
+    #[test]
+    fn same_seed_same_outcome() {
+        let (_, a) = random_run(77, 4, 6);
+        let (_, b) = random_run(77, 4, 6);
+        assert_eq!(a, b);
+    }
+}

@@ -1,0 +1,328 @@
+//! Reward-weight inference: turning a person's feedback into a weight vector that prompts the
+//! frozen, weight-conditioned policy (Promptable Behaviors §7).
+//!
+//! Everything here is pure: a trajectory is summarised by its per-objective episode sums
+//! `r(τ) ∈ R^K`, and rollouts come from a [`RolloutSource`] that the evaluation module implements
+//! with real rollouts (tests use [`synthetic::LinearBehaviour`]). The roles follow
+//! imitation's preference-comparison split, made small:
+//!
+//! * [`simulate`]: simulated users (ground truth `w*`, Bradley–Terry labels, group labels).
+//! * [`pairwise`]: Bradley–Terry maximum likelihood on the truncated simplex (R13).
+//! * [`group`]: group comparison with probabilistic rejection (Algorithm 1, R12), Theorem 1.
+//! * [`demo`]: demonstrations as comparisons against the policy's own rollouts (R14).
+//! * [`language`]: prompt templates, answer parser, an OpenAI-compatible client and an offline
+//!   lexicon estimator.
+//! * [`harness`]: the Table-3-style evaluation over simulated users.
+//!
+//! Estimators work in a [`PrefSpace`]: all of a task's objectives, or FleeNav's three preference
+//! objectives `[TE, HE, S]`, which R6 maps back onto the policy's four weights.
+
+pub mod demo;
+pub mod group;
+pub mod harness;
+pub mod language;
+pub mod pairwise;
+pub mod simplex;
+pub mod simulate;
+pub mod synthetic;
+
+use serde::{Deserialize, Serialize};
+
+use crate::task::{Objective, TaskKind, Weights, WeightsError};
+
+/// An error reported by a [`RolloutSource`] (a simulator or policy failure); boxed so that any
+/// implementation can pass its own error type through.
+pub type RolloutError = Box<dyn std::error::Error + Send + Sync + 'static>;
+
+/// Supplies trajectories of the frozen policy: given a weight vector and an episode index, the
+/// per-objective episode sums `r(τ)` of the policy prompted with those weights in that episode.
+///
+/// The same episode index must mean the same episode (house, start, target), so that two
+/// rollouts with one index form a paired comparison.
+pub trait RolloutSource {
+    /// Runs (or looks up) one episode and returns `r(τ)`, one entry per objective of
+    /// `weights.task()`, in the task's weight order.
+    ///
+    /// # Errors
+    /// Whatever the implementation cannot do (a failed simulation, a missing record).
+    fn rollout(&mut self, weights: &Weights, episode: u64) -> Result<Vec<f64>, RolloutError>;
+}
+
+/// Which of two trajectories a person prefers.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum Preferred {
+    /// The first trajectory.
+    A,
+    /// The second trajectory.
+    B,
+}
+
+/// Answers pairwise questions: which of two trajectories (given by their sub-reward sums in the
+/// estimator's space) is preferred. A simulated user implements it with Bradley–Terry
+/// ([`simulate::SimulatedLabeler`]); a front end for people implements it by asking.
+pub trait Labeler {
+    /// The person's choice between `a` and `b`.
+    ///
+    /// # Errors
+    /// [`PrefsError::Labeler`] when no answer can be obtained (for example, the person quit).
+    fn prefer(&mut self, a: &[f64], b: &[f64]) -> Result<Preferred, PrefsError>;
+}
+
+/// The objectives a weight estimate is over.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum PrefSpace {
+    /// All objectives of the task, in its weight order (K = 5 ObjectNav, K = 4 FleeNav).
+    Task(TaskKind),
+    /// FleeNav's three preference objectives `[TE, HE, S]` (the paper's tables and LLM prompt).
+    /// The policy's weights are `[0.25, 0.75·w_TE, 0.75·w_HE, 0.75·w_S]` (R6), so uniform maps to
+    /// uniform.
+    FleeNav3,
+}
+
+/// Flee weight of the R6 mapping from FleeNav's three preference objectives to its four weights.
+const FLEE3_FLEE_WEIGHT: f64 = 0.25;
+
+impl PrefSpace {
+    /// The task whose policy is prompted.
+    pub fn task(self) -> TaskKind {
+        match self {
+            PrefSpace::Task(t) => t,
+            PrefSpace::FleeNav3 => TaskKind::FleeNav,
+        }
+    }
+
+    /// The objectives of the space, in order.
+    pub fn objectives(self) -> &'static [Objective] {
+        match self {
+            PrefSpace::Task(t) => t.objectives(),
+            PrefSpace::FleeNav3 => &[
+                Objective::TimeEfficiency,
+                Objective::HouseExploration,
+                Objective::Safety,
+            ],
+        }
+    }
+
+    /// Dimension of the space.
+    pub fn k(self) -> usize {
+        self.objectives().len()
+    }
+
+    /// The space's part of a task reward vector `r(τ)` (all of it, or FleeNav's `[TE, HE, S]`).
+    ///
+    /// # Errors
+    /// [`PrefsError::Dimension`] if `r` does not have one entry per objective of the task, and
+    /// [`PrefsError::NotFinite`] if an entry is NaN or infinite.
+    pub fn project(self, r: &[f64]) -> Result<Vec<f64>, PrefsError> {
+        check_vector("rollout sub-rewards", r, self.task().k())?;
+        Ok(match self {
+            PrefSpace::Task(_) => r.to_vec(),
+            PrefSpace::FleeNav3 => r[1..].to_vec(),
+        })
+    }
+
+    /// The policy's weights for an estimate `w` in this space (R6 for [`PrefSpace::FleeNav3`]).
+    ///
+    /// # Errors
+    /// As [`Weights::new`]: wrong length, negative, non-finite or all-zero entries.
+    pub fn to_weights(self, w: &[f64]) -> Result<Weights, WeightsError> {
+        match self {
+            PrefSpace::Task(t) => Weights::new(t, w),
+            PrefSpace::FleeNav3 => {
+                // validate and normalise in three dimensions first
+                if w.len() != 3 {
+                    return Err(WeightsError::Length {
+                        task: "fleenav (3 preference objectives)",
+                        expected: 3,
+                        got: w.len(),
+                    });
+                }
+                let scaled: Vec<f64> = std::iter::once(0.0).chain(w.iter().copied()).collect();
+                let inner = Weights::new(TaskKind::FleeNav, &scaled)?;
+                let mut full = vec![FLEE3_FLEE_WEIGHT];
+                full.extend(
+                    inner.as_slice()[1..]
+                        .iter()
+                        .map(|v| (1.0 - FLEE3_FLEE_WEIGHT) * v),
+                );
+                Weights::new(TaskKind::FleeNav, &full)
+            }
+        }
+    }
+
+    /// A task weight vector seen in this space: itself, or FleeNav's `[TE, HE, S]` renormalised
+    /// (the exact inverse of [`PrefSpace::to_weights`]).
+    ///
+    /// # Errors
+    /// [`PrefsError::Dimension`] if `weights` is for another task, [`PrefsError::Weights`] if
+    /// its `[TE, HE, S]` part is all zero.
+    pub fn from_weights(self, weights: &Weights) -> Result<Vec<f64>, PrefsError> {
+        if weights.task() != self.task() {
+            return Err(PrefsError::Dimension {
+                what: "weights",
+                expected: self.task().k(),
+                got: weights.task().k(),
+            });
+        }
+        match self {
+            PrefSpace::Task(_) => Ok(weights.as_slice().to_vec()),
+            PrefSpace::FleeNav3 => {
+                let part = &weights.as_slice()[1..];
+                let sum: f64 = part.iter().sum();
+                if sum <= 0.0 {
+                    return Err(PrefsError::Weights(WeightsError::AllZero));
+                }
+                Ok(part.iter().map(|v| v / sum).collect())
+            }
+        }
+    }
+}
+
+/// Why an inference step failed.
+#[derive(Debug, thiserror::Error)]
+#[non_exhaustive]
+pub enum PrefsError {
+    /// An estimator got no data.
+    #[error("no {what} to fit")]
+    Empty {
+        /// What was missing.
+        what: &'static str,
+    },
+    /// A vector has the wrong number of entries.
+    #[error("{what} need {expected} entries, got {got}")]
+    Dimension {
+        /// What was wrong.
+        what: &'static str,
+        /// Expected length.
+        expected: usize,
+        /// Given length.
+        got: usize,
+    },
+    /// A vector contains NaN or infinity.
+    #[error("{what} contain a non-finite value ({value})")]
+    NotFinite {
+        /// What was wrong.
+        what: &'static str,
+        /// The value.
+        value: f64,
+    },
+    /// A configuration value is out of range.
+    #[error("invalid {field} = {value}: {reason}")]
+    InvalidConfig {
+        /// The field name.
+        field: &'static str,
+        /// The value.
+        value: f64,
+        /// What the field needs.
+        reason: &'static str,
+    },
+    /// A weight vector could not be built.
+    #[error(transparent)]
+    Weights(#[from] WeightsError),
+    /// The rollout source failed.
+    #[error("rollout of episode {episode} failed: {source}")]
+    Rollout {
+        /// The episode index.
+        episode: u64,
+        /// The source's error.
+        source: RolloutError,
+    },
+    /// The labeler could not answer.
+    #[error("labeler failed: {0}")]
+    Labeler(String),
+    /// Rejection sampling of a group of weights ran out of draws (the group is a negligible part
+    /// of the simplex).
+    #[error("could not sample weights in the group after {draws} Dirichlet draws")]
+    GroupSampling {
+        /// Draws made.
+        draws: usize,
+    },
+}
+
+/// Checks length and finiteness of an input vector.
+pub(crate) fn check_vector(what: &'static str, v: &[f64], k: usize) -> Result<(), PrefsError> {
+    if v.len() != k {
+        return Err(PrefsError::Dimension {
+            what,
+            expected: k,
+            got: v.len(),
+        });
+    }
+    match v.iter().find(|x| !x.is_finite()) {
+        Some(&value) => Err(PrefsError::NotFinite { what, value }),
+        None => Ok(()),
+    }
+}
+
+/// Rolls out `w` (a point of `space`) in `episode` and returns the space's part of `r(τ)`.
+pub(crate) fn rollout_in_space(
+    space: PrefSpace,
+    source: &mut dyn RolloutSource,
+    w: &[f64],
+    episode: u64,
+) -> Result<Vec<f64>, PrefsError> {
+    let weights = space.to_weights(w)?;
+    let r = source
+        .rollout(&weights, episode)
+        .map_err(|source| PrefsError::Rollout { episode, source })?;
+    space.project(&r)
+}
+
+/// A 64-bit seed for one purpose, mixed from a run seed and indices (SplitMix64 finaliser over
+/// the parts), so independent streams come from one seed (design: "seed, purpose, index").
+pub fn stream_seed(parts: &[u64]) -> u64 {
+    let mut h: u64 = 0x9E37_79B9_7F4A_7C15;
+    for &p in parts {
+        h ^= p;
+        h = h.wrapping_add(0x9E37_79B9_7F4A_7C15);
+        h = (h ^ (h >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
+        h = (h ^ (h >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
+        h ^= h >> 31;
+    }
+    h
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn fleenav3_maps_by_r6_and_back() {
+        let s = PrefSpace::FleeNav3;
+        let w = s.to_weights(&[1.0, 1.0, 1.0]).unwrap();
+        for v in w.as_slice() {
+            assert!((v - 0.25).abs() < 1e-12);
+        }
+        let w = s.to_weights(&[0.6, 0.2, 0.2]).unwrap();
+        let expect = [0.25, 0.45, 0.15, 0.15];
+        for (a, b) in w.as_slice().iter().zip(expect) {
+            assert!((a - b).abs() < 1e-12);
+        }
+        let back = s.from_weights(&w).unwrap();
+        for (a, b) in back.iter().zip([0.6, 0.2, 0.2]) {
+            assert!((a - b).abs() < 1e-12);
+        }
+        assert!(s.to_weights(&[0.5, 0.5]).is_err());
+        assert!(s.to_weights(&[0.0, 0.0, 0.0]).is_err());
+        let r = s.project(&[9.0, 1.0, 2.0, 3.0]).unwrap();
+        assert_eq!(r, vec![1.0, 2.0, 3.0]);
+        assert!(matches!(
+            s.project(&[1.0, 2.0, 3.0]),
+            Err(PrefsError::Dimension { expected: 4, .. })
+        ));
+        assert!(matches!(
+            s.project(&[1.0, f64::NAN, 3.0, 4.0]),
+            Err(PrefsError::NotFinite { .. })
+        ));
+    }
+
+    #[test]
+    fn stream_seeds_differ_by_part_and_order() {
+        let a = stream_seed(&[1, 2, 3]);
+        assert_eq!(a, stream_seed(&[1, 2, 3]));
+        assert_ne!(a, stream_seed(&[1, 2, 4]));
+        assert_ne!(a, stream_seed(&[2, 1, 3]));
+    }
+}
