@@ -33,9 +33,12 @@ use rand::Rng;
 use rand_distr::{Distribution, StandardNormal};
 use serde::{Deserialize, Serialize};
 
-use super::simplex::{dot, log_sigmoid, on_truncated_simplex, project_truncated, sigmoid, uniform};
+use super::simplex::{
+    dot, log_sigmoid, max_abs_diff, on_truncated_simplex, project_truncated, sigmoid, uniform,
+};
 use super::{
-    check_vector, rollout_in_space, Labeler, PrefSpace, Preferred, PrefsError, RolloutSource,
+    check_vector, require_positive, rollout_in_space, Labeler, PrefSpace, Preferred, PrefsError,
+    RolloutSource,
 };
 
 /// `b1 − b2` after scaling `a` (R12).
@@ -72,6 +75,16 @@ pub enum GroupLabel {
     G1,
     /// `G2 = {a·w < b2}` won.
     G2,
+}
+
+impl GroupLabel {
+    /// +1 for G1, −1 for G2 (the sign of the answer's likelihood margin).
+    fn sign(self) -> f64 {
+        match self {
+            GroupLabel::G1 => 1.0,
+            GroupLabel::G2 => -1.0,
+        }
+    }
 }
 
 /// A linear constraint `normal·w ≥ offset`.
@@ -115,11 +128,19 @@ impl Hyperplane {
             });
         }
         let s = MARGIN / (hi - lo);
-        Ok(Hyperplane {
+        let h = Hyperplane {
             a: u.iter().map(|x| s * x).collect(),
             b1: s * hi,
             b2: s * lo,
-        })
+        };
+        if !(h.b1.is_finite() && h.b2.is_finite() && h.a.iter().all(|x| x.is_finite())) {
+            return Err(PrefsError::InvalidConfig {
+                field: "hyperplane split",
+                value: hi - lo,
+                reason: "the scaled hyperplane overflows; widen the split",
+            });
+        }
+        Ok(h)
     }
 
     /// The (scaled) normal `a`.
@@ -164,11 +185,7 @@ impl Hyperplane {
 
     /// Signed margin `±c (a·w − (b1+b2)/2)` whose logistic is the answer's likelihood.
     fn signed_margin(&self, label: GroupLabel, c: f64, w: &[f64]) -> f64 {
-        let sign = match label {
-            GroupLabel::G1 => 1.0,
-            GroupLabel::G2 => -1.0,
-        };
-        sign * c * (dot(&self.a, w) - 0.5 * (self.b1 + self.b2))
+        label.sign() * c * (dot(&self.a, w) - 0.5 * (self.b1 + self.b2))
     }
 }
 
@@ -529,9 +546,7 @@ impl GroupEstimator {
         if !(0.5..=1.0).contains(&cfg.alpha) {
             return bad("alpha", cfg.alpha, "must lie in [1/2, 1]");
         }
-        if !(cfg.c.is_finite() && cfg.c > 0.0) {
-            return bad("c", cfg.c, "must be positive and finite");
-        }
+        require_positive("c", cfg.c)?;
         Ok(GroupEstimator {
             feasible: FeasibleSet::new(k, cfg.pool_size, rng),
             cfg,
@@ -562,12 +577,22 @@ impl GroupEstimator {
     /// Records a query's vote: a preference enters the likelihood and, unless it empties the
     /// feasible set (then a [`GroupWarning::Infeasible`] is recorded), adds its constraint.
     /// Returns whether the constraint was added.
+    ///
+    /// # Errors
+    /// [`PrefsError::Dimension`] if the hyperplane is for another number of objectives.
     pub fn record<R: Rng + ?Sized>(
         &mut self,
         hyperplane: Hyperplane,
         vote: GroupVote,
         rng: &mut R,
-    ) -> bool {
+    ) -> Result<bool, PrefsError> {
+        if hyperplane.a().len() != self.feasible.k {
+            return Err(PrefsError::Dimension {
+                what: "hyperplane normals",
+                expected: self.feasible.k,
+                got: hyperplane.a().len(),
+            });
+        }
         let query = self.queries.len();
         let constrained = match vote.label {
             None => false,
@@ -585,7 +610,7 @@ impl GroupEstimator {
             vote,
             constrained,
         });
-        constrained
+        Ok(constrained)
     }
 
     fn log_likelihood(&self, w: &[f64]) -> f64 {
@@ -598,11 +623,7 @@ impl GroupEstimator {
     fn gradient(&self, w: &[f64]) -> Vec<f64> {
         let mut g = vec![0.0; w.len()];
         for (h, l) in &self.answered {
-            let sign = match l {
-                GroupLabel::G1 => 1.0,
-                GroupLabel::G2 => -1.0,
-            };
-            let coef = sign * self.cfg.c * sigmoid(-h.signed_margin(*l, self.cfg.c, w));
+            let coef = l.sign() * self.cfg.c * sigmoid(-h.signed_margin(*l, self.cfg.c, w));
             g.iter_mut()
                 .zip(h.a())
                 .for_each(|(gi, ai)| *gi += coef * ai);
@@ -673,6 +694,10 @@ impl GroupEstimator {
             let mut accepted = None;
             for _ in 0..30 {
                 let v: Vec<f64> = w.iter().zip(&g).map(|(x, y)| x + step * y).collect();
+                if v.iter().any(|x| !x.is_finite()) {
+                    step *= 0.5;
+                    continue;
+                }
                 let next = project_truncated(&v, 0.0);
                 if self.feasible.contains(&next) {
                     let ll = self.log_likelihood(&next);
@@ -684,11 +709,7 @@ impl GroupEstimator {
                 step *= 0.5;
             }
             let Some((next, ll)) = accepted else { break };
-            let moved = w
-                .iter()
-                .zip(&next)
-                .map(|(a, b)| (a - b).abs())
-                .fold(0.0, f64::max);
+            let moved = max_abs_diff(w, &next);
             *w = next;
             current = ll;
             if moved <= 1e-10 {
@@ -757,7 +778,7 @@ pub fn run<R: Rng + ?Sized>(
             })
             .collect::<Result<Vec<_>, PrefsError>>()?;
         let v = vote(labeler, &pairs, cfg.alpha)?;
-        est.record(h, v, rng);
+        est.record(h, v, rng)?;
     }
     Ok(est.estimate(rng))
 }
@@ -813,6 +834,7 @@ mod tests {
         assert!(h.constraint(GroupLabel::G2).satisfied(&v));
         assert!(!h.constraint(GroupLabel::G2).satisfied(&w));
         assert!(Hyperplane::from_split(&[1.0, -1.0], 0.2, 0.2).is_err());
+        assert!(Hyperplane::from_split(&[1.0, -1.0], 0.0, 1e-320).is_err());
     }
 
     #[test]
@@ -845,8 +867,10 @@ mod tests {
         // w0 − w1 ≥ 0.6, then w1 − w0 ≥ 0.6: impossible together
         let h1 = Hyperplane::from_split(&[1.0, -1.0, 0.0], 0.6, 0.7).unwrap();
         let h2 = Hyperplane::from_split(&[-1.0, 1.0, 0.0], 0.6, 0.7).unwrap();
-        assert!(est.record(h1, yes, &mut rng));
-        assert!(!est.record(h2, yes, &mut rng));
+        assert!(est.record(h1, yes, &mut rng).unwrap());
+        assert!(!est.record(h2, yes, &mut rng).unwrap());
+        let wrong = Hyperplane::from_split(&[1.0, -1.0], 0.0, 0.1).unwrap();
+        assert!(est.record(wrong, yes, &mut rng).is_err());
         assert_eq!(est.warnings(), &[GroupWarning::Infeasible { query: 1 }]);
         let out = est.estimate(&mut rng);
         assert_eq!(out.constraints.len(), 1);
@@ -883,7 +907,7 @@ mod tests {
                 g2_wins: 0,
                 label: Some(label),
             };
-            est.record(h, vote, &mut rng);
+            est.record(h, vote, &mut rng).unwrap();
         }
         let out = est.estimate(&mut rng);
         (est, out)

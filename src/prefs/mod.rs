@@ -256,6 +256,19 @@ pub(crate) fn check_vector(what: &'static str, v: &[f64], k: usize) -> Result<()
     }
 }
 
+/// Checks that a configuration value is positive and finite.
+pub(crate) fn require_positive(field: &'static str, value: f64) -> Result<(), PrefsError> {
+    if value.is_finite() && value > 0.0 {
+        Ok(())
+    } else {
+        Err(PrefsError::InvalidConfig {
+            field,
+            value,
+            reason: "must be positive and finite",
+        })
+    }
+}
+
 /// Rolls out `w` (a point of `space`) in `episode` and returns the space's part of `r(τ)`.
 pub(crate) fn rollout_in_space(
     space: PrefSpace,

@@ -24,9 +24,12 @@
 use rand::Rng;
 use serde::{Deserialize, Serialize};
 
-use super::simplex::{check_lower_bound, dot, log_sigmoid, project_truncated, sigmoid, uniform};
+use super::simplex::{
+    check_lower_bound, dot, log_sigmoid, max_abs_diff, project_truncated, sigmoid, uniform,
+};
 use super::{
-    check_vector, rollout_in_space, Labeler, PrefSpace, Preferred, PrefsError, RolloutSource,
+    check_vector, require_positive, rollout_in_space, Labeler, PrefSpace, Preferred, PrefsError,
+    RolloutSource,
 };
 
 /// One answered query: two trajectories' sub-reward sums and the preferred one.
@@ -200,6 +203,13 @@ pub fn fit(comparisons: &[Comparison], cfg: &PairwiseConfig) -> Result<PairwiseF
                 .collect()
         })
         .collect();
+    // finite inputs can still overflow while standardising (|r| near f64::MAX)
+    if let Some(&value) = xs.iter().flatten().find(|v| !v.is_finite()) {
+        return Err(PrefsError::NotFinite {
+            what: "standardised sub-reward differences",
+            value,
+        });
+    }
     let (weights, iterations, converged, step) = match cfg.solver {
         Solver::ProjectedGradient => projected_gradient(&xs, k, cfg),
         Solver::MirrorDescent => mirror_descent(&xs, k, cfg),
@@ -241,21 +251,10 @@ pub fn collect<R: Rng + ?Sized>(
 
 fn check_config(cfg: &PairwiseConfig, k: usize) -> Result<(), PrefsError> {
     check_lower_bound(cfg.lower_bound, k)?;
-    let positive = |field, v: f64| {
-        if v.is_finite() && v > 0.0 {
-            Ok(())
-        } else {
-            Err(PrefsError::InvalidConfig {
-                field,
-                value: v,
-                reason: "must be positive and finite",
-            })
-        }
-    };
-    positive("temperature", cfg.temperature)?;
-    positive("tol", cfg.tol)?;
+    require_positive("temperature", cfg.temperature)?;
+    require_positive("tol", cfg.tol)?;
     if let Some(s) = cfg.step {
-        positive("step", s)?;
+        require_positive("step", s)?;
     }
     Ok(())
 }
@@ -277,13 +276,6 @@ fn gradient(xs: &[Vec<f64>], w: &[f64]) -> Vec<f64> {
     g
 }
 
-fn max_change(a: &[f64], b: &[f64]) -> f64 {
-    a.iter()
-        .zip(b)
-        .map(|(x, y)| (x - y).abs())
-        .fold(0.0, f64::max)
-}
-
 fn projected_gradient(
     xs: &[Vec<f64>],
     k: usize,
@@ -300,7 +292,7 @@ fn projected_gradient(
         let g = gradient(xs, &w);
         let v: Vec<f64> = w.iter().zip(&g).map(|(wi, gi)| wi + step * gi).collect();
         let next = project_truncated(&v, cfg.lower_bound);
-        let done = max_change(&next, &w) <= cfg.tol;
+        let done = max_abs_diff(&next, &w) <= cfg.tol;
         w = next;
         if done {
             return (w, it, true, step);
@@ -339,7 +331,7 @@ fn mirror_descent(xs: &[Vec<f64>], k: usize, cfg: &PairwiseConfig) -> (Vec<f64>,
         let z: f64 = next.iter().sum();
         next.iter_mut().for_each(|v| *v /= z);
         let next_w = project_truncated(&to_w(&next), lb);
-        let done = max_change(&next_w, &w) <= cfg.tol;
+        let done = max_abs_diff(&next_w, &w) <= cfg.tol;
         u = next;
         w = next_w;
         if done {
@@ -489,6 +481,21 @@ mod tests {
             b: vec![f64::NAN; 5],
             ..c.clone()
         };
+        // finite but overflowing: the pool mean is infinite
+        let big = Comparison {
+            a: vec![f64::MAX; 5],
+            b: vec![f64::MAX; 5],
+            ..c.clone()
+        };
+        let small = Comparison {
+            a: vec![-f64::MAX; 5],
+            b: vec![-f64::MAX; 5],
+            ..c.clone()
+        };
+        assert!(matches!(
+            fit(&[big, small], &PairwiseConfig::default()),
+            Err(PrefsError::NotFinite { .. })
+        ));
         assert!(matches!(
             fit(&[nan], &PairwiseConfig::default()),
             Err(PrefsError::NotFinite { .. })

@@ -117,6 +117,14 @@ pub fn log_sigmoid(x: f64) -> f64 {
     }
 }
 
+/// `max_i |a_i − b_i|`, the stopping measure of the iterative solvers.
+pub fn max_abs_diff(a: &[f64], b: &[f64]) -> f64 {
+    a.iter()
+        .zip(b)
+        .map(|(x, y)| (x - y).abs())
+        .fold(0.0, f64::max)
+}
+
 /// Index of the largest entry (the first on ties).
 pub fn argmax(v: &[f64]) -> usize {
     let mut best = 0;

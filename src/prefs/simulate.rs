@@ -16,7 +16,8 @@ use serde::{Deserialize, Serialize};
 use super::pairwise::Standardizer;
 use super::simplex::{argmax, dirichlet, dot, on_truncated_simplex, sigmoid, uniform};
 use super::{
-    check_vector, rollout_in_space, Labeler, PrefSpace, Preferred, PrefsError, RolloutSource,
+    check_vector, require_positive, rollout_in_space, Labeler, PrefSpace, Preferred, PrefsError,
+    RolloutSource,
 };
 use crate::task::{Objective, Weights};
 
@@ -103,13 +104,7 @@ impl SimulatedUser {
         spike: f64,
         rng: &mut R,
     ) -> Result<Self, PrefsError> {
-        if !(spike.is_finite() && spike > 0.0) {
-            return Err(PrefsError::InvalidConfig {
-                field: "spike",
-                value: spike,
-                reason: "must be positive and finite",
-            });
-        }
+        require_positive("spike", spike)?;
         let k = space.k();
         let main = rng.random_range(0..k);
         let mut alpha = vec![1.0; k];
@@ -122,13 +117,7 @@ impl SimulatedUser {
     /// # Errors
     /// [`PrefsError::InvalidConfig`] if `T` is not positive and finite.
     pub fn with_temperature(mut self, temperature: f64) -> Result<Self, PrefsError> {
-        if !(temperature.is_finite() && temperature > 0.0) {
-            return Err(PrefsError::InvalidConfig {
-                field: "temperature",
-                value: temperature,
-                reason: "must be positive and finite",
-            });
-        }
+        require_positive("temperature", temperature)?;
         self.temperature = temperature;
         Ok(self)
     }

@@ -5,10 +5,10 @@
 //! which serves `http://` and `https://` through one code path. The API key is read from an
 //! environment variable whose *name* is configured; it is sent only in the `Authorization`
 //! header, never logged, and redacted from error messages (ureq also masks the header in its
-//! own debug logging). Requests time out after `timeout`; 429, 5xx and transport failures
-//! (timeouts, refused or reset connections) are retried up to `max_retries` times with
-//! exponential backoff (`backoff`, doubled per retry, capped at 30 s, or the server's
-//! `Retry-After` seconds when given); other 4xx statuses fail at once.
+//! own debug logging). Requests time out after `timeout`. 429, 5xx and transport failures
+//! (timeouts, refused or reset connections; not a malformed URL) are retried up to
+//! `max_retries` times with exponential backoff (`backoff`, doubled per retry, capped at 30 s,
+//! or the server's `Retry-After` seconds when given); other 4xx statuses fail at once.
 
 use std::time::Duration;
 
@@ -224,6 +224,16 @@ impl LlmClient {
                 }
             }
             Err(ureq::Error::Transport(t)) => {
+                if matches!(
+                    t.kind(),
+                    ureq::ErrorKind::InvalidUrl | ureq::ErrorKind::UnknownScheme
+                ) {
+                    // a malformed base URL will not get better
+                    return Attempt::Fail(LlmError::Transport {
+                        message: self.redact(&t.to_string()),
+                        attempts,
+                    });
+                }
                 let timed_out = std::error::Error::source(&t)
                     .and_then(|s| s.downcast_ref::<std::io::Error>())
                     .is_some_and(is_timeout);
@@ -598,6 +608,15 @@ mod tests {
             client.estimate(TaskKind::ObjectNav, PromptVariant::Plain, "x"),
             Err(LlmError::Answer(AnswerError::NoList))
         ));
+        let bad_url = LlmConfig {
+            api_key_env: None,
+            ..config("not a url", "unused")
+        };
+        let err = LlmClient::new(bad_url).unwrap().chat(&m).unwrap_err();
+        assert!(
+            matches!(err, LlmError::Transport { attempts: 1, .. }),
+            "{err:?}"
+        );
         let missing = LlmClient::new(config(&base, "PROMPTNAV_TEST_KEY_DEFINITELY_UNSET"));
         assert!(
             matches!(missing, Err(LlmError::MissingKey { var }) if var == "PROMPTNAV_TEST_KEY_DEFINITELY_UNSET")
