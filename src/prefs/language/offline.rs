@@ -14,7 +14,7 @@
 //!   (`don't bump into things` is about safety, `without wasting time` about time efficiency);
 //!   *desire* cues flip sign under negation (`no rush` lowers time efficiency, `don't explore`
 //!   lowers exploration). A negation (`not, no, never, without, avoid`, any `n't` word) reaches
-//!   the next three tokens of its clause.
+//!   the next four tokens of its clause.
 //! * **Intensity.** `very, really, extremely, especially, absolutely, above all, most` multiply
 //!   a cue within the next three tokens (×1.5, ×2 for the strongest), `slightly, somewhat,
 //!   a bit, a little` halve it.
@@ -83,8 +83,10 @@ const LEXICON: &[(&str, Role)] = &[
     ("burning", Role::Cue(Topic, &[(TE, 1.5)])),
     ("alarm", Role::Cue(Topic, &[(TE, 1.0)])),
     ("take your time", Role::Cue(Desire, &[(TE, -2.0)])),
-    ("plenty of time", Role::Cue(Topic, &[(TE, -2.0)])),
-    ("lots of time", Role::Cue(Topic, &[(TE, -2.0)])),
+    ("plenty of time", Role::Cue(Topic, &[(TE, -2.0), (HE, 1.5)])),
+    ("lots of time", Role::Cue(Topic, &[(TE, -2.0), (HE, 1.5)])),
+    ("steady", Role::Cue(Topic, &[(TE, 1.0), (PE, 1.0)])),
+    ("smooth", Role::Cue(Topic, &[(TE, 1.0), (PE, 1.0)])),
     ("leisurely", Role::Cue(Desire, &[(TE, -1.5)])),
     ("slowly", Role::Cue(Desire, &[(TE, -1.0), (S, 1.0)])),
     // path efficiency
@@ -127,6 +129,14 @@ const LEXICON: &[(&str, Role)] = &[
     ("lost", Role::Cue(Topic, &[(HE, 1.0), (OE, 1.0)])),
     ("missing", Role::Cue(Topic, &[(HE, 1.0), (OE, 1.0)])),
     ("misplaced", Role::Cue(Topic, &[(HE, 1.0), (OE, 1.0)])),
+    ("can't find", Role::Cue(Topic, &[(HE, 1.0), (OE, 1.0)])),
+    ("remember where", Role::Cue(Topic, &[(HE, 1.0), (OE, 1.0)])),
+    (
+        "already searched",
+        Role::Cue(Topic, &[(HE, 1.0), (OE, 1.0)]),
+    ),
+    ("moving about", Role::Cue(Desire, &[(HE, 1.5)])),
+    ("moving around", Role::Cue(Desire, &[(HE, 1.5)])),
     // safety
     ("careful", Role::Cue(Topic, &[(S, 2.0)])),
     ("safe", Role::Cue(Topic, &[(S, 2.0)])),
@@ -207,8 +217,10 @@ const FILLERS: &[&str] = &[
 ];
 /// Words that end a clause (as punctuation does).
 const CLAUSE_WORDS: &[&str] = &["but", "however", "although", "though", "while"];
-/// How many tokens after a negator or intensifier it still applies to.
-const SCOPE: usize = 3;
+/// How many tokens after a negator it still applies to.
+const NEGATION_SCOPE: usize = 4;
+/// How many tokens after an intensifier it still applies to.
+const INTENSITY_SCOPE: usize = 3;
 /// Runner-up share of the top score above which two objectives get 0.4 each.
 const TWO_WAY_RATIO: f64 = 0.75;
 
@@ -347,21 +359,18 @@ fn lexicon() -> &'static [Entry] {
 /// Matches `stems` at `tokens[i..]`, allowing one filler word between phrase words. Returns the
 /// index just past the match.
 fn match_at(tokens: &[Token], i: usize, stems: &[String]) -> Option<usize> {
+    let word_at = |p: usize| match tokens.get(p) {
+        Some(Token::Word { raw, stem }) => Some((raw.as_str(), stem.as_str())),
+        _ => None,
+    };
     let mut pos = i;
     for (n, want) in stems.iter().enumerate() {
-        let word_at = |p: usize| match tokens.get(p) {
-            Some(Token::Word { stem, .. }) => Some(stem.as_str()),
-            _ => None,
-        };
-        let raw_at = |p: usize| match tokens.get(p) {
-            Some(Token::Word { raw, .. }) => Some(raw.as_str()),
-            _ => None,
-        };
-        if word_at(pos) == Some(want.as_str()) {
+        let stem_is = |p: usize| word_at(p).is_some_and(|(_, s)| s == want);
+        if stem_is(pos) {
             pos += 1;
         } else if n > 0
-            && raw_at(pos).is_some_and(|r| FILLERS.contains(&r))
-            && word_at(pos + 1) == Some(want.as_str())
+            && word_at(pos).is_some_and(|(r, _)| FILLERS.contains(&r))
+            && stem_is(pos + 1)
         {
             pos += 2;
         } else {
@@ -467,16 +476,16 @@ pub fn offline_estimate(task: TaskKind, sentence: &str) -> OfflineEstimate {
             i += 1;
             continue;
         };
-        let in_scope = |at: usize| i > at && i - at <= SCOPE;
+        let in_scope = |at: usize, scope: usize| i > at && i - at <= scope;
         match entry.role {
             Role::Negator => negator_at = Some(end - 1),
             Role::Intensifier(f) => intensity_at = Some((end - 1, f)),
             Role::Cue(polarity, effects) => {
-                let negated = negator_at.is_some_and(in_scope);
+                let negated = negator_at.is_some_and(|at| in_scope(at, NEGATION_SCOPE));
                 // an intensifier applies to the next cue only; a negation to its whole scope
                 let factor = intensity_at
                     .take()
-                    .filter(|&(at, _)| in_scope(at))
+                    .filter(|&(at, _)| in_scope(at, INTENSITY_SCOPE))
                     .map_or(1.0, |(_, f)| f);
                 let sign = if negated && polarity == Desire {
                     -1.0

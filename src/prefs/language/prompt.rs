@@ -246,6 +246,7 @@ pub fn build_prompt(task: TaskKind, variant: PromptVariant, instruction: &str) -
 mod tests {
     use super::*;
     use crate::prefs::language::answer::parse_answer;
+    use crate::prefs::language::offline::offline_estimate;
 
     #[test]
     fn examples_follow_the_in_context_rule_and_parse() {
@@ -261,6 +262,29 @@ mod tests {
                     parse_answer(&line, answer_len(task)).unwrap().len(),
                     e.answer.len()
                 );
+            }
+        }
+    }
+
+    #[test]
+    fn offline_estimator_agrees_with_the_in_context_answers() {
+        // in-sample (we wrote both): whatever the lexicon weights most, the example's answer
+        // weights at least 0.4
+        for task in [TaskKind::ObjectNav, TaskKind::FleeNav] {
+            for e in template(task).examples {
+                let est = offline_estimate(task, e.scenario);
+                let top = est.preference.iter().copied().fold(0.0, f64::max);
+                for (i, &p) in est.preference.iter().enumerate() {
+                    if p == top {
+                        assert!(
+                            e.answer[i] >= 0.4,
+                            "{task:?} {:?}: {:?}",
+                            e.scenario,
+                            est.preference
+                        );
+                    }
+                }
+                assert!(top >= 0.4, "{:?}: no evidence", e.scenario);
             }
         }
     }
