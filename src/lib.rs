@@ -13,6 +13,7 @@ pub mod env;
 pub mod house;
 pub mod io;
 pub mod mjcf;
+pub mod prefs;
 pub mod render;
 pub mod seeding;
 #[cfg(feature = "mujoco")]
