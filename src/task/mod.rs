@@ -4,6 +4,7 @@ pub mod action;
 pub mod episode;
 pub mod metrics;
 pub mod nav;
+pub mod sampling;
 pub mod terms;
 pub mod weights;
 
