@@ -49,6 +49,21 @@ impl Default for EnvConfig {
     }
 }
 
+/// Time spent in each part of `step`, summed since the env was made (seconds).
+#[derive(Debug, Clone, Copy, PartialEq, Default, Serialize, Deserialize)]
+pub struct StepTimings {
+    /// Steps timed.
+    pub steps: u64,
+    /// Physics: carrying out the action in MuJoCo.
+    pub physics_s: f64,
+    /// The RGB observation.
+    pub render_s: f64,
+    /// Visibility (the segmentation render when an object is within 1 m).
+    pub visibility_s: f64,
+    /// The task's sub-rewards and bookkeeping.
+    pub rewards_s: f64,
+}
+
 struct Slot {
     house: Arc<LoadedHouse>,
     data: MjData<Arc<MjModel>>,
@@ -68,6 +83,7 @@ pub struct NavEnv {
     trajectory: Vec<[f64; 4]>,
     collision_points: Vec<[f64; 2]>,
     actions: Vec<u8>,
+    timings: StepTimings,
 }
 
 impl std::fmt::Debug for NavEnv {
@@ -104,7 +120,13 @@ impl NavEnv {
             trajectory: Vec::new(),
             collision_points: Vec::new(),
             actions: Vec::new(),
+            timings: StepTimings::default(),
         }
+    }
+
+    /// Where step time went so far.
+    pub fn timings(&self) -> StepTimings {
+        self.timings
     }
 
     /// The env settings.
@@ -288,6 +310,7 @@ impl Env for NavEnv {
             return Err(EnvError::NeedsReset);
         }
         let (mode, params) = (self.cfg.mode, self.cfg.actions);
+        let t0 = std::time::Instant::now();
         let outcome = {
             let slot = self.slot.as_mut().ok_or(EnvError::NeedsReset)?;
             execute(&slot.house.world, &mut slot.data, action, mode, &params)
@@ -297,7 +320,9 @@ impl Env for NavEnv {
         if outcome.collided {
             self.collision_points.push([pose.x, pose.y]);
         }
+        let t1 = std::time::Instant::now();
         let visible = self.visible_objects()?;
+        let t2 = std::time::Instant::now();
         let house = self.slot()?.house.clone();
         let state = self.state.as_mut().ok_or(EnvError::NeedsReset)?;
         let out = state.step(
@@ -337,7 +362,15 @@ impl Env for NavEnv {
         info.terms.insert("reward".into(), reward);
         info.terms
             .insert("visible_objects".into(), visible.len() as f64);
+        let t3 = std::time::Instant::now();
         let obs = self.observe()?;
+        let t4 = std::time::Instant::now();
+        let tm = &mut self.timings;
+        tm.steps += 1;
+        tm.physics_s += (t1 - t0).as_secs_f64();
+        tm.visibility_s += (t2 - t1).as_secs_f64();
+        tm.rewards_s += (t3 - t2).as_secs_f64();
+        tm.render_s += (t4 - t3).as_secs_f64();
         Ok(Step {
             obs,
             sub_rewards: out.sub_rewards,

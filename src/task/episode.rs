@@ -105,3 +105,84 @@ impl HouseContext {
             .collect()
     }
 }
+
+/// Why an episodes file could not be read.
+#[derive(Debug, thiserror::Error)]
+#[non_exhaustive]
+pub enum EpisodesFileError {
+    /// The file cannot be read.
+    #[error("{path}: cannot read episodes file: {error}")]
+    Io {
+        /// The file.
+        path: String,
+        /// The cause.
+        error: std::io::Error,
+    },
+    /// A line is not a valid episode.
+    #[error("{path}:{line}: {why}")]
+    Line {
+        /// The file.
+        path: String,
+        /// 1-based line number.
+        line: usize,
+        /// What is wrong.
+        why: String,
+    },
+}
+
+/// Reads a JSONL episodes file (one [`Episode`] per line); errors name the file and line.
+///
+/// # Errors
+/// Unreadable file, malformed line, unknown fields, wrong schema version, duplicate ids, or
+/// an ObjectNav target outside the 16 categories.
+pub fn read_episodes(path: &std::path::Path) -> Result<Vec<Episode>, EpisodesFileError> {
+    let p = path.display().to_string();
+    let text = std::fs::read_to_string(path).map_err(|error| EpisodesFileError::Io {
+        path: p.clone(),
+        error,
+    })?;
+    let mut out: Vec<Episode> = Vec::new();
+    let mut ids = std::collections::BTreeSet::new();
+    for (i, line) in text.lines().enumerate() {
+        if line.trim().is_empty() {
+            continue;
+        }
+        let err = |why: String| EpisodesFileError::Line {
+            path: p.clone(),
+            line: i + 1,
+            why,
+        };
+        let e: Episode = serde_json::from_str(line).map_err(|e| err(e.to_string()))?;
+        if e.schema_version != EPISODE_SCHEMA_VERSION {
+            return Err(err(format!(
+                "schema_version = {} is not supported (this promptnav reads {EPISODE_SCHEMA_VERSION})",
+                e.schema_version
+            )));
+        }
+        if e.task == TaskKind::ObjectNav && e.target_index().is_none() {
+            return Err(err(format!("target = {:?} is not one of the 16 ObjectNav categories", e.target)));
+        }
+        if !ids.insert(e.id.clone()) {
+            return Err(err(format!("duplicate episode id {}", e.id)));
+        }
+        out.push(e);
+    }
+    if out.is_empty() {
+        return Err(EpisodesFileError::Line {
+            path: p,
+            line: 0,
+            why: "no episodes in the file".into(),
+        });
+    }
+    Ok(out)
+}
+
+/// JSONL text of episodes (one per line, deterministic).
+pub fn episodes_jsonl(episodes: &[Episode]) -> String {
+    let mut s = String::new();
+    for e in episodes {
+        s.push_str(&serde_json::to_string(e).expect("episodes serialise"));
+        s.push('\n');
+    }
+    s
+}

@@ -1,0 +1,77 @@
+//! `promptnav episodes`: sample a fixed episode list from a folder of generated houses.
+
+use super::bad;
+use crate::house::io::load_spec;
+use crate::task::episode::{episodes_jsonl, HouseContext};
+use crate::task::sampling::sample;
+use crate::task::TaskKind;
+use anyhow::Context;
+use rayon::prelude::*;
+use std::path::{Path, PathBuf};
+
+/// Arguments of `episodes`.
+#[derive(clap::Args, Debug)]
+pub struct Args {
+    /// Folder of generated houses (`house-*.json`).
+    #[arg(long)]
+    houses: PathBuf,
+    /// objectnav or fleenav.
+    #[arg(long)]
+    task: String,
+    /// Episodes per house.
+    #[arg(long, default_value_t = 1)]
+    per_house: usize,
+    /// Seed of the sampler.
+    #[arg(long, default_value_t = 0)]
+    seed: u64,
+    /// Id prefix (e.g. the split name).
+    #[arg(long, default_value = "ep")]
+    prefix: String,
+    /// Output JSONL file.
+    #[arg(long)]
+    out: PathBuf,
+}
+
+/// The `house-*.json` files of a folder, sorted.
+pub fn house_files(dir: &Path) -> anyhow::Result<Vec<PathBuf>> {
+    let mut files: Vec<PathBuf> = std::fs::read_dir(dir)
+        .with_context(|| format!("cannot read houses folder {}", dir.display()))?
+        .filter_map(|e| e.ok().map(|e| e.path()))
+        .filter(|p| {
+            p.extension().is_some_and(|x| x == "json")
+                && p.file_name().is_some_and(|n| n.to_string_lossy().starts_with("house-"))
+        })
+        .collect();
+    files.sort();
+    if files.is_empty() {
+        return Err(bad(format!("{}: no house-*.json files", dir.display())));
+    }
+    Ok(files)
+}
+
+/// Samples `per_house` episodes in every house of `dir`, class-balanced across the whole set.
+pub fn sample_dir(dir: &Path, task: TaskKind, per_house: usize, seed: u64, prefix: &str) -> anyhow::Result<Vec<crate::task::episode::Episode>> {
+    let files = house_files(dir)?;
+    let contexts: Vec<HouseContext> = files
+        .par_iter()
+        .map(|f| Ok(HouseContext::new(load_spec(f)?)))
+        .collect::<anyhow::Result<_>>()?;
+    let mut counts = [0u32; 16];
+    let mut rng = crate::seeding::rng(seed, "episodes", 0);
+    Ok(contexts
+        .iter()
+        .flat_map(|c| sample(c, task, per_house, prefix, &mut counts, &mut rng))
+        .collect())
+}
+
+/// Runs `episodes`.
+pub fn run(a: Args) -> anyhow::Result<()> {
+    let task = TaskKind::parse(&a.task).map_err(|e| bad(e.to_string()))?;
+    if a.per_house == 0 {
+        return Err(bad("--per-house must be at least 1"));
+    }
+    let eps = sample_dir(&a.houses, task, a.per_house, a.seed, &a.prefix)?;
+    crate::io::write_atomic(&a.out, episodes_jsonl(&eps).as_bytes())?;
+    println!("wrote {} {} episodes to {}", eps.len(), task.name(), a.out.display());
+    Ok(())
+}
