@@ -5,7 +5,7 @@
 //! targets are reachable and the metrics are right.
 
 use crate::env::nav::NavEnv;
-use crate::env::{Env, EnvError};
+use crate::env::{Env, EnvError, Obs};
 use crate::house::navgrid::DistanceField;
 use crate::task::{Action, TaskKind};
 use rand::Rng;
@@ -17,11 +17,12 @@ pub trait Agent {
     fn name(&self) -> String;
     /// Called at each episode start with the episode's seed.
     fn reset(&mut self, seed: u64);
-    /// The next action (the env is mutable only for privileged queries such as visibility).
+    /// The next action given the latest observation (the env is mutable only for privileged
+    /// queries such as visibility; its weights are `env.weights()`).
     ///
     /// # Errors
     /// A failing env query.
-    fn act(&mut self, env: &mut NavEnv) -> Result<Action, EnvError>;
+    fn act(&mut self, env: &mut NavEnv, obs: &Obs) -> Result<Action, EnvError>;
 }
 
 /// Uniformly random over the six actions (End included, as the official random baseline).
@@ -47,7 +48,7 @@ impl Agent for RandomAgent {
         self.rng = crate::seeding::rng(seed, "random-agent", 0);
     }
 
-    fn act(&mut self, _env: &mut NavEnv) -> Result<Action, EnvError> {
+    fn act(&mut self, _env: &mut NavEnv, _obs: &Obs) -> Result<Action, EnvError> {
         Ok(Action::ALL[self.rng.random_range(0..Action::ALL.len())])
     }
 }
@@ -86,7 +87,7 @@ impl Agent for OracleAgent {
         self.stuck_at_goal = 0;
     }
 
-    fn act(&mut self, env: &mut NavEnv) -> Result<Action, EnvError> {
+    fn act(&mut self, env: &mut NavEnv, _obs: &Obs) -> Result<Action, EnvError> {
         let pose = env.pose()?;
         let house = env.house().ok_or(EnvError::NeedsReset)?.clone();
         let state = env.task_state().ok_or(EnvError::NeedsReset)?;

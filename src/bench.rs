@@ -200,5 +200,86 @@ pub fn run(opts: &BenchOptions, log: &dyn Fn(&str)) -> Map<String, Value> {
     }
     out.insert("python_default_224_fps".into(), py_default);
     out.insert("python_same_224_fps".into(), py_same);
+
+    env_steps(opts, &houses, &robot, &mut out, log);
     out
 }
+
+/// Full ObjectNav steps (dynamic action + RGB + visibility + rewards) with random actions on
+/// typical houses: one env at 224×224 and at `TRAIN_SIZE`, with the split of time, and a
+/// threaded vector env on every core.
+fn env_steps(opts: &BenchOptions, houses: &[HouseSpec], robot: &Robot, out: &mut Map<String, Value>, log: &dyn Fn(&str)) {
+    use crate::env::bank::HouseBank;
+    use crate::env::nav::{EnvConfig, NavEnv};
+    use crate::env::threaded::ThreadedVecEnv;
+    use crate::env::{Env, VectorEnv};
+    use crate::task::episode::HouseContext;
+    use crate::task::sampling::sample;
+    use crate::task::{Action, TaskKind, Weights};
+    use rand::Rng;
+
+    let bank = HouseBank::from_specs(houses.to_vec(), robot.clone()).expect("typical houses compile");
+    let mut counts = [0; 16];
+    let mut rng = crate::seeding::rng(0, "bench-episodes", 0);
+    let episodes: Vec<_> = houses
+        .iter()
+        .flat_map(|h| sample(&HouseContext::new(h.clone()), TaskKind::ObjectNav, 4, "bench", &mut counts, &mut rng))
+        .collect();
+    let steps = opts.frames as usize;
+    let mut act_rng = crate::seeding::rng(0, "bench-actions", 0);
+    // random non-End actions, so episodes run long
+    let mut action = move || Action::ALL[[0, 0, 1, 2, 4, 5][act_rng.random_range(0..6)]];
+    for (key, size) in [("objectnav_steps_per_s_224", 224), ("objectnav_steps_per_s_train", TRAIN_SIZE)] {
+        let cfg = EnvConfig { width: size, height: size, ..EnvConfig::default() };
+        let mut env = NavEnv::new(bank.clone(), TaskKind::ObjectNav, cfg);
+        let mut k = 0;
+        env.reset(&episodes[0], 0).expect("reset");
+        let t = Instant::now();
+        for _ in 0..steps {
+            let s = env.step(action()).expect("step");
+            if s.terminated || s.truncated {
+                k = (k + 1) % episodes.len();
+                env.reset(&episodes[k], 0).expect("reset");
+            }
+        }
+        let sps = steps as f64 / t.elapsed().as_secs_f64();
+        out.insert(key.into(), round(sps));
+        let tm = env.timings();
+        let per = |v: f64| json!((v / tm.steps as f64 * 1e5).round() / 100.0);
+        if size == 224 {
+            out.insert("objectnav_step_ms_physics_224".into(), per(tm.physics_s));
+            out.insert("objectnav_step_ms_render_224".into(), per(tm.render_s));
+            out.insert("objectnav_step_ms_visibility_224".into(), per(tm.visibility_s));
+            out.insert("objectnav_step_ms_rewards_224".into(), per(tm.rewards_s));
+        }
+        log(&format!("{key} = {sps:.1} (physics {:.2} ms, render {:.2} ms, visibility {:.2} ms, rewards {:.2} ms per step)",
+            tm.physics_s / tm.steps as f64 * 1e3, tm.render_s / tm.steps as f64 * 1e3,
+            tm.visibility_s / tm.steps as f64 * 1e3, tm.rewards_s / tm.steps as f64 * 1e3));
+    }
+    let n = std::thread::available_parallelism().map_or(2, |n| n.get());
+    let cfg = EnvConfig::default();
+    let mut v = ThreadedVecEnv::new(n, bank, TaskKind::ObjectNav, cfg);
+    let mut which: Vec<usize> = (0..n).map(|i| i % episodes.len()).collect();
+    for (i, &e) in which.iter().enumerate() {
+        v.reset(i, &episodes[e], Weights::uniform(TaskKind::ObjectNav), 0).expect("reset");
+    }
+    let rounds = steps / n;
+    let t = Instant::now();
+    for _ in 0..rounds {
+        let acts: Vec<Action> = (0..n).map(|_| action()).collect();
+        let res = v.step(&acts).expect("step");
+        for (i, s) in res.iter().enumerate() {
+            if s.terminated || s.truncated {
+                which[i] = (which[i] + n) % episodes.len();
+                v.reset(i, &episodes[which[i]], Weights::uniform(TaskKind::ObjectNav), 0).expect("reset");
+            }
+        }
+    }
+    let sps = (rounds * n) as f64 / t.elapsed().as_secs_f64();
+    out.insert("objectnav_vec_steps_per_s_224".into(), round(sps));
+    out.insert("objectnav_vec_envs".into(), json!(n));
+    log(&format!("objectnav_vec_steps_per_s_224 = {sps:.1} ({n} envs)"));
+}
+
+/// The training resolution of the `cpu` preset used for `objectnav_steps_per_s_train`.
+pub const TRAIN_SIZE: u32 = 96;

@@ -129,6 +129,11 @@ impl NavEnv {
         self.timings
     }
 
+    /// The weights of the current episode.
+    pub fn weights(&self) -> &Weights {
+        &self.weights
+    }
+
     /// The env settings.
     pub fn config(&self) -> &EnvConfig {
         &self.cfg

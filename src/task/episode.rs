@@ -160,7 +160,10 @@ pub fn read_episodes(path: &std::path::Path) -> Result<Vec<Episode>, EpisodesFil
             )));
         }
         if e.task == TaskKind::ObjectNav && e.target_index().is_none() {
-            return Err(err(format!("target = {:?} is not one of the 16 ObjectNav categories", e.target)));
+            return Err(err(format!(
+                "target = {:?} is not one of the 16 ObjectNav categories",
+                e.target
+            )));
         }
         if !ids.insert(e.id.clone()) {
             return Err(err(format!("duplicate episode id {}", e.id)));

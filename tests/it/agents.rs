@@ -55,11 +55,12 @@ fn run(agent: &mut dyn Agent, task: TaskKind) -> promptnav::task::nav::EpisodeMe
         shortest_path_l2: 0.0,
         shortest_path_geodesic: None,
     };
-    env.reset(&ep, 3).unwrap();
+    let (mut obs, _) = env.reset(&ep, 3).unwrap();
     agent.reset(3);
     loop {
-        let a = agent.act(&mut env).unwrap();
+        let a = agent.act(&mut env, &obs).unwrap();
         let s = env.step(a).unwrap();
+        obs = s.obs.clone();
         if s.terminated || s.truncated {
             return env.metrics().unwrap();
         }
