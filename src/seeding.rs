@@ -20,6 +20,15 @@ pub fn derive(seed: u64, purpose: &str, index: u64) -> u64 {
     splitmix64(h ^ index)
 }
 
+/// Derives a seed from a run seed, a purpose tag and a name (e.g. an episode id).
+pub fn derive_named(seed: u64, purpose: &str, name: &str) -> u64 {
+    let mut h = derive(seed, purpose, name.len() as u64);
+    for b in name.bytes() {
+        h = splitmix64(h ^ b as u64);
+    }
+    h
+}
+
 /// A ChaCha8 generator seeded from [`derive`].
 pub fn rng(seed: u64, purpose: &str, index: u64) -> ChaCha8Rng {
     ChaCha8Rng::seed_from_u64(derive(seed, purpose, index))
@@ -35,5 +44,7 @@ mod tests {
         assert_ne!(derive(1, "house", 3), derive(1, "house", 4));
         assert_ne!(derive(1, "house", 3), derive(1, "episode", 3));
         assert_ne!(derive(1, "house", 3), derive(2, "house", 3));
+        assert_eq!(derive_named(1, "eval", "ep-1"), derive_named(1, "eval", "ep-1"));
+        assert_ne!(derive_named(1, "eval", "ep-1"), derive_named(1, "eval", "ep-2"));
     }
 }

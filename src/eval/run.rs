@@ -1,0 +1,262 @@
+//! Running an evaluation: every (policy × configuration × episode) rollout, in parallel across
+//! cores (one `NavEnv` per worker thread), each finished episode appended at once to
+//! `records.jsonl` as one atomic line, so an interrupted run resumes where it stopped,
+//! redoing no finished episode and losing none. Records carry everything the tables need; the
+//! file's line order follows completion, tables sort.
+//!
+//! Seeds: an episode's seed is derived from (run seed, episode id) only, so every policy and
+//! configuration meets the same randomness on the same episode (common random numbers).
+
+use super::configs::WeightConfig;
+use super::record::{EpisodeRecord, RecordError, RecordKey, RecordWriter, RECORD_SCHEMA_VERSION};
+use crate::agents::Agent;
+use crate::env::bank::HouseBank;
+use crate::env::nav::{EnvConfig, NavEnv};
+use crate::env::{Env, EnvError};
+use crate::task::episode::Episode;
+use crate::task::{TaskKind, Weights};
+use std::collections::BTreeSet;
+use std::path::Path;
+
+/// Makes the agent that plays `config` for policy `policy` (one per worker and job).
+pub trait AgentFactory: Sync {
+    /// Policy names, in the order they are evaluated.
+    fn policies(&self) -> Vec<String>;
+    /// A fresh agent for `policy` under `config`.
+    ///
+    /// # Errors
+    /// The policy cannot be loaded (a message naming the file and what differs).
+    fn make(&self, policy: &str, config: &WeightConfig) -> Result<Box<dyn Agent>, String>;
+}
+
+/// One rollout to do.
+#[derive(Debug, Clone)]
+pub struct Job<'a> {
+    /// Policy name.
+    pub policy: String,
+    /// Configuration.
+    pub config: &'a WeightConfig,
+    /// Episode.
+    pub episode: &'a Episode,
+}
+
+impl Job<'_> {
+    /// The record key this job produces.
+    pub fn key(&self) -> RecordKey {
+        (self.policy.clone(), self.config.name.clone(), self.episode.id.clone())
+    }
+}
+
+/// Why an evaluation failed.
+#[derive(Debug, thiserror::Error)]
+#[non_exhaustive]
+pub enum RunError {
+    /// An episode could not be played.
+    #[error("{policy} / {config} / {episode}: {error}")]
+    Env {
+        /// Policy.
+        policy: String,
+        /// Configuration.
+        config: String,
+        /// Episode id.
+        episode: String,
+        /// The env's error.
+        error: EnvError,
+    },
+    /// A policy could not be loaded.
+    #[error("policy {policy}: {why}")]
+    Policy {
+        /// Policy.
+        policy: String,
+        /// What is wrong.
+        why: String,
+    },
+    /// The records file failed.
+    #[error(transparent)]
+    Records(#[from] RecordError),
+}
+
+/// Plays one episode with `agent` under `weights` and returns its record.
+///
+/// # Errors
+/// The env rejects the episode or fails while stepping.
+pub fn rollout(
+    env: &mut NavEnv,
+    agent: &mut dyn Agent,
+    policy: &str,
+    config: &WeightConfig,
+    episode: &Episode,
+    seed: u64,
+) -> Result<EpisodeRecord, EnvError> {
+    env.set_weights(config.weights.clone())?;
+    let (mut obs, _) = env.reset(episode, seed)?;
+    agent.reset(seed);
+    let mut total = 0.0;
+    loop {
+        let a = agent.act(env, &obs)?;
+        let s = env.step(a)?;
+        total += s.reward;
+        obs = s.obs;
+        if s.terminated || s.truncated {
+            break;
+        }
+    }
+    let m = env.metrics().ok_or(EnvError::NeedsReset)?;
+    let task = env.task();
+    let sub_rewards = task
+        .objectives()
+        .iter()
+        .map(|o| (o.name().to_string(), m.sub_rewards.get(o.name()).copied().unwrap_or(0.0)))
+        .collect();
+    let objectnav = task == TaskKind::ObjectNav;
+    Ok(EpisodeRecord {
+        schema_version: RECORD_SCHEMA_VERSION,
+        policy: policy.to_string(),
+        config: config.name.clone(),
+        weights: config.weights.as_slice().to_vec(),
+        task,
+        episode_id: episode.id.clone(),
+        house: episode.house.clone(),
+        seed,
+        success: m.success,
+        spl: objectnav.then_some(m.spl),
+        spl_geodesic: objectnav.then_some(m.spl_geodesic),
+        distance_to_goal: objectnav.then_some(m.distance_to_goal),
+        plopl: (!objectnav).then_some(m.spl),
+        distance_to_furthest: (!objectnav).then_some(m.distance_to_goal),
+        episode_length: m.episode_length,
+        path_length: m.path_length,
+        collisions: m.collisions,
+        failed_moves: m.failed_moves,
+        sub_rewards,
+        total_reward: total,
+        trajectory: env.trajectory().to_vec(),
+        collision_points: env.collision_points().to_vec(),
+        actions: env.actions_taken().to_vec(),
+    })
+}
+
+/// The jobs of a run, in a fixed order: policies, then configurations, then episodes.
+pub fn jobs<'a>(policies: &[String], configs: &'a [WeightConfig], episodes: &'a [Episode]) -> Vec<Job<'a>> {
+    let mut out = Vec::new();
+    for p in policies {
+        for c in configs {
+            for e in episodes {
+                out.push(Job {
+                    policy: p.clone(),
+                    config: c,
+                    episode: e,
+                });
+            }
+        }
+    }
+    out
+}
+
+/// Runs `jobs` not yet in `records` on `threads` workers, appending each record as it
+/// finishes; `tick` is called per finished episode. Returns how many were run.
+///
+/// # Errors
+/// The first failing rollout or records-file error (records already written stay).
+#[allow(clippy::too_many_arguments)]
+pub fn run_jobs(
+    jobs: &[Job],
+    task: TaskKind,
+    bank: &HouseBank,
+    env_cfg: EnvConfig,
+    factory: &dyn AgentFactory,
+    seed: u64,
+    threads: usize,
+    records: &Path,
+    tick: &(dyn Fn() + Sync),
+) -> Result<usize, RunError> {
+    let done: BTreeSet<RecordKey> = super::record::completed_keys(records)?;
+    let todo: Vec<&Job> = jobs.iter().filter(|j| !done.contains(&j.key())).collect();
+    let (mut writer, torn) = RecordWriter::open(records)?;
+    if let Some(t) = torn {
+        eprintln!("warning: {t}");
+    }
+    let next = std::sync::atomic::AtomicUsize::new(0);
+    let stop = std::sync::atomic::AtomicBool::new(false);
+    let (tx, rx) = std::sync::mpsc::channel::<Result<EpisodeRecord, RunError>>();
+    let mut written = 0;
+    let mut first_err = None;
+    std::thread::scope(|s| {
+        for _ in 0..threads.max(1).min(todo.len().max(1)) {
+            let tx = tx.clone();
+            let (todo, next, stop) = (&todo, &next, &stop);
+            s.spawn(move || {
+                let mut env = NavEnv::new(bank.clone(), task, env_cfg);
+                loop {
+                    if stop.load(std::sync::atomic::Ordering::Relaxed) {
+                        return;
+                    }
+                    let k = next.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
+                    let Some(job) = todo.get(k) else {
+                        return;
+                    };
+                    let result = factory
+                        .make(&job.policy, job.config)
+                        .map_err(|why| RunError::Policy {
+                            policy: job.policy.clone(),
+                            why,
+                        })
+                        .and_then(|mut agent| {
+                            let seed = crate::seeding::derive_named(seed, "eval-episode", &job.episode.id);
+                            rollout(&mut env, agent.as_mut(), &job.policy, job.config, job.episode, seed).map_err(|error| {
+                                RunError::Env {
+                                    policy: job.policy.clone(),
+                                    config: job.config.name.clone(),
+                                    episode: job.episode.id.clone(),
+                                    error,
+                                }
+                            })
+                        });
+                    if tx.send(result).is_err() {
+                        return;
+                    }
+                }
+            });
+        }
+        drop(tx);
+        for r in rx {
+            match r.and_then(|rec| writer.append(&rec).map_err(RunError::from)) {
+                Ok(()) => {
+                    written += 1;
+                    tick();
+                }
+                Err(e) => {
+                    stop.store(true, std::sync::atomic::Ordering::Relaxed);
+                    first_err.get_or_insert(e);
+                }
+            }
+        }
+    });
+    match first_err {
+        Some(e) => Err(e),
+        None => Ok(written),
+    }
+}
+
+/// An [`AgentFactory`] for the built-in reference agents (`random`, `oracle`).
+#[derive(Debug, Clone)]
+pub struct ReferenceAgents(pub Vec<String>);
+
+impl AgentFactory for ReferenceAgents {
+    fn policies(&self) -> Vec<String> {
+        self.0.clone()
+    }
+
+    fn make(&self, policy: &str, _config: &WeightConfig) -> Result<Box<dyn Agent>, String> {
+        match policy {
+            "random" => Ok(Box::new(crate::agents::RandomAgent::default())),
+            "oracle" => Ok(Box::new(crate::agents::OracleAgent::default())),
+            other => Err(format!("'{other}' is not random, oracle or a checkpoint")),
+        }
+    }
+}
+
+/// Uniform weights for `task` as a one-entry configuration list (for reference agents).
+pub fn uniform_only(task: TaskKind) -> Vec<WeightConfig> {
+    vec![WeightConfig::new("uniform", Weights::uniform(task))]
+}
