@@ -44,7 +44,13 @@ mod tests {
         assert_ne!(derive(1, "house", 3), derive(1, "house", 4));
         assert_ne!(derive(1, "house", 3), derive(1, "episode", 3));
         assert_ne!(derive(1, "house", 3), derive(2, "house", 3));
-        assert_eq!(derive_named(1, "eval", "ep-1"), derive_named(1, "eval", "ep-1"));
-        assert_ne!(derive_named(1, "eval", "ep-1"), derive_named(1, "eval", "ep-2"));
+        assert_eq!(
+            derive_named(1, "eval", "ep-1"),
+            derive_named(1, "eval", "ep-1")
+        );
+        assert_ne!(
+            derive_named(1, "eval", "ep-1"),
+            derive_named(1, "eval", "ep-2")
+        );
     }
 }

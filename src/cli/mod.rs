@@ -5,6 +5,7 @@
 //! files, values).
 
 //mod generate;
+mod infer;
 //mod inspect;
 mod render;
 
@@ -40,6 +41,8 @@ enum Command {
     Render(render::Args),
     /// Print a readable summary of a house.
     Inspect,
+    /// Infer reward weights from a person's input (language today).
+    Infer(infer::Args),
 }
 
 /// Runs the command line and returns the process exit code.
@@ -49,6 +52,7 @@ pub fn main() -> ExitCode {
         Command::Generate => todo!(),
         Command::Render(a) => render::run(a),
         Command::Inspect => todo!(),
+        Command::Infer(a) => infer::run(a),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,
