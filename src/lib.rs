@@ -8,6 +8,7 @@
 #[cfg(feature = "mujoco")]
 pub mod cli;
 pub mod env;
+pub mod eval;
 pub mod house;
 pub mod io;
 pub mod mjcf;

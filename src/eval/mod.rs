@@ -1,0 +1,17 @@
+//! Benchmark evaluation, the pure parts: per-episode records and their JSONL files, named
+//! weight configurations, aggregated tables with bootstrap confidence intervals in the layout
+//! of the paper's supplement (Tables 1, 2 and 4), Pareto fronts and MORL metrics, scatter
+//! plots, and merging of sharded runs.
+//!
+//! Rollouts live elsewhere; everything here consumes [`record::EpisodeRecord`]s, so this module
+//! builds without MuJoCo (`--no-default-features`). Protocol: `reference/promptable-behaviors.md`
+//! §6 and R10, R17, R18.
+
+pub mod configs;
+pub mod record;
+pub mod tables;
+mod text;
+
+pub use configs::{ConfigError, WeightConfig};
+pub use record::{completed_keys, read_records, EpisodeRecord, RecordError, RecordWriter};
+pub use tables::{MethodMap, Table, TableError, TableOptions};
