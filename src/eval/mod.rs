@@ -8,10 +8,14 @@
 //! §6 and R10, R17, R18.
 
 pub mod configs;
+pub mod merge;
+pub mod pareto;
 pub mod record;
 pub mod tables;
 mod text;
 
 pub use configs::{ConfigError, WeightConfig};
+pub use merge::{merge_shards, shard_slice, MergeError, ShardMeta};
+pub use pareto::{hypervolume, non_dominated, MorlReport, ParetoError};
 pub use record::{completed_keys, read_records, EpisodeRecord, RecordError, RecordWriter};
 pub use tables::{MethodMap, Table, TableError, TableOptions};

@@ -1,0 +1,536 @@
+//! Sharded evaluation runs: slicing the work list, and merging shard folders back into the
+//! records of one run.
+//!
+//! A shard folder holds `records.jsonl` ([`RECORDS_FILE`]) and `shard.json` ([`SHARD_FILE`],
+//! a [`ShardMeta`]). [`merge_shards`] checks that the folders are the shards `0..count` of one
+//! run (same count, task, policies, configurations and episode-list hash; every index exactly
+//! once) and that no record appears twice, then returns the records sorted by key, so the
+//! tables built from them are byte-identical to those of an unsharded run.
+//!
+//! [`shard_slice`] deals items round-robin: item k goes to shard `k mod count`.
+
+use std::collections::BTreeMap;
+use std::path::{Path, PathBuf};
+
+use serde::{Deserialize, Serialize};
+
+use super::record::{
+    first_duplicate, read_records, EpisodeRecord, RecordError, RecordKey, TornTail,
+};
+use super::tables::{aggregate, MethodMap, Table, TableError, TableOptions};
+use crate::render::topdown::fnv1a;
+use crate::task::TaskKind;
+
+/// Name of a shard's record file.
+pub const RECORDS_FILE: &str = "records.jsonl";
+/// Name of a shard's metadata file.
+pub const SHARD_FILE: &str = "shard.json";
+
+/// What a shard is a part of.
+#[derive(Debug, Clone, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ShardMeta {
+    /// This shard's index, `0..count`.
+    pub index: usize,
+    /// Number of shards of the run.
+    pub count: usize,
+    /// The task.
+    pub task: TaskKind,
+    /// Policies evaluated by the run (all shards), in the run's order.
+    pub policies: Vec<String>,
+    /// Configuration names of the run (all shards), in the run's order.
+    pub configs: Vec<String>,
+    /// [`episodes_hash`] of the run's whole episode list.
+    pub episodes_hash: String,
+}
+
+/// The FNV-1a hash of an episode-id list (ids joined by newlines), as 16 hex digits.
+pub fn episodes_hash<S: AsRef<str>>(episode_ids: &[S]) -> String {
+    let joined: Vec<&str> = episode_ids.iter().map(AsRef::as_ref).collect();
+    format!("{:016x}", fnv1a(joined.join("\n").as_bytes()))
+}
+
+/// Why shards could not be sliced or merged.
+#[derive(Debug, thiserror::Error)]
+#[non_exhaustive]
+pub enum MergeError {
+    /// `count` is 0 or `index` is not below it.
+    #[error("shard {index} of {count} does not exist (index must be below count, count above 0)")]
+    BadSlice {
+        /// The index asked for.
+        index: usize,
+        /// The shard count.
+        count: usize,
+    },
+    /// No shard folders given.
+    #[error("no shard folders to merge")]
+    NoShards,
+    /// A shard's metadata file is missing or unreadable.
+    #[error(transparent)]
+    Io(#[from] crate::io::IoError),
+    /// A shard's metadata is malformed.
+    #[error("{}: {reason}", path.display())]
+    Meta {
+        /// The metadata file.
+        path: PathBuf,
+        /// The parser's message.
+        reason: String,
+    },
+    /// A shard's records could not be read.
+    #[error(transparent)]
+    Records(#[from] RecordError),
+    /// Two shards come from different runs.
+    #[error("{} and {} are from different runs: {field} is {a} in one and {b} in the other", first.display(), other.display())]
+    Mismatch {
+        /// The metadata field that differs.
+        field: &'static str,
+        /// The first shard folder.
+        first: PathBuf,
+        /// The other shard folder.
+        other: PathBuf,
+        /// The first one's value.
+        a: String,
+        /// The other one's value.
+        b: String,
+    },
+    /// A shard index is out of range.
+    #[error("{}: shard index {index} is not below the count {count}", path.display())]
+    IndexOutOfRange {
+        /// The shard folder.
+        path: PathBuf,
+        /// Its index.
+        index: usize,
+        /// The count.
+        count: usize,
+    },
+    /// Two folders claim the same shard index.
+    #[error("{} and {} are both shard {index}", first.display(), other.display())]
+    DuplicateShard {
+        /// The index.
+        index: usize,
+        /// One folder.
+        first: PathBuf,
+        /// The other.
+        other: PathBuf,
+    },
+    /// Some shards of the run are not among the folders.
+    #[error("missing shards {missing:?} of {count}")]
+    Missing {
+        /// The missing indices.
+        missing: Vec<usize>,
+        /// The shard count.
+        count: usize,
+    },
+    /// The same record in two shards (or twice in one).
+    #[error("overlapping shards: policy '{}', config '{}', episode '{}' is in {} and in {}", key.0, key.1, key.2, first.display(), other.display())]
+    Overlap {
+        /// The record's key.
+        key: RecordKey,
+        /// Folder of the first copy.
+        first: PathBuf,
+        /// Folder of the second copy.
+        other: PathBuf,
+    },
+    /// A record does not belong to the run its shard claims.
+    #[error("{}: record (policy '{}', config '{}', episode '{}') {reason}", path.display(), key.0, key.1, key.2)]
+    Foreign {
+        /// The shard folder.
+        path: PathBuf,
+        /// The record's key.
+        key: RecordKey,
+        /// Why it does not belong.
+        reason: String,
+    },
+    /// The merged records could not be aggregated.
+    #[error(transparent)]
+    Table(#[from] TableError),
+}
+
+/// The items of shard `index` of `count`: item k belongs to shard `k mod count`
+/// (round-robin, so every shard gets a mix of the list), in list order. The shards partition
+/// the items exactly.
+///
+/// # Errors
+/// `count` is 0 or `index >= count`.
+pub fn shard_slice<T>(items: &[T], index: usize, count: usize) -> Result<Vec<&T>, MergeError> {
+    if count == 0 || index >= count {
+        return Err(MergeError::BadSlice { index, count });
+    }
+    Ok(items.iter().skip(index).step_by(count).collect())
+}
+
+impl ShardMeta {
+    /// Writes `shard.json` into `dir` (atomically).
+    ///
+    /// # Errors
+    /// The file cannot be written.
+    pub fn write(&self, dir: &Path) -> Result<(), MergeError> {
+        let text = super::text::json_text(self);
+        Ok(crate::io::write_atomic(
+            &dir.join(SHARD_FILE),
+            text.as_bytes(),
+        )?)
+    }
+
+    /// Reads `shard.json` from `dir`.
+    ///
+    /// # Errors
+    /// The file is missing, unreadable or malformed.
+    pub fn read(dir: &Path) -> Result<ShardMeta, MergeError> {
+        let path = dir.join(SHARD_FILE);
+        let text = std::fs::read_to_string(&path).map_err(|error| crate::io::IoError {
+            path: path.clone(),
+            error,
+        })?;
+        serde_json::from_str(&text).map_err(|e| MergeError::Meta {
+            path,
+            reason: e.to_string(),
+        })
+    }
+}
+
+/// The records of a whole run, merged from its shards.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Merged {
+    /// The run's metadata (shard 0's, with `index` 0).
+    pub meta: ShardMeta,
+    /// All records, sorted by key.
+    pub records: Vec<EpisodeRecord>,
+    /// Torn last lines skipped in shard record files (print them as warnings).
+    pub torn_tails: Vec<TornTail>,
+}
+
+impl Merged {
+    /// The table of the merged records ([`aggregate`]).
+    ///
+    /// # Errors
+    /// As [`aggregate`].
+    pub fn table(&self, methods: &MethodMap, opts: &TableOptions) -> Result<Table, MergeError> {
+        Ok(aggregate(&self.records, methods, opts)?)
+    }
+}
+
+/// Compares one metadata field of two shards.
+fn same<T: PartialEq + std::fmt::Debug>(
+    field: &'static str,
+    a: &T,
+    b: &T,
+    first: &Path,
+    other: &Path,
+) -> Result<(), MergeError> {
+    if a == b {
+        return Ok(());
+    }
+    Err(MergeError::Mismatch {
+        field,
+        first: first.to_path_buf(),
+        other: other.to_path_buf(),
+        a: format!("{a:?}"),
+        b: format!("{b:?}"),
+    })
+}
+
+/// Merges the shard folders `dirs` (any order) into the records of one run.
+///
+/// # Errors
+/// No folders; a missing or malformed `shard.json` or `records.jsonl`; shards of different
+/// runs; an index out of range, claimed twice or missing; a record in two shards; a record of
+/// another task, policy or configuration than the metadata says.
+pub fn merge_shards(dirs: &[PathBuf]) -> Result<Merged, MergeError> {
+    let metas = dirs
+        .iter()
+        .map(|d| ShardMeta::read(d))
+        .collect::<Result<Vec<_>, _>>()?;
+    let (first, first_dir) = match (metas.first(), dirs.first()) {
+        (Some(m), Some(d)) => (m, d),
+        _ => return Err(MergeError::NoShards),
+    };
+    let mut by_index: BTreeMap<usize, &PathBuf> = BTreeMap::new();
+    for (m, dir) in metas.iter().zip(dirs) {
+        same("count", &first.count, &m.count, first_dir, dir)?;
+        same("task", &first.task, &m.task, first_dir, dir)?;
+        same("policies", &first.policies, &m.policies, first_dir, dir)?;
+        same("configs", &first.configs, &m.configs, first_dir, dir)?;
+        same(
+            "episodes_hash",
+            &first.episodes_hash,
+            &m.episodes_hash,
+            first_dir,
+            dir,
+        )?;
+        if m.index >= m.count {
+            return Err(MergeError::IndexOutOfRange {
+                path: dir.clone(),
+                index: m.index,
+                count: m.count,
+            });
+        }
+        if let Some(prev) = by_index.insert(m.index, dir) {
+            return Err(MergeError::DuplicateShard {
+                index: m.index,
+                first: prev.clone(),
+                other: dir.clone(),
+            });
+        }
+    }
+    let missing: Vec<usize> = (0..first.count)
+        .filter(|i| !by_index.contains_key(i))
+        .collect();
+    if !missing.is_empty() {
+        return Err(MergeError::Missing {
+            missing,
+            count: first.count,
+        });
+    }
+    let mut records = Vec::new();
+    let mut origin = Vec::new();
+    let mut torn_tails = Vec::new();
+    for (index, dir) in &by_index {
+        let file = read_records(&dir.join(RECORDS_FILE))?;
+        torn_tails.extend(file.torn_tail);
+        for r in file.records {
+            let reason = if r.task != first.task {
+                Some(format!(
+                    "is for {}, the run is {}",
+                    r.task.name(),
+                    first.task.name()
+                ))
+            } else if !first.policies.contains(&r.policy) {
+                Some("names a policy the run does not list".to_string())
+            } else if !first.configs.contains(&r.config) {
+                Some("names a configuration the run does not list".to_string())
+            } else {
+                None
+            };
+            if let Some(reason) = reason {
+                return Err(MergeError::Foreign {
+                    path: (*dir).clone(),
+                    key: r.key(),
+                    reason,
+                });
+            }
+            records.push(r);
+            origin.push(*index);
+        }
+    }
+    if let Some((a, b)) = first_duplicate(&records) {
+        return Err(MergeError::Overlap {
+            key: records[b].key(),
+            first: by_index[&origin[a]].clone(),
+            other: by_index[&origin[b]].clone(),
+        });
+    }
+    records.sort_by_key(EpisodeRecord::key);
+    Ok(Merged {
+        meta: ShardMeta {
+            index: 0,
+            ..first.clone()
+        },
+        records,
+        torn_tails,
+    })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::eval::record::fixtures::objectnav;
+    use crate::eval::record::RecordWriter;
+    use crate::task::Objective;
+
+    #[test]
+    fn shard_slices_partition_exactly() {
+        let items: Vec<usize> = (0..10).collect();
+        let slices: Vec<Vec<usize>> = (0..3)
+            .map(|i| {
+                shard_slice(&items, i, 3)
+                    .unwrap()
+                    .into_iter()
+                    .copied()
+                    .collect()
+            })
+            .collect();
+        assert_eq!(slices, [vec![0, 3, 6, 9], vec![1, 4, 7], vec![2, 5, 8]]);
+        let mut all: Vec<usize> = slices.concat();
+        all.sort_unstable();
+        assert_eq!(all, items);
+        // more shards than items: the extra shards are empty
+        assert!(shard_slice(&items[..2], 4, 5).unwrap().is_empty());
+        assert_eq!(shard_slice(&items, 0, 1).unwrap().len(), 10);
+        assert!(matches!(
+            shard_slice(&items, 3, 3),
+            Err(MergeError::BadSlice { .. })
+        ));
+        assert!(matches!(
+            shard_slice(&items, 0, 0),
+            Err(MergeError::BadSlice { .. })
+        ));
+    }
+
+    /// A run: two policies × two configurations × five episodes.
+    fn run() -> (ShardMeta, Vec<EpisodeRecord>) {
+        let episodes: Vec<String> = (0..5).map(|i| format!("ep{i}")).collect();
+        let mut recs = Vec::new();
+        for policy in ["pb", "embclip"] {
+            for (config, factor) in [("uniform", None), ("S x10", Some(10.0))] {
+                for (i, ep) in episodes.iter().enumerate() {
+                    let x = i as f64;
+                    let r = objectnav(
+                        policy,
+                        config,
+                        ep,
+                        (i % 2) as f64,
+                        [-0.1 * x, 1.0, x, -x * x, 0.5],
+                    );
+                    recs.push(match factor {
+                        Some(f) => r.prioritized(Objective::Safety, f),
+                        None => r,
+                    });
+                }
+            }
+        }
+        let meta = ShardMeta {
+            index: 0,
+            count: 3,
+            task: TaskKind::ObjectNav,
+            policies: vec!["pb".into(), "embclip".into()],
+            configs: vec!["uniform".into(), "S x10".into()],
+            episodes_hash: episodes_hash(&episodes),
+        };
+        (meta, recs)
+    }
+
+    /// Writes the shards of `recs` into `root/shard-<i>` and returns the folders.
+    fn write_shards(root: &Path, meta: &ShardMeta, recs: &[EpisodeRecord]) -> Vec<PathBuf> {
+        (0..meta.count)
+            .map(|i| {
+                let dir = root.join(format!("shard-{i}"));
+                std::fs::create_dir_all(&dir).unwrap();
+                ShardMeta {
+                    index: i,
+                    ..meta.clone()
+                }
+                .write(&dir)
+                .unwrap();
+                let (mut w, _) = RecordWriter::open(&dir.join(RECORDS_FILE)).unwrap();
+                for r in shard_slice(recs, i, meta.count).unwrap() {
+                    w.append(r).unwrap();
+                }
+                dir
+            })
+            .collect()
+    }
+
+    #[test]
+    fn merged_shards_give_the_unsharded_tables() {
+        let root = tempfile::tempdir().unwrap();
+        let (meta, recs) = run();
+        let mut dirs = write_shards(root.path(), &meta, &recs);
+        dirs.reverse();
+        let merged = merge_shards(&dirs).unwrap();
+        assert_eq!(merged.records.len(), recs.len());
+        assert!(merged.torn_tails.is_empty());
+        assert_eq!(merged.meta, meta);
+        let methods: MethodMap = [("embclip", "Prioritized EmbCLIP")].into_iter().collect();
+        let opts = TableOptions::default();
+        let whole = aggregate(&recs, &methods, &opts).unwrap();
+        let parts = merged.table(&methods, &opts).unwrap();
+        assert_eq!(whole.to_json(), parts.to_json());
+        assert_eq!(whole.to_markdown(), parts.to_markdown());
+        assert_eq!(whole.to_csv(), parts.to_csv());
+    }
+
+    #[test]
+    fn broken_shard_sets_are_clear_errors() {
+        let root = tempfile::tempdir().unwrap();
+        let (meta, recs) = run();
+        let dirs = write_shards(root.path(), &meta, &recs);
+        // a missing shard
+        let e = merge_shards(&dirs[..2]).unwrap_err();
+        assert!(
+            matches!(&e, MergeError::Missing { missing, count: 3 } if missing == &[2]),
+            "{e}"
+        );
+        // the same shard twice
+        let e = merge_shards(&[dirs[0].clone(), dirs[1].clone(), dirs[0].clone()]).unwrap_err();
+        assert!(
+            matches!(e, MergeError::DuplicateShard { index: 0, .. }),
+            "{e}"
+        );
+        assert!(matches!(merge_shards(&[]), Err(MergeError::NoShards)));
+        // a shard of another run
+        let other = root.path().join("other");
+        std::fs::create_dir_all(&other).unwrap();
+        let foreign = ShardMeta {
+            index: 2,
+            episodes_hash: episodes_hash(&["x"]),
+            ..meta.clone()
+        };
+        foreign.write(&other).unwrap();
+        std::fs::copy(dirs[2].join(RECORDS_FILE), other.join(RECORDS_FILE)).unwrap();
+        let e = merge_shards(&[dirs[0].clone(), dirs[1].clone(), other.clone()]).unwrap_err();
+        let text = e.to_string();
+        assert!(
+            matches!(
+                e,
+                MergeError::Mismatch {
+                    field: "episodes_hash",
+                    ..
+                }
+            ),
+            "{text}"
+        );
+        assert!(text.contains("other") && text.contains("shard-0"), "{text}");
+        // overlapping shards: shard 2 also holds a record of shard 0
+        let (mut w, _) = RecordWriter::open(&dirs[2].join(RECORDS_FILE)).unwrap();
+        w.append(&recs[0]).unwrap();
+        let e = merge_shards(&dirs).unwrap_err();
+        assert!(matches!(e, MergeError::Overlap { .. }), "{e}");
+        assert!(
+            e.to_string().contains("shard-0") && e.to_string().contains("shard-2"),
+            "{e}"
+        );
+        // a record of a configuration the run does not list
+        let mut stray = recs[1].clone();
+        stray.config = "TE x4".into();
+        stray.episode_id = "new".into();
+        let (mut w, _) = RecordWriter::open(&dirs[1].join(RECORDS_FILE)).unwrap();
+        w.append(&stray).unwrap();
+        let solo = root.path().join("solo");
+        std::fs::create_dir_all(&solo).unwrap();
+        ShardMeta {
+            index: 0,
+            count: 1,
+            ..meta.clone()
+        }
+        .write(&solo)
+        .unwrap();
+        std::fs::copy(dirs[1].join(RECORDS_FILE), solo.join(RECORDS_FILE)).unwrap();
+        let e = merge_shards(std::slice::from_ref(&solo)).unwrap_err();
+        assert!(
+            matches!(e, MergeError::Foreign { .. }) && e.to_string().contains("TE x4"),
+            "{e}"
+        );
+        // malformed and missing metadata name the file
+        std::fs::write(solo.join(SHARD_FILE), "{\"index\": 0}").unwrap();
+        let e = merge_shards(std::slice::from_ref(&solo))
+            .unwrap_err()
+            .to_string();
+        assert!(e.contains("shard.json") && e.contains("count"), "{e}");
+        let e = merge_shards(&[root.path().join("nowhere")])
+            .unwrap_err()
+            .to_string();
+        assert!(e.contains("nowhere") && e.contains("shard.json"), "{e}");
+    }
+
+    #[test]
+    fn episodes_hash_is_stable_and_order_sensitive() {
+        assert_eq!(
+            episodes_hash(&["a", "b"]),
+            episodes_hash(&["a".to_string(), "b".to_string()])
+        );
+        assert_ne!(episodes_hash(&["a", "b"]), episodes_hash(&["b", "a"]));
+        assert_ne!(episodes_hash(&["ab"]), episodes_hash(&["a", "b"]));
+        assert_eq!(episodes_hash::<&str>(&[]), "cbf29ce484222325");
+    }
+}
