@@ -10,6 +10,7 @@
 pub mod configs;
 pub mod merge;
 pub mod pareto;
+pub mod plots;
 pub mod record;
 pub mod tables;
 mod text;
@@ -17,5 +18,6 @@ mod text;
 pub use configs::{ConfigError, WeightConfig};
 pub use merge::{merge_shards, shard_slice, MergeError, ShardMeta};
 pub use pareto::{hypervolume, non_dominated, MorlReport, ParetoError};
+pub use plots::{pareto_pair_plots, PlotError, ScatterPlot};
 pub use record::{completed_keys, read_records, EpisodeRecord, RecordError, RecordWriter};
 pub use tables::{MethodMap, Table, TableError, TableOptions};
