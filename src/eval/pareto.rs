@@ -18,7 +18,7 @@ use serde::Serialize;
 
 use super::configs::dirichlet_sweep;
 use super::record::{EpisodeRecord, RecordKey};
-use super::tables::{Column, MethodMap, Table};
+use super::tables::{task_title, Column, MethodMap, Table};
 use super::text::{fixed, json_text, markdown_table, write_files};
 use crate::task::{Objective, TaskKind};
 
@@ -423,10 +423,10 @@ impl MorlReport {
         let names: Vec<&str> = self.objectives.iter().map(|o| o.short()).collect();
         let reference: Vec<String> = self.reference.iter().map(|&v| fixed(v, 3)).collect();
         let mut out = format!(
-            "# MORL metrics ({})\n\nObjectives ({}), sub-reward sums, maximised. Hypervolume \
+            "# {} MORL metrics\n\nObjectives ({}), sub-reward sums, maximised. Hypervolume \
              reference point ({}). Expected utility over {} Dirichlet(1) weight samples \
              (seed {}). Sparsity of each method's front.\n",
-            self.task.name(),
+            task_title(self.task),
             names.join(", "),
             reference.join(", "),
             self.options.eum_samples,

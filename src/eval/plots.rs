@@ -3,7 +3,7 @@
 //!
 //! Geometry (grid, frame, markers, front lines) is drawn with `plotters` on its bitmap and SVG
 //! backends. Plotters' own text needs a font file and the project bundles none, so every label
-//! is laid out here once ([`Label`]) and then drawn twice: with the project's bitmap font
+//! is laid out here once (`Label`) and then drawn twice: with the project's bitmap font
 //! ([`crate::render::font`]) onto the PNG, and as plain `<text>` elements into the SVG.
 //! Series colours are the trajectory palette of the top-down maps; markers cycle through
 //! circle, triangle, square and cross, so series differ in shape as well as colour.
@@ -18,7 +18,7 @@ use plotters::prelude::*;
 
 use super::configs::table_objectives;
 use super::pareto::non_dominated;
-use super::tables::{Column, Table};
+use super::tables::{task_title, Column, Table};
 use crate::render::font::{draw_text, text_height, text_width, CAP_HEIGHT};
 use crate::render::topdown::trajectory_colour;
 
@@ -477,10 +477,7 @@ pub fn pareto_pair_plots(table: &Table, dir: &Path) -> Result<Vec<PathBuf>, Plot
     let mut methods: Vec<&str> = table.rows.iter().map(|r| r.method.as_str()).collect();
     methods.sort_unstable();
     methods.dedup();
-    let task_name = match table.task {
-        crate::task::TaskKind::ObjectNav => "ObjectNav",
-        crate::task::TaskKind::FleeNav => "FleeNav",
-    };
+    let task_name = task_title(table.task);
     let mut out = Vec::new();
     for (i, &x) in objectives.iter().enumerate() {
         for &y in &objectives[i + 1..] {

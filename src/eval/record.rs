@@ -50,19 +50,19 @@ pub struct EpisodeRecord {
     /// ObjectNav: 0 or 1. FleeNav: normalised success `e_T / F` (0 on timeout).
     pub success: f64,
     /// ObjectNav: SPL on the Euclidean shortest distance (the released config).
-    #[serde(default)]
+    #[serde(default, skip_serializing_if = "Option::is_none")]
     pub spl: Option<f64>,
     /// ObjectNav: SPL on the geodesic shortest path (secondary metric, R1).
-    #[serde(default)]
+    #[serde(default, skip_serializing_if = "Option::is_none")]
     pub spl_geodesic: Option<f64>,
     /// ObjectNav: distance to the nearest goal at the end, metres.
-    #[serde(default)]
+    #[serde(default, skip_serializing_if = "Option::is_none")]
     pub distance_to_goal: Option<f64>,
     /// FleeNav: `min(ℓ, F) / F`, not multiplied by success.
-    #[serde(default)]
+    #[serde(default, skip_serializing_if = "Option::is_none")]
     pub plopl: Option<f64>,
     /// FleeNav: distance from the final position to the furthest point, metres.
-    #[serde(default)]
+    #[serde(default, skip_serializing_if = "Option::is_none")]
     pub distance_to_furthest: Option<f64>,
     /// Steps taken, End included.
     pub episode_length: u32,

@@ -547,6 +547,14 @@ fn normalise(rows: &mut [Row], columns: &[Column]) -> Vec<Range> {
     ranges
 }
 
+/// The task's name as the paper writes it.
+pub(super) fn task_title(task: TaskKind) -> &'static str {
+    match task {
+        TaskKind::ObjectNav => "ObjectNav",
+        TaskKind::FleeNav => "FleeNav",
+    }
+}
+
 fn prioritized_label(row: &Row) -> String {
     match (row.prioritized, row.factor) {
         (Some(o), Some(f)) => format!("{} ×{f}", o.short()),
@@ -555,16 +563,9 @@ fn prioritized_label(row: &Row) -> String {
 }
 
 impl Table {
-    fn title(&self) -> &'static str {
-        match self.task {
-            TaskKind::ObjectNav => "ObjectNav",
-            TaskKind::FleeNav => "FleeNav",
-        }
-    }
-
-    /// The Markdown report: the raw table (mean [CI] per cell), then the paper's view (metric
-    /// means raw, sub-reward means normalised), each with best sub-rewards in bold, and the
-    /// normalisation ranges under it.
+    /// The Markdown report: the raw table (mean and interval per cell), then the paper's view
+    /// (metric means raw, sub-reward means normalised), each with best sub-rewards in bold, and
+    /// the normalisation ranges under it.
     pub fn to_markdown(&self) -> String {
         let pct = fixed(self.bootstrap.confidence * 100.0, 0);
         let mut header: Vec<String> = ["Method", "Configuration", "Prioritized", "Episodes"]
@@ -623,7 +624,7 @@ impl Table {
             "# {} evaluation\n\n## Raw values\n\nMean over episodes [{pct} % percentile-bootstrap \
              interval, B = {}, seed {}]. Sub-rewards ({}) are per-episode sums of the unweighted \
              terms; the best mean of each is in bold.\n\n",
-            self.title(),
+            task_title(self.task),
             self.bootstrap.resamples,
             self.bootstrap.seed,
             self.sub_reward_headers().join(", "),
@@ -819,8 +820,11 @@ impl Summary {
                 ]
             })
             .collect();
-        "Mean ± population std over configurations of the per-configuration means.\n\n".to_string()
-            + &markdown_table(&header, &[false, true, true, true], &rows)
+        format!(
+            "# {} summary\n\nMean ± population std over configurations of the \
+             per-configuration means.\n\n",
+            task_title(self.task)
+        ) + &markdown_table(&header, &[false, true, true, true], &rows)
     }
 
     /// CSV: `method,configs,success_mean,success_std,<spl|plopl>_mean,<spl|plopl>_std`.
@@ -1211,5 +1215,16 @@ mod tests {
         let (ex, ey) = (cell(&x, 0, he).raw, cell(&y, 0, he).raw);
         assert_eq!(ex.mean, ey.mean);
         assert_ne!((ex.ci_low, ex.ci_high), (ey.ci_low, ey.ci_high));
+    }
+
+    /// Writes the three-row table and its summary to `target/eval-table-sample.*` for looking at.
+    #[test]
+    #[ignore]
+    fn sample_table() {
+        let t = aggregate(&three_rows(), &methods(), &TableOptions::default()).unwrap();
+        t.write(Path::new("target"), "eval-table-sample").unwrap();
+        t.summary()
+            .write(Path::new("target"), "eval-summary-sample")
+            .unwrap();
     }
 }
