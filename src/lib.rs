@@ -10,6 +10,7 @@ pub mod agents;
 #[cfg(feature = "mujoco")]
 pub mod cli;
 pub mod env;
+pub mod eval;
 pub mod house;
 pub mod io;
 pub mod mjcf;

@@ -43,7 +43,11 @@ pub struct Job<'a> {
 impl Job<'_> {
     /// The record key this job produces.
     pub fn key(&self) -> RecordKey {
-        (self.policy.clone(), self.config.name.clone(), self.episode.id.clone())
+        (
+            self.policy.clone(),
+            self.config.name.clone(),
+            self.episode.id.clone(),
+        )
     }
 }
 
@@ -106,7 +110,12 @@ pub fn rollout(
     let sub_rewards = task
         .objectives()
         .iter()
-        .map(|o| (o.name().to_string(), m.sub_rewards.get(o.name()).copied().unwrap_or(0.0)))
+        .map(|o| {
+            (
+                o.name().to_string(),
+                m.sub_rewards.get(o.name()).copied().unwrap_or(0.0),
+            )
+        })
         .collect();
     let objectnav = task == TaskKind::ObjectNav;
     Ok(EpisodeRecord {
@@ -137,7 +146,11 @@ pub fn rollout(
 }
 
 /// The jobs of a run, in a fixed order: policies, then configurations, then episodes.
-pub fn jobs<'a>(policies: &[String], configs: &'a [WeightConfig], episodes: &'a [Episode]) -> Vec<Job<'a>> {
+pub fn jobs<'a>(
+    policies: &[String],
+    configs: &'a [WeightConfig],
+    episodes: &'a [Episode],
+) -> Vec<Job<'a>> {
     let mut out = Vec::new();
     for p in policies {
         for c in configs {
@@ -202,14 +215,21 @@ pub fn run_jobs(
                             why,
                         })
                         .and_then(|mut agent| {
-                            let seed = crate::seeding::derive_named(seed, "eval-episode", &job.episode.id);
-                            rollout(&mut env, agent.as_mut(), &job.policy, job.config, job.episode, seed).map_err(|error| {
-                                RunError::Env {
-                                    policy: job.policy.clone(),
-                                    config: job.config.name.clone(),
-                                    episode: job.episode.id.clone(),
-                                    error,
-                                }
+                            let seed =
+                                crate::seeding::derive_named(seed, "eval-episode", &job.episode.id);
+                            rollout(
+                                &mut env,
+                                agent.as_mut(),
+                                &job.policy,
+                                job.config,
+                                job.episode,
+                                seed,
+                            )
+                            .map_err(|error| RunError::Env {
+                                policy: job.policy.clone(),
+                                config: job.config.name.clone(),
+                                episode: job.episode.id.clone(),
+                                error,
                             })
                         });
                     if tx.send(result).is_err() {
