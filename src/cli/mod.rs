@@ -4,6 +4,7 @@
 //! Exit codes: 0 success, 1 a failure while working (I/O, simulation), 2 bad input (arguments,
 //! files, values).
 
+mod eval;
 //mod generate;
 mod infer;
 //mod inspect;
@@ -43,6 +44,12 @@ enum Command {
     Inspect,
     /// Infer reward weights from a person's input (language today).
     Infer(infer::Args),
+    /// Evaluate policies over episodes × weight configurations; tables, MORL metrics, plots.
+    Eval(eval::EvalArgs),
+    /// Merge shard outputs of one evaluation into its tables.
+    Merge(eval::MergeArgs),
+    /// Roll out one agent with one weight vector; per-episode records.
+    Rollout(eval::RolloutArgs),
 }
 
 /// Runs the command line and returns the process exit code.
@@ -53,6 +60,9 @@ pub fn main() -> ExitCode {
         Command::Render(a) => render::run(a),
         Command::Inspect => todo!(),
         Command::Infer(a) => infer::run(a),
+        Command::Eval(a) => eval::eval(a),
+        Command::Merge(a) => eval::merge(a),
+        Command::Rollout(a) => eval::rollout(a),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,

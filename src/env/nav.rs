@@ -285,7 +285,7 @@ impl Env for NavEnv {
             });
         }
         let slot = self.slot.as_mut().ok_or(EnvError::NeedsReset)?;
-        slot.house.world.set_pose(&mut slot.data, episode.start);
+        slot.house.world.reset_data(&mut slot.data, episode.start);
         self.target = episode.target_index();
         self.trajectory.clear();
         self.collision_points.clear();

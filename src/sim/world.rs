@@ -219,8 +219,15 @@ impl World {
     /// A fresh `MjData` for this world, robot at the house's start pose.
     pub fn make_data(&self) -> MjData<Arc<MjModel>> {
         let mut d = MjData::new(self.model.clone());
-        self.set_pose(&mut d, self.house.start_pose);
+        self.reset_data(&mut d, self.house.start_pose);
         d
+    }
+
+    /// Resets `d` completely (`mj_resetData`: time, velocities, controls, solver warm start)
+    /// and places the robot at `pose`, so an episode never depends on what ran before it.
+    pub fn reset_data<M: ModelType>(&self, d: &mut MjData<M>, pose: Pose) {
+        d.reset();
+        self.set_pose(d, pose);
     }
 
     /// Teleports the robot to `pose` at rest (zero velocities, tilt held at the pitch) and

@@ -236,3 +236,27 @@ fn threaded_vector_env_matches_single_envs() {
         assert_eq!(traj, e.trajectory());
     }
 }
+
+#[test]
+fn an_episode_does_not_depend_on_the_one_before_it() {
+    let acts = [
+        Action::MoveAhead,
+        Action::RotateLeft,
+        Action::MoveAhead,
+        Action::MoveAhead,
+    ];
+    let play = |e: &mut NavEnv, ep: &Episode| {
+        e.reset(ep, 0).unwrap();
+        for &a in &acts {
+            e.step(a).unwrap();
+        }
+        e.trajectory().to_vec()
+    };
+    let a = episode("Mug", "obj_0000", 1.0, 1.0, 0.0);
+    let b = episode("Mug", "obj_0000", 2.0, 2.0, 90.0);
+    let mut fresh = env();
+    let expect = play(&mut fresh, &b);
+    let mut used = env();
+    play(&mut used, &a);
+    assert_eq!(play(&mut used, &b), expect);
+}

@@ -2,6 +2,7 @@
 
 mod actions;
 mod agents;
+mod cli_eval;
 mod cli_render;
 mod env;
 mod mjcf;

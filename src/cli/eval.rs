@@ -1,0 +1,343 @@
+//! `promptnav eval` (every policy × configuration × episode, in parallel, resumable, shardable,
+//! then the tables, MORL metrics and Pareto plots), `promptnav merge` (shards → one run's
+//! tables) and `promptnav rollout` (one agent, one weight vector, records only).
+
+use super::{bad, progress};
+use crate::env::bank::HouseBank;
+use crate::env::nav::EnvConfig;
+use crate::eval::configs::{resolve, WeightConfig};
+use crate::eval::merge::{
+    episodes_hash, merge_shards, shard_slice, ShardMeta, RECORDS_FILE, SHARD_FILE,
+};
+use crate::eval::pareto::{morl_report, MorlOptions};
+use crate::eval::plots::pareto_pair_plots;
+use crate::eval::record::{read_records, EpisodeRecord};
+use crate::eval::run::{jobs, run_jobs, AgentFactory, Job};
+use crate::eval::tables::{aggregate, MethodMap, Table, TableOptions};
+use crate::mjcf::robot::Robot;
+use crate::render::frames::parse_size;
+use crate::task::episode::{read_episodes, Episode};
+use crate::task::{TaskKind, Weights};
+use std::path::{Path, PathBuf};
+
+/// Arguments of `eval`.
+#[derive(clap::Args, Debug)]
+pub struct EvalArgs {
+    /// Policy to evaluate: random, oracle (repeatable).
+    #[arg(long = "policy", required = true)]
+    policies: Vec<String>,
+    /// objectnav or fleenav.
+    #[arg(long, default_value = "objectnav")]
+    task: String,
+    /// Episodes JSONL file.
+    #[arg(long)]
+    episodes: PathBuf,
+    /// Folder of the episodes' houses (default: the episodes file's folder).
+    #[arg(long)]
+    houses: Option<PathBuf>,
+    /// Weight configurations: paper, all, or a JSON/TOML file of {name, weights}.
+    #[arg(long, default_value = "paper")]
+    configs: String,
+    /// Output folder (records.jsonl, shard.json, tables, plots).
+    #[arg(long)]
+    out: PathBuf,
+    /// Evaluate only shard I of N (`I/N`, 0-based).
+    #[arg(long)]
+    shard: Option<String>,
+    /// Worker threads (default: all cores).
+    #[arg(long)]
+    threads: Option<usize>,
+    /// Run seed.
+    #[arg(long, default_value_t = 0)]
+    seed: u64,
+    /// Observation size WxH.
+    #[arg(long, default_value = "224x224")]
+    size: String,
+    /// No progress bar.
+    #[arg(long)]
+    quiet: bool,
+}
+
+/// Arguments of `merge`.
+#[derive(clap::Args, Debug)]
+pub struct MergeArgs {
+    /// Shard output folders.
+    #[arg(required = true)]
+    dirs: Vec<PathBuf>,
+    /// Output folder for the merged tables.
+    #[arg(long)]
+    out: PathBuf,
+}
+
+/// Arguments of `rollout`.
+#[derive(clap::Args, Debug)]
+pub struct RolloutArgs {
+    /// random or oracle.
+    #[arg(long)]
+    agent: String,
+    /// objectnav or fleenav.
+    #[arg(long, default_value = "objectnav")]
+    task: String,
+    /// Episodes JSONL file.
+    #[arg(long)]
+    episodes: PathBuf,
+    /// Folder of the episodes' houses (default: the episodes file's folder).
+    #[arg(long)]
+    houses: Option<PathBuf>,
+    /// Weight vector, comma separated, in the task's objective order (default uniform).
+    #[arg(long)]
+    weights: Option<String>,
+    /// Records JSONL output (appended; finished episodes are skipped on a rerun).
+    #[arg(long)]
+    out: PathBuf,
+    /// Worker threads (default: all cores).
+    #[arg(long)]
+    threads: Option<usize>,
+    /// Run seed.
+    #[arg(long, default_value_t = 0)]
+    seed: u64,
+    /// Observation size WxH.
+    #[arg(long, default_value = "224x224")]
+    size: String,
+    /// No progress bar.
+    #[arg(long)]
+    quiet: bool,
+}
+
+fn threads(t: Option<usize>) -> usize {
+    t.unwrap_or_else(|| std::thread::available_parallelism().map_or(1, |n| n.get()))
+}
+
+fn load_episodes(path: &Path, task: TaskKind) -> anyhow::Result<Vec<Episode>> {
+    let eps = read_episodes(path).map_err(|e| bad(e.to_string()))?;
+    if let Some(e) = eps.iter().find(|e| e.task != task) {
+        return Err(bad(format!(
+            "{}: episode {} is a {} episode, --task is {}",
+            path.display(),
+            e.id,
+            e.task.name(),
+            task.name()
+        )));
+    }
+    Ok(eps)
+}
+
+fn houses_dir(houses: &Option<PathBuf>, episodes: &Path) -> PathBuf {
+    houses.clone().unwrap_or_else(|| {
+        episodes
+            .parent()
+            .map_or_else(|| PathBuf::from("."), Path::to_path_buf)
+    })
+}
+
+/// The policies `eval` and `rollout` can build.
+fn factory(policies: &[String]) -> anyhow::Result<crate::eval::run::ReferenceAgents> {
+    for p in policies {
+        if p != "random" && p != "oracle" {
+            return Err(bad(format!(
+                "--policy '{p}' is not random, oracle or a checkpoint this build can load"
+            )));
+        }
+    }
+    Ok(crate::eval::run::ReferenceAgents(policies.to_vec()))
+}
+
+fn env_config(size: &str) -> anyhow::Result<EnvConfig> {
+    let (width, height) = parse_size(size).map_err(bad)?;
+    Ok(EnvConfig {
+        width,
+        height,
+        ..EnvConfig::default()
+    })
+}
+
+fn parse_shard(s: &str) -> anyhow::Result<(usize, usize)> {
+    let (i, n) = s
+        .split_once('/')
+        .ok_or_else(|| bad(format!("--shard '{s}' is not I/N")))?;
+    let p = |v: &str| {
+        v.trim()
+            .parse::<usize>()
+            .map_err(|_| bad(format!("--shard '{s}': '{v}' is not a number")))
+    };
+    let (i, n) = (p(i)?, p(n)?);
+    if n == 0 || i >= n {
+        return Err(bad(format!("--shard '{s}': need 0 <= I < N")));
+    }
+    Ok((i, n))
+}
+
+/// Writes the tables, the MORL report and the Pareto plots of `records` into `out`, and
+/// returns the table.
+pub fn report(records: &[EpisodeRecord], methods: &MethodMap, out: &Path) -> anyhow::Result<Table> {
+    let table = aggregate(records, methods, &TableOptions::default())?;
+    table.write(out, "table")?;
+    table.summary().write(out, "summary")?;
+    if table.rows.len() >= 2 {
+        morl_report(&table, records, methods, &MorlOptions::default())?.write(out, "morl")?;
+        let plots = out.join("pareto");
+        std::fs::create_dir_all(&plots)?;
+        pareto_pair_plots(&table, &plots)?;
+    }
+    Ok(table)
+}
+
+fn run_and_report(
+    task: TaskKind,
+    factory: &dyn AgentFactory,
+    configs: &[WeightConfig],
+    episodes: &[Episode],
+    houses: &Path,
+    env_cfg: EnvConfig,
+    seed: u64,
+    n_threads: usize,
+    records: &Path,
+    quiet: bool,
+    shard: (usize, usize),
+) -> anyhow::Result<usize> {
+    let all: Vec<Job> = jobs(&factory.policies(), configs, episodes);
+    let mine: Vec<Job> = shard_slice(&all, shard.0, shard.1)?
+        .into_iter()
+        .cloned()
+        .collect();
+    let bank = HouseBank::from_dir(houses, Robot::builtin());
+    let pb = progress(mine.len() as u64, quiet, "episodes");
+    let t = std::time::Instant::now();
+    let n = run_jobs(
+        &mine,
+        task,
+        &bank,
+        env_cfg,
+        factory,
+        seed,
+        n_threads,
+        records,
+        &|| pb.inc(1),
+    )?;
+    pb.finish_and_clear();
+    let s = t.elapsed().as_secs_f64();
+    if !quiet {
+        eprintln!(
+            "ran {n} episodes ({} already done) in {s:.1} s ({:.1} episodes/min, {n_threads} threads)",
+            mine.len() - n,
+            n as f64 * 60.0 / s.max(1e-9)
+        );
+    }
+    Ok(n)
+}
+
+/// Runs `eval`.
+pub fn eval(a: EvalArgs) -> anyhow::Result<()> {
+    let task = TaskKind::parse(&a.task).map_err(|e| bad(e.to_string()))?;
+    let configs = resolve(task, &a.configs).map_err(|e| bad(e.to_string()))?;
+    let episodes = load_episodes(&a.episodes, task)?;
+    let factory = factory(&a.policies)?;
+    let shard = a
+        .shard
+        .as_deref()
+        .map(parse_shard)
+        .transpose()?
+        .unwrap_or((0, 1));
+    let env_cfg = env_config(&a.size)?;
+    std::fs::create_dir_all(&a.out)?;
+    let ids: Vec<&str> = episodes.iter().map(|e| e.id.as_str()).collect();
+    let meta = ShardMeta {
+        index: shard.0,
+        count: shard.1,
+        task,
+        policies: factory.policies(),
+        configs: configs.iter().map(|c| c.name.clone()).collect(),
+        episodes_hash: episodes_hash(&ids),
+    };
+    if a.out.join(SHARD_FILE).exists() {
+        let old = ShardMeta::read(&a.out)?;
+        if old != meta {
+            return Err(bad(format!(
+                "{} holds another run ({}); use a new --out folder",
+                a.out.display(),
+                a.out.join(SHARD_FILE).display()
+            )));
+        }
+    } else {
+        meta.write(&a.out)?;
+    }
+    let records = a.out.join(RECORDS_FILE);
+    let houses = houses_dir(&a.houses, &a.episodes);
+    run_and_report(
+        task,
+        &factory,
+        &configs,
+        &episodes,
+        &houses,
+        env_cfg,
+        a.seed,
+        threads(a.threads),
+        &records,
+        a.quiet,
+        shard,
+    )?;
+    let recs = read_records(&records)?.records;
+    let table = report(&recs, &MethodMap::new(), &a.out)?;
+    print!("{}", table.to_markdown());
+    eprintln!("tables, MORL metrics and plots in {}", a.out.display());
+    Ok(())
+}
+
+/// Runs `merge`.
+pub fn merge(a: MergeArgs) -> anyhow::Result<()> {
+    let merged = merge_shards(&a.dirs).map_err(|e| bad(e.to_string()))?;
+    for t in &merged.torn_tails {
+        eprintln!("warning: {t}");
+    }
+    std::fs::create_dir_all(&a.out)?;
+    let table = report(&merged.records, &MethodMap::new(), &a.out)?;
+    print!("{}", table.to_markdown());
+    Ok(())
+}
+
+/// Runs `rollout`.
+pub fn rollout(a: RolloutArgs) -> anyhow::Result<()> {
+    let task = TaskKind::parse(&a.task).map_err(|e| bad(e.to_string()))?;
+    let weights = match &a.weights {
+        None => Weights::uniform(task),
+        Some(w) => {
+            let v: Result<Vec<f64>, _> = w.split(',').map(|x| x.trim().parse::<f64>()).collect();
+            let v = v.map_err(|_| {
+                bad(format!(
+                    "--weights '{w}' is not a comma-separated list of numbers"
+                ))
+            })?;
+            Weights::new(task, &v).map_err(|e| bad(format!("--weights: {e}")))?
+        }
+    };
+    let config = WeightConfig::new(
+        crate::eval::configs::priority_of(&weights)
+            .map(|(o, f)| crate::eval::configs::prioritized_name(o, f))
+            .unwrap_or_else(|| {
+                if weights == Weights::uniform(task) {
+                    "uniform".into()
+                } else {
+                    "custom".into()
+                }
+            }),
+        weights,
+    );
+    let episodes = load_episodes(&a.episodes, task)?;
+    let factory = factory(std::slice::from_ref(&a.agent))?;
+    let houses = houses_dir(&a.houses, &a.episodes);
+    let n = run_and_report(
+        task,
+        &factory,
+        &[config],
+        &episodes,
+        &houses,
+        env_config(&a.size)?,
+        a.seed,
+        threads(a.threads),
+        &a.out,
+        a.quiet,
+        (0, 1),
+    )?;
+    println!("wrote {n} records to {}", a.out.display());
+    Ok(())
+}

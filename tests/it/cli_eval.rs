@@ -1,0 +1,288 @@
+//! `promptnav eval`, `merge` and `rollout` end to end on a hand-made house: the oracle
+//! succeeds and the random agent does not in the produced tables; shard + merge equals the
+//! unsharded run; an interrupted run resumes to the same records; bad input is refused.
+
+use super::run;
+use promptnav::eval::record::read_records;
+use promptnav::house::{fixture, io::to_json, Pose};
+use promptnav::task::episode::{episodes_jsonl, Episode, EPISODE_SCHEMA_VERSION};
+use promptnav::task::TaskKind;
+use std::path::Path;
+
+fn setup(dir: &Path) {
+    let mut h = fixture::two_rooms();
+    fixture::with_box(
+        &mut h,
+        "Vase",
+        2,
+        6.8,
+        2.4,
+        0.0,
+        [0.1, 0.1, 0.5],
+        [0.9, 0.1, 0.1, 1.0],
+    );
+    fixture::with_box(
+        &mut h,
+        "Mug",
+        1,
+        0.6,
+        2.5,
+        0.0,
+        [0.1, 0.1, 0.5],
+        [0.9, 0.9, 0.2, 1.0],
+    );
+    std::fs::write(dir.join("fixture-two-rooms.json"), to_json(&h)).unwrap();
+    let ep = |i: usize, target: &str, goal: &str, x: f64, y: f64, yaw: f64| Episode {
+        schema_version: EPISODE_SCHEMA_VERSION,
+        id: format!("ep-{i}"),
+        task: TaskKind::ObjectNav,
+        house: "fixture-two-rooms".into(),
+        start: Pose {
+            x,
+            y,
+            yaw_deg: yaw,
+            pitch_deg: 30.0,
+        },
+        target: Some(target.into()),
+        goal_ids: vec![goal.into()],
+        shortest_path_l2: 0.0,
+        shortest_path_geodesic: None,
+    };
+    let eps = vec![
+        ep(0, "Vase", "obj_0000", 1.0, 0.6, 90.0),
+        ep(1, "Mug", "obj_0001", 3.0, 1.0, 0.0),
+        ep(2, "Vase", "obj_0000", 2.0, 2.0, 180.0),
+    ];
+    std::fs::write(dir.join("episodes.jsonl"), episodes_jsonl(&eps)).unwrap();
+}
+
+fn sorted_records(path: &Path) -> Vec<String> {
+    let mut v: Vec<String> = read_records(path)
+        .unwrap()
+        .records
+        .iter()
+        .map(|r| serde_json::to_string(r).unwrap())
+        .collect();
+    v.sort();
+    v
+}
+
+const BASE: [&str; 9] = [
+    "eval",
+    "--policy",
+    "oracle",
+    "--policy",
+    "random",
+    "--episodes",
+    "episodes.jsonl",
+    "--size",
+    "64x64",
+];
+
+#[test]
+fn eval_tables_show_the_oracle_succeeding_and_random_failing() {
+    let dir = tempfile::tempdir().unwrap();
+    setup(dir.path());
+    let mut args = BASE.to_vec();
+    args.extend(["--configs", "paper", "--out", "run", "--quiet"]);
+    let (code, out, err) = run(&args, dir.path());
+    assert_eq!(code, 0, "{err}");
+    let table: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(dir.path().join("run/table.json")).unwrap())
+            .unwrap();
+    let text = table.to_string();
+    assert!(out.contains("oracle") && out.contains("random"), "{out}");
+    let recs = read_records(&dir.path().join("run/records.jsonl"))
+        .unwrap()
+        .records;
+    assert_eq!(recs.len(), 2 * 6 * 3, "policies × paper configs × episodes");
+    let rate = |p: &str| {
+        let r: Vec<_> = recs.iter().filter(|r| r.policy == p).collect();
+        r.iter().map(|r| r.success).sum::<f64>() / r.len() as f64
+    };
+    assert!(rate("oracle") >= 0.99, "oracle success {}", rate("oracle"));
+    assert!(rate("random") <= 0.2, "random success {}", rate("random"));
+    assert!(text.contains("uniform"));
+    for f in ["table.md", "table.csv", "summary.md", "morl.md"] {
+        assert!(dir.path().join("run").join(f).exists(), "{f} missing");
+    }
+}
+
+#[test]
+fn shards_merge_to_the_unsharded_run_and_resume_is_exact() {
+    let dir = tempfile::tempdir().unwrap();
+    setup(dir.path());
+    let go = |extra: &[&str]| {
+        let mut args = BASE.to_vec();
+        args.extend(["--configs", "all", "--quiet"]);
+        args.extend(extra);
+        let (code, _, err) = run(&args, dir.path());
+        assert_eq!(code, 0, "{err}");
+    };
+    go(&["--out", "full"]);
+    go(&["--out", "s0", "--shard", "0/2"]);
+    go(&["--out", "s1", "--shard", "1/2"]);
+    let (code, merged_out, err) = run(&["merge", "s0", "s1", "--out", "merged"], dir.path());
+    assert_eq!(code, 0, "{err}");
+    let full = std::fs::read_to_string(dir.path().join("full/table.json")).unwrap();
+    let merged = std::fs::read_to_string(dir.path().join("merged/table.json")).unwrap();
+    assert!(
+        full == merged,
+        "merged shards differ from the unsharded run"
+    );
+    assert!(merged_out.contains("oracle"));
+    // resume: keep the first 10 records and half a line, then rerun
+    let text = std::fs::read_to_string(dir.path().join("full/records.jsonl")).unwrap();
+    let lines: Vec<&str> = text.lines().collect();
+    std::fs::create_dir_all(dir.path().join("resumed")).unwrap();
+    std::fs::copy(
+        dir.path().join("full/shard.json"),
+        dir.path().join("resumed/shard.json"),
+    )
+    .unwrap();
+    let mut partial = lines[..10].join("\n");
+    partial.push('\n');
+    partial.push_str(&lines[10][..lines[10].len() / 2]);
+    std::fs::write(dir.path().join("resumed/records.jsonl"), partial).unwrap();
+    go(&["--out", "resumed"]);
+    let (a, b) = (
+        sorted_records(&dir.path().join("resumed/records.jsonl")),
+        sorted_records(&dir.path().join("full/records.jsonl")),
+    );
+    assert_eq!(a.len(), b.len());
+    assert!(a == b, "the resumed run's records differ");
+    // missing and overlapping shards are refused
+    let (code, _, err) = run(&["merge", "s0", "--out", "m2"], dir.path());
+    assert_eq!(code, 2, "{err}");
+    let (code, _, err) = run(&["merge", "s0", "s0", "s1", "--out", "m3"], dir.path());
+    assert_eq!(code, 2, "{err}");
+}
+
+#[test]
+fn eval_and_rollout_refuse_bad_input() {
+    let dir = tempfile::tempdir().unwrap();
+    setup(dir.path());
+    let cases: Vec<(Vec<&str>, &str)> = vec![
+        (
+            vec![
+                "eval",
+                "--policy",
+                "random",
+                "--episodes",
+                "episodes.jsonl",
+                "--configs",
+                "bogus",
+                "--out",
+                "x",
+            ],
+            "bogus",
+        ),
+        (
+            vec![
+                "eval",
+                "--policy",
+                "random",
+                "--episodes",
+                "episodes.jsonl",
+                "--task",
+                "fleenav",
+                "--out",
+                "x",
+            ],
+            "objectnav episode",
+        ),
+        (
+            vec![
+                "eval",
+                "--policy",
+                "random",
+                "--episodes",
+                "episodes.jsonl",
+                "--shard",
+                "2/2",
+                "--out",
+                "x",
+            ],
+            "0 <= I < N",
+        ),
+        (
+            vec![
+                "eval",
+                "--policy",
+                "ckpt.ot",
+                "--episodes",
+                "episodes.jsonl",
+                "--out",
+                "x",
+            ],
+            "ckpt.ot",
+        ),
+        (
+            vec![
+                "rollout",
+                "--agent",
+                "random",
+                "--episodes",
+                "episodes.jsonl",
+                "--weights",
+                "1,2",
+                "--out",
+                "r.jsonl",
+            ],
+            "need 5 entries",
+        ),
+        (
+            vec![
+                "rollout",
+                "--agent",
+                "random",
+                "--episodes",
+                "episodes.jsonl",
+                "--weights",
+                "1,1,NaN,1,1",
+                "--out",
+                "r.jsonl",
+            ],
+            "not a finite number",
+        ),
+        (
+            vec![
+                "rollout",
+                "--agent",
+                "random",
+                "--episodes",
+                "nope.jsonl",
+                "--out",
+                "r.jsonl",
+            ],
+            "nope.jsonl",
+        ),
+    ];
+    for (args, msg) in cases {
+        let (code, _, err) = run(&args, dir.path());
+        assert_eq!(code, 2, "{args:?}: {err}");
+        assert!(err.contains(msg), "{args:?}: {err}");
+    }
+    assert!(!dir.path().join("r.jsonl").exists());
+    let (code, out, err) = run(
+        &[
+            "rollout",
+            "--agent",
+            "oracle",
+            "--episodes",
+            "episodes.jsonl",
+            "--size",
+            "48x48",
+            "--out",
+            "r.jsonl",
+            "--quiet",
+        ],
+        dir.path(),
+    );
+    assert_eq!(code, 0, "{err}");
+    assert!(out.contains("wrote 3 records"));
+    let recs = read_records(&dir.path().join("r.jsonl")).unwrap().records;
+    assert!(recs
+        .iter()
+        .all(|r| r.success == 1.0 && r.sub_rewards.len() == 5));
+}
