@@ -53,6 +53,10 @@ pub struct EvalArgs {
     /// Observation size WxH.
     #[arg(long, default_value = "224x224")]
     size: String,
+    /// Trajectory pictures for this many episodes (top-down map with every configuration's
+    /// path, and an egocentric GIF + filmstrip of the first configuration's).
+    #[arg(long, default_value_t = 2)]
+    pictures: usize,
     /// No progress bar.
     #[arg(long)]
     quiet: bool,
@@ -278,8 +282,91 @@ pub fn eval(a: EvalArgs) -> anyhow::Result<()> {
     )?;
     let recs = read_records(&records)?.records;
     let table = report(&recs, &MethodMap::new(), &a.out)?;
+    pictures(
+        &recs,
+        &episodes,
+        &houses,
+        &a.out.join("pictures"),
+        a.pictures,
+    )?;
     print!("{}", table.to_markdown());
     eprintln!("tables, MORL metrics and plots in {}", a.out.display());
+    Ok(())
+}
+
+/// Trajectory pictures of the first `n` episodes (by id): per policy, a top-down map with the
+/// paths of every configuration, and for the first configuration an egocentric GIF and
+/// filmstrip with the target's and visible objects' boxes.
+pub fn pictures(
+    records: &[EpisodeRecord],
+    episodes: &[Episode],
+    houses: &Path,
+    out: &Path,
+    n: usize,
+) -> anyhow::Result<()> {
+    use crate::render::camera::Renderer;
+    use crate::render::film::{filmstrip, frames, gif, trajectories_map};
+    if n == 0 {
+        return Ok(());
+    }
+    std::fs::create_dir_all(out)?;
+    let bank = HouseBank::from_dir(houses, Robot::builtin());
+    let mut ids: Vec<&str> = episodes.iter().map(|e| e.id.as_str()).collect();
+    ids.sort_unstable();
+    for id in ids.into_iter().take(n) {
+        let Some(ep) = episodes.iter().find(|e| e.id == id) else {
+            continue;
+        };
+        let house = bank.get(&ep.house)?;
+        let mut policies: Vec<&str> = records
+            .iter()
+            .filter(|r| r.episode_id == id)
+            .map(|r| r.policy.as_str())
+            .collect();
+        policies.sort_unstable();
+        policies.dedup();
+        for policy in policies {
+            let mut runs: Vec<&EpisodeRecord> = records
+                .iter()
+                .filter(|r| r.episode_id == id && r.policy == policy && !r.trajectory.is_empty())
+                .collect();
+            runs.sort_by(|a, b| a.config.cmp(&b.config));
+            let Some(first) = runs.first() else {
+                continue;
+            };
+            let stem = format!("{id}-{policy}").replace(['/', ' ', ':'], "_");
+            let lines: Vec<(String, Vec<[f64; 4]>, Vec<[f64; 2]>)> = runs
+                .iter()
+                .map(|r| {
+                    (
+                        r.config.clone(),
+                        r.trajectory.clone(),
+                        r.collision_points.clone(),
+                    )
+                })
+                .collect();
+            let targets: Vec<String> = ep.target.iter().cloned().collect();
+            let map = trajectories_map(&house.ctx.spec, &lines, &targets);
+            crate::io::write_png(
+                &out.join(format!("{stem}-map.png")),
+                map.as_raw(),
+                map.width(),
+                map.height(),
+            )?;
+            let goals = house.ctx.object_indices(&ep.goal_ids);
+            let mut r = Renderer::new(&house.world.model, 160, 160)?;
+            let stride = (first.trajectory.len() / 24).max(1);
+            let fr = frames(&house.world, &mut r, &first.trajectory, &goals, stride)?;
+            let strip = filmstrip(&fr, 6);
+            crate::io::write_png(
+                &out.join(format!("{stem}-film.png")),
+                strip.as_raw(),
+                strip.width(),
+                strip.height(),
+            )?;
+            crate::io::write_atomic(&out.join(format!("{stem}.gif")), &gif(&fr, 250)?)?;
+        }
+    }
     Ok(())
 }
 

@@ -4,6 +4,8 @@
 
 #[cfg(feature = "mujoco")]
 pub mod camera;
+#[cfg(feature = "mujoco")]
+pub mod film;
 pub mod font;
 pub mod frames;
 #[cfg(feature = "mujoco")]

@@ -106,6 +106,27 @@ fn eval_tables_show_the_oracle_succeeding_and_random_failing() {
     for f in ["table.md", "table.csv", "summary.md", "morl.md"] {
         assert!(dir.path().join("run").join(f).exists(), "{f} missing");
     }
+    // trajectory pictures: the oracle's filmstrip shows the target's red box, the map its path
+    let pics = dir.path().join("run/pictures");
+    let film = image::open(pics.join("ep-0-oracle-film.png"))
+        .unwrap()
+        .to_rgb8();
+    assert!(
+        film.pixels()
+            .any(|p| p.0 == promptnav::render::film::TARGET_BOX),
+        "no target box"
+    );
+    let gif = std::fs::read(pics.join("ep-0-oracle.gif")).unwrap();
+    assert_eq!(&gif[..6], b"GIF89a");
+    let map = image::open(pics.join("ep-0-oracle-map.png"))
+        .unwrap()
+        .to_rgb8();
+    assert!(map.width() > 100 && map.height() > 50);
+    if let Ok(keep) = std::env::var("PROMPTNAV_KEEP_PICTURES") {
+        for f in ["ep-0-oracle-film.png", "ep-0-oracle-map.png"] {
+            std::fs::copy(pics.join(f), std::path::Path::new(&keep).join(f)).unwrap();
+        }
+    }
 }
 
 #[test]
