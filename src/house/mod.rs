@@ -1,6 +1,7 @@
 //! Procedural ProcTHOR-like houses: the `HouseSpec` data model, generation, validity checks and
 //! the navigation grid. Pure Rust: nothing here knows MuJoCo.
 
+pub mod assets;
 pub mod config;
 pub mod doors;
 #[cfg(test)]
