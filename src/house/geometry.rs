@@ -72,14 +72,15 @@ pub fn quat_mul(a: [f64; 4], b: [f64; 4]) -> [f64; 4] {
 }
 
 /// Row-major rotation matrix of a quaternion (normalised first; the zero quaternion gives the
-/// identity).
+/// identity). Entries within 1e-12 of 0 or ±1 are snapped to those values, so quarter turns
+/// give exact matrices (and exact AABBs).
 pub fn quat_to_mat(q: [f64; 4]) -> [[f64; 3]; 3] {
     let n = (q[0] * q[0] + q[1] * q[1] + q[2] * q[2] + q[3] * q[3]).sqrt();
     if n < EPS {
         return [[1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.0, 0.0, 1.0]];
     }
     let [w, x, y, z] = [q[0] / n, q[1] / n, q[2] / n, q[3] / n];
-    [
+    let m = [
         [
             1.0 - 2.0 * (y * y + z * z),
             2.0 * (x * y - w * z),
@@ -95,7 +96,17 @@ pub fn quat_to_mat(q: [f64; 4]) -> [[f64; 3]; 3] {
             2.0 * (y * z + w * x),
             1.0 - 2.0 * (x * x + y * y),
         ],
-    ]
+    ];
+    let snap = |v: f64| {
+        if v.abs() < 1e-12 {
+            0.0
+        } else if (v.abs() - 1.0).abs() < 1e-12 {
+            v.signum()
+        } else {
+            v
+        }
+    };
+    m.map(|row| row.map(snap))
 }
 
 /// `m · v`.

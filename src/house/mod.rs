@@ -1,23 +1,44 @@
-//! Procedural ProcTHOR-like houses: the `HouseSpec` data model, generation, validity checks and
-//! the navigation grid. Pure Rust: nothing here knows MuJoCo.
+//! Procedural ProcTHOR-like houses: the `HouseSpec` data model, the asset library, the
+//! generator (one module per stage), the static wall geometry, the navigation grid,
+//! visibility and validity checks. Pure Rust: nothing here knows MuJoCo.
+//!
+//! Entry points: [`generate::generate`] (seed + [`HouseConfig`] + [`assets::AssetLibrary`] →
+//! [`HouseSpec`]), [`geometry::static_boxes`], [`navgrid::NavGrid::build`],
+//! [`validate::check`], [`summary::summarize`].
 
 pub mod assets;
+pub mod boundary;
 pub mod config;
 pub mod doors;
 #[cfg(test)]
 mod fixtures;
+pub mod floor_objects;
+pub mod floorplan;
+pub mod generate;
 pub mod geometry;
+pub mod lights;
+pub mod materials;
 pub mod navgrid;
+mod placement;
 pub mod ray;
+pub mod roomspec;
+pub mod small_objects;
 pub mod spec;
+pub mod start;
 pub mod summary;
 pub mod validate;
 pub mod visibility;
+pub mod wall_objects;
+pub mod walls;
+pub mod windows;
 
+pub use assets::{AssetError, AssetLibrary};
 pub use config::HouseError;
+pub use generate::{bench_generate, generate, generate_with_grid};
 pub use geometry::{part_aabb, static_boxes, StaticBox};
 pub use navgrid::{DistanceField, NavGrid};
 pub use spec::*;
+pub use summary::summarize;
 pub use validate::{Invalid, ValidityReport};
 
 /// The 16 ObjectNav target categories (ProcTHOR / Promptable Behaviors: RoboTHOR's 12 plus

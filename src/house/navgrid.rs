@@ -12,7 +12,7 @@
 //! metres, world frame.
 
 use std::cmp::Reverse;
-use std::collections::{BinaryHeap, VecDeque};
+use std::collections::BinaryHeap;
 
 use super::geometry::{part_aabb, polygon_bounds, row_spans, static_boxes};
 use super::spec::{Aabb, HouseSpec};
@@ -38,6 +38,8 @@ const NEIGHBOURS: [(i64, i64); 8] = [
     (-1, 1),
     (-1, -1),
 ];
+/// For each diagonal neighbour (index − 4), the indices of its two orthogonal neighbours.
+const DIAG_PARTS: [(usize, usize); 4] = [(0, 2), (0, 3), (1, 2), (1, 3)];
 
 /// Placement of the cell raster in the world: the anchor (the start pose) is the centre of
 /// cell `anchor_cell`.
@@ -100,6 +102,11 @@ impl Raster {
         Some(n)
     }
 
+    /// Flat index offsets of the 8 neighbours, in `NEIGHBOURS` order.
+    fn deltas(&self) -> [isize; 8] {
+        NEIGHBOURS.map(|(di, dj)| di as isize + dj as isize * self.nx as isize)
+    }
+
     /// Inclusive index range of cells whose centres lie in `[lo, hi]` along one axis.
     fn range(&self, lo: f64, hi: f64, axis: usize) -> Option<(usize, usize)> {
         let n = if axis == 0 { self.nx } else { self.ny } as i64;
@@ -108,6 +115,23 @@ impl Raster {
         let b = (((hi - self.anchor[axis]) / NAV_CELL_M).floor() as i64 + a0).min(n - 1);
         (a <= b).then_some((a as usize, b as usize))
     }
+}
+
+/// World AABBs of everything that blocks the robot: static wall boxes, door parts and object
+/// parts that collide, all starting below [`ROBOT_HEIGHT_M`].
+pub fn obstacles(spec: &HouseSpec) -> Vec<Aabb> {
+    let walls = static_boxes(spec).into_iter().map(|b| b.aabb);
+    let parts = spec
+        .doors
+        .iter()
+        .flat_map(|d| &d.parts)
+        .chain(spec.objects.iter().flat_map(|o| &o.parts))
+        .filter(|p| p.collide)
+        .map(part_aabb);
+    walls
+        .chain(parts)
+        .filter(|b| b.min[2] < ROBOT_HEIGHT_M)
+        .collect()
 }
 
 /// Occupancy, reachability and the reachable lattice of one house.
@@ -163,39 +187,36 @@ impl NavGrid {
         };
         let n = raster.nx * raster.ny;
 
-        // obstacles, inflated by the robot radius
+        // obstacles, inflated by the robot radius; the outermost ring of cells stays blocked
+        // so that neighbours of free cells are always inside the raster
+        let xs: Vec<f64> = (0..raster.nx).map(|i| raster.coord(0, i)).collect();
+        let ys: Vec<f64> = (0..raster.ny).map(|j| raster.coord(1, j)).collect();
         let mut free = vec![true; n];
-        let mut block = |bb: &Aabb| {
+        for i in 0..raster.nx {
+            free[i] = false;
+            free[n - 1 - i] = false;
+        }
+        for j in 0..raster.ny {
+            free[j * raster.nx] = false;
+            free[j * raster.nx + raster.nx - 1] = false;
+        }
+        let r2 = radius * radius;
+        for bb in obstacles(spec) {
             let (Some((i0, i1)), Some((j0, j1))) = (
                 raster.range(bb.min[0] - radius, bb.max[0] + radius, 0),
                 raster.range(bb.min[1] - radius, bb.max[1] + radius, 1),
             ) else {
-                return;
+                continue;
             };
             for j in j0..=j1 {
+                let dy = (bb.min[1] - ys[j]).max(0.0).max(ys[j] - bb.max[1]);
+                let row = &mut free[j * raster.nx..(j + 1) * raster.nx];
                 for i in i0..=i1 {
-                    let c = j * raster.nx + i;
-                    let p = raster.center(c);
-                    if free[c] && bb.xy_distance(p[0], p[1]) < radius {
-                        free[c] = false;
+                    let dx = (bb.min[0] - xs[i]).max(0.0).max(xs[i] - bb.max[0]);
+                    if dx * dx + dy * dy < r2 {
+                        row[i] = false;
                     }
                 }
-            }
-        };
-        for sb in static_boxes(spec) {
-            if sb.aabb.min[2] < ROBOT_HEIGHT_M {
-                block(&sb.aabb);
-            }
-        }
-        let parts = spec
-            .doors
-            .iter()
-            .flat_map(|d| &d.parts)
-            .chain(spec.objects.iter().flat_map(|o| &o.parts));
-        for p in parts.filter(|p| p.collide) {
-            let bb = part_aabb(p);
-            if bb.min[2] < ROBOT_HEIGHT_M {
-                block(&bb);
             }
         }
 
@@ -223,19 +244,27 @@ impl NavGrid {
         // flood fill from the start
         let start_cell = raster.cell_of(start[0], start[1]);
         let mut reachable = vec![false; n];
-        let mut queue = VecDeque::new();
+        let mut queue = Vec::new();
         if let Some(s) = start_cell.filter(|&s| free[s]) {
             reachable[s] = true;
-            queue.push_back(s);
+            queue.push(s);
         }
-        while let Some(c) = queue.pop_front() {
-            for d in NEIGHBOURS {
-                if let Some(nb) = raster.can_move(c, d, |k| free[k]) {
-                    if !reachable[nb] {
-                        reachable[nb] = true;
-                        queue.push_back(nb);
-                    }
+        let deltas = raster.deltas();
+        while let Some(c) = queue.pop() {
+            for (k, &d) in deltas.iter().enumerate() {
+                let nb = c.wrapping_add_signed(d);
+                if reachable[nb] || !free[nb] {
+                    continue;
                 }
+                // diagonal: both orthogonal neighbours free (no corner cutting)
+                if k >= 4
+                    && !(free[c.wrapping_add_signed(deltas[DIAG_PARTS[k - 4].0])]
+                        && free[c.wrapping_add_signed(deltas[DIAG_PARTS[k - 4].1])])
+                {
+                    continue;
+                }
+                reachable[nb] = true;
+                queue.push(nb);
             }
         }
         let reachable_cells = reachable.iter().filter(|&&r| r).count();
@@ -402,18 +431,34 @@ impl NavGrid {
             }
         }
         let diag = NAV_CELL_M * std::f64::consts::SQRT_2;
+        let deltas = self.raster.deltas();
+        let ok = |c: usize| self.reachable[c];
         while let Some(Reverse((bits, c))) = heap.pop() {
             let d = f64::from_bits(bits);
             if d > dist[c] {
                 continue;
             }
-            for (k, step) in NEIGHBOURS.iter().enumerate() {
-                if let Some(nb) = self.raster.can_move(c, *step, |q| self.reachable[q]) {
-                    let nd = d + if k < 4 { NAV_CELL_M } else { diag };
-                    if nd < dist[nb] {
-                        dist[nb] = nd;
-                        heap.push(Reverse((nd.to_bits(), nb)));
+            // reachable cells never touch the raster border, so neighbours are in range
+            for (k, &off) in deltas.iter().enumerate() {
+                let nb = c.wrapping_add_signed(off);
+                if !ok(nb) {
+                    continue;
+                }
+                let step = if k < 4 {
+                    NAV_CELL_M
+                } else {
+                    let (p, q) = DIAG_PARTS[k - 4];
+                    if !(ok(c.wrapping_add_signed(deltas[p]))
+                        && ok(c.wrapping_add_signed(deltas[q])))
+                    {
+                        continue;
                     }
+                    diag
+                };
+                let nd = d + step;
+                if nd < dist[nb] {
+                    dist[nb] = nd;
+                    heap.push(Reverse((nd.to_bits(), nb)));
                 }
             }
         }
