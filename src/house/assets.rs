@@ -773,8 +773,8 @@ fn load_variant(
         bb.min[2],
     ];
     for p in &mut parts {
-        for k in 0..3 {
-            p.pos[k] -= shift[k];
+        for (c, s) in p.pos.iter_mut().zip(shift) {
+            *c -= s;
         }
     }
     let bounds = Aabb {
@@ -1052,7 +1052,7 @@ mod tests {
         assert!(lib.categories().len() - targets.len() >= 15);
         let kinds_floor = [PlacementKind::Floor, PlacementKind::Wall];
         for t in TARGET_CATEGORIES {
-            let c = lib.category(t).map(|c| c.clone());
+            let c = lib.category(t).cloned();
             let Some(c) = c else { panic!("{t} missing") };
             for split in [Split::Train, Split::Val, Split::Test] {
                 let any_kind = [c.placement];

@@ -10,7 +10,7 @@
 //! facing into the room; `floor` objects stand in the middle with a yaw of 0, 90, 180 or 270°.
 //! A footprint must lie inside its room (wall objects `WALL_PAD_M` from the wall faces,
 //! middle objects `MIDDLE_WALL_GAP_M`), outside every door clearance zone, below any window it
-//! stands in front of, and its keep-out box (0.35 m all round in the middle, 0.5 m in front
+//! stands in front of (and, against a wall, with wall right behind its whole back), and its keep-out box (0.35 m all round in the middle, 0.5 m in front
 //! against a wall) must not overlap another object's keep-out box.
 
 use rand::seq::SliceRandom;
@@ -31,6 +31,34 @@ pub(crate) const FLOOR_KINDS: [PlacementKind; 2] = [PlacementKind::Floor, Placem
 const GROUP_GAP_M: f64 = 0.05;
 /// Probability of a corner rather than an edge anchor for wall objects.
 const CORNER_P: f64 = 0.4;
+/// How far beyond the wall line the wall-behind probe looks (m).
+const BACK_PROBE_M: f64 = 0.02;
+
+/// A thin strip `dist` behind the back face of footprint `bb` facing `dir` (shrunk 1 cm at
+/// its ends): it lies outside the room exactly when a wall is right behind the object.
+fn back_probe(bb: &Aabb, dir: [f64; 2], dist: f64) -> Aabb {
+    let mut p = *bb;
+    for (k, &d) in dir.iter().enumerate() {
+        let back = if d > 0.5 {
+            Some(bb.min[k] - dist)
+        } else if d < -0.5 {
+            Some(bb.max[k] + dist)
+        } else {
+            None
+        };
+        match back {
+            Some(v) => {
+                p.min[k] = v - 0.005;
+                p.max[k] = v + 0.005;
+            }
+            None => {
+                p.min[k] += 0.01;
+                p.max[k] -= 0.01;
+            }
+        }
+    }
+    p
+}
 
 /// Which free-space rule a footprint follows.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -283,6 +311,10 @@ impl Draft<'_> {
                 let k = extend_towards(bb, [c, s], FRONT_MARGIN_M);
                 if !self.inside_room(room, &grow_xy(bb, half_t + WALL_PAD_M - TOL_M))
                     || !self.inside_room(room, &grow_xy(&k, half_t - TOL_M))
+                    || self.touches_room(
+                        room,
+                        &back_probe(bb, [c, s], half_t + WALL_PAD_M + BACK_PROBE_M),
+                    )
                 {
                     return None;
                 }

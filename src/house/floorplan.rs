@@ -110,7 +110,7 @@ fn grow_level(
     let mut weight: Vec<f64> = region.iter().map(|&r| f64::from(u8::from(r))).collect();
     let mut count = vec![1usize; k];
     let mut rects = vec![[0i64; 4]; k];
-    for r in 0..k {
+    for (r, rect) in rects.iter_mut().enumerate() {
         let c = match pick_weighted(&weight, rng) {
             Some(c) => c,
             None => {
@@ -120,7 +120,7 @@ fn grow_level(
         };
         a[c] = r as i32;
         let (i, j) = ((c % nx) as i64, (c / nx) as i64);
-        rects[r] = [i, j, i, j];
+        *rect = [i, j, i, j];
         for q in (j - 1).max(0)..=(j + 1).min(h - 1) {
             for p in (i - 1).max(0)..=(i + 1).min(w - 1) {
                 weight[idx(p, q)] = 0.0;

@@ -30,7 +30,7 @@ use super::roomspec::{sample_room_spec, RoomSpec};
 use super::spec::{
     Aabb, HouseConfig, HouseSpec, LayoutFamily, PlacementKind, Pose, RoomType, SCHEMA_VERSION,
 };
-use super::validate;
+use super::validate::{self, Invalid};
 use super::visibility::VisibilityIndex;
 use super::walls::build_walls;
 
@@ -243,10 +243,14 @@ fn attempt_house(
     d.place_start(&mut rng)?;
     let mut spec = d.spec;
     let mut grid = NavGrid::build(&spec);
-    if grid.start_reachable() && prune_unobservable(&mut spec, &grid) {
+    let mut verdict = validate::check(&spec, &grid);
+    if matches!(verdict, Err(Invalid::TargetNotObservable { .. }))
+        && prune_unobservable(&mut spec, &grid)
+    {
         grid = NavGrid::build(&spec);
+        verdict = validate::check(&spec, &grid);
     }
-    validate::check(&spec, &grid).map_err(|e| e.to_string())?;
+    verdict.map_err(|e| e.to_string())?;
     Ok((spec, grid))
 }
 
@@ -434,7 +438,7 @@ mod tests {
             .collect();
         for o in &h.objects {
             assert_eq!(parts_aabb(&o.parts), Some(o.aabb), "{ctx}: {}", o.id);
-            let cat = lib.category(&o.category).map(|c| c.clone());
+            let cat = lib.category(&o.category).cloned();
             let Some(cat) = cat else {
                 panic!("{ctx}: unknown category {}", o.category)
             };
@@ -528,6 +532,37 @@ mod tests {
                     o.aabb.min[2] >= 1.0 - 1e-9 && o.aabb.max[2] <= h.wall_height_m,
                     "{ctx}: {}",
                     o.id
+                );
+            }
+            let room = &h.rooms[o.room as usize - 1];
+            let c = o.aabb.center();
+            assert!(
+                crate::house::geometry::point_in_polygon(&room.polygon, c[0], c[1]),
+                "{ctx}: {} outside room {}",
+                o.id,
+                o.room
+            );
+            // wall furniture and hanging objects have solid wall right behind their back
+            if matches!(o.placement, PlacementKind::Wall | PlacementKind::Hanging) {
+                let (sn, cs) = crate::house::geometry::sin_cos_deg(o.yaw_deg);
+                let depth = if sn.abs() > 0.5 {
+                    o.aabb.max[1] - o.aabb.min[1]
+                } else {
+                    o.aabb.max[0] - o.aabb.min[0]
+                };
+                let c = o.aabb.center();
+                let back = 0.5 * depth + 0.05;
+                let z = if o.placement == PlacementKind::Wall {
+                    0.05
+                } else {
+                    c[2]
+                };
+                let p = [c[0] - cs * back, c[1] - sn * back, z];
+                assert!(
+                    boxes.iter().any(|b| inside(p, &b.aabb)),
+                    "{ctx}: no wall behind {} ({})",
+                    o.id,
+                    o.category
                 );
             }
         }

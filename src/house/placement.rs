@@ -169,10 +169,10 @@ pub(crate) fn room_edges(poly: &[[f64; 2]]) -> Vec<Edge> {
 /// `b` grown by `d` towards direction `dir` only (a unit axis vector).
 pub(crate) fn extend_towards(b: &Aabb, dir: [f64; 2], d: f64) -> Aabb {
     let mut out = *b;
-    for k in 0..2 {
-        if dir[k] > 0.5 {
+    for (k, &v) in dir.iter().enumerate() {
+        if v > 0.5 {
             out.max[k] += d;
-        } else if dir[k] < -0.5 {
+        } else if v < -0.5 {
             out.min[k] -= d;
         }
     }
@@ -180,14 +180,27 @@ pub(crate) fn extend_towards(b: &Aabb, dir: [f64; 2], d: f64) -> Aabb {
 }
 
 impl Draft<'_> {
+    /// Floorplan cell ranges `[i0, i1) × [j0, j1)` overlapped by an x–y rectangle.
+    fn cell_span(&self, b: &Aabb) -> (i64, i64, i64, i64) {
+        let s = self.cell_m;
+        (
+            (b.min[0] / s + EPS).floor() as i64,
+            (b.max[0] / s - EPS).ceil() as i64,
+            (b.min[1] / s + EPS).floor() as i64,
+            (b.max[1] / s - EPS).ceil() as i64,
+        )
+    }
+
     /// Whether the x–y rectangle lies in cells of room `room` only.
     pub(crate) fn inside_room(&self, room: u32, b: &Aabb) -> bool {
-        let s = self.cell_m;
-        let i0 = (b.min[0] / s + EPS).floor() as i64;
-        let i1 = (b.max[0] / s - EPS).ceil() as i64;
-        let j0 = (b.min[1] / s + EPS).floor() as i64;
-        let j1 = (b.max[1] / s - EPS).ceil() as i64;
+        let (i0, i1, j0, j1) = self.cell_span(b);
         i0 < i1 && j0 < j1 && (j0..j1).all(|j| (i0..i1).all(|i| self.plan.at(i, j) == room))
+    }
+
+    /// Whether the x–y rectangle overlaps any cell of room `room`.
+    pub(crate) fn touches_room(&self, room: u32, b: &Aabb) -> bool {
+        let (i0, i1, j0, j1) = self.cell_span(b);
+        (j0..j1).any(|j| (i0..i1).any(|i| self.plan.at(i, j) == room))
     }
 
     /// Whether the box keeps out of every door clearance zone.

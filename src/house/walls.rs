@@ -57,6 +57,9 @@ pub fn build_walls(plan: &Floorplan, cell_m: f64) -> Vec<Wall> {
 mod tests {
     use super::*;
 
+    /// A wall as (a, b, rooms).
+    type Seg = ([f64; 2], [f64; 2], [Option<u32>; 2]);
+
     #[test]
     fn two_rooms_and_an_l_give_the_hand_listed_walls() {
         // 3 x 2 cells of 2 m: room 1 = (0,0), (1,0), (0,1); room 2 = (2,0), (1,1), (2,1)
@@ -66,8 +69,7 @@ mod tests {
             cells: vec![1, 1, 2, 1, 2, 2],
         };
         let w = build_walls(&plan, 2.0);
-        let got: Vec<([f64; 2], [f64; 2], [Option<u32>; 2])> =
-            w.iter().map(|w| (w.a, w.b, w.rooms)).collect();
+        let got: Vec<Seg> = w.iter().map(|w| (w.a, w.b, w.rooms)).collect();
         let want = vec![
             ([0.0, 0.0], [4.0, 0.0], [None, Some(1)]),
             ([4.0, 0.0], [6.0, 0.0], [None, Some(2)]),
