@@ -3,7 +3,7 @@
 
 use super::doors::{min_wall_for_door, HEADER_M};
 use super::navgrid::ROBOT_HEIGHT_M;
-use super::spec::{HouseConfig, LayoutFamily, Split};
+use super::spec::{HouseConfig, LayoutFamily};
 
 /// Lowest wall height ProcTHOR's sampled ceiling can take (m): 2.5 + 4.5·Beta(1.25, 5.5).
 pub const MIN_SAMPLED_WALL_HEIGHT_M: f64 = 2.5;
@@ -89,14 +89,6 @@ impl HouseConfig {
             cell_size_m: [1.4, 1.7],
             door_width_m: [0.9, 1.0],
             ..HouseConfig::default()
-        }
-    }
-
-    /// The same configuration for another split.
-    pub fn with_split(&self, split: Split) -> HouseConfig {
-        HouseConfig {
-            split,
-            ..self.clone()
         }
     }
 

@@ -168,6 +168,14 @@ pub fn parts_aabb(parts: &[Part]) -> Option<Aabb> {
     parts.iter().map(part_aabb).reduce(|a, b| a.union(&b))
 }
 
+/// Squared x–y distance (m²) from a point to the nearest point of the box (0 inside); the
+/// square of [`Aabb::xy_distance`], without the square root.
+pub fn xy_distance_sq(b: &Aabb, x: f64, y: f64) -> f64 {
+    let dx = (b.min[0] - x).max(0.0).max(x - b.max[0]);
+    let dy = (b.min[1] - y).max(0.0).max(y - b.max[1]);
+    dx * dx + dy * dy
+}
+
 /// Whether two boxes overlap with positive volume, beyond the tolerance `tol` (m).
 pub fn overlaps_3d(a: &Aabb, b: &Aabb, tol: f64) -> bool {
     (0..3).all(|k| a.min[k] < b.max[k] - tol && b.min[k] < a.max[k] - tol)

@@ -14,7 +14,7 @@
 use std::cmp::Reverse;
 use std::collections::BinaryHeap;
 
-use super::geometry::{part_aabb, polygon_bounds, row_spans, static_boxes};
+use super::geometry::{part_aabb, polygon_bounds, row_spans, static_boxes, xy_distance_sq};
 use super::spec::{Aabb, HouseSpec};
 
 /// Side of an occupancy cell (m).
@@ -145,6 +145,8 @@ pub struct NavGrid {
     /// Room id per cell (0 = none), from the cell centre.
     room: Vec<u32>,
     reachable_cells: usize,
+    /// Rooms with at least one reachable cell, sorted.
+    reached_rooms: Vec<u32>,
     /// Reachable lattice points, row by row (increasing y, then x).
     lattice: Vec<[f64; 2]>,
     /// Lattice node (column, row) → index into `lattice`, `u32::MAX` where not reachable.
@@ -209,11 +211,9 @@ impl NavGrid {
                 continue;
             };
             for j in j0..=j1 {
-                let dy = (bb.min[1] - ys[j]).max(0.0).max(ys[j] - bb.max[1]);
                 let row = &mut free[j * raster.nx..(j + 1) * raster.nx];
                 for i in i0..=i1 {
-                    let dx = (bb.min[0] - xs[i]).max(0.0).max(xs[i] - bb.max[0]);
-                    if dx * dx + dy * dy < r2 {
+                    if xy_distance_sq(&bb, xs[i], ys[j]) < r2 {
                         row[i] = false;
                     }
                 }
@@ -245,9 +245,21 @@ impl NavGrid {
         let start_cell = raster.cell_of(start[0], start[1]);
         let mut reachable = vec![false; n];
         let mut queue = Vec::new();
+        let mut queue_len = 0;
+        // rooms touched by reachable cells, by id
+        let mut seen = vec![
+            false;
+            spec.rooms
+                .iter()
+                .map(|r| r.id as usize + 1)
+                .max()
+                .unwrap_or(1)
+        ];
         if let Some(s) = start_cell.filter(|&s| free[s]) {
             reachable[s] = true;
+            seen[room[s] as usize] = true;
             queue.push(s);
+            queue_len += 1;
         }
         let deltas = raster.deltas();
         while let Some(c) = queue.pop() {
@@ -264,10 +276,16 @@ impl NavGrid {
                     continue;
                 }
                 reachable[nb] = true;
+                seen[room[nb] as usize] = true;
                 queue.push(nb);
+                queue_len += 1;
             }
         }
-        let reachable_cells = reachable.iter().filter(|&&r| r).count();
+        let reachable_cells = queue_len;
+        let reached_rooms: Vec<u32> = (1..seen.len())
+            .filter(|&k| seen[k])
+            .map(|k| k as u32)
+            .collect();
 
         // lattice aligned to the start cell
         let lattice_first = [ci % LATTICE_CELLS, cj % LATTICE_CELLS];
@@ -295,6 +313,7 @@ impl NavGrid {
             reachable,
             room,
             reachable_cells,
+            reached_rooms,
             lattice,
             lattice_map,
             lattice_first,
@@ -395,16 +414,7 @@ impl NavGrid {
 
     /// Rooms that contain at least one reachable cell, sorted.
     pub fn rooms_with_reachable_cells(&self) -> Vec<u32> {
-        let mut ids: Vec<u32> = self
-            .reachable
-            .iter()
-            .zip(&self.room)
-            .filter(|(&r, &id)| r && id != 0)
-            .map(|(_, &id)| id)
-            .collect();
-        ids.sort_unstable();
-        ids.dedup();
-        ids
+        self.reached_rooms.clone()
     }
 
     /// Reachable floor area (m²): reachable cells times the cell area.
@@ -635,5 +645,37 @@ mod tests {
             .push(fixtures::object("obj_0000", "Table", vec![table]));
         let g = NavGrid::build(&h);
         assert!(!g.is_free(1.0, 1.5) && !g.is_free(1.35, 1.5) && g.is_free(1.4, 1.5));
+    }
+
+    #[test]
+    #[ignore]
+    fn bench_ten_room_grid() {
+        let lib = crate::house::AssetLibrary::builtin();
+        let c = crate::house::HouseConfig {
+            rooms_min: 10,
+            rooms_max: 10,
+            ..Default::default()
+        };
+        let houses: Vec<HouseSpec> = (0..10)
+            .filter_map(|s| crate::house::generate("b", s, &c, lib).ok())
+            .collect();
+        let t = std::time::Instant::now();
+        let mut cells = 0.0;
+        for h in &houses {
+            cells += NavGrid::build(h).reachable_area_m2();
+        }
+        let ms = t.elapsed().as_secs_f64() * 1000.0 / houses.len() as f64;
+        println!(
+            "10-room nav grid: {ms:.2} ms per house ({:.0} m² reachable on average)",
+            cells / houses.len() as f64
+        );
+        let t = std::time::Instant::now();
+        for h in &houses {
+            let g = NavGrid::build(h);
+            let f = g.distance_field(&[[h.start_pose.x, h.start_pose.y]]);
+            assert!(f.at(h.start_pose.x, h.start_pose.y) == Some(0.0));
+        }
+        let ms = t.elapsed().as_secs_f64() * 1000.0 / houses.len() as f64;
+        println!("10-room nav grid + one distance field: {ms:.2} ms per house");
     }
 }

@@ -7,7 +7,7 @@ use rand::seq::SliceRandom;
 use rand::Rng;
 
 use super::generate::Draft;
-use super::geometry::{point_in_polygon, polygon_bounds};
+use super::geometry::{point_in_polygon, polygon_bounds, xy_distance_sq};
 use super::navgrid::{obstacles, LATTICE_STEP_M};
 use super::spec::{Aabb, Pose};
 
@@ -49,8 +49,9 @@ impl Draft<'_> {
                     }
                     let clear = near
                         .iter()
-                        .map(|o| o.xy_distance(p[0], p[1]))
-                        .fold(CLEARANCE_CAP_M, f64::min);
+                        .map(|o| xy_distance_sq(o, p[0], p[1]))
+                        .fold(CLEARANCE_CAP_M * CLEARANCE_CAP_M, f64::min)
+                        .sqrt();
                     if best.is_none_or(|(c, _)| clear > c) {
                         best = Some((clear, p));
                     }

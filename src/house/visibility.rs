@@ -119,6 +119,9 @@ impl VisibilityIndex {
 
     /// Whether a ray from `camera` towards `target` hits object `object`'s own parts before
     /// any other solid.
+    ///
+    /// # Panics
+    /// If `object` is not an index into `spec.objects`.
     pub fn ray_reaches(
         &self,
         spec: &HouseSpec,
@@ -172,6 +175,9 @@ impl VisibilityIndex {
 
     /// Whether object `object` is observable from some reachable lattice point (see the module
     /// documentation). Tries the nearest lattice points first.
+    ///
+    /// # Panics
+    /// If `object` is not an index into `spec.objects`.
     pub fn observable(&self, spec: &HouseSpec, grid: &NavGrid, object: usize) -> bool {
         let obj = &spec.objects[object];
         let bb = obj.aabb;
@@ -212,6 +218,9 @@ pub fn sample_points(obj: &ObjectSpec) -> Vec<[f64; 3]> {
 
 /// Whether object `object_index` of `spec` is observable (builds a [`VisibilityIndex`]; use
 /// the index directly to test many objects of one house).
+///
+/// # Panics
+/// If `object_index` is not an index into `spec.objects`.
 pub fn observable(spec: &HouseSpec, grid: &NavGrid, object_index: usize) -> bool {
     VisibilityIndex::new(spec).observable(spec, grid, object_index)
 }

@@ -68,7 +68,7 @@ impl Draft<'_> {
                     WINDOW_MIN_W_M..=WINDOW_MAX_W_M.min(len - t - 2.0 * WINDOW_END_M),
                 );
                 let lo = 0.5 * t + WINDOW_END_M;
-                let offset = rng.random_range(lo..=len - lo - width);
+                let offset = rng.random_range(lo..=(len - lo - width).max(lo));
                 let h = rng
                     .random_range(0.9..=1.4f64)
                     .min(height - WINDOW_TOP_GAP_M - WINDOW_MIN_BOTTOM_M);
