@@ -430,3 +430,120 @@ impl Draft<'_> {
         None
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::house::assets::AssetLibrary;
+    use crate::house::generate::stream_rng;
+    use crate::house::roomspec::sample_room_spec;
+    use crate::house::spec::HouseConfig;
+
+    #[test]
+    fn frame_parts_are_two_jambs_and_a_header_around_the_passage() {
+        // wall along x at y = 0, 0.1 thick; hole from 1.0 to 2.1 (1.0 passage + 2 jambs)
+        let f = WallFrame {
+            axis: 0,
+            start: 0.0,
+            dir: 1.0,
+            len: 4.0,
+            line: 0.0,
+        };
+        let p = frame_parts(&f, 1.0, 1.0, 2.0, 0.1, [1.0; 4]);
+        let bb: Vec<Aabb> = p.iter().map(crate::house::geometry::part_aabb).collect();
+        let close = |a: f64, b: f64| (a - b).abs() < 1e-12;
+        assert!(close(bb[0].min[0], 1.0) && close(bb[0].max[0], 1.05) && close(bb[0].max[2], 2.0));
+        assert!(close(bb[1].min[0], 2.05) && close(bb[1].max[0], 2.1));
+        assert!(
+            close(bb[2].min[2], 2.0)
+                && close(bb[2].max[2], 2.0 + HEADER_M)
+                && close(bb[2].max[0] - bb[2].min[0], 1.1)
+        );
+        // jambs stand proud of both wall faces
+        assert!(
+            close(bb[0].min[1], -0.05 - FRAME_PROUD_M) && close(bb[0].max[1], 0.05 + FRAME_PROUD_M)
+        );
+        assert!(close(min_wall_for_door(1.0, 0.1), 1.0 + 0.1 + 0.1 + 0.1));
+    }
+
+    #[test]
+    fn components_join_through_pairs() {
+        assert_eq!(components(4, &[(1, 2), (3, 4)]), vec![0, 0, 2, 2]);
+        assert_eq!(components(4, &[(1, 2), (2, 3), (4, 3)]), vec![0, 0, 0, 0]);
+    }
+
+    #[test]
+    fn every_house_is_connected_with_one_exterior_door_and_sane_openings() {
+        let lib = AssetLibrary::builtin();
+        for seed in 0..120u64 {
+            let config = if seed % 2 == 0 {
+                HouseConfig::default()
+            } else {
+                HouseConfig::robothor_like()
+            };
+            let tree = sample_room_spec(
+                config.layout,
+                config.rooms_min,
+                config.rooms_max,
+                &mut stream_rng(seed, 0),
+            );
+            let Ok(tree) = tree else { panic!("no spec") };
+            let mut rng = stream_rng(seed, 1);
+            let Ok(mut d) = Draft::structure("t", seed, 0, &config, lib, &tree, &mut rng) else {
+                continue;
+            };
+            d.place_doors(&mut rng);
+            let n = d.spec.rooms.len();
+            let pairs: Vec<(u32, u32)> = d
+                .spec
+                .doors
+                .iter()
+                .filter_map(|x| match x.rooms {
+                    [Some(a), Some(b)] => Some((a, b)),
+                    _ => None,
+                })
+                .collect();
+            assert!(components(n, &pairs).iter().all(|&c| c == 0), "seed {seed}");
+            let ext: Vec<&Door> = d
+                .spec
+                .doors
+                .iter()
+                .filter(|x| x.kind == OpeningKind::ExteriorDoor)
+                .collect();
+            assert_eq!(ext.len(), 1);
+            let social = ext[0].rooms.iter().flatten().any(|&id| {
+                matches!(
+                    d.spec.rooms[id as usize - 1].room_type,
+                    RoomType::Kitchen | RoomType::LivingRoom
+                )
+            });
+            // a kitchen or living room with an outside wall long enough for a door gets it
+            let t = d.spec.wall_thickness_m;
+            let social_wall = d.spec.walls.iter().any(|w| {
+                w.rooms.contains(&None)
+                    && WallFrame::of(w).len >= min_wall_for_door(config.door_width_m[0], t)
+                    && w.rooms.iter().flatten().any(|&id| {
+                        matches!(
+                            d.spec.rooms[id as usize - 1].room_type,
+                            RoomType::Kitchen | RoomType::LivingRoom
+                        )
+                    })
+            });
+            assert_eq!(social, social_wall, "seed {seed}");
+            for w in &d.spec.walls {
+                let len = WallFrame::of(w).len;
+                let t = d.spec.wall_thickness_m;
+                for o in &w.openings {
+                    if o.kind != OpeningKind::Open {
+                        assert!(o.offset_m >= 0.5 * t + END_MARGIN_M - 1e-9, "seed {seed}");
+                        assert!(
+                            o.offset_m + o.width_m <= len - 0.5 * t - END_MARGIN_M + 1e-9,
+                            "seed {seed}"
+                        );
+                    }
+                }
+                assert!(w.openings.len() <= 1, "one connection per wall");
+            }
+        }
+    }
+}

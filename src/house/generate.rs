@@ -98,7 +98,7 @@ fn sample_max_floor_objects(rng: &mut impl Rng) -> usize {
 impl<'a> Draft<'a> {
     /// Stages 1–3: outline, floorplan (up to [`STRUCTURE_TRIES`] tries), rooms, walls and
     /// wall height, plus the per-house sampling variables.
-    fn structure(
+    pub(crate) fn structure(
         id: &str,
         seed: u64,
         attempt: u32,
@@ -402,6 +402,13 @@ mod tests {
             );
         }
         assert!(g.is_reachable(h.start_pose.x, h.start_pose.y), "{ctx}");
+        let sp = h.start_pose;
+        assert!(
+            (sp.x / 0.25).fract() == 0.0
+                && (sp.y / 0.25).fract() == 0.0
+                && sp.yaw_deg % 90.0 == 0.0
+                && sp.pitch_deg == 30.0
+        );
         // lights: one sun plus one per room, at most 8
         assert!(
             h.lights.len() <= 8 && h.lights.len() == 1 + h.rooms.len().min(7),

@@ -30,3 +30,45 @@ impl Draft<'_> {
         }
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use crate::house::assets::AssetLibrary;
+    use crate::house::generate::{stream_rng, Draft};
+    use crate::house::roomspec::sample_room_spec;
+    use crate::house::spec::HouseConfig;
+
+    #[test]
+    fn about_a_third_of_houses_share_one_wall_colour() {
+        let lib = AssetLibrary::builtin();
+        // 10-room houses: rooms drawing their own colours almost never all agree by chance
+        let config = HouseConfig {
+            rooms_min: 10,
+            rooms_max: 10,
+            ..HouseConfig::default()
+        };
+        let (mut shared_wall, mut shared_floor, mut n) = (0, 0, 0);
+        for seed in 0..300u64 {
+            let tree = sample_room_spec(config.layout, 10, 10, &mut stream_rng(seed, 0));
+            let Ok(tree) = tree else { panic!("no spec") };
+            let mut rng = stream_rng(seed, 1);
+            let Ok(mut d) = Draft::structure("t", seed, 0, &config, lib, &tree, &mut rng) else {
+                continue;
+            };
+            d.paint(&mut rng);
+            n += 1;
+            let r = &d.spec.rooms;
+            shared_wall += usize::from(r.iter().all(|x| x.wall_rgba == r[0].wall_rgba));
+            shared_floor += usize::from(r.iter().all(|x| x.floor_rgba == r[0].floor_rgba));
+            assert!(r
+                .iter()
+                .all(|x| x.wall_rgba[3] == 1.0 && x.floor_rgba[3] == 1.0));
+        }
+        let (pw, pf) = (
+            shared_wall as f64 / n as f64,
+            shared_floor as f64 / n as f64,
+        );
+        assert!((0.27..0.43).contains(&pw), "{pw}");
+        assert!((0.09..0.21).contains(&pf), "{pf}");
+    }
+}

@@ -66,3 +66,17 @@ pub const TARGET_CATEGORIES: [&str; 16] = [
 pub fn is_target(category: &str) -> bool {
     TARGET_CATEGORIES.binary_search(&category).is_ok()
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn targets_are_sorted_unique_and_recognised() {
+        assert!(TARGET_CATEGORIES.windows(2).all(|w| w[0] < w[1]));
+        assert_eq!(TARGET_CATEGORIES[0], "AlarmClock");
+        assert_eq!(TARGET_CATEGORIES[15], "Vase");
+        assert!(TARGET_CATEGORIES.iter().all(|t| is_target(t)));
+        assert!(!is_target("DiningTable") && !is_target("mug"));
+    }
+}

@@ -85,3 +85,57 @@ impl Draft<'_> {
         }
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use crate::house::assets::AssetLibrary;
+    use crate::house::generate::{stream_rng, Draft};
+    use crate::house::geometry::WallFrame;
+    use crate::house::roomspec::sample_room_spec;
+    use crate::house::spec::{HouseConfig, OpeningKind, RoomType};
+
+    #[test]
+    fn windows_sit_high_on_free_outside_walls_of_dry_rooms() {
+        let lib = AssetLibrary::builtin();
+        let config = HouseConfig {
+            wall_height_m: None,
+            ..HouseConfig::default()
+        };
+        let mut windows = 0;
+        for seed in 0..80u64 {
+            let tree = sample_room_spec(config.layout, 1, 10, &mut stream_rng(seed, 0));
+            let Ok(tree) = tree else { panic!("no spec") };
+            let mut rng = stream_rng(seed, 1);
+            let Ok(mut d) = Draft::structure("t", seed, 0, &config, lib, &tree, &mut rng) else {
+                continue;
+            };
+            d.place_doors(&mut rng);
+            d.place_windows(&mut rng);
+            for w in &d.spec.walls {
+                let f = WallFrame::of(w);
+                for o in w.openings.iter().filter(|o| o.kind == OpeningKind::Window) {
+                    windows += 1;
+                    assert_eq!(w.openings.len(), 1, "a window never shares its wall");
+                    assert!(w.rooms.contains(&None));
+                    let room = w
+                        .rooms
+                        .iter()
+                        .flatten()
+                        .map(|&id| d.spec.rooms[id as usize - 1].room_type)
+                        .next();
+                    assert_ne!(room, Some(RoomType::Bathroom));
+                    assert!(
+                        o.bottom_m >= super::WINDOW_MIN_BOTTOM_M
+                            && o.top_m <= d.spec.wall_height_m - 0.2 + 1e-9
+                    );
+                    assert!(o.top_m - o.bottom_m >= 0.5 && (0.8..=2.0).contains(&o.width_m));
+                    assert!(
+                        o.offset_m >= 0.5 * d.spec.wall_thickness_m
+                            && o.offset_m + o.width_m <= f.len
+                    );
+                }
+            }
+        }
+        assert!(windows > 100, "{windows}");
+    }
+}
