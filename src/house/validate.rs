@@ -2,8 +2,10 @@
 //! rules: the start is reachable; every room has reachable cells (so, as the reachable set is
 //! one flood-filled component, all rooms are mutually reachable) and at least
 //! [`MIN_LATTICE_POINTS_PER_ROOM`] reachable lattice points; every reachable lattice point lies
-//! in a room; no floor object overlaps a wall, a door clearance zone or another floor object;
-//! every surface object rests on a part of its parent; every target is observable.
+//! in a room; no floor object overlaps a wall, a door clearance zone or another floor object
+//! (in x–y); no object at all intersects a wall, a door part or another object in 3-D (a
+//! surface object may touch its parent); every surface object rests on a part of its parent;
+//! every target is observable.
 
 use std::collections::BTreeMap;
 
@@ -188,7 +190,14 @@ fn check_placements(spec: &HouseSpec) -> Result<(), Invalid> {
         .iter()
         .filter(|o| on_floor(o.placement))
         .collect();
-    for (k, o) in floor.iter().enumerate() {
+    // no object intersects a wall box, a door part or another object (a surface object may
+    // touch its parent)
+    let door_parts: Vec<(&str, super::spec::Aabb)> = spec
+        .doors
+        .iter()
+        .flat_map(|d| d.parts.iter().map(move |p| (d.id.as_str(), part_aabb(p))))
+        .collect();
+    for (k, o) in spec.objects.iter().enumerate() {
         if let Some(b) = boxes
             .iter()
             .find(|b| overlaps_3d(&o.aabb, &b.aabb, OVERLAP_TOL_M))
@@ -198,6 +207,29 @@ fn check_placements(spec: &HouseSpec) -> Result<(), Invalid> {
                 wall: b.owner.clone(),
             });
         }
+        if let Some((door, _)) = door_parts
+            .iter()
+            .find(|(_, p)| overlaps_3d(&o.aabb, p, OVERLAP_TOL_M))
+        {
+            return Err(Invalid::ObjectInDoorClearance {
+                object: o.id.clone(),
+                door: door.to_string(),
+            });
+        }
+        let related = |p: &super::spec::ObjectSpec| {
+            o.parent.as_ref() == Some(&p.id) || p.parent.as_ref() == Some(&o.id)
+        };
+        if let Some(p) = spec.objects[k + 1..]
+            .iter()
+            .find(|p| !related(p) && overlaps_3d(&o.aabb, &p.aabb, OVERLAP_TOL_M))
+        {
+            return Err(Invalid::ObjectsOverlap {
+                a: o.id.clone(),
+                b: p.id.clone(),
+            });
+        }
+    }
+    for (k, o) in floor.iter().enumerate() {
         if let Some((door, _)) = zones
             .iter()
             .find(|(_, zs)| zs.iter().any(|z| overlaps_xy(&o.aabb, z, OVERLAP_TOL_M)))

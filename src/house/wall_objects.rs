@@ -3,7 +3,7 @@
 //! category (paintings, mirrors) a number of instances drawn from its `count_probs`.
 //!
 //! A hanging object lies flat on a wall of its room, never over a door, frame, open wall or
-//! window (nor within 0.1 m of one along the wall), at least 0.1 m from the room's corners,
+//! window (nor within 0.1 m of one along the wall), clear of open door leaves, at least 0.1 m from the room's corners,
 //! its bottom at least 0.1 m above the floor objects in front of it and never below 1.0 m
 //! (so it never blocks the robot), its top 0.15 m under the wall top. The height inside that
 //! band comes from a Beta(12, 12) draw (ProcTHOR), the band capped so the centre stays near
@@ -13,7 +13,7 @@ use rand::Rng;
 use rand_distr::{Beta, Distribution};
 
 use super::generate::{Draft, ObjMeta};
-use super::geometry::{overlaps_3d, overlaps_xy, parts_aabb, WallFrame};
+use super::geometry::{overlaps_3d, overlaps_xy, part_aabb, parts_aabb, WallFrame};
 use super::placement::{
     footprint_half, instantiate, room_edges, sample_look, yaw_of, Look, POSE_TRIES, TOL_M,
 };
@@ -154,11 +154,13 @@ impl Draft<'_> {
             if !self.inside_room(room, &bb) || !self.clear_of_openings(&bb) {
                 continue;
             }
+            let mut door_parts = self.spec.doors.iter().flat_map(|d| &d.parts);
             if self
                 .spec
                 .objects
                 .iter()
                 .any(|o| overlaps_3d(&o.aabb, &bb, TOL_M))
+                || door_parts.any(|p| overlaps_3d(&part_aabb(p), &bb, TOL_M))
             {
                 continue;
             }
