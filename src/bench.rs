@@ -47,7 +47,8 @@ pub fn typical_houses(n: u32) -> Vec<HouseSpec> {
     (0..n)
         .map(|i| {
             let seed = crate::seeding::derive(0, "bench-house", i as u64);
-            generate(&format!("bench-{i:05}"), seed, &config, &lib).expect("default config generates")
+            generate(&format!("bench-{i:05}"), seed, &config, lib)
+                .expect("default config generates")
         })
         .collect()
 }
@@ -76,7 +77,10 @@ fn python_fps(xml: &str, frames: u32) -> Option<f64> {
         .ok()?;
     let _ = std::fs::remove_dir_all(&dir);
     if !out.status.success() {
-        eprintln!("bench: python peer failed: {}", String::from_utf8_lossy(&out.stderr).trim());
+        eprintln!(
+            "bench: python peer failed: {}",
+            String::from_utf8_lossy(&out.stderr).trim()
+        );
         return None;
     }
     let v: Value = serde_json::from_slice(&out.stdout).ok()?;
@@ -108,7 +112,7 @@ pub fn run(opts: &BenchOptions, log: &dyn Fn(&str)) -> Map<String, Value> {
         .into_par_iter()
         .map(|i| {
             let seed = crate::seeding::derive(1, "bench-gen", i as u64);
-            let h = generate(&format!("house-{i:05}"), seed, &config, &lib).expect("generates");
+            let h = generate(&format!("house-{i:05}"), seed, &config, lib).expect("generates");
             let xml = emit(&h, &robot, &EmitOptions::default());
             MjModel::from_xml_string(&xml).expect("compiles");
             h.objects.len()
@@ -116,8 +120,13 @@ pub fn run(opts: &BenchOptions, log: &dyn Fn(&str)) -> Map<String, Value> {
         .sum();
     let hps = opts.houses as f64 / t.elapsed().as_secs_f64();
     out.insert("houses_per_s".into(), round(hps));
-    out.insert("houses_mean_objects".into(), round(objects as f64 / opts.houses as f64));
-    log(&format!("houses_per_s = {hps:.1} ({threads} threads, 1–10 rooms)"));
+    out.insert(
+        "houses_mean_objects".into(),
+        round(objects as f64 / opts.houses as f64),
+    );
+    log(&format!(
+        "houses_per_s = {hps:.1} ({threads} threads, 1–10 rooms)"
+    ));
 
     // rendering on typical 5-room houses, one thread
     let houses = typical_houses(3);
@@ -125,7 +134,11 @@ pub fn run(opts: &BenchOptions, log: &dyn Fn(&str)) -> Map<String, Value> {
         .iter()
         .map(|h| World::build(h.clone(), &robot, &EmitOptions::default()).expect("compiles"))
         .collect();
-    let ngeom: f64 = worlds.iter().map(|w| w.model.ffi().ngeom as f64).sum::<f64>() / 3.0;
+    let ngeom: f64 = worlds
+        .iter()
+        .map(|w| w.model.ffi().ngeom as f64)
+        .sum::<f64>()
+        / 3.0;
     out.insert("typical_house_geoms".into(), round(ngeom));
     for (key, (w, h), kind) in [
         ("render_rgb_224_fps", (224, 224), 0),
@@ -146,7 +159,9 @@ pub fn run(opts: &BenchOptions, log: &dyn Fn(&str)) -> Map<String, Value> {
                 1 => {
                     r.depth(&mut d, View::Robot).expect("render");
                 }
-                _ => r.segmentation(&mut d, View::Robot, &mut seg).expect("render"),
+                _ => r
+                    .segmentation(&mut d, View::Robot, &mut seg)
+                    .expect("render"),
             });
         }
         let v = total / worlds.len() as f64;
@@ -188,11 +203,17 @@ pub fn run(opts: &BenchOptions, log: &dyn Fn(&str)) -> Map<String, Value> {
         };
         if let Some(p) = python_fps(&default, opts.frames / 4) {
             py_default = round(p);
-            out.insert("speedup_vs_python_default".into(), json!((ours_fps / p * 100.0).round() / 100.0));
+            out.insert(
+                "speedup_vs_python_default".into(),
+                json!((ours_fps / p * 100.0).round() / 100.0),
+            );
         }
         if let Some(p) = python_fps(&ours, opts.frames) {
             py_same = round(p);
-            out.insert("speedup_vs_python_same".into(), json!((ours_fps / p * 100.0).round() / 100.0));
+            out.insert(
+                "speedup_vs_python_same".into(),
+                json!((ours_fps / p * 100.0).round() / 100.0),
+            );
         }
         ours_fps = (ours_fps * 10.0).round() / 10.0;
         out.insert("rust_same_house_224_fps".into(), json!(ours_fps));
@@ -208,7 +229,13 @@ pub fn run(opts: &BenchOptions, log: &dyn Fn(&str)) -> Map<String, Value> {
 /// Full ObjectNav steps (dynamic action + RGB + visibility + rewards) with random actions on
 /// typical houses: one env at 224×224 and at `TRAIN_SIZE`, with the split of time, and a
 /// threaded vector env on every core.
-fn env_steps(opts: &BenchOptions, houses: &[HouseSpec], robot: &Robot, out: &mut Map<String, Value>, log: &dyn Fn(&str)) {
+fn env_steps(
+    opts: &BenchOptions,
+    houses: &[HouseSpec],
+    robot: &Robot,
+    out: &mut Map<String, Value>,
+    log: &dyn Fn(&str),
+) {
     use crate::env::bank::HouseBank;
     use crate::env::nav::{EnvConfig, NavEnv};
     use crate::env::threaded::ThreadedVecEnv;
@@ -218,19 +245,36 @@ fn env_steps(opts: &BenchOptions, houses: &[HouseSpec], robot: &Robot, out: &mut
     use crate::task::{Action, TaskKind, Weights};
     use rand::Rng;
 
-    let bank = HouseBank::from_specs(houses.to_vec(), robot.clone()).expect("typical houses compile");
+    let bank =
+        HouseBank::from_specs(houses.to_vec(), robot.clone()).expect("typical houses compile");
     let mut counts = [0; 16];
     let mut rng = crate::seeding::rng(0, "bench-episodes", 0);
     let episodes: Vec<_> = houses
         .iter()
-        .flat_map(|h| sample(&HouseContext::new(h.clone()), TaskKind::ObjectNav, 4, "bench", &mut counts, &mut rng))
+        .flat_map(|h| {
+            sample(
+                &HouseContext::new(h.clone()),
+                TaskKind::ObjectNav,
+                4,
+                "bench",
+                &mut counts,
+                &mut rng,
+            )
+        })
         .collect();
     let steps = opts.frames as usize;
     let mut act_rng = crate::seeding::rng(0, "bench-actions", 0);
     // random non-End actions, so episodes run long
     let mut action = move || Action::ALL[[0, 0, 1, 2, 4, 5][act_rng.random_range(0..6)]];
-    for (key, size) in [("objectnav_steps_per_s_224", 224), ("objectnav_steps_per_s_train", TRAIN_SIZE)] {
-        let cfg = EnvConfig { width: size, height: size, ..EnvConfig::default() };
+    for (key, size) in [
+        ("objectnav_steps_per_s_224", 224),
+        ("objectnav_steps_per_s_train", TRAIN_SIZE),
+    ] {
+        let cfg = EnvConfig {
+            width: size,
+            height: size,
+            ..EnvConfig::default()
+        };
         let mut env = NavEnv::new(bank.clone(), TaskKind::ObjectNav, cfg);
         let mut k = 0;
         env.reset(&episodes[0], 0).expect("reset");
@@ -249,7 +293,10 @@ fn env_steps(opts: &BenchOptions, houses: &[HouseSpec], robot: &Robot, out: &mut
         if size == 224 {
             out.insert("objectnav_step_ms_physics_224".into(), per(tm.physics_s));
             out.insert("objectnav_step_ms_render_224".into(), per(tm.render_s));
-            out.insert("objectnav_step_ms_visibility_224".into(), per(tm.visibility_s));
+            out.insert(
+                "objectnav_step_ms_visibility_224".into(),
+                per(tm.visibility_s),
+            );
             out.insert("objectnav_step_ms_rewards_224".into(), per(tm.rewards_s));
         }
         log(&format!("{key} = {sps:.1} (physics {:.2} ms, render {:.2} ms, visibility {:.2} ms, rewards {:.2} ms per step)",
@@ -261,7 +308,8 @@ fn env_steps(opts: &BenchOptions, houses: &[HouseSpec], robot: &Robot, out: &mut
     let mut v = ThreadedVecEnv::new(n, bank, TaskKind::ObjectNav, cfg);
     let mut which: Vec<usize> = (0..n).map(|i| i % episodes.len()).collect();
     for (i, &e) in which.iter().enumerate() {
-        v.reset(i, &episodes[e], Weights::uniform(TaskKind::ObjectNav), 0).expect("reset");
+        v.reset(i, &episodes[e], Weights::uniform(TaskKind::ObjectNav), 0)
+            .expect("reset");
     }
     let rounds = steps / n;
     let t = Instant::now();
@@ -271,14 +319,22 @@ fn env_steps(opts: &BenchOptions, houses: &[HouseSpec], robot: &Robot, out: &mut
         for (i, s) in res.iter().enumerate() {
             if s.terminated || s.truncated {
                 which[i] = (which[i] + n) % episodes.len();
-                v.reset(i, &episodes[which[i]], Weights::uniform(TaskKind::ObjectNav), 0).expect("reset");
+                v.reset(
+                    i,
+                    &episodes[which[i]],
+                    Weights::uniform(TaskKind::ObjectNav),
+                    0,
+                )
+                .expect("reset");
             }
         }
     }
     let sps = (rounds * n) as f64 / t.elapsed().as_secs_f64();
     out.insert("objectnav_vec_steps_per_s_224".into(), round(sps));
     out.insert("objectnav_vec_envs".into(), json!(n));
-    log(&format!("objectnav_vec_steps_per_s_224 = {sps:.1} ({n} envs)"));
+    log(&format!(
+        "objectnav_vec_steps_per_s_224 = {sps:.1} ({n} envs)"
+    ));
 }
 
 /// The training resolution of the `cpu` preset used for `objectnav_steps_per_s_train`.

@@ -8,6 +8,8 @@
 #[cfg(feature = "mujoco")]
 pub mod agents;
 #[cfg(feature = "mujoco")]
+pub mod bench;
+#[cfg(feature = "mujoco")]
 pub mod cli;
 pub mod env;
 pub mod eval;

@@ -39,7 +39,8 @@ pub fn house_files(dir: &Path) -> anyhow::Result<Vec<PathBuf>> {
         .filter_map(|e| e.ok().map(|e| e.path()))
         .filter(|p| {
             p.extension().is_some_and(|x| x == "json")
-                && p.file_name().is_some_and(|n| n.to_string_lossy().starts_with("house-"))
+                && p.file_name()
+                    .is_some_and(|n| n.to_string_lossy().starts_with("house-"))
         })
         .collect();
     files.sort();
@@ -50,7 +51,13 @@ pub fn house_files(dir: &Path) -> anyhow::Result<Vec<PathBuf>> {
 }
 
 /// Samples `per_house` episodes in every house of `dir`, class-balanced across the whole set.
-pub fn sample_dir(dir: &Path, task: TaskKind, per_house: usize, seed: u64, prefix: &str) -> anyhow::Result<Vec<crate::task::episode::Episode>> {
+pub fn sample_dir(
+    dir: &Path,
+    task: TaskKind,
+    per_house: usize,
+    seed: u64,
+    prefix: &str,
+) -> anyhow::Result<Vec<crate::task::episode::Episode>> {
     let files = house_files(dir)?;
     let contexts: Vec<HouseContext> = files
         .par_iter()
@@ -72,6 +79,11 @@ pub fn run(a: Args) -> anyhow::Result<()> {
     }
     let eps = sample_dir(&a.houses, task, a.per_house, a.seed, &a.prefix)?;
     crate::io::write_atomic(&a.out, episodes_jsonl(&eps).as_bytes())?;
-    println!("wrote {} {} episodes to {}", eps.len(), task.name(), a.out.display());
+    println!(
+        "wrote {} {} episodes to {}",
+        eps.len(),
+        task.name(),
+        a.out.display()
+    );
     Ok(())
 }

@@ -2,7 +2,9 @@
 //! (MJCF with the robot), `house-XXXXX.png` (top-down map) and `manifest.json`, in parallel.
 
 use super::{bad, progress};
-use crate::house::{assets::AssetLibrary, generate::generate, io::to_json, HouseConfig, LayoutFamily, Split};
+use crate::house::{
+    assets::AssetLibrary, generate::generate, io::to_json, HouseConfig, LayoutFamily, Split,
+};
 use crate::mjcf::{emit, robot::Robot, EmitOptions};
 use crate::render::topdown::{render_topdown, TopDownStyle};
 use anyhow::Context;
@@ -86,8 +88,10 @@ pub fn parse_rooms(s: &str) -> Result<(u32, u32), String> {
 fn config_from(a: &Args) -> anyhow::Result<HouseConfig> {
     let mut c = match &a.config {
         Some(p) => {
-            let text = std::fs::read_to_string(p).with_context(|| format!("cannot read {}", p.display()))?;
-            toml::from_str::<HouseConfig>(&text).map_err(|e| bad(format!("{}: {e}", p.display())))?
+            let text = std::fs::read_to_string(p)
+                .with_context(|| format!("cannot read {}", p.display()))?;
+            toml::from_str::<HouseConfig>(&text)
+                .map_err(|e| bad(format!("{}: {e}", p.display())))?
         }
         None => HouseConfig::default(),
     };
@@ -105,7 +109,11 @@ fn config_from(a: &Args) -> anyhow::Result<HouseConfig> {
     c.layout = match a.layout.as_str() {
         "procthor" => LayoutFamily::Procthor,
         "robothor-like" => LayoutFamily::RobothorLike,
-        s => return Err(bad(format!("--layout '{s}' is not procthor or robothor-like"))),
+        s => {
+            return Err(bad(format!(
+                "--layout '{s}' is not procthor or robothor-like"
+            )))
+        }
     };
     c.validate().map_err(|e| bad(e.to_string()))?;
     Ok(c)
@@ -122,10 +130,14 @@ pub fn make_house(
 ) -> anyhow::Result<(crate::house::HouseSpec, String, Option<image::RgbImage>)> {
     let id = format!("house-{index:05}");
     let house_seed = crate::seeding::derive(seed, "house", index as u64);
-    let spec = generate(&id, house_seed, config, lib).with_context(|| format!("generating {id}"))?;
+    let spec =
+        generate(&id, house_seed, config, lib).with_context(|| format!("generating {id}"))?;
     let xml = emit(&spec, robot, &EmitOptions::default());
-    mujoco_rs::prelude::MjModel::from_xml_string(&xml)
-        .map_err(|e| anyhow::anyhow!("{id}: emitted MJCF does not compile: {e}"))?;
+    match crate::sim::compile_check(&xml) {
+        Ok(None) => {}
+        Ok(Some(w)) => anyhow::bail!("{id}: MuJoCo warns about the emitted MJCF: {w}"),
+        Err(e) => anyhow::bail!("{id}: emitted MJCF does not compile: {e}"),
+    }
     let map = maps.then(|| render_topdown(&spec, &[], &TopDownStyle::default()));
     Ok((spec, xml, map))
 }
@@ -136,18 +148,20 @@ pub fn run(a: Args) -> anyhow::Result<()> {
         return Err(bad("--count must be at least 1"));
     }
     let config = config_from(&a)?;
-    let lib = match &a.assets {
-        Some(p) => AssetLibrary::from_path(p).map_err(|e| bad(e.to_string()))?,
-        None => AssetLibrary::builtin(),
+    let custom = match &a.assets {
+        Some(p) => Some(AssetLibrary::from_path(p).map_err(|e| bad(e.to_string()))?),
+        None => None,
     };
+    let lib = custom.as_ref().unwrap_or_else(|| AssetLibrary::builtin());
     let robot = Robot::builtin();
-    std::fs::create_dir_all(&a.out).with_context(|| format!("cannot create {}", a.out.display()))?;
+    std::fs::create_dir_all(&a.out)
+        .with_context(|| format!("cannot create {}", a.out.display()))?;
     let pb = progress(a.count as u64, a.quiet, "generate");
     let t = std::time::Instant::now();
     let houses: Vec<ManifestHouse> = (0..a.count)
         .into_par_iter()
         .map(|i| -> anyhow::Result<ManifestHouse> {
-            let (spec, xml, map) = make_house(i, a.seed, &config, &lib, &robot, !a.no_maps)?;
+            let (spec, xml, map) = make_house(i, a.seed, &config, lib, &robot, !a.no_maps)?;
             let write = |name: String, bytes: &[u8]| -> anyhow::Result<String> {
                 crate::io::write_atomic(&a.out.join(&name), bytes)?;
                 Ok(name)
@@ -157,7 +171,12 @@ pub fn run(a: Args) -> anyhow::Result<()> {
             let map = match map {
                 Some(img) => {
                     let name = format!("{}.png", spec.id);
-                    crate::io::write_png(&a.out.join(&name), img.as_raw(), img.width(), img.height())?;
+                    crate::io::write_png(
+                        &a.out.join(&name),
+                        img.as_raw(),
+                        img.width(),
+                        img.height(),
+                    )?;
                     Some(name)
                 }
                 None => None,

@@ -4,10 +4,12 @@
 //! Exit codes: 0 success, 1 a failure while working (I/O, simulation), 2 bad input (arguments,
 //! files, values).
 
+mod bench;
+mod episodes;
 mod eval;
-//mod generate;
+mod generate;
 mod infer;
-//mod inspect;
+mod inspect;
 mod render;
 
 use clap::{Parser, Subcommand};
@@ -37,11 +39,15 @@ struct Cli {
 #[derive(Subcommand, Debug)]
 enum Command {
     /// Generate procedural houses: spec JSON, MJCF with the robot, top-down map, manifest.
-    Generate,
+    Generate(generate::Args),
     /// Render RGB, depth or segmentation frames from the robot camera.
     Render(render::Args),
     /// Print a readable summary of a house.
-    Inspect,
+    Inspect(inspect::Args),
+    /// Sample a fixed episode list from a folder of generated houses.
+    Episodes(episodes::Args),
+    /// Speed benchmarks (one flat JSON object).
+    Bench(bench::Args),
     /// Infer reward weights from a person's input (language today).
     Infer(infer::Args),
     /// Evaluate policies over episodes × weight configurations; tables, MORL metrics, plots.
@@ -56,10 +62,12 @@ enum Command {
 pub fn main() -> ExitCode {
     let cli = Cli::parse();
     let result = match cli.command {
-        Command::Generate => todo!(),
+        Command::Generate(a) => generate::run(a),
         Command::Render(a) => render::run(a),
-        Command::Inspect => todo!(),
+        Command::Inspect(a) => inspect::run(a),
         Command::Infer(a) => infer::run(a),
+        Command::Episodes(a) => episodes::run(a),
+        Command::Bench(a) => bench::run(a),
         Command::Eval(a) => eval::eval(a),
         Command::Merge(a) => eval::merge(a),
         Command::Rollout(a) => eval::rollout(a),

@@ -72,14 +72,15 @@ pub fn quat_mul(a: [f64; 4], b: [f64; 4]) -> [f64; 4] {
 }
 
 /// Row-major rotation matrix of a quaternion (normalised first; the zero quaternion gives the
-/// identity).
+/// identity). Entries within 1e-12 of 0 or ±1 are snapped to those values, so quarter turns
+/// give exact matrices (and exact AABBs).
 pub fn quat_to_mat(q: [f64; 4]) -> [[f64; 3]; 3] {
     let n = (q[0] * q[0] + q[1] * q[1] + q[2] * q[2] + q[3] * q[3]).sqrt();
     if n < EPS {
         return [[1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.0, 0.0, 1.0]];
     }
     let [w, x, y, z] = [q[0] / n, q[1] / n, q[2] / n, q[3] / n];
-    [
+    let m = [
         [
             1.0 - 2.0 * (y * y + z * z),
             2.0 * (x * y - w * z),
@@ -95,7 +96,17 @@ pub fn quat_to_mat(q: [f64; 4]) -> [[f64; 3]; 3] {
             2.0 * (y * z + w * x),
             1.0 - 2.0 * (x * x + y * y),
         ],
-    ]
+    ];
+    let snap = |v: f64| {
+        if v.abs() < 1e-12 {
+            0.0
+        } else if (v.abs() - 1.0).abs() < 1e-12 {
+            v.signum()
+        } else {
+            v
+        }
+    };
+    m.map(|row| row.map(snap))
 }
 
 /// `m · v`.
@@ -155,6 +166,14 @@ pub fn part_aabb(part: &Part) -> Aabb {
 /// Union of the parts' AABBs; `None` for no parts.
 pub fn parts_aabb(parts: &[Part]) -> Option<Aabb> {
     parts.iter().map(part_aabb).reduce(|a, b| a.union(&b))
+}
+
+/// Squared x–y distance (m²) from a point to the nearest point of the box (0 inside); the
+/// square of [`Aabb::xy_distance`], without the square root.
+pub fn xy_distance_sq(b: &Aabb, x: f64, y: f64) -> f64 {
+    let dx = (b.min[0] - x).max(0.0).max(x - b.max[0]);
+    let dy = (b.min[1] - y).max(0.0).max(y - b.max[1]);
+    dx * dx + dy * dy
 }
 
 /// Whether two boxes overlap with positive volume, beyond the tolerance `tol` (m).

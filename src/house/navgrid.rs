@@ -12,9 +12,9 @@
 //! metres, world frame.
 
 use std::cmp::Reverse;
-use std::collections::{BinaryHeap, VecDeque};
+use std::collections::BinaryHeap;
 
-use super::geometry::{part_aabb, polygon_bounds, row_spans, static_boxes};
+use super::geometry::{part_aabb, polygon_bounds, row_spans, static_boxes, xy_distance_sq};
 use super::spec::{Aabb, HouseSpec};
 
 /// Side of an occupancy cell (m).
@@ -38,6 +38,8 @@ const NEIGHBOURS: [(i64, i64); 8] = [
     (-1, 1),
     (-1, -1),
 ];
+/// For each diagonal neighbour (index − 4), the indices of its two orthogonal neighbours.
+const DIAG_PARTS: [(usize, usize); 4] = [(0, 2), (0, 3), (1, 2), (1, 3)];
 
 /// Placement of the cell raster in the world: the anchor (the start pose) is the centre of
 /// cell `anchor_cell`.
@@ -100,6 +102,11 @@ impl Raster {
         Some(n)
     }
 
+    /// Flat index offsets of the 8 neighbours, in `NEIGHBOURS` order.
+    fn deltas(&self) -> [isize; 8] {
+        NEIGHBOURS.map(|(di, dj)| di as isize + dj as isize * self.nx as isize)
+    }
+
     /// Inclusive index range of cells whose centres lie in `[lo, hi]` along one axis.
     fn range(&self, lo: f64, hi: f64, axis: usize) -> Option<(usize, usize)> {
         let n = if axis == 0 { self.nx } else { self.ny } as i64;
@@ -108,6 +115,23 @@ impl Raster {
         let b = (((hi - self.anchor[axis]) / NAV_CELL_M).floor() as i64 + a0).min(n - 1);
         (a <= b).then_some((a as usize, b as usize))
     }
+}
+
+/// World AABBs of everything that blocks the robot: static wall boxes, door parts and object
+/// parts that collide, all starting below [`ROBOT_HEIGHT_M`].
+pub fn obstacles(spec: &HouseSpec) -> Vec<Aabb> {
+    let walls = static_boxes(spec).into_iter().map(|b| b.aabb);
+    let parts = spec
+        .doors
+        .iter()
+        .flat_map(|d| &d.parts)
+        .chain(spec.objects.iter().flat_map(|o| &o.parts))
+        .filter(|p| p.collide)
+        .map(part_aabb);
+    walls
+        .chain(parts)
+        .filter(|b| b.min[2] < ROBOT_HEIGHT_M)
+        .collect()
 }
 
 /// Occupancy, reachability and the reachable lattice of one house.
@@ -121,6 +145,8 @@ pub struct NavGrid {
     /// Room id per cell (0 = none), from the cell centre.
     room: Vec<u32>,
     reachable_cells: usize,
+    /// Rooms with at least one reachable cell, sorted.
+    reached_rooms: Vec<u32>,
     /// Reachable lattice points, row by row (increasing y, then x).
     lattice: Vec<[f64; 2]>,
     /// Lattice node (column, row) → index into `lattice`, `u32::MAX` where not reachable.
@@ -163,39 +189,34 @@ impl NavGrid {
         };
         let n = raster.nx * raster.ny;
 
-        // obstacles, inflated by the robot radius
+        // obstacles, inflated by the robot radius; the outermost ring of cells stays blocked
+        // so that neighbours of free cells are always inside the raster
+        let xs: Vec<f64> = (0..raster.nx).map(|i| raster.coord(0, i)).collect();
+        let ys: Vec<f64> = (0..raster.ny).map(|j| raster.coord(1, j)).collect();
         let mut free = vec![true; n];
-        let mut block = |bb: &Aabb| {
+        for i in 0..raster.nx {
+            free[i] = false;
+            free[n - 1 - i] = false;
+        }
+        for j in 0..raster.ny {
+            free[j * raster.nx] = false;
+            free[j * raster.nx + raster.nx - 1] = false;
+        }
+        let r2 = radius * radius;
+        for bb in obstacles(spec) {
             let (Some((i0, i1)), Some((j0, j1))) = (
                 raster.range(bb.min[0] - radius, bb.max[0] + radius, 0),
                 raster.range(bb.min[1] - radius, bb.max[1] + radius, 1),
             ) else {
-                return;
+                continue;
             };
             for j in j0..=j1 {
+                let row = &mut free[j * raster.nx..(j + 1) * raster.nx];
                 for i in i0..=i1 {
-                    let c = j * raster.nx + i;
-                    let p = raster.center(c);
-                    if free[c] && bb.xy_distance(p[0], p[1]) < radius {
-                        free[c] = false;
+                    if xy_distance_sq(&bb, xs[i], ys[j]) < r2 {
+                        row[i] = false;
                     }
                 }
-            }
-        };
-        for sb in static_boxes(spec) {
-            if sb.aabb.min[2] < ROBOT_HEIGHT_M {
-                block(&sb.aabb);
-            }
-        }
-        let parts = spec
-            .doors
-            .iter()
-            .flat_map(|d| &d.parts)
-            .chain(spec.objects.iter().flat_map(|o| &o.parts));
-        for p in parts.filter(|p| p.collide) {
-            let bb = part_aabb(p);
-            if bb.min[2] < ROBOT_HEIGHT_M {
-                block(&bb);
             }
         }
 
@@ -223,22 +244,48 @@ impl NavGrid {
         // flood fill from the start
         let start_cell = raster.cell_of(start[0], start[1]);
         let mut reachable = vec![false; n];
-        let mut queue = VecDeque::new();
+        let mut queue = Vec::new();
+        let mut queue_len = 0;
+        // rooms touched by reachable cells, by id
+        let mut seen = vec![
+            false;
+            spec.rooms
+                .iter()
+                .map(|r| r.id as usize + 1)
+                .max()
+                .unwrap_or(1)
+        ];
         if let Some(s) = start_cell.filter(|&s| free[s]) {
             reachable[s] = true;
-            queue.push_back(s);
+            seen[room[s] as usize] = true;
+            queue.push(s);
+            queue_len += 1;
         }
-        while let Some(c) = queue.pop_front() {
-            for d in NEIGHBOURS {
-                if let Some(nb) = raster.can_move(c, d, |k| free[k]) {
-                    if !reachable[nb] {
-                        reachable[nb] = true;
-                        queue.push_back(nb);
-                    }
+        let deltas = raster.deltas();
+        while let Some(c) = queue.pop() {
+            for (k, &d) in deltas.iter().enumerate() {
+                let nb = c.wrapping_add_signed(d);
+                if reachable[nb] || !free[nb] {
+                    continue;
                 }
+                // diagonal: both orthogonal neighbours free (no corner cutting)
+                if k >= 4
+                    && !(free[c.wrapping_add_signed(deltas[DIAG_PARTS[k - 4].0])]
+                        && free[c.wrapping_add_signed(deltas[DIAG_PARTS[k - 4].1])])
+                {
+                    continue;
+                }
+                reachable[nb] = true;
+                seen[room[nb] as usize] = true;
+                queue.push(nb);
+                queue_len += 1;
             }
         }
-        let reachable_cells = reachable.iter().filter(|&&r| r).count();
+        let reachable_cells = queue_len;
+        let reached_rooms: Vec<u32> = (1..seen.len())
+            .filter(|&k| seen[k])
+            .map(|k| k as u32)
+            .collect();
 
         // lattice aligned to the start cell
         let lattice_first = [ci % LATTICE_CELLS, cj % LATTICE_CELLS];
@@ -266,6 +313,7 @@ impl NavGrid {
             reachable,
             room,
             reachable_cells,
+            reached_rooms,
             lattice,
             lattice_map,
             lattice_first,
@@ -366,16 +414,7 @@ impl NavGrid {
 
     /// Rooms that contain at least one reachable cell, sorted.
     pub fn rooms_with_reachable_cells(&self) -> Vec<u32> {
-        let mut ids: Vec<u32> = self
-            .reachable
-            .iter()
-            .zip(&self.room)
-            .filter(|(&r, &id)| r && id != 0)
-            .map(|(_, &id)| id)
-            .collect();
-        ids.sort_unstable();
-        ids.dedup();
-        ids
+        self.reached_rooms.clone()
     }
 
     /// Reachable floor area (m²): reachable cells times the cell area.
@@ -402,18 +441,34 @@ impl NavGrid {
             }
         }
         let diag = NAV_CELL_M * std::f64::consts::SQRT_2;
+        let deltas = self.raster.deltas();
+        let ok = |c: usize| self.reachable[c];
         while let Some(Reverse((bits, c))) = heap.pop() {
             let d = f64::from_bits(bits);
             if d > dist[c] {
                 continue;
             }
-            for (k, step) in NEIGHBOURS.iter().enumerate() {
-                if let Some(nb) = self.raster.can_move(c, *step, |q| self.reachable[q]) {
-                    let nd = d + if k < 4 { NAV_CELL_M } else { diag };
-                    if nd < dist[nb] {
-                        dist[nb] = nd;
-                        heap.push(Reverse((nd.to_bits(), nb)));
+            // reachable cells never touch the raster border, so neighbours are in range
+            for (k, &off) in deltas.iter().enumerate() {
+                let nb = c.wrapping_add_signed(off);
+                if !ok(nb) {
+                    continue;
+                }
+                let step = if k < 4 {
+                    NAV_CELL_M
+                } else {
+                    let (p, q) = DIAG_PARTS[k - 4];
+                    if !(ok(c.wrapping_add_signed(deltas[p]))
+                        && ok(c.wrapping_add_signed(deltas[q])))
+                    {
+                        continue;
                     }
+                    diag
+                };
+                let nd = d + step;
+                if nd < dist[nb] {
+                    dist[nb] = nd;
+                    heap.push(Reverse((nd.to_bits(), nb)));
                 }
             }
         }
@@ -590,5 +645,37 @@ mod tests {
             .push(fixtures::object("obj_0000", "Table", vec![table]));
         let g = NavGrid::build(&h);
         assert!(!g.is_free(1.0, 1.5) && !g.is_free(1.35, 1.5) && g.is_free(1.4, 1.5));
+    }
+
+    #[test]
+    #[ignore]
+    fn bench_ten_room_grid() {
+        let lib = crate::house::AssetLibrary::builtin();
+        let c = crate::house::HouseConfig {
+            rooms_min: 10,
+            rooms_max: 10,
+            ..Default::default()
+        };
+        let houses: Vec<HouseSpec> = (0..10)
+            .filter_map(|s| crate::house::generate("b", s, &c, lib).ok())
+            .collect();
+        let t = std::time::Instant::now();
+        let mut cells = 0.0;
+        for h in &houses {
+            cells += NavGrid::build(h).reachable_area_m2();
+        }
+        let ms = t.elapsed().as_secs_f64() * 1000.0 / houses.len() as f64;
+        println!(
+            "10-room nav grid: {ms:.2} ms per house ({:.0} m² reachable on average)",
+            cells / houses.len() as f64
+        );
+        let t = std::time::Instant::now();
+        for h in &houses {
+            let g = NavGrid::build(h);
+            let f = g.distance_field(&[[h.start_pose.x, h.start_pose.y]]);
+            assert!(f.at(h.start_pose.x, h.start_pose.y) == Some(0.0));
+        }
+        let ms = t.elapsed().as_secs_f64() * 1000.0 / houses.len() as f64;
+        println!("10-room nav grid + one distance field: {ms:.2} ms per house");
     }
 }

@@ -202,6 +202,9 @@ impl VisibilityIndex {
 
     /// Whether object `object` is observable from some reachable lattice point (see the module
     /// documentation). Tries the nearest lattice points first.
+    ///
+    /// # Panics
+    /// If `object` is not an index into `spec.objects`.
     pub fn observable(&self, spec: &HouseSpec, grid: &NavGrid, object: usize) -> bool {
         self.near_lattice(spec, grid, object)
             .into_iter()
