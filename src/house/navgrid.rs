@@ -261,24 +261,19 @@ impl NavGrid {
             queue.push(s);
             queue_len += 1;
         }
+        // a diagonal step without corner cutting needs both orthogonal neighbours free, so it
+        // reaches nothing a pair of orthogonal steps does not: flooding 4-connected gives the
+        // same set as flooding 8-connected
         let deltas = raster.deltas();
         while let Some(c) = queue.pop() {
-            for (k, &d) in deltas.iter().enumerate() {
+            for &d in &deltas[..4] {
                 let nb = c.wrapping_add_signed(d);
-                if reachable[nb] || !free[nb] {
-                    continue;
+                if !reachable[nb] && free[nb] {
+                    reachable[nb] = true;
+                    seen[room[nb] as usize] = true;
+                    queue.push(nb);
+                    queue_len += 1;
                 }
-                // diagonal: both orthogonal neighbours free (no corner cutting)
-                if k >= 4
-                    && !(free[c.wrapping_add_signed(deltas[DIAG_PARTS[k - 4].0])]
-                        && free[c.wrapping_add_signed(deltas[DIAG_PARTS[k - 4].1])])
-                {
-                    continue;
-                }
-                reachable[nb] = true;
-                seen[room[nb] as usize] = true;
-                queue.push(nb);
-                queue_len += 1;
             }
         }
         let reachable_cells = queue_len;
