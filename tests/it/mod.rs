@@ -5,6 +5,7 @@ mod agents;
 mod cli_eval;
 mod cli_render;
 mod env;
+mod generate;
 mod mjcf;
 mod physics;
 mod rendering;
