@@ -66,7 +66,7 @@ impl Default for EmitOptions {
             quality: Quality::Fast,
             offscreen: (400, 300),
             robot_pose: None,
-            timestep_s: 0.005,
+            timestep_s: 0.01,
         }
     }
 }

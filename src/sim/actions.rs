@@ -81,6 +81,16 @@ pub struct Outcome {
     pub warning: bool,
 }
 
+/// A heading snapped to the nearest multiple of the rotation step when within 5° of it.
+fn snap_heading(yaw: f64, p: &ActionParams) -> f64 {
+    let s = (yaw / p.rotate_deg).round() * p.rotate_deg;
+    if (yaw - s).abs() < 5.0 {
+        s
+    } else {
+        yaw
+    }
+}
+
 /// A speed command that decelerates at `accel` to stop on the target: `sqrt(2·accel·|err|)`
 /// toward it, at least `min` until within `tol`.
 fn profile(err: f64, accel: f64, min: f64, tol: f64) -> f64 {
@@ -147,13 +157,16 @@ fn dynamic<M: ModelType>(
     let start = world.pose(d);
     let yaw0 = start.yaw_deg;
     let (gx, gy) = {
-        let a = yaw0.to_radians();
+        let a = snap_heading(yaw0, p).to_radians();
         (start.x + p.step_m * a.cos(), start.y + p.step_m * a.sin())
     };
+    // headings snap to multiples of the rotation step when the robot is near one (episodes
+    // start on them), so small controller errors do not accumulate over many turns
+    let snap = |a: f64| snap_heading(a, p);
     let target_yaw = match action {
-        Action::RotateLeft => yaw0 + p.rotate_deg,
-        Action::RotateRight => yaw0 - p.rotate_deg,
-        _ => yaw0,
+        Action::RotateLeft => snap(yaw0 + p.rotate_deg),
+        Action::RotateRight => snap(yaw0 - p.rotate_deg),
+        _ => snap(yaw0),
     };
     let (pmin, pmax) = (world.robot.pitch_min_deg, world.robot.pitch_max_deg);
     let target_pitch = match action {
@@ -171,11 +184,11 @@ fn dynamic<M: ModelType>(
         let done = match action {
             Action::MoveAhead => {
                 let (ex, ey) = (gx - pose.x, gy - pose.y);
-                let a = yaw0.to_radians();
+                let a = target_yaw.to_radians();
                 // remaining distance along the original heading; lateral error steers
                 let along = ex * a.cos() + ey * a.sin();
                 let lateral = -ex * a.sin() + ey * a.cos();
-                let heading_err = wrap_deg(yaw0 - pose.yaw_deg).to_radians();
+                let heading_err = wrap_deg(target_yaw - pose.yaw_deg).to_radians();
                 v = profile(along, 1.5, 0.03, p.tol_m).clamp(-0.2, p.max_speed_mps);
                 w = (6.0 * heading_err + 8.0 * lateral).clamp(-p.max_turn_rps, p.max_turn_rps);
                 if along < best_remaining - 1e-4 {
