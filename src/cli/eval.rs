@@ -29,7 +29,8 @@ pub struct EvalArgs {
     /// objectnav or fleenav.
     #[arg(long, default_value = "objectnav")]
     task: String,
-    /// Episodes JSONL file.
+    /// Episodes: a JSONL file, or a built-in split (val, test, robothor-like, val-mini),
+    /// generated into `<out>/splits/<name>` on first use.
     #[arg(long)]
     episodes: PathBuf,
     /// Folder of the episodes' houses (default: the episodes file's folder).
@@ -82,7 +83,7 @@ pub struct RolloutArgs {
     /// objectnav or fleenav.
     #[arg(long, default_value = "objectnav")]
     task: String,
-    /// Episodes JSONL file.
+    /// Episodes: a JSONL file, or a built-in split (generated next to `--out`).
     #[arg(long)]
     episodes: PathBuf,
     /// Folder of the episodes' houses (default: the episodes file's folder).
@@ -126,12 +127,27 @@ fn load_episodes(path: &Path, task: TaskKind) -> anyhow::Result<Vec<Episode>> {
     Ok(eps)
 }
 
-fn houses_dir(houses: &Option<PathBuf>, episodes: &Path) -> PathBuf {
-    houses.clone().unwrap_or_else(|| {
+/// The episodes and their houses folder: a file (houses beside it unless given), or a built-in
+/// split name materialised under `split_root`.
+fn episodes_and_houses(
+    episodes: &Path,
+    houses: &Option<PathBuf>,
+    task: TaskKind,
+    split_root: &Path,
+) -> anyhow::Result<(Vec<Episode>, PathBuf)> {
+    let name = episodes.to_string_lossy();
+    if !episodes.exists() && crate::task::splits::builtin().contains_key(name.as_ref()) {
+        let (dir, eps) =
+            crate::task::splits::materialise(&name, task, &split_root.join(name.as_ref()))?;
+        return Ok((eps, houses.clone().unwrap_or(dir)));
+    }
+    let eps = load_episodes(episodes, task)?;
+    let dir = houses.clone().unwrap_or_else(|| {
         episodes
             .parent()
             .map_or_else(|| PathBuf::from("."), Path::to_path_buf)
-    })
+    });
+    Ok((eps, dir))
 }
 
 /// The policies `eval` and `rollout` can build.
@@ -234,7 +250,9 @@ fn run_and_report(
 pub fn eval(a: EvalArgs) -> anyhow::Result<()> {
     let task = TaskKind::parse(&a.task).map_err(|e| bad(e.to_string()))?;
     let configs = resolve(task, &a.configs).map_err(|e| bad(e.to_string()))?;
-    let episodes = load_episodes(&a.episodes, task)?;
+    std::fs::create_dir_all(&a.out)?;
+    let (episodes, houses) =
+        episodes_and_houses(&a.episodes, &a.houses, task, &a.out.join("splits"))?;
     let factory = factory(&a.policies)?;
     let shard = a
         .shard
@@ -266,7 +284,6 @@ pub fn eval(a: EvalArgs) -> anyhow::Result<()> {
         meta.write(&a.out)?;
     }
     let records = a.out.join(RECORDS_FILE);
-    let houses = houses_dir(&a.houses, &a.episodes);
     run_and_report(
         task,
         &factory,
@@ -409,9 +426,13 @@ pub fn rollout(a: RolloutArgs) -> anyhow::Result<()> {
             }),
         weights,
     );
-    let episodes = load_episodes(&a.episodes, task)?;
+    let root = a
+        .out
+        .parent()
+        .map_or_else(|| PathBuf::from("."), Path::to_path_buf)
+        .join("splits");
+    let (episodes, houses) = episodes_and_houses(&a.episodes, &a.houses, task, &root)?;
     let factory = factory(std::slice::from_ref(&a.agent))?;
-    let houses = houses_dir(&a.houses, &a.episodes);
     let n = run_and_report(
         task,
         &factory,

@@ -271,6 +271,8 @@ impl Env for NavEnv {
             .as_ref()
             .is_some_and(|s| s.house.ctx.spec.id == episode.house);
         if !same_house {
+            // release the old house's GL resources before making the new renderer
+            self.slot = None;
             let house = self
                 .bank
                 .get(&episode.house)

@@ -183,6 +183,15 @@ pub struct Renderer {
     far: f32,
 }
 
+impl Drop for Renderer {
+    fn drop(&mut self) {
+        // mjr_freeContext (run when `context` drops) frees GL objects in whatever context is
+        // current: make it ours, or another renderer's resources would be freed instead
+        CURRENT.with(|c| c.set(0));
+        let _ = self.gl.make_current();
+    }
+}
+
 impl std::fmt::Debug for Renderer {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
         write!(f, "Renderer({}x{})", self.width, self.height)

@@ -5,6 +5,7 @@ pub mod episode;
 pub mod metrics;
 pub mod nav;
 pub mod sampling;
+pub mod splits;
 pub mod terms;
 pub mod weights;
 

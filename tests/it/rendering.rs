@@ -130,3 +130,29 @@ fn renders_are_deterministic() {
     assert_eq!(a, b);
     assert!(a.iter().any(|&v| v != a[0]), "frame is uniform");
 }
+
+#[test]
+fn dropping_one_renderer_leaves_another_on_the_same_thread_intact() {
+    let mut h = fixture::single_room();
+    fixture::with_box(&mut h, "Vase", 1, 3.2, 1.5, 0.0, [0.2, 0.2, 1.2], RED);
+    let w = build(h);
+    let other = build(fixture::two_rooms());
+    let mut d = w.make_data();
+    let mut r = Renderer::new(&w.model, 64, 64).unwrap();
+    let before = r.rgb(&mut d, View::Robot).unwrap().to_vec();
+    let mut seg_before = Vec::new();
+    r.segmentation(&mut d, View::Robot, &mut seg_before)
+        .unwrap();
+    {
+        // a second renderer, used, then dropped while the first one's context is current (as
+        // when an env switches house)
+        let mut o = Renderer::new(&other.model, 64, 64).unwrap();
+        let mut od = other.make_data();
+        o.rgb(&mut od, View::Robot).unwrap();
+        r.rgb(&mut d, View::Robot).unwrap();
+    }
+    assert_eq!(r.rgb(&mut d, View::Robot).unwrap(), &before[..]);
+    let mut seg_after = Vec::new();
+    r.segmentation(&mut d, View::Robot, &mut seg_after).unwrap();
+    assert_eq!(seg_after, seg_before);
+}
