@@ -148,3 +148,15 @@ fn action_timing_in_simulated_steps_is_bounded() {
         assert!(o.sim_steps < max / 2, "{a:?} took {} steps", o.sim_steps);
     }
 }
+
+#[test]
+fn a_mujoco_warning_is_reported_not_hidden() {
+    let w = world();
+    let p = ActionParams::default();
+    let mut d = at(&w, 1.0, 1.5, 0.0);
+    // a non-finite velocity makes MuJoCo warn (and reset its data)
+    d.qvel_mut()[0] = f64::NAN;
+    let o = execute(&w, &mut d, Action::MoveAhead, Mode::Dynamic, &p);
+    assert!(o.warning, "{o:?}");
+    assert!(!o.success);
+}

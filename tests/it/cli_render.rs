@@ -145,3 +145,33 @@ fn render_bad_input_is_a_clear_error_with_no_output() {
     assert!(err.contains("jobs.jsonl:2:"), "{err}");
     assert!(!dir.path().join("f/frame-000001.png").exists());
 }
+
+#[test]
+fn no_egl_device_is_a_clear_error_naming_the_packages() {
+    let dir = tempfile::tempdir().unwrap();
+    let house = house_file(dir.path());
+    // libglvnd finds no EGL vendor library: no EGL device at all
+    let out = std::process::Command::new(super::bin())
+        .args([
+            "render",
+            "--house",
+            house.to_str().unwrap(),
+            "--out",
+            "x.png",
+        ])
+        .current_dir(dir.path())
+        .env(
+            "__EGL_VENDOR_LIBRARY_FILENAMES",
+            "/nonexistent/egl_vendor.json",
+        )
+        .output()
+        .unwrap();
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(1), "{err}");
+    assert!(
+        err.contains("libegl1 libegl-mesa0 libgl1-mesa-dri"),
+        "{err}"
+    );
+    assert!(!err.contains("panicked"), "{err}");
+    assert!(!dir.path().join("x.png").exists());
+}
