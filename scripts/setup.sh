@@ -3,6 +3,8 @@
 # - Debian packages for headless EGL rendering (Mesa on CPU; NVIDIA EGL works too)
 # - MuJoCo 3.17.0's shared library, taken from the PyPI wheel mujoco==3.17.0,
 #   into .deps/mujoco/lib (see .cargo/config.toml and build.rs)
+# - libtorch 1.13 (Debian `libtorch-dev`, about 170 packages, a few minutes) for the `tch`
+#   feature (policy and trainer); .cargo/config.toml sets LIBTORCH=/usr for torch-sys
 # - a Rust toolchain is expected (cargo); crates come through cargo itself.
 set -euo pipefail
 cd "$(dirname "$0")/.."
@@ -21,6 +23,14 @@ if [ ${#need_pkgs[@]} -gt 0 ]; then
   export DEBIAN_FRONTEND=noninteractive
   apt-get update -qq
   apt-get install -y -qq --no-install-recommends "${need_pkgs[@]}"
+fi
+
+# libtorch-dev is large: install it only when its C++ API header is missing.
+if [ ! -f /usr/include/torch/csrc/api/include/torch/torch.h ]; then
+  echo "setup: installing libtorch-dev (libtorch 1.13, CPU)"
+  export DEBIAN_FRONTEND=noninteractive
+  apt-get update -qq
+  apt-get install -y -qq --no-install-recommends libtorch-dev
 fi
 
 lib=.deps/mujoco/lib

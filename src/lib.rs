@@ -11,6 +11,8 @@ pub mod env;
 pub mod house;
 pub mod io;
 pub mod mjcf;
+#[cfg(feature = "tch")]
+pub mod policy;
 pub mod render;
 pub mod seeding;
 #[cfg(feature = "mujoco")]
