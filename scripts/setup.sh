@@ -3,8 +3,8 @@
 # - Debian packages for headless EGL rendering (Mesa on CPU; NVIDIA EGL works too)
 # - MuJoCo 3.17.0's shared library, taken from the PyPI wheel mujoco==3.17.0,
 #   into .deps/mujoco/lib (see .cargo/config.toml and build.rs)
-# - libtorch 1.13 (Debian `libtorch-dev`, about 170 packages, a few minutes) for the `tch`
-#   feature (policy and trainer); .cargo/config.toml sets LIBTORCH=/usr for torch-sys
+# - libtorch 1.13 (Debian `libtorch-dev`, about 170 packages, a few minutes) and OpenBLAS for
+#   the `tch` feature (policy and trainer); .cargo/config.toml sets LIBTORCH=/usr for torch-sys
 # - a Rust toolchain is expected (cargo); crates come through cargo itself.
 set -euo pipefail
 cd "$(dirname "$0")/.."
@@ -25,12 +25,18 @@ if [ ${#need_pkgs[@]} -gt 0 ]; then
   apt-get install -y -qq --no-install-recommends "${need_pkgs[@]}"
 fi
 
-# libtorch-dev is large: install it only when its C++ API header is missing.
-if [ ! -f /usr/include/torch/csrc/api/include/torch/torch.h ]; then
-  echo "setup: installing libtorch-dev (libtorch 1.13, CPU)"
+# libtorch-dev is large: install it only when its C++ API header is missing. Debian's libtorch
+# links whatever libblas.so.3 provides, the slow reference BLAS unless an optimised one is
+# installed; OpenBLAS (its OpenMP build, matching libtorch's threads) made matrix products
+# about 8x faster on the development VM.
+tch_pkgs=()
+[ -f /usr/include/torch/csrc/api/include/torch/torch.h ] || tch_pkgs+=(libtorch-dev)
+dpkg -s libopenblas0-openmp >/dev/null 2>&1 || tch_pkgs+=(libopenblas0-openmp)
+if [ ${#tch_pkgs[@]} -gt 0 ]; then
+  echo "setup: installing ${tch_pkgs[*]} (libtorch 1.13, CPU)"
   export DEBIAN_FRONTEND=noninteractive
   apt-get update -qq
-  apt-get install -y -qq --no-install-recommends libtorch-dev
+  apt-get install -y -qq --no-install-recommends "${tch_pkgs[@]}"
 fi
 
 lib=.deps/mujoco/lib

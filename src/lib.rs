@@ -18,3 +18,5 @@ pub mod seeding;
 #[cfg(feature = "mujoco")]
 pub mod sim;
 pub mod task;
+#[cfg(feature = "tch")]
+pub mod train;

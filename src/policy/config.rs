@@ -407,16 +407,31 @@ impl NetConfig {
     /// The fields where `self` (a checkpoint's config) and `other` (a network's) differ, one
     /// line each: `field: checkpoint X, network Y`. Empty when they are equal.
     pub fn differences(&self, other: &NetConfig) -> Vec<String> {
-        let mut out = Vec::new();
         let a = serde_json::to_value(self).unwrap_or_default();
         let b = serde_json::to_value(other).unwrap_or_default();
-        diff_values("", &a, &b, &mut out);
-        out
+        json_differences(&a, &b, ["checkpoint", "network"])
     }
 }
 
-/// Appends `path: checkpoint A, network B` for every leaf where `a` and `b` differ.
-fn diff_values(path: &str, a: &serde_json::Value, b: &serde_json::Value, out: &mut Vec<String>) {
+/// The leaves where two JSON values differ, one line each: `field: <labels[0]> A,
+/// <labels[1]> B` (fields as dotted paths, array items as `[i]`), in field order.
+pub(crate) fn json_differences(
+    a: &serde_json::Value,
+    b: &serde_json::Value,
+    labels: [&str; 2],
+) -> Vec<String> {
+    let mut out = Vec::new();
+    diff_values("", a, b, labels, &mut out);
+    out
+}
+
+fn diff_values(
+    path: &str,
+    a: &serde_json::Value,
+    b: &serde_json::Value,
+    labels: [&str; 2],
+    out: &mut Vec<String>,
+) {
     use serde_json::Value;
     match (a, b) {
         (Value::Object(x), Value::Object(y)) => {
@@ -433,16 +448,17 @@ fn diff_values(path: &str, a: &serde_json::Value, b: &serde_json::Value, out: &m
                     &sub,
                     x.get(k).unwrap_or(&Value::Null),
                     y.get(k).unwrap_or(&Value::Null),
+                    labels,
                     out,
                 );
             }
         }
         (Value::Array(x), Value::Array(y)) if x.len() == y.len() => {
             for (i, (p, q)) in x.iter().zip(y).enumerate() {
-                diff_values(&format!("{path}[{i}]"), p, q, out);
+                diff_values(&format!("{path}[{i}]"), p, q, labels, out);
             }
         }
-        _ if a != b => out.push(format!("{path}: checkpoint {a}, network {b}")),
+        _ if a != b => out.push(format!("{path}: {} {a}, {} {b}", labels[0], labels[1])),
         _ => {}
     }
 }

@@ -20,6 +20,7 @@ mod encoders;
 mod net;
 mod trunk;
 
+pub(crate) use config::json_differences;
 pub use config::{
     CodebookConfig, ConvLayer, EncoderKind, LookupConfig, NetConfig, Normalisation, Preset,
     TrunkConfig, CLIP_NORMALISATION, NUM_ACTIONS, NUM_TARGETS,

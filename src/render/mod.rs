@@ -8,7 +8,7 @@ pub mod font;
 pub mod frames;
 #[cfg(feature = "mujoco")]
 pub mod job;
-mod raster;
+pub(crate) mod raster;
 pub mod topdown;
 
 pub use topdown::{render_topdown, MapFrame, TopDownColours, TopDownStyle, Trajectory};

@@ -1,0 +1,202 @@
+//! Per-update metrics with cleanrl's names, written to `metrics.csv` and `metrics.jsonl`.
+//!
+//! | name | meaning |
+//! |---|---|
+//! | `update`, `global_step` | update number (1-based) and env steps so far (all envs) |
+//! | `charts/episodic_return` | mean scalar return of the episodes that ended in this update |
+//! | `charts/episodic_length` | their mean length (steps) |
+//! | `charts/success` | their success rate (`Info::success` at the last step) |
+//! | `charts/sub_reward/<objective>` | their mean unweighted per-objective sum |
+//! | `charts/episodes` | how many episodes ended in this update |
+//! | `charts/rollout_steps` | the rollout length of this update (staged 32/64/128) |
+//! | `charts/learning_rate` | Adam's learning rate |
+//! | `charts/SPS` | env steps per second since this process started training |
+//! | `losses/value_loss` | clipped value loss, ½·max((V−R)², (V_clip−R)²), last minibatch |
+//! | `losses/policy_loss` | clipped surrogate loss, last minibatch |
+//! | `losses/entropy` | mean policy entropy, last minibatch |
+//! | `losses/approx_kl` | mean((r − 1) − log r), last minibatch (Schulman's k3) |
+//! | `losses/clipfrac` | fraction of ratios outside [1 − ε, 1 + ε], mean over minibatches |
+//! | `losses/explained_variance` | 1 − Var(R − V)/Var(R) over the rollout (`NaN` if Var(R) = 0) |
+//! | `losses/grad_norm` | global gradient norm before clipping, last minibatch |
+//!
+//! Episode columns are empty (CSV) or absent (JSONL) in updates where no episode ended. On
+//! resume both files are rewritten to the rows up to the checkpoint's update, so the log of an
+//! interrupted-and-resumed run reads like an uninterrupted one.
+
+use crate::io::{write_atomic, IoError};
+use crate::task::TaskKind;
+use std::collections::BTreeMap;
+use std::io::Write;
+use std::path::{Path, PathBuf};
+
+/// One update's metrics by name.
+pub type Row = BTreeMap<String, f64>;
+
+/// The CSV file name.
+pub const CSV_FILE: &str = "metrics.csv";
+/// The JSONL file name.
+pub const JSONL_FILE: &str = "metrics.jsonl";
+
+/// The column order for a task.
+pub fn columns(task: TaskKind) -> Vec<String> {
+    let mut c: Vec<String> = [
+        "update",
+        "global_step",
+        "charts/episodic_return",
+        "charts/episodic_length",
+        "charts/success",
+    ]
+    .map(String::from)
+    .to_vec();
+    c.extend(
+        task.objectives()
+            .iter()
+            .map(|o| format!("charts/sub_reward/{}", o.name())),
+    );
+    c.extend(
+        [
+            "charts/episodes",
+            "charts/rollout_steps",
+            "charts/learning_rate",
+            "charts/SPS",
+            "losses/value_loss",
+            "losses/policy_loss",
+            "losses/entropy",
+            "losses/approx_kl",
+            "losses/clipfrac",
+            "losses/explained_variance",
+            "losses/grad_norm",
+        ]
+        .map(String::from),
+    );
+    c
+}
+
+/// The metric files of a run, and the rows written so far.
+#[derive(Debug)]
+pub struct MetricsLog {
+    csv: PathBuf,
+    jsonl: PathBuf,
+    columns: Vec<String>,
+    rows: Vec<Row>,
+}
+
+fn csv_line(columns: &[String], row: &Row) -> String {
+    let cells: Vec<String> = columns
+        .iter()
+        .map(|c| row.get(c).map(f64::to_string).unwrap_or_default())
+        .collect();
+    format!("{}\n", cells.join(","))
+}
+
+fn json_line(row: &Row) -> String {
+    let map: serde_json::Map<String, serde_json::Value> = row
+        .iter()
+        .filter_map(|(k, v)| serde_json::Number::from_f64(*v).map(|n| (k.clone(), n.into())))
+        .collect();
+    format!("{}\n", serde_json::Value::Object(map))
+}
+
+impl MetricsLog {
+    /// Starts the files in `dir` for a run with `columns`, keeping the rows of an earlier run
+    /// up to update `keep_up_to` (resume), or none (`0`, a fresh run).
+    ///
+    /// # Errors
+    /// The files cannot be read or written; an earlier JSONL line is malformed.
+    pub fn open(dir: &Path, columns: Vec<String>, keep_up_to: u64) -> Result<MetricsLog, IoError> {
+        let csv = dir.join(CSV_FILE);
+        let jsonl = dir.join(JSONL_FILE);
+        let mut rows = Vec::new();
+        if keep_up_to > 0 {
+            let text = std::fs::read_to_string(&jsonl).map_err(|error| IoError {
+                path: jsonl.clone(),
+                error,
+            })?;
+            for (i, line) in text.lines().enumerate() {
+                let row: Row = serde_json::from_str(line).map_err(|e| IoError {
+                    path: jsonl.clone(),
+                    error: std::io::Error::other(format!("line {}: {e}", i + 1)),
+                })?;
+                if row.get("update").is_some_and(|&u| u <= keep_up_to as f64) {
+                    rows.push(row);
+                }
+            }
+        }
+        let mut csv_text = format!("{}\n", columns.join(","));
+        let mut json_text = String::new();
+        for r in &rows {
+            csv_text.push_str(&csv_line(&columns, r));
+            json_text.push_str(&json_line(r));
+        }
+        write_atomic(&csv, csv_text.as_bytes())?;
+        write_atomic(&jsonl, json_text.as_bytes())?;
+        Ok(MetricsLog {
+            csv,
+            jsonl,
+            columns,
+            rows,
+        })
+    }
+
+    /// Appends one row to both files (flushed).
+    ///
+    /// # Errors
+    /// A write fails.
+    pub fn append(&mut self, row: Row) -> Result<(), IoError> {
+        for (path, text) in [
+            (&self.csv, csv_line(&self.columns, &row)),
+            (&self.jsonl, json_line(&row)),
+        ] {
+            let err = |error| IoError {
+                path: path.clone(),
+                error,
+            };
+            let mut f = std::fs::OpenOptions::new()
+                .append(true)
+                .open(path)
+                .map_err(err)?;
+            f.write_all(text.as_bytes()).map_err(err)?;
+        }
+        self.rows.push(row);
+        Ok(())
+    }
+
+    /// Every row so far (this run's and the kept earlier ones).
+    pub fn rows(&self) -> &[Row] {
+        &self.rows
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn rows_go_to_both_files_and_resume_truncates() {
+        let dir = tempfile::tempdir().unwrap();
+        let cols = columns(TaskKind::FleeNav);
+        assert!(cols.contains(&"charts/sub_reward/flee".to_string()));
+        let mut log = MetricsLog::open(dir.path(), cols.clone(), 0).unwrap();
+        for u in 1..=3 {
+            let mut r = Row::new();
+            r.insert("update".into(), u as f64);
+            r.insert("losses/entropy".into(), 0.1 * u as f64);
+            if u == 2 {
+                r.insert("charts/episodic_return".into(), -1.5);
+            }
+            log.append(r).unwrap();
+        }
+        let csv = std::fs::read_to_string(dir.path().join(CSV_FILE)).unwrap();
+        let lines: Vec<&str> = csv.lines().collect();
+        assert_eq!(lines.len(), 4);
+        assert!(lines[0].starts_with("update,global_step,charts/episodic_return"));
+        assert!(lines[2].starts_with("2,,-1.5,"), "{}", lines[2]);
+        let again = MetricsLog::open(dir.path(), cols, 2).unwrap();
+        assert_eq!(again.rows().len(), 2);
+        assert_eq!(again.rows()[1]["losses/entropy"], 0.2);
+        let jsonl = std::fs::read_to_string(dir.path().join(JSONL_FILE)).unwrap();
+        assert_eq!(jsonl.lines().count(), 2);
+        let csv = std::fs::read_to_string(dir.path().join(CSV_FILE)).unwrap();
+        assert_eq!(csv.lines().count(), 3);
+    }
+}

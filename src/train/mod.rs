@@ -1,0 +1,18 @@
+//! Training (tch): PPO over any [`crate::env::VectorEnv`] ([`ppo`]), its optimiser with a
+//! serialisable state ([`adam`]), checkpoints ([`checkpoint`]), metric logs ([`metrics`]) and
+//! the training-curve plot ([`plot`]), plus a tiny weight-conditioned env to test it on
+//! ([`synthetic`]).
+
+pub mod adam;
+pub mod checkpoint;
+pub mod metrics;
+pub mod plot;
+pub mod ppo;
+pub mod synthetic;
+#[cfg(test)]
+mod tests;
+
+pub use ppo::{
+    train, ConfigError, EpisodeSource, Flow, PpoConfig, Sizes, TrainError, TrainOptions,
+    TrainSummary, UpdateReport,
+};

@@ -1,0 +1,454 @@
+//! End-to-end trainer tests on the synthetic bandit: PPO learns the weight-dependent optimum
+//! (and a weight-blind policy cannot), mirroring swaps the right actions, truncation is
+//! bootstrapped, a resumed run equals an uninterrupted one bit for bit, a failed save leaves
+//! the previous checkpoint intact, and configs are checked field by field.
+//!
+//! Test runs use a tiny network and a higher learning rate than the paper's so they learn
+//! within seconds on one thread.
+
+use super::checkpoint::CheckpointDir;
+use super::ppo::gae;
+use super::synthetic::{BanditEpisode, WeightBandit};
+use super::*;
+use crate::env::{Env, Obs, SyncVectorEnv};
+use crate::policy::{
+    weight_input, ActorCritic, ConvLayer, EncoderKind, NetConfig, PolicyInput, PolicyOutput,
+    Preset, TrunkConfig, CLIP_NORMALISATION, NO_PREV_ACTION,
+};
+use crate::task::{TaskKind, Weights};
+use std::path::Path;
+use tch::{Device, Kind, Tensor};
+
+/// A small network for 8×8 bandit frames.
+fn tiny_net(encoder: EncoderKind) -> NetConfig {
+    let mut c = NetConfig::preset(Preset::Custom, TaskKind::ObjectNav, encoder);
+    c.image_size = 8;
+    c.trunk = TrunkConfig::Cnn {
+        layers: vec![ConvLayer {
+            out_channels: 8,
+            kernel: 3,
+            stride: 2,
+        }],
+        normalisation: CLIP_NORMALISATION,
+    };
+    c.compressor_hidden = 16;
+    c.compressor_out = 8;
+    c.goal_embedding = 8;
+    c.combiner_hidden = 16;
+    c.combiner_out = 4;
+    c.gru_hidden = 32;
+    c
+}
+
+/// A quick PPO config: 16 envs × 8 steps per update, one thread.
+fn quick(total_steps: u64, lr: f64) -> PpoConfig {
+    PpoConfig {
+        seed: 3,
+        total_steps,
+        num_envs: 16,
+        rollout_lengths: vec![8],
+        stage_boundaries: vec![],
+        learning_rate: lr,
+        threads: 1,
+        checkpoint_interval: 1000,
+        ..PpoConfig::default()
+    }
+}
+
+/// Episodes whose goal depends on the env and the index.
+fn episodes(env: usize, index: u64, _seed: u64) -> BanditEpisode {
+    BanditEpisode {
+        goal: (env + index as usize) % 16,
+    }
+}
+
+/// Trains on bandits with horizon `horizon(i)` for env `i`; the hook stops after `stop_at`.
+fn train_bandits(
+    cfg: &PpoConfig,
+    net: &NetConfig,
+    dir: &Path,
+    envs: Vec<WeightBandit>,
+    resume: bool,
+    stop_at: Option<u64>,
+) -> Result<TrainSummary, TrainError> {
+    tch::set_num_threads(1);
+    let mut venv = SyncVectorEnv::new(envs);
+    let opts = TrainOptions {
+        out_dir: dir.to_path_buf(),
+        resume,
+    };
+    let mut hook = |r: &UpdateReport| {
+        if stop_at == Some(r.update) {
+            Flow::Stop
+        } else {
+            Flow::Continue
+        }
+    };
+    train(cfg, net, &mut venv, &mut episodes, &opts, &mut hook)
+}
+
+fn bandits(n: usize, horizon: usize) -> Vec<WeightBandit> {
+    (0..n).map(|_| WeightBandit::new(8, horizon)).collect()
+}
+
+/// The network's output on a fresh bandit frame, plain or mirrored, for weights `w`.
+fn on_frame(net: &ActorCritic, w: &Weights, mirror: bool) -> PolicyOutput {
+    let mut b = WeightBandit::new(8, 1);
+    let frame: Obs = b.reset(&BanditEpisode { goal: 3 }, 0).unwrap().0;
+    let o = net.observe(&[&frame], &[mirror]).unwrap();
+    let x = weight_input(net.config(), w);
+    let weights = net.weights_tensor(&[&x]).unwrap().unsqueeze(0);
+    let prev = Tensor::full(&[1, 1], NO_PREV_ACTION, (Kind::Int64, Device::Cpu));
+    let start = Tensor::ones(&[1, 1], (Kind::Float, Device::Cpu));
+    let goal = o.goal.map(|g| g.unsqueeze(0));
+    net.forward(
+        &PolicyInput {
+            visual: &o.visual.unsqueeze(0),
+            goal: goal.as_ref(),
+            weights: &weights,
+            prev_action: &prev,
+            start: &start,
+        },
+        &net.initial_hidden(1),
+    )
+}
+
+/// The policy's probability of choosing, on a plain or mirrored frame, the action that
+/// reaches the env as the optimum for `w`.
+fn p_optimal(net: &ActorCritic, w: &Weights, mirror: bool) -> f64 {
+    let best = WeightBandit::optimal(w);
+    let wanted = if mirror { best.mirrored() } else { best };
+    let p: Vec<f32> = Vec::from(&on_frame(net, w, mirror).logits.softmax(-1, Kind::Float));
+    f64::from(p[wanted.index()])
+}
+
+fn peaked(k: usize) -> Weights {
+    let mut w = [0.05; 5];
+    w[k] = 0.8;
+    Weights::new(TaskKind::ObjectNav, &w).unwrap()
+}
+
+/// Asserts that two checkpoints hold bit-identical parameters.
+fn assert_same_parameters(a: &Path, b: &Path) {
+    let (x, y) = (
+        ActorCritic::load(a, Device::Cpu).unwrap(),
+        ActorCritic::load(b, Device::Cpu).unwrap(),
+    );
+    let (vx, vy) = (x.var_store().variables(), y.var_store().variables());
+    assert_eq!(vx.len(), vy.len());
+    for (name, t) in &vx {
+        assert!(t.equal(&vy[name]), "{name} differs between {a:?} and {b:?}");
+    }
+}
+
+/// The metrics rows of a run without the timing column.
+fn metrics_without_sps(dir: &Path) -> Vec<String> {
+    let text = std::fs::read_to_string(dir.join(metrics::JSONL_FILE)).unwrap();
+    text.lines()
+        .map(|l| {
+            let mut row: metrics::Row = serde_json::from_str(l).unwrap();
+            row.remove("charts/SPS");
+            serde_json::to_string(&row).unwrap()
+        })
+        .collect()
+}
+
+#[test]
+fn defaults_are_the_official_hyperparameters() {
+    let c = PpoConfig::load(None, &[]).unwrap();
+    assert_eq!(c, PpoConfig::default());
+    assert_eq!(
+        (c.learning_rate, c.gamma, c.gae_lambda, c.clip_coef),
+        (3e-4, 0.99, 0.95, 0.1)
+    );
+    assert_eq!(
+        (c.update_epochs, c.num_minibatches, c.vf_coef, c.ent_coef),
+        (4, 1, 0.5, 0.01)
+    );
+    assert_eq!((c.max_grad_norm, c.num_envs), (0.5, 45));
+    assert!(c.clip_vloss && c.norm_adv && c.mirror && c.fixed_weights.is_none());
+    assert_eq!(c.sizes_at(0).num_steps, 32);
+    assert_eq!(c.sizes_at(9_999_999).num_steps, 32);
+    assert_eq!(c.sizes_at(10_000_000).num_steps, 64);
+    assert_eq!(c.sizes_at(20_000_000).batch_size, 128 * 45);
+    let small = PpoConfig {
+        total_steps: 100,
+        num_envs: 2,
+        num_minibatches: 2,
+        rollout_lengths: vec![10, 20],
+        stage_boundaries: vec![40],
+        ..PpoConfig::default()
+    };
+    // updates end at 20, 40 (the stage switches), 80, 120
+    assert_eq!(small.num_updates(), 4);
+    assert_eq!(small.sizes_at(40).minibatch_size, 20);
+}
+
+#[test]
+fn config_files_and_overrides_are_checked_by_field() {
+    let c = PpoConfig::from_toml(
+        "num_envs = 8\nent_coef = 0.02\n",
+        "run.toml",
+        &["seed=7", "fixed_weights=[1, 1, 2, 0, 0]", "device=cpu"],
+    )
+    .unwrap();
+    assert_eq!((c.num_envs, c.ent_coef, c.seed), (8, 0.02, 7));
+    assert_eq!(c.fixed_weights, Some(vec![1.0, 1.0, 2.0, 0.0, 0.0]));
+    let err = |toml: &str, overrides: &[&str]| {
+        PpoConfig::from_toml(toml, "run.toml", overrides)
+            .unwrap_err()
+            .to_string()
+    };
+    let e = err("num_envz = 8\n", &[]);
+    assert!(e.contains("run.toml") && e.contains("num_envz"), "{e}");
+    let e = err("", &["gama=0.5"]);
+    assert!(e.contains("gama"), "{e}");
+    assert!(err("gamma = 1.5\n", &[]).starts_with("gamma = 1.5"));
+    assert!(err("", &["num_minibatches=7"]).starts_with("num_minibatches = 7"));
+    assert!(err("", &["stage_boundaries=[5]"]).starts_with("stage_boundaries = [5]"));
+    assert!(err("", &["fixed_weights=[1, -1]"]).starts_with("fixed_weights"));
+    assert!(err("", &["gamma"]).contains("'gamma'"));
+    assert!(err("", &["device=tpu"]).starts_with("device = tpu"));
+    let e = err("learning_rate = \"fast\"\n", &[]);
+    assert!(e.contains("run.toml") && e.contains("invalid type"), "{e}");
+}
+
+#[test]
+fn gae_matches_a_hand_computation() {
+    // one env, three steps, the episode ends after step 1; γ = 0.5, λ = 0.5
+    let r = Tensor::of_slice(&[1.0f32, 2.0, 3.0]).view([3, 1]);
+    let v = Tensor::of_slice(&[0.5f32, 1.0, 1.5]).view([3, 1]);
+    let ended = Tensor::of_slice(&[0.0f32, 1.0, 0.0]).view([3, 1]);
+    let next = Tensor::of_slice(&[2.0f32]);
+    let (adv, ret) = gae(&r, &v, &ended, &next, 0.5, 0.5);
+    // t=2: δ = 3 + 0.5·2 − 1.5 = 2.5, A = 2.5
+    // t=1: δ = 2 − 1 = 1 (the episode ended), A = 1
+    // t=0: δ = 1 + 0.5·1 − 0.5 = 1, A = 1 + 0.25·1 = 1.25
+    assert_eq!(Vec::<f32>::from(&adv), vec![1.25, 1.0, 2.5]);
+    assert_eq!(Vec::<f32>::from(&ret), vec![1.75, 2.0, 4.0]);
+}
+
+#[test]
+fn ppo_learns_the_weight_dependent_optimum_and_a_blind_policy_cannot() {
+    let dir = tempfile::tempdir().unwrap();
+    let cfg = PpoConfig {
+        mirror: false,
+        ..quick(20_480, 1e-2)
+    };
+    let mut optimal = Vec::new();
+    let mut success = Vec::new();
+    for encoder in [EncoderKind::Codebook, EncoderKind::None] {
+        let out = dir.path().join(encoder.name());
+        let summary =
+            train_bandits(&cfg, &tiny_net(encoder), &out, bandits(16, 2), false, None).unwrap();
+        let net = ActorCritic::load(&summary.checkpoint, Device::Cpu).unwrap();
+        optimal.push([0, 2, 4].map(|k| p_optimal(&net, &peaked(k), false)));
+        success.push(late_success(&out));
+    }
+    // the optimum for three very different weight vectors, and the Dirichlet-weighted tasks
+    assert!(
+        optimal[0].iter().all(|&p| p > 0.9),
+        "codebook: {:?}",
+        optimal[0]
+    );
+    assert!(success[0] > 0.75, "codebook success {}", success[0]);
+    // weight-blind: one answer for all weights, right only when the weights agree with it
+    assert!(
+        optimal[1].iter().filter(|&&p| p > 0.9).count() <= 1,
+        "none: {:?}",
+        optimal[1]
+    );
+    assert!(success[1] < 0.4, "none success {}", success[1]);
+}
+
+/// Mean `charts/success` over the last 20 updates of a run.
+fn late_success(dir: &Path) -> f64 {
+    let text = std::fs::read_to_string(dir.join(metrics::JSONL_FILE)).unwrap();
+    let rows: Vec<metrics::Row> = text
+        .lines()
+        .map(|l| serde_json::from_str(l).unwrap())
+        .collect();
+    let late = &rows[rows.len() - 20..];
+    late.iter().map(|r| r["charts/success"]).sum::<f64>() / late.len() as f64
+}
+
+#[test]
+fn mirrored_episodes_get_the_swapped_rotation() {
+    // always RotateLeft is best; on mirrored (flipped) frames the policy must say RotateRight
+    let dir = tempfile::tempdir().unwrap();
+    let cfg = PpoConfig {
+        fixed_weights: Some(vec![0.05, 0.8, 0.05, 0.05, 0.05]),
+        ..quick(6_144, 3e-3)
+    };
+    let net_cfg = tiny_net(EncoderKind::Codebook);
+    let summary = train_bandits(&cfg, &net_cfg, dir.path(), bandits(16, 2), false, None).unwrap();
+    let net = ActorCritic::load(&summary.checkpoint, Device::Cpu).unwrap();
+    let w = peaked(1);
+    let (plain, mirrored) = (p_optimal(&net, &w, false), p_optimal(&net, &w, true));
+    assert!(
+        plain > 0.9 && mirrored > 0.9,
+        "plain {plain}, mirrored {mirrored}"
+    );
+}
+
+#[test]
+fn truncated_episodes_are_bootstrapped_and_terminated_ones_are_not() {
+    // one-step episodes paying 0.8 for MoveAhead: V = 0.8 if they terminate, and
+    // V = 0.8 / (1 − γ) = 1.6 with γ = 0.5 if they are cut by a time limit
+    let dir = tempfile::tempdir().unwrap();
+    let cfg = PpoConfig {
+        gamma: 0.5,
+        mirror: false,
+        fixed_weights: Some(vec![0.8, 0.05, 0.05, 0.05, 0.05]),
+        ..quick(6_144, 3e-3)
+    };
+    let net_cfg = tiny_net(EncoderKind::None);
+    let mut values = Vec::new();
+    for truncate in [false, true] {
+        let envs = (0..16)
+            .map(|_| {
+                let b = WeightBandit::new(8, 1);
+                if truncate {
+                    b.truncating()
+                } else {
+                    b
+                }
+            })
+            .collect();
+        let out = dir.path().join(if truncate { "cut" } else { "end" });
+        let summary = train_bandits(&cfg, &net_cfg, &out, envs, false, None).unwrap();
+        let net = ActorCritic::load(&summary.checkpoint, Device::Cpu).unwrap();
+        values.push(
+            on_frame(&net, &peaked(0), false)
+                .values
+                .double_value(&[0, 0]),
+        );
+    }
+    assert!(
+        (values[0] - 0.8).abs() < 0.15,
+        "terminated: V = {}",
+        values[0]
+    );
+    assert!(
+        (values[1] - 1.6).abs() < 0.3,
+        "truncated: V = {}",
+        values[1]
+    );
+}
+
+#[test]
+fn a_resumed_run_equals_an_uninterrupted_one() {
+    let dir = tempfile::tempdir().unwrap();
+    // horizons 2, 3, 4 so envs are mid-episode, at different points, at update boundaries;
+    // two minibatches so the shuffling stream is exercised too
+    let envs = || {
+        (0..4)
+            .map(|i| WeightBandit::new(8, 2 + i % 3))
+            .collect::<Vec<_>>()
+    };
+    let cfg = PpoConfig {
+        num_envs: 4,
+        num_minibatches: 2,
+        rollout_lengths: vec![5, 7],
+        stage_boundaries: vec![40],
+        checkpoint_interval: 2,
+        ..quick(120, 3e-3)
+    };
+    let net_cfg = tiny_net(EncoderKind::Codebook);
+    let (a, b) = (dir.path().join("a"), dir.path().join("b"));
+    let whole = train_bandits(&cfg, &net_cfg, &a, envs(), false, None).unwrap();
+    assert_eq!((whole.updates, whole.global_step), (5, 124));
+    // b stops after update 3; its update-3 checkpoint is then lost, as if killed before it
+    let part = train_bandits(&cfg, &net_cfg, &b, envs(), false, Some(3)).unwrap();
+    assert!(part.stopped);
+    std::fs::remove_dir_all(&part.checkpoint).unwrap();
+    let ckpts = CheckpointDir::new(b.join("checkpoints"));
+    assert_eq!(ckpts.latest().unwrap().unwrap().0, 2);
+    // a fresh run refuses the directory; resume continues from update 2
+    let e = train_bandits(&cfg, &net_cfg, &b, envs(), false, None).unwrap_err();
+    assert!(matches!(e, TrainError::ExistingRun(_)), "{e}");
+    let rest = train_bandits(&cfg, &net_cfg, &b, envs(), true, None).unwrap();
+    assert_eq!((rest.updates, rest.global_step), (5, 124));
+    assert_same_parameters(&whole.checkpoint, &rest.checkpoint);
+    assert_eq!(metrics_without_sps(&a), metrics_without_sps(&b));
+    let state = |p: &Path| std::fs::read_to_string(p.join("trainer.json")).unwrap();
+    assert_eq!(state(&whole.checkpoint), state(&rest.checkpoint));
+}
+
+#[test]
+fn resuming_checks_both_configs_by_field() {
+    let dir = tempfile::tempdir().unwrap();
+    let cfg = quick(256, 3e-3);
+    let net_cfg = tiny_net(EncoderKind::Codebook);
+    train_bandits(&cfg, &net_cfg, dir.path(), bandits(16, 2), false, None).unwrap();
+    let other_net = tiny_net(EncoderKind::Lookup);
+    let e = train_bandits(&cfg, &other_net, dir.path(), bandits(16, 2), true, None).unwrap_err();
+    let e = e.to_string();
+    assert!(
+        e.contains("encoder: checkpoint \"codebook\", network \"lookup\""),
+        "{e}"
+    );
+    let other = PpoConfig {
+        gamma: 0.9,
+        ..cfg.clone()
+    };
+    let e = train_bandits(&other, &net_cfg, dir.path(), bandits(16, 2), true, None).unwrap_err();
+    let e = e.to_string();
+    assert!(e.contains("gamma: checkpoint 0.99, config 0.9"), "{e}");
+    // more steps is fine
+    let longer = PpoConfig {
+        total_steps: 512,
+        ..cfg
+    };
+    let s = train_bandits(&longer, &net_cfg, dir.path(), bandits(16, 2), true, None).unwrap();
+    assert_eq!(s.updates, 4);
+}
+
+#[test]
+fn a_failed_save_leaves_the_previous_checkpoint_intact() {
+    let dir = tempfile::tempdir().unwrap();
+    let cfg = PpoConfig {
+        checkpoint_interval: 2,
+        ..quick(256, 3e-3)
+    };
+    let net_cfg = tiny_net(EncoderKind::Codebook);
+    let first = train_bandits(&cfg, &net_cfg, dir.path(), bandits(16, 2), false, None).unwrap();
+    let ckpts = CheckpointDir::new(dir.path().join("checkpoints"));
+    let before: Vec<(String, Vec<u8>)> = ["model.ot", "trainer.json", "trainer.ot", "network.json"]
+        .iter()
+        .map(|f| {
+            (
+                f.to_string(),
+                std::fs::read(first.checkpoint.join(f)).unwrap(),
+            )
+        })
+        .collect();
+    // block the rename of the update-4 checkpoint: its files are written, then the save fails
+    let blocker = ckpts.root().join("update-0000000004");
+    std::fs::write(&blocker, b"in the way").unwrap();
+    let longer = PpoConfig {
+        total_steps: 512,
+        ..cfg
+    };
+    let e = train_bandits(&longer, &net_cfg, dir.path(), bandits(16, 2), true, None).unwrap_err();
+    assert!(e.to_string().contains("already exists"), "{e}");
+    assert!(ckpts
+        .root()
+        .join(".update-0000000004.tmp/trainer.ot")
+        .exists());
+    let (update, latest) = ckpts.latest().unwrap().unwrap();
+    assert_eq!((update, &latest), (2, &first.checkpoint));
+    for (f, bytes) in &before {
+        assert_eq!(
+            &std::fs::read(latest.join(f)).unwrap(),
+            bytes,
+            "{f} changed"
+        );
+    }
+    // once the way is clear, the run resumes from the intact checkpoint
+    std::fs::remove_file(&blocker).unwrap();
+    let s = train_bandits(&longer, &net_cfg, dir.path(), bandits(16, 2), true, None).unwrap();
+    assert_eq!(s.updates, 4);
+    assert!(!ckpts.root().join(".update-0000000004.tmp").exists());
+    assert!(dir.path().join("curves.png").exists());
+}
