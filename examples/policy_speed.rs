@@ -1,9 +1,10 @@
 //! Forward + backward throughput of candidate policy sizes (how the `cpu` preset was chosen).
 //!
 //! For each candidate: one PPO-style pass over a `T × B` rollout (the whole network from
-//! stored `u8` images to logits and values, a scalar loss, backward), repeated; prints
-//! frames/s = T·B / seconds per pass. Usage: `cargo run --release --example policy_speed
-//! [threads] [T] [B]` (defaults 2, 32, 8).
+//! stored `u8` images to logits and values, a scalar loss, backward), repeated, giving
+//! train frames/s = T·B / seconds per pass; and rollout inference (one step for B envs, no
+//! gradients), giving act frames/s. Usage: `cargo run --release --no-default-features
+//! --features tch --example policy_speed [threads] [T] [B]` (defaults 2, 32, 8).
 
 use promptnav::policy::{
     ActorCritic, ConvLayer, EncoderKind, NetConfig, PolicyInput, Preset, TrunkConfig,
@@ -69,7 +70,7 @@ fn main() {
         ),
     ];
     println!("threads {threads}, T {t}, B {b}");
-    println!("| candidate | input | grid | flat | GRU | params | frames/s |");
+    println!("| candidate | input | grid | flat | GRU | params | train frames/s | act frames/s |");
     for (name, size, layers, gru) in candidates {
         let mut cfg = NetConfig::preset(Preset::Paper, TaskKind::ObjectNav, EncoderKind::Codebook);
         if !layers.is_empty() {
@@ -106,9 +107,30 @@ fn main() {
             pass();
         }
         let secs = t0.elapsed().as_secs_f64() / reps as f64;
+        let one = |x: &Tensor| x.narrow(0, 0, 1);
+        let (v1, g1, w1, p1, s1) = (
+            one(&visual),
+            one(&goal),
+            one(&weights),
+            one(&prev),
+            one(&start),
+        );
+        let step = PolicyInput {
+            visual: &v1,
+            goal: Some(&g1),
+            weights: &w1,
+            prev_action: &p1,
+            start: &s1,
+        };
+        let act_reps = 20;
+        let t1 = Instant::now();
+        for _ in 0..act_reps {
+            tch::no_grad(|| net.forward(&step, &net.initial_hidden(b as usize)));
+        }
+        let act = (act_reps * b) as f64 / t1.elapsed().as_secs_f64();
         let (_, g) = cfg.feature_map();
         println!(
-            "| {name} | {size} | {g} | {} | {gru} | {} | {:.0} |",
+            "| {name} | {size} | {g} | {} | {gru} | {} | {:.0} | {act:.0} |",
             cfg.visual_width(),
             net.num_parameters(),
             (t * b) as f64 / secs

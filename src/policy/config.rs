@@ -5,23 +5,32 @@
 //!
 //! # The `cpu` preset, measured
 //!
-//! Forward + backward frames/s of the whole network (trunk to heads, one PPO-style pass over a
-//! rollout of 32 steps × 8 envs, Adam step excluded), on the 2-core development VM, libtorch
-//! 1.13 (Debian), 2 threads, ObjectNav, codebook encoder (`examples/policy_speed.rs`):
+//! `examples/policy_speed.rs` on the shared 2-vCPU development VM (libtorch 1.13 from Debian
+//! with OpenBLAS, ObjectNav, codebook encoder, one libtorch thread, other users' builds
+//! running: load average 2.5–3). *train* = one PPO pass (forward from stored `u8` images to
+//! logits and values, backward) over a 32 × 8 rollout, in frames/s; *act* = one no-gradient
+//! rollout step for 8 envs, in frames/s. "4L" = four stride-2 convolutions
+//! (16 k5, 32 k3, 64 k3, 64 k3), "3L" = the first three.
 //!
-//! | input | trunk channels (k/stride) | grid | flat | GRU | frames/s |
-//! |---|---|---|---|---|---|
-//! | 224 | paper: 32,64,128,256,512 (3/2 each) | 7 | 1568 | 512 | 136 |
-//! | 128 | 16,32,64,64 (5/2, 3/2, 3/2, 3/2) | 8 | 2048 | 256 | 820 |
-//! | 96 | 16,32,64,64 (5/2, 3/2, 3/2, 3/2) | 6 | 1152 | 256 | 1390 |
-//! | 64 | 16,32,64 (5/2, 3/2, 3/2) | 8 | 2048 | 256 | 1900 |
-//! | **64** | **16,32,64,64 (5/2, 3/2, 3/2, 3/2)** | **4** | **512** | **128** | **2960** |
-//! | 48 | 16,32,64 (5/2, 3/2, 3/2) | 6 | 1152 | 128 | 3150 |
+//! | candidate | input | grid | flat | GRU | parameters | train | act |
+//! |---|---|---|---|---|---|---|---|
+//! | `paper` (32…512, five k3) | 224 | 7 | 1568 | 512 | 4.95 M | 18 | 74 |
+//! | 128 / 4L / 256 | 128 | 8 | 2048 | 256 | 1.91 M | 202 | 712 |
+//! | 96 / 4L / 256 | 96 | 6 | 1152 | 256 | 1.22 M | 362 | 1187 |
+//! | 64 / 3L / 256 | 64 | 8 | 2048 | 256 | 1.87 M | 705 | 1686 |
+//! | 64 / 4L / 256 | 64 | 4 | 512 | 256 | 0.73 M | 934 | 2248 |
+//! | **64 / 4L / 128** | **64** | **4** | **512** | **128** | **0.36 M** | **1015** | **2551** |
+//! | 48 / 3L / 128 | 48 | 6 | 1152 | 128 | 0.57 M | 1388 | 3218 |
 //!
-//! The `cpu` preset is the bold row: 64×64 input, a four-layer stride-2 CNN to a 4×4×64 map,
-//! the EmbCLIP compressor/combiner widths unchanged (128 → 32), GRU 128. It keeps about 3 k
-//! frames/s of learning throughput on two cores — well above the renderer's rate on this VM, so
-//! training is simulator-bound — while 64×64 still resolves furniture-sized objects at 1 m.
+//! With two threads the same run gave erratic numbers (the other users' jobs took the second
+//! core; e.g. 544 train / 962 act for the chosen row), so one learner thread per core is the
+//! setting to plan with. The `cpu` preset is the bold row: 64×64 input, four stride-2
+//! convolutions to a 4×4×64 map, the EmbCLIP compressor and combiner widths unchanged
+//! (128 → 32), GRU 128. With 4 PPO epochs an env step costs the learner about
+//! 1/2551 + 4/1015 s ≈ 4.3 ms, i.e. ≈ 230 env steps/s on one core — the same order as the
+//! renderer on the other core (design.md: ≈ 290 frames/s with the fast quality settings), so
+//! neither waits long for the other. The `paper` preset (from-scratch CNN at 224×224) is ≈ 55×
+//! slower to train here: it is for GPUs, or use a frozen pretrained trunk.
 
 use crate::task::TaskKind;
 use serde::{Deserialize, Serialize};

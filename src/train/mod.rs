@@ -5,14 +5,17 @@
 
 pub mod adam;
 pub mod checkpoint;
+mod config;
 pub mod metrics;
 pub mod plot;
 pub mod ppo;
+mod state;
 pub mod synthetic;
 #[cfg(test)]
 mod tests;
 
+pub use config::ConfigError;
 pub use ppo::{
-    train, ConfigError, EpisodeSource, Flow, PpoConfig, Sizes, TrainError, TrainOptions,
-    TrainSummary, UpdateReport,
+    train, EpisodeSource, Flow, PpoConfig, Sizes, TrainError, TrainOptions, TrainSummary,
+    UpdateReport,
 };

@@ -21,16 +21,14 @@
 
 use super::adam::{Adam, AdamConfig};
 use super::checkpoint::CheckpointDir;
+use super::config::ConfigError;
 use super::metrics::{columns, MetricsLog, Row};
 use super::plot::training_curves;
-use crate::env::{Action, EnvError, Obs, RewardVec, Step, VectorEnv};
+use super::state::{begin_episode, Plan, Run, Slot};
+use crate::env::{Action, EnvError, Obs, VectorEnv};
 use crate::io::IoError;
-use crate::policy::checkpoint::{read_json, write_json};
-use crate::policy::{
-    json_differences, weight_input, ActorCritic, EncoderKind, NetConfig, PolicyError, PolicyInput,
-    NO_PREV_ACTION, NUM_ACTIONS,
-};
-use crate::render::topdown::fnv1a;
+use crate::policy::checkpoint::write_json;
+use crate::policy::{ActorCritic, NetConfig, PolicyError, PolicyInput, NUM_ACTIONS};
 use crate::seeding;
 use crate::task::Weights;
 use rand::seq::SliceRandom;
@@ -38,10 +36,9 @@ use rand::Rng;
 use rand_chacha::ChaCha8Rng;
 use serde::de::DeserializeOwned;
 use serde::{Deserialize, Serialize};
-use std::collections::BTreeMap;
-use std::path::{Path, PathBuf};
+use std::path::PathBuf;
 use std::time::Instant;
-use tch::{Device, Kind, Tensor};
+use tch::{Kind, Tensor};
 
 // ---------------------------------------------------------------------------------------------
 // Hyper-parameters
@@ -143,44 +140,6 @@ impl Default for PpoConfig {
     }
 }
 
-/// Fields a resumed run may change (they do not change what is computed).
-const RESUMABLE_FIELDS: [&str; 4] = [
-    "total_steps",
-    "threads",
-    "checkpoint_interval",
-    "checkpoint_keep",
-];
-
-/// Why a config was rejected.
-#[derive(Debug, thiserror::Error)]
-#[non_exhaustive]
-pub enum ConfigError {
-    /// The TOML does not parse or has an unknown field (the message names it).
-    #[error("{source_name}: {message}")]
-    Parse {
-        /// The file, or `overrides`.
-        source_name: String,
-        /// The parser's message.
-        message: String,
-    },
-    /// An override is not `key=value`.
-    #[error("override '{0}' is not key=value")]
-    BadOverride(String),
-    /// A value is outside its range.
-    #[error("{field} = {value}: {why}")]
-    OutOfRange {
-        /// The field.
-        field: &'static str,
-        /// Its value.
-        value: String,
-        /// The allowed range.
-        why: String,
-    },
-    /// The config file cannot be read.
-    #[error(transparent)]
-    Io(#[from] IoError),
-}
-
 /// Sizes that follow from the config at a point of training (cleanrl's "computed in runtime"
 /// fields), computed only by [`PpoConfig::sizes_at`].
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -196,232 +155,6 @@ pub struct Sizes {
 }
 
 impl PpoConfig {
-    /// Parses TOML `text` (named `source_name` in errors), applies `key=value` overrides
-    /// (values in TOML syntax; bare words are strings) and validates the result.
-    ///
-    /// # Errors
-    /// Malformed TOML, an unknown field, a malformed override, an out-of-range value.
-    pub fn from_toml(
-        text: &str,
-        source_name: &str,
-        overrides: &[&str],
-    ) -> Result<PpoConfig, ConfigError> {
-        let parse = |source_name: &str, e: toml::de::Error| ConfigError::Parse {
-            source_name: source_name.to_string(),
-            message: e.message().to_string(),
-        };
-        let mut table: toml::Table = text.parse().map_err(|e| parse(source_name, e))?;
-        for o in overrides {
-            let (key, value) = o
-                .split_once('=')
-                .ok_or_else(|| ConfigError::BadOverride(o.to_string()))?;
-            let (key, value) = (key.trim(), value.trim());
-            if key.is_empty() {
-                return Err(ConfigError::BadOverride(o.to_string()));
-            }
-            let parsed = format!("v = {value}")
-                .parse::<toml::Table>()
-                .ok()
-                .and_then(|mut t| t.remove("v"))
-                .unwrap_or_else(|| toml::Value::String(value.to_string()));
-            table.insert(key.to_string(), parsed);
-        }
-        let name = if overrides.is_empty() {
-            source_name.to_string()
-        } else {
-            format!("{source_name} + overrides")
-        };
-        let cfg: PpoConfig = toml::Value::Table(table)
-            .try_into()
-            .map_err(|e| parse(&name, e))?;
-        cfg.validate()?;
-        Ok(cfg)
-    }
-
-    /// Reads a TOML file (or starts from the defaults when `path` is `None`), then as
-    /// [`PpoConfig::from_toml`].
-    ///
-    /// # Errors
-    /// As [`PpoConfig::from_toml`], and an unreadable file.
-    pub fn load(path: Option<&Path>, overrides: &[&str]) -> Result<PpoConfig, ConfigError> {
-        match path {
-            Some(p) => {
-                let text = std::fs::read_to_string(p).map_err(|error| IoError {
-                    path: p.to_path_buf(),
-                    error,
-                })?;
-                PpoConfig::from_toml(&text, &p.display().to_string(), overrides)
-            }
-            None => PpoConfig::from_toml("", "defaults", overrides),
-        }
-    }
-
-    /// Checks every range.
-    ///
-    /// # Errors
-    /// [`ConfigError::OutOfRange`] naming the first bad field.
-    pub fn validate(&self) -> Result<(), ConfigError> {
-        fn check(
-            ok: bool,
-            field: &'static str,
-            value: impl ToString,
-            why: &str,
-        ) -> Result<(), ConfigError> {
-            if ok {
-                Ok(())
-            } else {
-                Err(ConfigError::OutOfRange {
-                    field,
-                    value: value.to_string(),
-                    why: why.to_string(),
-                })
-            }
-        }
-        let unit = |v: f64| (0.0..=1.0).contains(&v);
-        let positive = |v: f64| v.is_finite() && v > 0.0;
-        let list = |v: &[u64]| format!("{v:?}");
-        check(
-            self.total_steps > 0,
-            "total_steps",
-            self.total_steps,
-            "must be at least 1",
-        )?;
-        check(
-            self.num_envs > 0,
-            "num_envs",
-            self.num_envs,
-            "must be at least 1",
-        )?;
-        check(
-            !self.rollout_lengths.is_empty() && self.rollout_lengths.iter().all(|&l| l > 0),
-            "rollout_lengths",
-            format!("{:?}", self.rollout_lengths),
-            "needs at least one stage, every length at least 1",
-        )?;
-        check(
-            self.stage_boundaries.len() + 1 == self.rollout_lengths.len(),
-            "stage_boundaries",
-            list(&self.stage_boundaries),
-            "needs one entry fewer than rollout_lengths",
-        )?;
-        check(
-            self.stage_boundaries.first().is_none_or(|&b| b > 0)
-                && self.stage_boundaries.windows(2).all(|w| w[0] < w[1]),
-            "stage_boundaries",
-            list(&self.stage_boundaries),
-            "must be positive and increasing",
-        )?;
-        check(
-            positive(self.learning_rate),
-            "learning_rate",
-            self.learning_rate,
-            "must be positive",
-        )?;
-        check(
-            (0.0..1.0).contains(&self.adam_beta1),
-            "adam_beta1",
-            self.adam_beta1,
-            "must be in [0, 1)",
-        )?;
-        check(
-            (0.0..1.0).contains(&self.adam_beta2),
-            "adam_beta2",
-            self.adam_beta2,
-            "must be in [0, 1)",
-        )?;
-        check(
-            positive(self.adam_eps),
-            "adam_eps",
-            self.adam_eps,
-            "must be positive",
-        )?;
-        check(unit(self.gamma), "gamma", self.gamma, "must be in [0, 1]")?;
-        check(
-            unit(self.gae_lambda),
-            "gae_lambda",
-            self.gae_lambda,
-            "must be in [0, 1]",
-        )?;
-        check(
-            positive(self.clip_coef),
-            "clip_coef",
-            self.clip_coef,
-            "must be positive",
-        )?;
-        check(
-            self.update_epochs > 0,
-            "update_epochs",
-            self.update_epochs,
-            "must be at least 1",
-        )?;
-        check(
-            self.num_minibatches > 0 && self.num_envs % self.num_minibatches == 0,
-            "num_minibatches",
-            self.num_minibatches,
-            "must be at least 1 and divide num_envs",
-        )?;
-        let smallest = self.rollout_lengths.iter().min().copied().unwrap_or(0);
-        check(
-            !self.norm_adv || smallest * self.num_envs / self.num_minibatches >= 2,
-            "num_minibatches",
-            self.num_minibatches,
-            "advantage normalisation needs at least 2 steps per minibatch",
-        )?;
-        check(
-            self.ent_coef.is_finite() && self.ent_coef >= 0.0,
-            "ent_coef",
-            self.ent_coef,
-            "must be ≥ 0",
-        )?;
-        check(
-            self.vf_coef.is_finite() && self.vf_coef >= 0.0,
-            "vf_coef",
-            self.vf_coef,
-            "must be ≥ 0",
-        )?;
-        check(
-            positive(self.max_grad_norm),
-            "max_grad_norm",
-            self.max_grad_norm,
-            "must be positive",
-        )?;
-        if let Some(kl) = self.target_kl {
-            check(positive(kl), "target_kl", kl, "must be positive")?;
-        }
-        if let Some(w) = &self.fixed_weights {
-            check(
-                w.iter().all(|v| v.is_finite() && *v >= 0.0) && w.iter().sum::<f64>() > 0.0,
-                "fixed_weights",
-                format!("{w:?}"),
-                "must be non-negative, not all zero",
-            )?;
-        }
-        check(
-            unit(self.mirror_prob),
-            "mirror_prob",
-            self.mirror_prob,
-            "must be in [0, 1]",
-        )?;
-        check(
-            self.device().is_ok(),
-            "device",
-            &self.device,
-            "must be cpu, cuda or cuda:<n>",
-        )?;
-        check(
-            self.checkpoint_interval > 0,
-            "checkpoint_interval",
-            self.checkpoint_interval,
-            "must be at least 1",
-        )?;
-        check(
-            self.checkpoint_keep > 0,
-            "checkpoint_keep",
-            self.checkpoint_keep,
-            "must be at least 1",
-        )
-    }
-
     /// The sizes of the update that starts at `global_step`.
     pub fn sizes_at(&self, global_step: u64) -> Sizes {
         let stage = self
@@ -447,35 +180,6 @@ impl PpoConfig {
             updates += 1;
         }
         updates
-    }
-
-    /// libtorch threads to use (`threads`, or every core for 0).
-    pub fn thread_count(&self) -> usize {
-        match self.threads {
-            0 => std::thread::available_parallelism().map_or(1, |n| n.get()),
-            n => n,
-        }
-    }
-
-    /// The device named by `device`.
-    ///
-    /// # Errors
-    /// A name other than `cpu`, `cuda`, `cuda:<n>`.
-    pub fn device(&self) -> Result<Device, ConfigError> {
-        let bad = || ConfigError::OutOfRange {
-            field: "device",
-            value: self.device.clone(),
-            why: "must be cpu, cuda or cuda:<n>".into(),
-        };
-        match self.device.as_str() {
-            "cpu" => Ok(Device::Cpu),
-            "cuda" => Ok(Device::Cuda(0)),
-            d => d
-                .strip_prefix("cuda:")
-                .and_then(|n| n.parse().ok())
-                .map(Device::Cuda)
-                .ok_or_else(bad),
-        }
     }
 }
 
@@ -606,368 +310,6 @@ pub enum TrainError {
 }
 
 // ---------------------------------------------------------------------------------------------
-// Per-env episode state
-// ---------------------------------------------------------------------------------------------
-
-/// What an episode's random draws decide, all from its own seeded stream.
-#[derive(Debug, Clone)]
-struct Draw {
-    weights: Weights,
-    input: Vec<f32>,
-    mirror: bool,
-    env_seed: u64,
-    source_seed: u64,
-}
-
-/// The draws of episode `index` of env `env`.
-fn draw(cfg: &PpoConfig, net: &NetConfig, fixed: Option<&Weights>, env: usize, index: u64) -> Draw {
-    let mut rng = seeding::rng(
-        seeding::derive(cfg.seed, "env", env as u64),
-        "episode",
-        index,
-    );
-    let (weights, input) = match fixed {
-        Some(w) => (w.clone(), weight_input(net, w)),
-        // integer mode (§4.2): levels i.i.d. uniform in 0..levels, redrawn if all zero
-        None if net.encoder == EncoderKind::Lookup => loop {
-            let levels: Vec<f64> = (0..net.k())
-                .map(|_| rng.random_range(0..net.lookup.levels) as f64)
-                .collect();
-            if levels.iter().any(|&l| l > 0.0) {
-                let w = Weights::new(net.task, &levels).expect("non-negative, not all zero");
-                break (w, levels.iter().map(|&l| l as f32).collect());
-            }
-        },
-        None => {
-            let w = Weights::dirichlet(net.task, &mut rng);
-            let input = weight_input(net, &w);
-            (w, input)
-        }
-    };
-    let mirror = cfg.mirror && rng.random_bool(cfg.mirror_prob);
-    Draw {
-        weights,
-        input,
-        mirror,
-        env_seed: rng.random(),
-        source_seed: rng.random(),
-    }
-}
-
-/// Running totals of the current episode.
-#[derive(Debug, Clone, Default)]
-struct EpisodeStats {
-    ret: f64,
-    len: u64,
-    sub: RewardVec,
-}
-
-impl EpisodeStats {
-    fn add(&mut self, step: &Step) {
-        self.ret += step.reward;
-        self.len += 1;
-        self.sub.add(&step.sub_rewards);
-    }
-}
-
-/// One env's current episode.
-#[derive(Debug)]
-struct Slot<E> {
-    index: u64,
-    episode: E,
-    draw: Draw,
-    /// Env actions taken so far in this episode (what a resume replays).
-    actions: Vec<Action>,
-    stats: EpisodeStats,
-    obs: Obs,
-}
-
-impl<E> Slot<E> {
-    /// The previous action in the policy's (possibly mirrored) frame.
-    fn prev_action(&self) -> i64 {
-        self.actions.last().map_or(NO_PREV_ACTION, |a| {
-            let p = if self.draw.mirror { a.mirrored() } else { *a };
-            p.index() as i64
-        })
-    }
-}
-
-/// Resets env `i` to `episode` with the draws' weights and seed.
-fn reset_env<V: VectorEnv>(
-    venv: &mut V,
-    i: usize,
-    episode: &V::Episode,
-    d: &Draw,
-) -> Result<Obs, TrainError> {
-    Ok(venv.reset(i, episode, d.weights.clone(), d.env_seed)?)
-}
-
-/// Everything [`begin_episode`] needs besides the env.
-struct Plan<'a> {
-    cfg: &'a PpoConfig,
-    net: &'a NetConfig,
-    fixed: Option<&'a Weights>,
-}
-
-/// Draws, fetches and starts episode `index` of env `i`.
-fn begin_episode<V, S>(
-    venv: &mut V,
-    source: &mut S,
-    plan: &Plan,
-    i: usize,
-    index: u64,
-) -> Result<Slot<V::Episode>, TrainError>
-where
-    V: VectorEnv,
-    S: EpisodeSource<V::Episode>,
-{
-    let d = draw(plan.cfg, plan.net, plan.fixed, i, index);
-    let episode = source
-        .episode(i, index, d.source_seed)
-        .map_err(|why| TrainError::Episode { env: i, index, why })?;
-    let obs = reset_env(venv, i, &episode, &d)?;
-    Ok(Slot {
-        index,
-        episode,
-        draw: d,
-        actions: Vec::new(),
-        stats: EpisodeStats::default(),
-        obs,
-    })
-}
-
-// ---------------------------------------------------------------------------------------------
-// Checkpoint state
-// ---------------------------------------------------------------------------------------------
-
-/// `trainer.json`: the trainer's state beside the network's files.
-#[derive(Debug, Serialize, Deserialize)]
-#[serde(deny_unknown_fields)]
-struct TrainerState<E> {
-    schema_version: u32,
-    config: PpoConfig,
-    update: u64,
-    global_step: u64,
-    action_rng: ChaCha8Rng,
-    minibatch_rng: ChaCha8Rng,
-    episode_source: serde_json::Value,
-    envs: Vec<EnvState<E>>,
-}
-
-/// One env's current episode in a checkpoint.
-#[derive(Debug, Serialize, Deserialize)]
-#[serde(deny_unknown_fields)]
-struct EnvState<E> {
-    episode_index: u64,
-    episode: E,
-    actions: Vec<Action>,
-    obs_fnv1a: String,
-}
-
-const TRAINER_JSON: &str = "trainer.json";
-const TRAINER_TENSORS: &str = "trainer.ot";
-
-fn obs_hash(o: &Obs) -> String {
-    format!("{:016x}-{}x{}", fnv1a(&o.rgb), o.width, o.height)
-}
-
-/// The mutable state of a run.
-struct Run<E> {
-    update: u64,
-    global_step: u64,
-    action_rng: ChaCha8Rng,
-    minibatch_rng: ChaCha8Rng,
-    slots: Vec<Slot<E>>,
-    hidden: Tensor,
-}
-
-impl<E: Serialize> Run<E> {
-    /// Writes a complete checkpoint into a fresh staged directory and returns it (not yet
-    /// published: see [`CheckpointDir::commit`]).
-    fn stage_checkpoint(
-        &self,
-        dir: &CheckpointDir,
-        cfg: &PpoConfig,
-        net: &ActorCritic,
-        opt: &Adam,
-        source_state: serde_json::Value,
-    ) -> Result<PathBuf, TrainError> {
-        let staged = dir.stage(self.update)?;
-        net.save(&staged)?;
-        let state = TrainerState {
-            schema_version: 1,
-            config: cfg.clone(),
-            update: self.update,
-            global_step: self.global_step,
-            action_rng: self.action_rng.clone(),
-            minibatch_rng: self.minibatch_rng.clone(),
-            episode_source: source_state,
-            envs: self
-                .slots
-                .iter()
-                .map(|s| EnvState {
-                    episode_index: s.index,
-                    episode: &s.episode,
-                    actions: s.actions.clone(),
-                    obs_fnv1a: obs_hash(&s.obs),
-                })
-                .collect(),
-        };
-        write_json(&staged.join(TRAINER_JSON), &state)?;
-        let mut named = opt.state();
-        named.push(("hidden".into(), self.hidden.shallow_clone()));
-        let mut bytes = Vec::new();
-        Tensor::save_multi_to_stream(&named, &mut bytes)
-            .map_err(PolicyError::torch("serialising the optimiser state"))?;
-        crate::io::write_atomic(&staged.join(TRAINER_TENSORS), &bytes)?;
-        Ok(staged)
-    }
-
-    /// Writes and publishes the checkpoint of the current update.
-    fn save_checkpoint(
-        &self,
-        dir: &CheckpointDir,
-        cfg: &PpoConfig,
-        net: &ActorCritic,
-        opt: &Adam,
-        source_state: serde_json::Value,
-    ) -> Result<PathBuf, TrainError> {
-        let staged = self.stage_checkpoint(dir, cfg, net, opt, source_state)?;
-        Ok(dir.commit(&staged, self.update, cfg.checkpoint_keep)?)
-    }
-}
-
-/// Loads a checkpoint's trainer state into `net` and `opt` (after checking both configs)
-/// and returns it with the saved GRU state.
-fn load_checkpoint<E: DeserializeOwned>(
-    path: &Path,
-    cfg: &PpoConfig,
-    net: &mut ActorCritic,
-    opt: &mut Adam,
-) -> Result<(TrainerState<E>, Tensor), TrainError> {
-    let resume_err = |why: String| TrainError::Resume {
-        dir: path.to_path_buf(),
-        why,
-    };
-    let state: TrainerState<E> = read_json(&path.join(TRAINER_JSON))?;
-    let to_value = |c: &PpoConfig| serde_json::to_value(c).unwrap_or_default();
-    let differences: Vec<String> = json_differences(
-        &to_value(&state.config),
-        &to_value(cfg),
-        ["checkpoint", "config"],
-    )
-    .into_iter()
-    .filter(|d| {
-        !RESUMABLE_FIELDS
-            .iter()
-            .any(|f| d.starts_with(&format!("{f}:")))
-    })
-    .collect();
-    if !differences.is_empty() {
-        return Err(resume_err(format!(
-            "config differs: {}",
-            differences.join("; ")
-        )));
-    }
-    net.load_parameters(path)?;
-    let tensors = path.join(TRAINER_TENSORS);
-    let named: BTreeMap<String, Tensor> = Tensor::load_multi_with_device(&tensors, net.device())
-        .map_err(PolicyError::torch(format!("loading {}", tensors.display())))?
-        .into_iter()
-        .collect();
-    opt.load_state(&named)
-        .map_err(|vars| resume_err(format!("optimiser state missing or misshapen for {vars}")))?;
-    let hidden = named
-        .get("hidden")
-        .filter(|h| h.size() == [cfg.num_envs as i64, net.config().gru_hidden])
-        .ok_or_else(|| resume_err("no GRU state of the right shape".into()))?
-        .shallow_clone();
-    Ok((state, hidden))
-}
-
-/// An action that ends no episode by itself, stepped by envs that wait for their turn in a
-/// replay.
-const FILLER: Action = Action::RotateLeft;
-
-/// Rebuilds every env's current episode by re-running its recorded actions. All envs step
-/// together, so env `i` waits (stepping [`FILLER`] on a throw-away episode) until
-/// `longest − len_i` steps have passed, then resets for real and replays. Each final frame
-/// must match the checkpoint's hash.
-fn replay<V: VectorEnv>(
-    venv: &mut V,
-    plan: &Plan,
-    saved: Vec<EnvState<V::Episode>>,
-    path: &Path,
-) -> Result<Vec<Slot<V::Episode>>, TrainError> {
-    let n = saved.len();
-    let draws: Vec<Draw> = saved
-        .iter()
-        .enumerate()
-        .map(|(i, s)| draw(plan.cfg, plan.net, plan.fixed, i, s.episode_index))
-        .collect();
-    let longest = saved.iter().map(|s| s.actions.len()).max().unwrap_or(0);
-    let offset: Vec<usize> = saved.iter().map(|s| longest - s.actions.len()).collect();
-    let mut obs: Vec<Option<Obs>> = (0..n).map(|_| None).collect();
-    let mut stats = vec![EpisodeStats::default(); n];
-    for t in 0..=longest {
-        for i in 0..n {
-            if t == offset[i] || t == 0 {
-                obs[i] = Some(reset_env(venv, i, &saved[i].episode, &draws[i])?);
-            }
-        }
-        if t == longest {
-            break;
-        }
-        let actions: Vec<Action> = (0..n)
-            .map(|i| {
-                t.checked_sub(offset[i])
-                    .map_or(FILLER, |k| saved[i].actions[k])
-            })
-            .collect();
-        for (i, step) in venv.step(&actions)?.into_iter().enumerate() {
-            let ended = step.terminated || step.truncated;
-            if t >= offset[i] {
-                if ended {
-                    return Err(TrainError::Resume {
-                        dir: path.to_path_buf(),
-                        why: format!(
-                            "env {i}'s episode ended during the replay (is the env deterministic?)"
-                        ),
-                    });
-                }
-                stats[i].add(&step);
-                obs[i] = Some(step.obs);
-            } else if ended {
-                obs[i] = Some(reset_env(venv, i, &saved[i].episode, &draws[i])?);
-            }
-        }
-    }
-    saved
-        .into_iter()
-        .zip(draws)
-        .zip(obs.into_iter().zip(stats))
-        .enumerate()
-        .map(|(i, ((s, draw), (o, stats)))| {
-            let obs = o.expect("every env was reset");
-            if obs_hash(&obs) != s.obs_fnv1a {
-                return Err(TrainError::Resume {
-                    dir: path.to_path_buf(),
-                    why: format!("env {i} replays to another frame than recorded (is the env deterministic?)"),
-                });
-            }
-            Ok(Slot {
-                index: s.episode_index,
-                episode: s.episode,
-                draw,
-                actions: s.actions,
-                stats,
-                obs,
-            })
-        })
-        .collect()
-}
-
-// ---------------------------------------------------------------------------------------------
 // Algorithm pieces
 // ---------------------------------------------------------------------------------------------
 
@@ -1062,7 +404,8 @@ impl Storage {
     }
 }
 
-/// One step's network input for every env: `(observed, weights, prev_action, start)`.
+/// One step's network input for a set of envs: the observed visual input and goals, the
+/// weight-encoder input, the previous action and the episode-start flag.
 struct StepInput {
     visual: Tensor,
     goal: Option<Tensor>,
@@ -1225,37 +568,8 @@ where
                 why: "no checkpoint".into(),
             })
         }
-        (true, Some((_, path))) => {
-            let (state, hidden) = load_checkpoint::<V::Episode>(&path, cfg, &mut net, &mut opt)?;
-            source
-                .restore(&state.episode_source)
-                .map_err(|why| TrainError::Resume {
-                    dir: path.clone(),
-                    why: format!("episode source: {why}"),
-                })?;
-            Run {
-                update: state.update,
-                global_step: state.global_step,
-                action_rng: state.action_rng,
-                minibatch_rng: state.minibatch_rng,
-                slots: replay(venv, &plan, state.envs, &path)?,
-                hidden,
-            }
-        }
-        (false, None) => {
-            let mut slots = Vec::with_capacity(n);
-            for i in 0..n {
-                slots.push(begin_episode(venv, source, &plan, i, 0)?);
-            }
-            Run {
-                update: 0,
-                global_step: 0,
-                action_rng: seeding::rng(cfg.seed, "action", 0),
-                minibatch_rng: seeding::rng(cfg.seed, "minibatch", 0),
-                slots,
-                hidden: net.initial_hidden(n),
-            }
-        }
+        (true, Some((_, path))) => Run::resume(&path, venv, source, &plan, &mut net, &mut opt)?,
+        (false, None) => Run::start(venv, source, &plan, &net)?,
     };
     let toml_text =
         toml::to_string(cfg).map_err(|e| TrainError::Setup(format!("config to TOML: {e}")))?;
@@ -1268,20 +582,18 @@ where
     let mut stopped = false;
     let objectives = net_cfg.task.objectives();
 
+    // the network input of the envs' current observations (carried across updates)
+    let mut input = StepInput::current(&net, &run.slots)?;
     while run.global_step < cfg.total_steps {
         // ---- storage --------------------------------------------------------------------
         let sizes = cfg.sizes_at(run.global_step);
-        let first = StepInput::current(&net, &run.slots)?;
-        let storage = Storage::new(sizes.num_steps, n, &net, first.visual.kind(), &run.hidden);
-        let mut input = Some(first);
+        let kind = input.visual.kind();
+        let storage = Storage::new(sizes.num_steps, n, &net, kind, &run.hidden);
         let mut finished: Vec<Finished> = Vec::new();
 
         // ---- rollout --------------------------------------------------------------------
         for step in 0..sizes.num_steps as i64 {
-            let x = match input.take() {
-                Some(x) => x,
-                None => StepInput::current(&net, &run.slots)?,
-            };
+            let x = &input;
             storage.visual.get(step).copy_(&x.visual);
             if let (Some(g), Some(xg)) = (&storage.goal, &x.goal) {
                 g.get(step).copy_(xg);
@@ -1359,13 +671,11 @@ where
                     slot.obs = s.obs;
                 }
             }
+            input = StepInput::current(&net, &run.slots)?;
         }
 
         // ---- GAE ------------------------------------------------------------------------
-        let next_value = StepInput::current(&net, &run.slots)?
-            .run(&net, &run.hidden)
-            .values
-            .get(0);
+        let next_value = input.run(&net, &run.hidden).values.get(0);
         let (advantages, returns) = gae(
             &storage.rewards,
             &storage.values,

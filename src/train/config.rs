@@ -1,0 +1,249 @@
+//! Loading and checking [`PpoConfig`]: a TOML file (unknown fields are errors) plus
+//! `key=value` overrides in TOML syntax, then a range check of every field; errors name the
+//! file and the field.
+
+use super::ppo::PpoConfig;
+use crate::io::IoError;
+use std::path::Path;
+use tch::Device;
+
+/// Why a config was rejected.
+#[derive(Debug, thiserror::Error)]
+#[non_exhaustive]
+pub enum ConfigError {
+    /// The TOML does not parse or has an unknown field (the message names it).
+    #[error("{source_name}: {message}")]
+    Parse {
+        /// The file, or `overrides`.
+        source_name: String,
+        /// The parser's message.
+        message: String,
+    },
+    /// An override is not `key=value`.
+    #[error("override '{0}' is not key=value")]
+    BadOverride(String),
+    /// A value is outside its range.
+    #[error("{field} = {value}: {why}")]
+    OutOfRange {
+        /// The field.
+        field: &'static str,
+        /// Its value.
+        value: String,
+        /// The allowed range.
+        why: String,
+    },
+    /// The config file cannot be read.
+    #[error(transparent)]
+    Io(#[from] IoError),
+}
+
+impl PpoConfig {
+    /// Parses TOML `text` (named `source_name` in errors), applies `key=value` overrides
+    /// (values in TOML syntax; bare words are strings) and validates the result.
+    ///
+    /// # Errors
+    /// Malformed TOML, an unknown field, a malformed override, an out-of-range value.
+    pub fn from_toml(
+        text: &str,
+        source_name: &str,
+        overrides: &[&str],
+    ) -> Result<PpoConfig, ConfigError> {
+        let parse = |source_name: &str, e: toml::de::Error| ConfigError::Parse {
+            source_name: source_name.to_string(),
+            message: e.message().to_string(),
+        };
+        let mut table: toml::Table = text.parse().map_err(|e| parse(source_name, e))?;
+        for o in overrides {
+            let (key, value) = o
+                .split_once('=')
+                .ok_or_else(|| ConfigError::BadOverride(o.to_string()))?;
+            let (key, value) = (key.trim(), value.trim());
+            if key.is_empty() {
+                return Err(ConfigError::BadOverride(o.to_string()));
+            }
+            let parsed = format!("v = {value}")
+                .parse::<toml::Table>()
+                .ok()
+                .and_then(|mut t| t.remove("v"))
+                .unwrap_or_else(|| toml::Value::String(value.to_string()));
+            table.insert(key.to_string(), parsed);
+        }
+        let name = if overrides.is_empty() {
+            source_name.to_string()
+        } else {
+            format!("{source_name} + overrides")
+        };
+        let cfg: PpoConfig = toml::Value::Table(table)
+            .try_into()
+            .map_err(|e| parse(&name, e))?;
+        cfg.validate()?;
+        Ok(cfg)
+    }
+
+    /// Reads a TOML file (or starts from the defaults when `path` is `None`), then as
+    /// [`PpoConfig::from_toml`].
+    ///
+    /// # Errors
+    /// As [`PpoConfig::from_toml`], and an unreadable file.
+    pub fn load(path: Option<&Path>, overrides: &[&str]) -> Result<PpoConfig, ConfigError> {
+        match path {
+            Some(p) => {
+                let text = std::fs::read_to_string(p).map_err(|error| IoError {
+                    path: p.to_path_buf(),
+                    error,
+                })?;
+                PpoConfig::from_toml(&text, &p.display().to_string(), overrides)
+            }
+            None => PpoConfig::from_toml("", "defaults", overrides),
+        }
+    }
+
+    /// Checks every range.
+    ///
+    /// # Errors
+    /// [`ConfigError::OutOfRange`] naming the first bad field.
+    pub fn validate(&self) -> Result<(), ConfigError> {
+        let check = |ok: bool, field: &'static str, value: String, why: &str| {
+            if ok {
+                Ok(())
+            } else {
+                Err(ConfigError::OutOfRange {
+                    field,
+                    value,
+                    why: why.to_string(),
+                })
+            }
+        };
+        let at_least_1 = |field, v: u64| check(v >= 1, field, v.to_string(), "must be at least 1");
+        let positive = |field, v: f64| {
+            check(
+                v.is_finite() && v > 0.0,
+                field,
+                v.to_string(),
+                "must be positive",
+            )
+        };
+        let non_negative = |field, v: f64| {
+            check(
+                v.is_finite() && v >= 0.0,
+                field,
+                v.to_string(),
+                "must be ≥ 0",
+            )
+        };
+        let unit = |field, v: f64| {
+            check(
+                (0.0..=1.0).contains(&v),
+                field,
+                v.to_string(),
+                "must be in [0, 1]",
+            )
+        };
+        let below_1 = |field, v: f64| {
+            check(
+                (0.0..1.0).contains(&v),
+                field,
+                v.to_string(),
+                "must be in [0, 1)",
+            )
+        };
+        at_least_1("total_steps", self.total_steps)?;
+        at_least_1("num_envs", self.num_envs as u64)?;
+        let lengths = format!("{:?}", self.rollout_lengths);
+        let ok = !self.rollout_lengths.is_empty() && self.rollout_lengths.iter().all(|&l| l > 0);
+        check(
+            ok,
+            "rollout_lengths",
+            lengths,
+            "needs a stage, every length at least 1",
+        )?;
+        let bounds = format!("{:?}", self.stage_boundaries);
+        let ok = self.stage_boundaries.len() + 1 == self.rollout_lengths.len();
+        check(
+            ok,
+            "stage_boundaries",
+            bounds.clone(),
+            "needs one entry fewer than rollout_lengths",
+        )?;
+        let ok = self.stage_boundaries.first().is_none_or(|&b| b > 0)
+            && self.stage_boundaries.windows(2).all(|w| w[0] < w[1]);
+        check(
+            ok,
+            "stage_boundaries",
+            bounds,
+            "must be positive and increasing",
+        )?;
+        positive("learning_rate", self.learning_rate)?;
+        below_1("adam_beta1", self.adam_beta1)?;
+        below_1("adam_beta2", self.adam_beta2)?;
+        positive("adam_eps", self.adam_eps)?;
+        unit("gamma", self.gamma)?;
+        unit("gae_lambda", self.gae_lambda)?;
+        positive("clip_coef", self.clip_coef)?;
+        at_least_1("update_epochs", self.update_epochs as u64)?;
+        let mb = self.num_minibatches.to_string();
+        let divides = self.num_minibatches > 0 && self.num_envs % self.num_minibatches == 0;
+        check(
+            divides,
+            "num_minibatches",
+            mb.clone(),
+            "must be at least 1 and divide num_envs",
+        )?;
+        let shortest = self.rollout_lengths.iter().min().copied().unwrap_or(0);
+        let ok = !self.norm_adv || shortest * self.num_envs / self.num_minibatches >= 2;
+        check(
+            ok,
+            "num_minibatches",
+            mb,
+            "advantage normalisation needs ≥ 2 steps a minibatch",
+        )?;
+        non_negative("ent_coef", self.ent_coef)?;
+        non_negative("vf_coef", self.vf_coef)?;
+        positive("max_grad_norm", self.max_grad_norm)?;
+        if let Some(kl) = self.target_kl {
+            positive("target_kl", kl)?;
+        }
+        if let Some(w) = &self.fixed_weights {
+            let ok = w.iter().all(|v| v.is_finite() && *v >= 0.0) && w.iter().sum::<f64>() > 0.0;
+            check(
+                ok,
+                "fixed_weights",
+                format!("{w:?}"),
+                "must be non-negative, not all zero",
+            )?;
+        }
+        unit("mirror_prob", self.mirror_prob)?;
+        self.device()?;
+        at_least_1("checkpoint_interval", self.checkpoint_interval)?;
+        at_least_1("checkpoint_keep", self.checkpoint_keep as u64)
+    }
+
+    /// libtorch threads to use (`threads`, or every core for 0).
+    pub fn thread_count(&self) -> usize {
+        match self.threads {
+            0 => std::thread::available_parallelism().map_or(1, |n| n.get()),
+            n => n,
+        }
+    }
+
+    /// The device named by `device`.
+    ///
+    /// # Errors
+    /// A name other than `cpu`, `cuda`, `cuda:<n>`.
+    pub fn device(&self) -> Result<Device, ConfigError> {
+        let bad = || ConfigError::OutOfRange {
+            field: "device",
+            value: self.device.clone(),
+            why: "must be cpu, cuda or cuda:<n>".into(),
+        };
+        match self.device.as_str() {
+            "cpu" => Ok(Device::Cpu),
+            "cuda" => Ok(Device::Cuda(0)),
+            d => d
+                .strip_prefix("cuda:")
+                .and_then(|n| n.parse().ok())
+                .map(Device::Cuda)
+                .ok_or_else(bad),
+        }
+    }
+}
