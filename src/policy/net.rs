@@ -258,8 +258,9 @@ impl ActorCritic {
     /// Runs `input` (`T` steps, `B` envs) from GRU state `hidden` (`[B, H]`).
     ///
     /// # Panics
-    /// If the tensors' shapes do not fit the config (a programming error: build inputs with
-    /// [`ActorCritic::observe`] and [`super::weight_input`]).
+    /// If the tensors' shapes do not fit the config, or an ObjectNav input has no goals (a
+    /// programming error: build inputs with [`ActorCritic::observe`] and
+    /// [`ActorCritic::weights_tensor`]).
     pub fn forward(&self, input: &PolicyInput, hidden: &Tensor) -> PolicyOutput {
         let x = self.step_features(input);
         let (t, b) = (x.size()[0], x.size()[1]);

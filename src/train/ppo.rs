@@ -1,4 +1,4 @@
-//! https://docs.cleanrl.dev/rl-algorithms/ppo/ — PPO with a recurrent, weight-conditioned
+//! <https://docs.cleanrl.dev/rl-algorithms/ppo/> — PPO with a recurrent, weight-conditioned
 //! policy over any [`VectorEnv`], following cleanrl's `ppo_atari_lstm.py` step by step and the
 //! official Promptable Behaviors / AllenAct settings (`reference/promptable-behaviors.md` §5).
 //!

@@ -468,3 +468,70 @@ fn replay<V: VectorEnv>(
         })
         .collect()
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::policy::Preset;
+    use crate::task::TaskKind;
+
+    fn cfg() -> PpoConfig {
+        PpoConfig {
+            seed: 9,
+            ..PpoConfig::default()
+        }
+    }
+
+    #[test]
+    fn each_episode_draws_its_own_reproducible_weights_and_mirroring() {
+        let net = NetConfig::preset(Preset::Cpu, TaskKind::ObjectNav, EncoderKind::Codebook);
+        let (c, mut mirrored) = (cfg(), 0);
+        for index in 0..400 {
+            let d = draw(&c, &net, None, 3, index);
+            let again = draw(&c, &net, None, 3, index);
+            assert_eq!(
+                (&d.weights, d.mirror, d.env_seed),
+                (&again.weights, again.mirror, again.env_seed)
+            );
+            let sum: f64 = d.weights.as_slice().iter().sum();
+            assert!((sum - 1.0).abs() < 1e-12);
+            assert_eq!(d.input, weight_input(&net, &d.weights));
+            mirrored += usize::from(d.mirror);
+        }
+        assert!((160..240).contains(&mirrored), "{mirrored} of 400 mirrored");
+        assert_ne!(
+            draw(&c, &net, None, 3, 0).weights,
+            draw(&c, &net, None, 3, 1).weights
+        );
+        assert_ne!(
+            draw(&c, &net, None, 3, 0).weights,
+            draw(&c, &net, None, 4, 0).weights
+        );
+        let off = PpoConfig {
+            mirror: false,
+            ..cfg()
+        };
+        assert!((0..50).all(|i| !draw(&off, &net, None, 0, i).mirror));
+        let fixed = Weights::new(TaskKind::ObjectNav, &[1.0, 0.0, 0.0, 0.0, 3.0]).unwrap();
+        for i in 0..5 {
+            assert_eq!(draw(&c, &net, Some(&fixed), 1, i).weights, fixed);
+        }
+    }
+
+    #[test]
+    fn the_lookup_encoder_trains_on_integer_levels() {
+        let net = NetConfig::preset(Preset::Cpu, TaskKind::FleeNav, EncoderKind::Lookup);
+        for index in 0..200 {
+            let d = draw(&cfg(), &net, None, 0, index);
+            assert!(d
+                .input
+                .iter()
+                .all(|&l| l.fract() == 0.0 && (0.0..=9.0).contains(&l)));
+            let total: f32 = d.input.iter().sum();
+            assert!(total > 0.0);
+            for (w, l) in d.weights.as_slice().iter().zip(&d.input) {
+                assert!((w - f64::from(*l / total)).abs() < 1e-6);
+            }
+        }
+    }
+}

@@ -395,6 +395,10 @@ fn resuming_checks_both_configs_by_field() {
     let e = train_bandits(&other, &net_cfg, dir.path(), bandits(16, 2), true, None).unwrap_err();
     let e = e.to_string();
     assert!(e.contains("gamma: checkpoint 0.99, config 0.9"), "{e}");
+    // envs that do not reproduce the recorded frames are caught
+    let wide = (0..16).map(|_| WeightBandit::new(16, 2)).collect();
+    let e = train_bandits(&cfg, &net_cfg, dir.path(), wide, true, None).unwrap_err();
+    assert!(e.to_string().contains("replays to another frame"), "{e}");
     // more steps is fine
     let longer = PpoConfig {
         total_steps: 512,
