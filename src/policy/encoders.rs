@@ -129,7 +129,7 @@ mod tests {
         tch::set_num_threads(1);
         let cfg = NetConfig::preset(Preset::Cpu, task, kind);
         let vs = nn::VarStore::new(Device::Cpu);
-        let e = WeightEncoder::new(&(vs.root() / "weights"), &cfg);
+        let e = crate::policy::seeded(0, || WeightEncoder::new(&(vs.root() / "weights"), &cfg));
         (vs, e, cfg)
     }
 

@@ -26,6 +26,8 @@ pub use config::{
     TrunkConfig, CLIP_NORMALISATION, NUM_ACTIONS, NUM_TARGETS,
 };
 pub use encoders::weight_input;
+#[cfg(test)]
+pub(crate) use net::seeded;
 pub use net::{ActorCritic, Observed, PolicyInput, PolicyOutput, NO_PREV_ACTION};
 
 use std::path::PathBuf;

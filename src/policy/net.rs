@@ -21,9 +21,17 @@ use tch::{Device, Kind, Tensor};
 /// Previous-action index meaning "none" (the first step of an episode).
 pub const NO_PREV_ACTION: i64 = NUM_ACTIONS;
 
-/// Serialises network construction: libtorch's random generator is global, and building a
-/// network seeds it, so two networks built at once (tests, threads) stay reproducible.
+/// Serialises every use of libtorch's global random generator in the crate (it is global, and
+/// building a network seeds it), so networks built at once (tests, threads) stay reproducible.
 static INIT_LOCK: Mutex<()> = Mutex::new(());
+
+/// Runs `build` with libtorch's generator seeded with `seed`, holding the crate's lock on it.
+/// Whatever draws random initial values must run inside (see [`ActorCritic::new`]).
+pub(crate) fn seeded<T>(seed: u64, build: impl FnOnce() -> T) -> T {
+    let _guard = INIT_LOCK.lock().unwrap_or_else(|e| e.into_inner());
+    tch::manual_seed(seed as i64);
+    build()
+}
 
 /// What [`ActorCritic::observe`] makes of a batch of frames: the per-step input the rollout
 /// buffer stores.
@@ -104,9 +112,11 @@ impl ActorCritic {
     /// An invalid config; a pretrained trunk that cannot be loaded or does not match.
     pub fn new(cfg: &NetConfig, device: Device, seed: u64) -> Result<ActorCritic, PolicyError> {
         cfg.validate()?;
-        let mut cfg = cfg.clone();
-        let _guard = INIT_LOCK.lock().unwrap_or_else(|e| e.into_inner());
-        tch::manual_seed(seed as i64);
+        seeded(seed, || ActorCritic::build(cfg.clone(), device))
+    }
+
+    /// Creates the variables (drawing initial values from libtorch's generator).
+    fn build(mut cfg: NetConfig, device: Device) -> Result<ActorCritic, PolicyError> {
         let vs = nn::VarStore::new(device);
         let root = vs.root();
         let trunk = Trunk::new(&(&root / "trunk"), &mut cfg)?;

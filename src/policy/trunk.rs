@@ -272,7 +272,8 @@ mod tests {
         for preset in [Preset::Paper, Preset::Cpu] {
             let mut cfg = NetConfig::preset(preset, TaskKind::ObjectNav, EncoderKind::Codebook);
             let vs = nn::VarStore::new(Device::Cpu);
-            let trunk = Trunk::new(&(vs.root() / "trunk"), &mut cfg).unwrap();
+            let trunk =
+                crate::policy::seeded(0, || Trunk::new(&(vs.root() / "trunk"), &mut cfg)).unwrap();
             let s = cfg.image_size;
             let x = Tensor::zeros(&[2, 3, s, s], (Kind::Uint8, Device::Cpu));
             assert!(trunk.frozen_features(&x).unwrap().is_none());

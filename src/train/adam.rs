@@ -179,7 +179,9 @@ mod tests {
     use tch::Device;
 
     fn problem(vs: &VarStore) -> (nn::Linear, Tensor, Tensor) {
-        let lin = nn::linear(vs.root() / "lin", 3, 2, Default::default());
+        let lin = crate::policy::seeded(0, || {
+            nn::linear(vs.root() / "lin", 3, 2, Default::default())
+        });
         let x = Tensor::of_slice(&[0.5f32, -1.0, 2.0, 1.5, 0.25, -0.75]).view([2, 3]);
         let y = Tensor::of_slice(&[1.0f32, 0.0, -1.0, 2.0]).view([2, 2]);
         (lin, x, y)

@@ -325,12 +325,12 @@ fn truncated_episodes_are_bootstrapped_and_terminated_ones_are_not() {
         );
     }
     assert!(
-        (values[0] - 0.8).abs() < 0.15,
+        (values[0] - 0.8).abs() < 0.05,
         "terminated: V = {}",
         values[0]
     );
     assert!(
-        (values[1] - 1.6).abs() < 0.3,
+        (values[1] - 1.6).abs() < 0.1,
         "truncated: V = {}",
         values[1]
     );
