@@ -26,7 +26,7 @@ use std::path::{Path, PathBuf};
 use tch::Tensor;
 
 /// Fields a resumed run may change (they do not change what is computed).
-pub(super) const RESUMABLE_FIELDS: [&str; 4] = [
+const RESUMABLE_FIELDS: [&str; 4] = [
     "total_steps",
     "threads",
     "checkpoint_interval",
@@ -48,7 +48,7 @@ pub(super) struct Draw {
 }
 
 /// The draws of episode `index` of env `env`.
-pub(super) fn draw(
+fn draw(
     cfg: &PpoConfig,
     net: &NetConfig,
     fixed: Option<&Weights>,
@@ -127,7 +127,7 @@ impl<E> Slot<E> {
 }
 
 /// Resets env `i` to `episode` with the draws' weights and seed.
-pub(super) fn reset_env<V: VectorEnv>(
+fn reset_env<V: VectorEnv>(
     venv: &mut V,
     i: usize,
     episode: &V::Episode,
