@@ -48,13 +48,7 @@ pub(super) struct Draw {
 }
 
 /// The draws of episode `index` of env `env`.
-fn draw(
-    cfg: &PpoConfig,
-    net: &NetConfig,
-    fixed: Option<&Weights>,
-    env: usize,
-    index: u64,
-) -> Draw {
+fn draw(cfg: &PpoConfig, net: &NetConfig, fixed: Option<&Weights>, env: usize, index: u64) -> Draw {
     let mut rng = seeding::rng(
         seeding::derive(cfg.seed, "env", env as u64),
         "episode",
