@@ -16,9 +16,13 @@ pub mod eval;
 pub mod house;
 pub mod io;
 pub mod mjcf;
+#[cfg(feature = "tch")]
+pub mod policy;
 pub mod prefs;
 pub mod render;
 pub mod seeding;
 #[cfg(feature = "mujoco")]
 pub mod sim;
 pub mod task;
+#[cfg(feature = "tch")]
+pub mod train;
