@@ -1,16 +1,18 @@
 #!/usr/bin/env bash
 # The main job on the built-in defaults: installs what it needs (idempotent), builds, then runs
-# the most complete end-to-end job that exists. Output goes to out/ (override with OUT=...).
+# the most complete end-to-end job that exists: a benchmark evaluation on the built-in
+# `val-mini` split (12 validation houses with held-out asset variants, 24 ObjectNav episodes)
+# under the paper's weight configurations (uniform and each objective x10), for the reference
+# agents (shortest-path oracle, uniform random), printing the Table-1-style comparison. It also
+# generates a few houses with their top-down maps. Output goes to out/ (override with OUT=...).
 set -euo pipefail
 cd "$(dirname "$0")/.."
 bash scripts/setup.sh
 cargo build --release --quiet
 OUT=${OUT:-out}
 bin=target/release/promptnav
-"$bin" generate --count 8 --seed 0 --rooms 1..5 --split val --out "$OUT/houses"
+"$bin" generate --count 4 --seed 0 --rooms 1..3 --split val --out "$OUT/houses" --quiet
 "$bin" inspect "$OUT/houses/house-00000.json"
-for i in 00000 00001 00002 00003; do
-  "$bin" render --house "$OUT/houses/house-$i.json" --size 224x224 --out "$OUT/frames/house-$i-rgb.png"
-  "$bin" render --house "$OUT/houses/house-$i.json" --size 224x224 --kind seg --out "$OUT/frames/house-$i-seg.png"
-done
-echo "main job done: houses in $OUT/houses, frames in $OUT/frames"
+"$bin" eval --policy oracle --policy random --task objectnav --episodes val-mini \
+  --configs paper --out "$OUT/eval" --quiet
+echo "main job done: tables, MORL metrics, Pareto plots and trajectory pictures in $OUT/eval"

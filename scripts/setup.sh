@@ -10,14 +10,11 @@ set -euo pipefail
 cd "$(dirname "$0")/.."
 
 need_pkgs=()
-for p in libegl1 libegl-mesa0 libgl1-mesa-dri python3-pip; do
+for p in libegl1 libegl-mesa0 libgl1-mesa-dri; do
   dpkg -s "$p" >/dev/null 2>&1 || need_pkgs+=("$p")
 done
-# python3-pip is only needed where python3 has no pip module.
-if python3 -m pip --version >/dev/null 2>&1; then
-  need_pkgs=("${need_pkgs[@]/python3-pip}")
-fi
-need_pkgs=(${need_pkgs[@]+"${need_pkgs[@]}"})
+# pip fetches the MuJoCo wheel; Debian's python3-pip only where python3 has no pip module
+python3 -m pip --version >/dev/null 2>&1 || need_pkgs+=(python3 python3-pip)
 if [ ${#need_pkgs[@]} -gt 0 ]; then
   echo "setup: installing Debian packages: ${need_pkgs[*]}"
   export DEBIAN_FRONTEND=noninteractive
