@@ -91,7 +91,15 @@ pub fn parse_spec(text: &str, path: &str) -> Result<HouseSpec, SpecError> {
             ));
         }
     }
+    let lib = super::assets::AssetLibrary::builtin();
     for (i, o) in spec.objects.iter().enumerate() {
+        if lib.category(&o.category).is_none() {
+            return Err(invalid(
+                format!("objects[{i}].category"),
+                o.category.clone(),
+                "not a category of the asset library",
+            ));
+        }
         if o.parts.is_empty() {
             return Err(invalid(
                 format!("objects[{i}].parts"),
@@ -142,6 +150,22 @@ mod tests {
         assert_eq!(
             e.to_string(),
             "h.json: field schema_version = 7 is not supported (this promptnav reads 1)"
+        );
+        let mut unknown = h.clone();
+        crate::house::fixture::with_box(
+            &mut unknown,
+            "Unicorn",
+            1,
+            1.0,
+            1.0,
+            0.0,
+            [0.1; 3],
+            [1.0; 4],
+        );
+        let e = parse_spec(&to_json(&unknown), "h.json").unwrap_err();
+        assert_eq!(
+            e.to_string(),
+            "h.json: field objects[0].category = Unicorn: not a category of the asset library"
         );
         let wrong_type = text.replace("\"wall_height_m\": 2.6", "\"wall_height_m\": \"tall\"");
         let e = parse_spec(&wrong_type, "h.json").unwrap_err();
