@@ -202,6 +202,7 @@ pub fn report(records: &[EpisodeRecord], methods: &MethodMap, out: &Path) -> any
     Ok(table)
 }
 
+#[allow(clippy::too_many_arguments)]
 fn run_and_report(
     task: TaskKind,
     factory: &dyn AgentFactory,
@@ -352,7 +353,7 @@ pub fn pictures(
                 continue;
             };
             let stem = format!("{id}-{policy}").replace(['/', ' ', ':'], "_");
-            let lines: Vec<(String, Vec<[f64; 4]>, Vec<[f64; 2]>)> = runs
+            let lines: Vec<crate::render::film::LabelledRun> = runs
                 .iter()
                 .map(|r| {
                     (

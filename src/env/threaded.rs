@@ -20,7 +20,7 @@ enum Cmd {
 enum Reply {
     Obs(Result<Obs, EnvError>),
     Step(Box<Result<Step, EnvError>>),
-    Metrics(Option<EpisodeMetrics>, Vec<[f64; 4]>, Vec<[f64; 2]>),
+    Metrics(EpisodeSummary),
 }
 
 struct Worker {
@@ -28,6 +28,9 @@ struct Worker {
     rx: Receiver<Reply>,
     handle: Option<JoinHandle<()>>,
 }
+
+/// An episode's metrics (if one ran), trajectory and collision points.
+pub type EpisodeSummary = (Option<EpisodeMetrics>, Vec<[f64; 4]>, Vec<[f64; 2]>);
 
 /// N `NavEnv`s on N threads.
 pub struct ThreadedVecEnv {
@@ -68,11 +71,11 @@ impl ThreadedVecEnv {
                                     .map(|r| r.0),
                             ),
                             Cmd::Step(a) => Reply::Step(Box::new(env.step(a))),
-                            Cmd::Metrics => Reply::Metrics(
+                            Cmd::Metrics => Reply::Metrics((
                                 env.metrics(),
                                 env.trajectory().to_vec(),
                                 env.collision_points().to_vec(),
-                            ),
+                            )),
                         };
                         if ctx.send(reply).is_err() {
                             break;
@@ -89,18 +92,16 @@ impl ThreadedVecEnv {
         ThreadedVecEnv { task, workers }
     }
 
-    /// Metrics, trajectory and collision points of env `i`'s current (or just ended) episode.
+    /// Metrics, trajectory (x, y, yaw_deg, pitch_deg) and collision points (x, y) of env `i`'s
+    /// current (or just ended) episode.
     ///
     /// # Errors
     /// The worker stopped.
-    pub fn episode_summary(
-        &mut self,
-        i: usize,
-    ) -> Result<(Option<EpisodeMetrics>, Vec<[f64; 4]>, Vec<[f64; 2]>), EnvError> {
+    pub fn episode_summary(&mut self, i: usize) -> Result<EpisodeSummary, EnvError> {
         let w = &self.workers[i];
         w.tx.send(Cmd::Metrics).map_err(|_| worker_gone())?;
         match w.rx.recv().map_err(|_| worker_gone())? {
-            Reply::Metrics(m, t, c) => Ok((m, t, c)),
+            Reply::Metrics(summary) => Ok(summary),
             _ => Err(worker_gone()),
         }
     }

@@ -10,7 +10,8 @@ use super::spec::*;
 const WALL_RGBA: [f32; 4] = [0.85, 0.85, 0.8, 1.0];
 const FLOOR_RGBA: [f32; 4] = [0.55, 0.45, 0.35, 1.0];
 
-fn wall(
+/// An axis-aligned wall segment `wall_<id>` from `a` to `b` between `rooms`.
+pub(crate) fn wall(
     id: usize,
     a: [f64; 2],
     b: [f64; 2],

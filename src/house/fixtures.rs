@@ -41,21 +41,7 @@ pub fn object(id: &str, category: &str, parts: Vec<Part>) -> ObjectSpec {
     }
 }
 
-fn wall(
-    id: usize,
-    a: [f64; 2],
-    b: [f64; 2],
-    rooms: [Option<u32>; 2],
-    openings: Vec<Opening>,
-) -> Wall {
-    Wall {
-        id: format!("wall_{id:03}"),
-        a,
-        b,
-        rooms,
-        openings,
-    }
-}
+use super::fixture::wall;
 
 fn room(id: u32, room_type: RoomType, x0: f64) -> Room {
     Room {

@@ -172,13 +172,13 @@ pub fn gif(frames: &[RgbImage], delay_ms: u32) -> Result<Vec<u8>, image::ImageEr
     Ok(out)
 }
 
+/// One labelled run for [`trajectories_map`]: label, poses (x, y, yaw_deg, pitch_deg) and
+/// collision points (x, y).
+pub type LabelledRun = (String, Vec<[f64; 4]>, Vec<[f64; 2]>);
+
 /// A top-down map of `house` with labelled trajectories (x, y, yaw_deg, pitch_deg poses) and
 /// their collision points; `targets` names categories drawn as targets.
-pub fn trajectories_map(
-    house: &HouseSpec,
-    runs: &[(String, Vec<[f64; 4]>, Vec<[f64; 2]>)],
-    targets: &[String],
-) -> RgbImage {
+pub fn trajectories_map(house: &HouseSpec, runs: &[LabelledRun], targets: &[String]) -> RgbImage {
     let overlays: Vec<Trajectory> = runs
         .iter()
         .map(|(label, poses, collisions)| Trajectory {

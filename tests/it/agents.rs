@@ -5,23 +5,13 @@ use promptnav::agents::{Agent, OracleAgent, RandomAgent};
 use promptnav::env::bank::HouseBank;
 use promptnav::env::nav::{EnvConfig, NavEnv};
 use promptnav::env::Env;
-use promptnav::house::{fixture, Pose};
+use promptnav::house::Pose;
 use promptnav::mjcf::robot::Robot;
 use promptnav::task::episode::{Episode, EPISODE_SCHEMA_VERSION};
 use promptnav::task::TaskKind;
 
 fn bank() -> HouseBank {
-    let mut h = fixture::two_rooms();
-    fixture::with_box(
-        &mut h,
-        "Vase",
-        2,
-        6.8,
-        2.4,
-        0.0,
-        [0.1, 0.1, 0.5],
-        [0.9, 0.1, 0.1, 1.0],
-    );
+    let h = super::two_rooms_with_vase();
     HouseBank::from_specs(vec![h], Robot::builtin()).unwrap()
 }
 

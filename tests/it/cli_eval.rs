@@ -10,17 +10,7 @@ use promptnav::task::TaskKind;
 use std::path::Path;
 
 fn setup(dir: &Path) {
-    let mut h = fixture::two_rooms();
-    fixture::with_box(
-        &mut h,
-        "Vase",
-        2,
-        6.8,
-        2.4,
-        0.0,
-        [0.1, 0.1, 0.5],
-        [0.9, 0.1, 0.1, 1.0],
-    );
+    let mut h = super::two_rooms_with_vase();
     fixture::with_box(
         &mut h,
         "Mug",

@@ -30,3 +30,19 @@ pub fn run(args: &[&str], cwd: &Path) -> (i32, String, String) {
         String::from_utf8_lossy(&out.stderr).into_owned(),
     )
 }
+
+/// The two-room fixture with a red vase in the far corner of room 2 (6.8, 2.4).
+pub fn two_rooms_with_vase() -> promptnav::house::HouseSpec {
+    let mut h = promptnav::house::fixture::two_rooms();
+    promptnav::house::fixture::with_box(
+        &mut h,
+        "Vase",
+        2,
+        6.8,
+        2.4,
+        0.0,
+        [0.1, 0.1, 0.5],
+        [0.9, 0.1, 0.1, 1.0],
+    );
+    h
+}
