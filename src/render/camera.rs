@@ -368,6 +368,15 @@ impl Renderer {
     }
 }
 
+impl Drop for Renderer {
+    fn drop(&mut self) {
+        // the fields drop next, MjrContext first: mjr_freeContext deletes OpenGL objects by id
+        // in whichever context is current, so make that this renderer's own; otherwise it
+        // would delete the same-numbered textures and buffers of another renderer's context
+        let _ = self.gl.make_current();
+    }
+}
+
 fn flip_rows<T: Copy>(buf: &mut [T], rows: usize, row_len: usize) {
     for r in 0..rows / 2 {
         let (top, bottom) = buf.split_at_mut((rows - 1 - r) * row_len);

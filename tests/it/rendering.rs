@@ -130,3 +130,24 @@ fn renders_are_deterministic() {
     assert_eq!(a, b);
     assert!(a.iter().any(|&v| v != a[0]), "frame is uniform");
 }
+
+#[test]
+fn dropping_a_renderer_leaves_another_one_on_the_same_thread_intact() {
+    // regression: a renderer dropped while another renderer's context was current freed that
+    // context's textures and buffers (MuJoCo frees by id), so the survivor drew wrong frames
+    // (an env that moved to its next house lost its segmentation, and the oracle its goals)
+    let mut h = fixture::single_room();
+    fixture::with_box(&mut h, "Vase", 1, 3.2, 1.5, 0.0, [0.2, 0.2, 1.2], RED);
+    let w = build(h);
+    let mut d = w.make_data();
+    let old = Renderer::new(&w.model, 64, 64).unwrap();
+    let mut new = Renderer::new(&w.model, 64, 64).unwrap();
+    let rgb = new.rgb(&mut d, View::Robot).unwrap().to_vec();
+    let mut seg = Vec::new();
+    new.segmentation(&mut d, View::Robot, &mut seg).unwrap();
+    drop(old);
+    assert_eq!(new.rgb(&mut d, View::Robot).unwrap(), &rgb[..]);
+    let mut again = Vec::new();
+    new.segmentation(&mut d, View::Robot, &mut again).unwrap();
+    assert_eq!(again, seg);
+}
