@@ -11,6 +11,8 @@ pub mod agents;
 pub mod bench;
 #[cfg(feature = "mujoco")]
 pub mod cli;
+#[cfg(feature = "mujoco")]
+pub mod dataset;
 pub mod env;
 pub mod eval;
 pub mod house;

@@ -5,6 +5,7 @@
 //! files, values).
 
 mod bench;
+mod dataset;
 mod episodes;
 mod eval;
 mod generate;
@@ -56,6 +57,8 @@ enum Command {
     Merge(eval::MergeArgs),
     /// Roll out one agent with one weight vector; per-episode records.
     Rollout(eval::RolloutArgs),
+    /// Build datasets for pretraining (labelled robot-camera frames).
+    Dataset(dataset::Args),
 }
 
 /// Runs the command line and returns the process exit code.
@@ -71,6 +74,7 @@ pub fn main() -> ExitCode {
         Command::Eval(a) => eval::eval(a),
         Command::Merge(a) => eval::merge(a),
         Command::Rollout(a) => eval::rollout(a),
+        Command::Dataset(a) => dataset::run(a),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,

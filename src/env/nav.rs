@@ -11,7 +11,7 @@
 use super::bank::{BankError, HouseBank, LoadedHouse};
 use super::{scalarize, Env, EnvError, Info, Obs, Step};
 use crate::house::visibility::VISIBILITY_DISTANCE_M;
-use crate::house::Pose;
+use crate::house::{HouseSpec, Pose};
 use crate::render::camera::{Renderer, View};
 use crate::sim::{execute, ActionParams, GeomOwner, Mode};
 use crate::task::episode::Episode;
@@ -96,6 +96,18 @@ impl std::fmt::Debug for NavEnv {
             self.cfg.height
         )
     }
+}
+
+/// Objects whose AABB lies within [`VISIBILITY_DISTANCE_M`] (x–y) of the robot at (x, y), as
+/// indices into `house.objects`: the distance half of R16 visibility (see the module doc).
+pub fn objects_near(house: &HouseSpec, x: f64, y: f64) -> Vec<usize> {
+    house
+        .objects
+        .iter()
+        .enumerate()
+        .filter(|(_, o)| o.aabb.xy_distance(x, y) <= VISIBILITY_DISTANCE_M)
+        .map(|(i, _)| i)
+        .collect()
 }
 
 fn bank_err(episode: &Episode, e: BankError) -> EnvError {
@@ -190,14 +202,7 @@ impl NavEnv {
         let slot = self.slot.as_mut().ok_or(EnvError::NeedsReset)?;
         let w = &slot.house.world;
         let p = w.pose(&slot.data);
-        let near: Vec<usize> = w
-            .house
-            .objects
-            .iter()
-            .enumerate()
-            .filter(|(_, o)| o.aabb.xy_distance(p.x, p.y) <= VISIBILITY_DISTANCE_M)
-            .map(|(i, _)| i)
-            .collect();
+        let near = objects_near(&w.house, p.x, p.y);
         if near.is_empty() {
             return Ok(near);
         }

@@ -335,12 +335,32 @@ impl Renderer {
     ) -> Result<&[f32], RenderError> {
         self.update(data, view, false);
         self.draw(false, true)?;
+        self.depth_to_metres();
+        Ok(&self.depth)
+    }
+
+    /// Renders colour and depth (metres) of the same view in one draw: the pixels of
+    /// [`Renderer::rgb`] and [`Renderer::depth`] at the cost of one render.
+    ///
+    /// # Errors
+    /// As [`Renderer::rgb`].
+    pub fn rgb_depth<M: ModelType>(
+        &mut self,
+        data: &mut MjData<M>,
+        view: View,
+    ) -> Result<(&[u8], &[f32]), RenderError> {
+        self.update(data, view, false);
+        self.draw(true, true)?;
+        self.depth_to_metres();
+        Ok((&self.rgb, &self.depth))
+    }
+
+    fn depth_to_metres(&mut self) {
         let (near, far) = (self.near, self.far);
         for d in &mut self.depth {
             // OpenGL's non-linear depth → metres
             *d = near / (1.0 - *d * (1.0 - near / far));
         }
-        Ok(&self.depth)
     }
 
     /// Renders per-pixel geom ids (−1 where no geom is seen), appended to `out` after clearing it.

@@ -2,8 +2,10 @@
 
 mod actions;
 mod agents;
+mod cli_dataset;
 mod cli_eval;
 mod cli_render;
+mod dataset;
 mod env;
 mod mjcf;
 mod physics;
