@@ -255,30 +255,14 @@ impl DatasetMeta {
             .or_else(|| house_difference(&self.houses, &run.houses))
     }
 
-    /// Checks that the dataset has the frame size, grid and label set a consumer expects (the
-    /// pretraining code, before it builds an encoder of that shape).
+    /// Checks that the dataset in `dir` (whose metadata is `self`) is the one `want`
+    /// describes.
     ///
     /// # Errors
-    /// [`DatasetError::Mismatch`] naming the first field that differs.
-    pub fn expect(
-        &self,
-        dir: &Path,
-        width: u32,
-        height: u32,
-        grid: u32,
-        labels: &LabelSet,
-    ) -> Result<(), DatasetError> {
-        let want = DatasetMeta {
-            config: FramesConfig {
-                width,
-                height,
-                grid,
-                ..self.config
-            },
-            labels: labels.clone(),
-            ..self.clone()
-        };
-        match self.first_difference(&want) {
+    /// [`DatasetError::Mismatch`] naming `dir`'s `dataset.json` and the first field that
+    /// differs, with both values.
+    pub fn require(&self, dir: &Path, want: &DatasetMeta) -> Result<(), DatasetError> {
+        match self.first_difference(want) {
             None => Ok(()),
             Some((field, folder, run)) => Err(DatasetError::Mismatch {
                 path: dir.join(DATASET_FILE).display().to_string(),
@@ -392,11 +376,14 @@ mod tests {
         let a = meta();
         std::fs::write(dir.path().join(DATASET_FILE), a.to_json()).unwrap();
         assert_eq!(DatasetMeta::read(dir.path()).unwrap(), a);
-        let e = a
-            .expect(dir.path(), 96, 64, 9, &a.labels)
-            .unwrap_err()
-            .to_string();
-        assert!(e.contains("grid differs") && e.contains('9'), "{e}");
+        let mut b = a.clone();
+        b.config.grid = 9;
+        let e = a.require(dir.path(), &b).unwrap_err().to_string();
+        assert!(
+            e.contains("dataset.json: grid differs") && e.contains('9'),
+            "{e}"
+        );
+        assert!(a.require(dir.path(), &a).is_ok());
         for (cfg, field) in [
             (
                 FramesConfig {

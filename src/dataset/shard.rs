@@ -3,8 +3,8 @@
 //! complete. [`Dataset::open`] and [`read_shard`] give the pretraining code frames as
 //! `(n × h × w × 3) u8` and labels as fixed-size arrays.
 
-use super::labels::FrameLabels;
-use super::meta::{DatasetMeta, DATASET_FILE};
+use super::labels::{FrameLabels, LabelSet};
+use super::meta::{DatasetMeta, FramesConfig, DATASET_FILE};
 use super::poses::PoseSource;
 use super::DatasetError;
 use crate::house::Split;
@@ -321,6 +321,31 @@ impl Dataset {
             }
         }
         Ok(out)
+    }
+
+    /// Checks that the dataset has the frame size, grid and label set a consumer expects (the
+    /// pretraining code, before it builds an encoder of that shape).
+    ///
+    /// # Errors
+    /// [`DatasetError::Mismatch`] naming the first field that differs.
+    pub fn check_shape(
+        &self,
+        width: u32,
+        height: u32,
+        grid: u32,
+        labels: &LabelSet,
+    ) -> Result<(), DatasetError> {
+        let want = DatasetMeta {
+            config: FramesConfig {
+                width,
+                height,
+                grid,
+                ..self.meta.config
+            },
+            labels: labels.clone(),
+            ..self.meta.clone()
+        };
+        self.meta.require(&self.dir, &want)
     }
 
     /// Reads shard `k` (see [`read_shard`]).

@@ -57,15 +57,7 @@ pub fn prepare(out: &Path, meta: &DatasetMeta) -> Result<Vec<usize>, DatasetErro
     }
     let meta_path = out.join(DATASET_FILE);
     if meta_path.exists() {
-        let have = DatasetMeta::read(out)?;
-        if let Some((field, folder, run)) = have.first_difference(meta) {
-            return Err(DatasetError::Mismatch {
-                path: meta_path.display().to_string(),
-                field,
-                folder,
-                run,
-            });
-        }
+        DatasetMeta::read(out)?.require(out, meta)?;
     } else if let Some(name) = others.iter().min() {
         return Err(DatasetError::NotDataset {
             path: out.display().to_string(),

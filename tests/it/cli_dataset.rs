@@ -127,12 +127,11 @@ fn frames_are_read_back_with_their_labels_and_splits() {
         + stats.structure.iter().map(|s| s.cells).sum::<u64>();
     assert_eq!(cells, 12 * 49);
     // a consumer expecting another grid is told so
-    let e = ds
-        .meta
-        .expect(&ds.dir, 40, 30, 5, &ds.meta.labels)
-        .unwrap_err()
-        .to_string();
-    assert!(e.contains("grid differs"), "{e}");
+    ds.check_shape(40, 30, 7, &ds.meta.labels).unwrap();
+    let e = ds.check_shape(40, 30, 5, &ds.meta.labels).unwrap_err();
+    assert!(e.to_string().contains("grid differs"), "{e}");
+    let e = ds.check_shape(224, 224, 7, &ds.meta.labels).unwrap_err();
+    assert!(e.to_string().contains("resolution differs"), "{e}");
 }
 
 #[test]
