@@ -184,6 +184,147 @@ impl Agent for OracleAgent {
     }
 }
 
+/// Why a [`PolicyAgent`] could not be loaded.
+#[cfg(feature = "tch")]
+#[derive(Debug, thiserror::Error)]
+#[non_exhaustive]
+pub enum PolicyAgentError {
+    /// The checkpoint's files are missing or malformed.
+    #[error(transparent)]
+    Policy(#[from] crate::policy::PolicyError),
+    /// The checkpoint was trained for another task.
+    #[error("checkpoint {path} is a {checkpoint} policy, the envs run {env}")]
+    Task {
+        /// The checkpoint.
+        path: std::path::PathBuf,
+        /// Its task.
+        checkpoint: &'static str,
+        /// The env's task.
+        env: &'static str,
+    },
+}
+
+/// A trained actor-critic checkpoint playing episodes: the GRU state is carried across steps
+/// and cleared at each episode start, the weights fed to the network are the env's
+/// (`env.weights()`), and actions are sampled from the categorical with a stream seeded per
+/// episode, as AllenAct's evaluation does (no arg-max).
+#[cfg(feature = "tch")]
+pub struct PolicyAgent {
+    net: crate::policy::ActorCritic,
+    name: String,
+    hidden: tch::Tensor,
+    prev_action: i64,
+    rng: ChaCha8Rng,
+}
+
+#[cfg(feature = "tch")]
+impl std::fmt::Debug for PolicyAgent {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        write!(f, "PolicyAgent({})", self.name)
+    }
+}
+
+#[cfg(feature = "tch")]
+impl PolicyAgent {
+    /// The checkpoint directory `path` names: `path` itself when it holds a model, else (a
+    /// training run directory) its newest checkpoint; `path` unchanged when it has neither.
+    pub fn checkpoint_dir(path: &std::path::Path) -> std::path::PathBuf {
+        use crate::policy::checkpoint::MODEL_FILE;
+        if path.join(MODEL_FILE).exists() {
+            return path.to_path_buf();
+        }
+        crate::train::checkpoint::CheckpointDir::new(path.join("checkpoints"))
+            .latest()
+            .ok()
+            .flatten()
+            .map_or_else(|| path.to_path_buf(), |(_, p)| p)
+    }
+
+    /// Loads the checkpoint at `path` (see [`PolicyAgent::checkpoint_dir`]) on the CPU for
+    /// envs running `task`; `name` is the policy name used in records.
+    ///
+    /// # Errors
+    /// Missing or malformed checkpoint files; a checkpoint for another task.
+    pub fn load(
+        path: &std::path::Path,
+        task: TaskKind,
+        name: impl Into<String>,
+    ) -> Result<PolicyAgent, PolicyAgentError> {
+        let dir = PolicyAgent::checkpoint_dir(path);
+        let net = crate::policy::ActorCritic::load(&dir, tch::Device::Cpu)?;
+        let trained = net.config().task;
+        if trained != task {
+            return Err(PolicyAgentError::Task {
+                path: dir,
+                checkpoint: trained.name(),
+                env: task.name(),
+            });
+        }
+        let hidden = net.initial_hidden(1);
+        Ok(PolicyAgent {
+            net,
+            name: name.into(),
+            hidden,
+            prev_action: crate::policy::NO_PREV_ACTION,
+            rng: crate::seeding::rng(0, "policy-agent", 0),
+        })
+    }
+
+    /// The network.
+    pub fn net(&self) -> &crate::policy::ActorCritic {
+        &self.net
+    }
+}
+
+#[cfg(feature = "tch")]
+impl Agent for PolicyAgent {
+    fn name(&self) -> String {
+        self.name.clone()
+    }
+
+    fn reset(&mut self, seed: u64) {
+        self.hidden = self.net.initial_hidden(1);
+        self.prev_action = crate::policy::NO_PREV_ACTION;
+        self.rng = crate::seeding::rng(seed, "policy-agent", 0);
+    }
+
+    fn act(&mut self, env: &mut NavEnv, obs: &Obs) -> Result<Action, EnvError> {
+        use crate::policy::{weight_input, PolicyInput, NO_PREV_ACTION};
+        use tch::{Kind, Tensor};
+        let task = self.net.config().task;
+        if env.task() != task {
+            return Err(EnvError::WrongTask {
+                expected: env.task().name(),
+                got: task.name(),
+            });
+        }
+        let policy_err = |e: crate::policy::PolicyError| EnvError::Render(format!("policy: {e}"));
+        let observed = self.net.observe(&[obs], &[false]).map_err(policy_err)?;
+        let w = weight_input(self.net.config(), env.weights());
+        let weights = self.net.weights_tensor(&[&w]).map_err(policy_err)?;
+        let start = f32::from(u8::from(self.prev_action == NO_PREV_ACTION));
+        let u = |x: &Tensor| x.unsqueeze(0);
+        let goal = observed.goal.as_ref().map(u);
+        let out = tch::no_grad(|| {
+            self.net.forward(
+                &PolicyInput {
+                    visual: &u(&observed.visual),
+                    goal: goal.as_ref(),
+                    weights: &u(&weights),
+                    prev_action: &Tensor::of_slice(&[self.prev_action]).view([1, 1]),
+                    start: &Tensor::of_slice(&[start]).view([1, 1]),
+                },
+                &self.hidden,
+            )
+        });
+        let probs: Vec<f32> = Vec::from(&out.logits.view([-1]).softmax(-1, Kind::Float));
+        let picked = crate::train::ppo::sample(&probs, &mut self.rng);
+        self.hidden = out.hidden;
+        self.prev_action = picked as i64;
+        Ok(Action::ALL[picked])
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

@@ -23,7 +23,9 @@ use std::path::{Path, PathBuf};
 /// Arguments of `eval`.
 #[derive(clap::Args, Debug)]
 pub struct EvalArgs {
-    /// Policy to evaluate: random, oracle (repeatable).
+    /// Policy to evaluate (repeatable): random, oracle, a checkpoint directory (or a training
+    /// run's folder: its newest checkpoint), or `baseline:DIR` with one checkpoint per
+    /// configuration in DIR/<configuration name> (shown as Prioritized EmbCLIP).
     #[arg(long = "policy", required = true)]
     policies: Vec<String>,
     /// objectnav or fleenav.
@@ -77,8 +79,8 @@ pub struct MergeArgs {
 /// Arguments of `rollout`.
 #[derive(clap::Args, Debug)]
 pub struct RolloutArgs {
-    /// random or oracle.
-    #[arg(long)]
+    /// random, oracle, a checkpoint directory, or `baseline:DIR` (as `eval --policy`).
+    #[arg(long, alias = "policy")]
     agent: String,
     /// objectnav or fleenav.
     #[arg(long, default_value = "objectnav")]
@@ -129,7 +131,7 @@ fn load_episodes(path: &Path, task: TaskKind) -> anyhow::Result<Vec<Episode>> {
 
 /// The episodes and their houses folder: a file (houses beside it unless given), or a built-in
 /// split name materialised under `split_root`.
-fn episodes_and_houses(
+pub(super) fn episodes_and_houses(
     episodes: &Path,
     houses: &Option<PathBuf>,
     task: TaskKind,
@@ -150,16 +152,135 @@ fn episodes_and_houses(
     Ok((eps, dir))
 }
 
-/// The policies `eval` and `rollout` can build.
-fn factory(policies: &[String]) -> anyhow::Result<crate::eval::run::ReferenceAgents> {
-    for p in policies {
-        if p != "random" && p != "oracle" {
-            return Err(bad(format!(
-                "--policy '{p}' is not random, oracle or a checkpoint this build can load"
-            )));
+/// How one `--policy` is played.
+#[derive(Debug, Clone)]
+enum Source {
+    /// `random` or `oracle`.
+    Reference,
+    /// A checkpoint directory (or a training run's newest checkpoint).
+    #[cfg(feature = "tch")]
+    Checkpoint(PathBuf),
+    /// `baseline:DIR`: DIR/<configuration name> per configuration (Prioritized EmbCLIP).
+    #[cfg(feature = "tch")]
+    Baseline(PathBuf),
+}
+
+/// The method name of `baseline:DIR` policies in the tables.
+pub const BASELINE_METHOD: &str = "Prioritized EmbCLIP";
+/// The policy-name prefix of a per-configuration baseline.
+const BASELINE_PREFIX: &str = "baseline:";
+
+/// The agents `eval` and `rollout` can build: reference agents, checkpoints, baselines.
+#[derive(Debug, Clone)]
+struct Agents {
+    #[cfg_attr(not(feature = "tch"), allow(dead_code))]
+    task: TaskKind,
+    policies: Vec<(String, Source)>,
+}
+
+impl AgentFactory for Agents {
+    fn policies(&self) -> Vec<String> {
+        self.policies.iter().map(|(p, _)| p.clone()).collect()
+    }
+
+    fn make(
+        &self,
+        policy: &str,
+        config: &WeightConfig,
+    ) -> Result<Box<dyn crate::agents::Agent>, String> {
+        let source = self
+            .policies
+            .iter()
+            .find(|(p, _)| p == policy)
+            .map(|(_, s)| s)
+            .ok_or_else(|| format!("unknown policy '{policy}'"))?;
+        match source {
+            Source::Reference => {
+                crate::eval::run::ReferenceAgents(vec![policy.to_string()]).make(policy, config)
+            }
+            #[cfg(feature = "tch")]
+            Source::Checkpoint(dir) => crate::agents::PolicyAgent::load(dir, self.task, policy)
+                .map(|a| Box::new(a) as Box<dyn crate::agents::Agent>)
+                .map_err(|e| e.to_string()),
+            #[cfg(feature = "tch")]
+            Source::Baseline(dir) => {
+                crate::agents::PolicyAgent::load(&dir.join(&config.name), self.task, policy)
+                    .map(|a| Box::new(a) as Box<dyn crate::agents::Agent>)
+                    .map_err(|e| e.to_string())
+            }
         }
     }
-    Ok(crate::eval::run::ReferenceAgents(policies.to_vec()))
+}
+
+/// Shows every `baseline:DIR` policy as the Prioritized EmbCLIP method.
+fn methods<'a>(policies: impl IntoIterator<Item = &'a str>) -> MethodMap {
+    policies
+        .into_iter()
+        .filter(|p| p.starts_with(BASELINE_PREFIX))
+        .map(|p| (p, BASELINE_METHOD))
+        .collect()
+}
+
+/// The policies `eval` and `rollout` can build for `task` under `configs`; every checkpoint
+/// is loaded once here so a bad one is refused before any episode runs.
+fn factory(
+    policies: &[String],
+    task: TaskKind,
+    configs: &[WeightConfig],
+) -> anyhow::Result<Agents> {
+    let mut out = Vec::new();
+    for p in policies {
+        let source = match p.as_str() {
+            "random" | "oracle" => Source::Reference,
+            #[cfg(feature = "tch")]
+            _ => checkpoint_source(p, task, configs)?,
+            #[cfg(not(feature = "tch"))]
+            _ => {
+                let _ = (task, configs);
+                return Err(bad(format!(
+                    "--policy '{p}' is not random or oracle (this build cannot load checkpoints)"
+                )));
+            }
+        };
+        out.push((p.clone(), source));
+    }
+    #[cfg(feature = "tch")]
+    if out.iter().any(|(_, s)| !matches!(s, Source::Reference)) {
+        // episodes run in parallel on worker threads: one libtorch thread each
+        tch::set_num_threads(1);
+    }
+    Ok(Agents {
+        task,
+        policies: out,
+    })
+}
+
+/// A checkpoint path or `baseline:DIR`, checked by loading every checkpoint it names.
+#[cfg(feature = "tch")]
+fn checkpoint_source(p: &str, task: TaskKind, configs: &[WeightConfig]) -> anyhow::Result<Source> {
+    use crate::agents::PolicyAgent;
+    let check = |dir: &Path| -> anyhow::Result<()> {
+        let ckpt = PolicyAgent::checkpoint_dir(dir);
+        if !ckpt.join(crate::policy::checkpoint::NETWORK_FILE).exists() {
+            return Err(bad(format!(
+                "--policy '{p}': {} is not random, oracle, or a checkpoint directory (no {})",
+                dir.display(),
+                crate::policy::checkpoint::NETWORK_FILE
+            )));
+        }
+        PolicyAgent::load(&ckpt, task, p).map_err(|e| bad(format!("--policy '{p}': {e}")))?;
+        Ok(())
+    };
+    if let Some(dir) = p.strip_prefix(BASELINE_PREFIX) {
+        let dir = PathBuf::from(dir);
+        for c in configs {
+            check(&dir.join(&c.name))?;
+        }
+        return Ok(Source::Baseline(dir));
+    }
+    let dir = PathBuf::from(p);
+    check(&dir)?;
+    Ok(Source::Checkpoint(dir))
 }
 
 fn env_config(size: &str) -> anyhow::Result<EnvConfig> {
@@ -253,7 +374,7 @@ pub fn eval(a: EvalArgs) -> anyhow::Result<()> {
     std::fs::create_dir_all(&a.out)?;
     let (episodes, houses) =
         episodes_and_houses(&a.episodes, &a.houses, task, &a.out.join("splits"))?;
-    let factory = factory(&a.policies)?;
+    let factory = factory(&a.policies, task, &configs)?;
     let shard = a
         .shard
         .as_deref()
@@ -298,7 +419,8 @@ pub fn eval(a: EvalArgs) -> anyhow::Result<()> {
         shard,
     )?;
     let recs = read_records(&records)?.records;
-    let table = report(&recs, &MethodMap::new(), &a.out)?;
+    let policies = factory.policies();
+    let table = report(&recs, &methods(policies.iter().map(String::as_str)), &a.out)?;
     pictures(
         &recs,
         &episodes,
@@ -394,7 +516,8 @@ pub fn merge(a: MergeArgs) -> anyhow::Result<()> {
         eprintln!("warning: {t}");
     }
     std::fs::create_dir_all(&a.out)?;
-    let table = report(&merged.records, &MethodMap::new(), &a.out)?;
+    let methods = methods(merged.records.iter().map(|r| r.policy.as_str()));
+    let table = report(&merged.records, &methods, &a.out)?;
     print!("{}", table.to_markdown());
     Ok(())
 }
@@ -432,7 +555,11 @@ pub fn rollout(a: RolloutArgs) -> anyhow::Result<()> {
         .map_or_else(|| PathBuf::from("."), Path::to_path_buf)
         .join("splits");
     let (episodes, houses) = episodes_and_houses(&a.episodes, &a.houses, task, &root)?;
-    let factory = factory(std::slice::from_ref(&a.agent))?;
+    let factory = factory(
+        std::slice::from_ref(&a.agent),
+        task,
+        std::slice::from_ref(&config),
+    )?;
     let n = run_and_report(
         task,
         &factory,

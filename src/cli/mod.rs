@@ -11,6 +11,8 @@ mod generate;
 mod infer;
 mod inspect;
 mod render;
+#[cfg(feature = "tch")]
+mod train;
 
 use clap::{Parser, Subcommand};
 use std::process::ExitCode;
@@ -56,6 +58,9 @@ enum Command {
     Merge(eval::MergeArgs),
     /// Roll out one agent with one weight vector; per-episode records.
     Rollout(eval::RolloutArgs),
+    /// Train a weight-conditioned policy (or the fixed-weight baseline) with PPO.
+    #[cfg(feature = "tch")]
+    Train(train::Args),
 }
 
 /// Runs the command line and returns the process exit code.
@@ -71,6 +76,8 @@ pub fn main() -> ExitCode {
         Command::Eval(a) => eval::eval(a),
         Command::Merge(a) => eval::merge(a),
         Command::Rollout(a) => eval::rollout(a),
+        #[cfg(feature = "tch")]
+        Command::Train(a) => train::run(a),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,

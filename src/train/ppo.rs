@@ -314,7 +314,7 @@ pub enum TrainError {
 // ---------------------------------------------------------------------------------------------
 
 /// Samples an index from unnormalised probabilities.
-fn sample(probs: &[f32], rng: &mut ChaCha8Rng) -> usize {
+pub(crate) fn sample(probs: &[f32], rng: &mut ChaCha8Rng) -> usize {
     let r = rng.random::<f32>() * probs.iter().sum::<f32>();
     let mut acc = 0.0;
     for (i, &p) in probs.iter().enumerate() {

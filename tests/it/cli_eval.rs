@@ -9,7 +9,8 @@ use promptnav::task::episode::{episodes_jsonl, Episode, EPISODE_SCHEMA_VERSION};
 use promptnav::task::TaskKind;
 use std::path::Path;
 
-fn setup(dir: &Path) {
+/// Writes the fixture house and a three-episode ObjectNav `episodes.jsonl` into `dir`.
+pub(super) fn setup(dir: &Path) {
     let mut h = fixture::two_rooms();
     fixture::with_box(
         &mut h,

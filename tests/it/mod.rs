@@ -4,6 +4,7 @@ mod actions;
 mod agents;
 mod cli_eval;
 mod cli_render;
+mod cli_train;
 mod env;
 mod generate;
 mod mjcf;

@@ -1,0 +1,181 @@
+//! `promptnav train`: PPO ([`crate::train::train`]) over threaded navigation envs with the CPU
+//! preset network, episodes drawn on the fly from a pool (the built-in `train-easy` split or
+//! an episodes file), a progress bar with steps/s, mean return and success.
+
+use super::eval::episodes_and_houses;
+use super::{bad, progress};
+use crate::env::bank::HouseBank;
+use crate::env::nav::EnvConfig;
+use crate::env::threaded::ThreadedVecEnv;
+use crate::mjcf::robot::Robot;
+use crate::policy::{EncoderKind, NetConfig, Preset};
+use crate::task::episode::Episode;
+use crate::task::{TaskKind, Weights};
+use crate::train::{train, EpisodeSource, Flow, PpoConfig, TrainError, TrainOptions};
+use std::path::PathBuf;
+
+/// Arguments of `train`.
+#[derive(clap::Args, Debug)]
+pub struct Args {
+    /// objectnav or fleenav.
+    #[arg(long)]
+    task: String,
+    /// PPO settings (TOML; unknown keys are errors). Default: the official values.
+    #[arg(long)]
+    config: Option<PathBuf>,
+    /// Reward-weight encoder: codebook (the paper's), lookup or raw. With --fixed-weights the
+    /// network has none.
+    #[arg(long)]
+    encoder: Option<String>,
+    /// Train the Prioritized EmbCLIP baseline: this weight vector (comma separated, task
+    /// order) for every episode, no weight input to the network.
+    #[arg(long)]
+    fixed_weights: Option<String>,
+    /// Total env steps (overrides `total_steps`).
+    #[arg(long)]
+    steps: Option<u64>,
+    /// Config overrides `key=value` (TOML values), repeatable.
+    #[arg(long = "set")]
+    set: Vec<String>,
+    /// Training episodes: a built-in split (generated into `<out>/splits/<name>`) or a JSONL
+    /// file, used as a pool sampled per episode.
+    #[arg(long, default_value = "train-easy")]
+    episodes: PathBuf,
+    /// Folder of the episodes' houses (default: the episodes file's folder).
+    #[arg(long)]
+    houses: Option<PathBuf>,
+    /// Parallel envs (overrides `num_envs`).
+    #[arg(long)]
+    envs: Option<usize>,
+    /// Continue from the newest checkpoint in --out (a finished run stays as it is).
+    #[arg(long)]
+    resume: bool,
+    /// Run directory: config, network, metrics, curves, checkpoints.
+    #[arg(long)]
+    out: PathBuf,
+    /// No progress bar.
+    #[arg(long)]
+    quiet: bool,
+}
+
+/// Episodes drawn from a fixed pool: episode `derive(seed) % pool.len()`, so the choice
+/// depends only on the episode's seed (stateless, hence exactly resumable).
+struct Pool(Vec<Episode>);
+
+impl EpisodeSource<Episode> for Pool {
+    fn episode(&mut self, _env: usize, _index: u64, seed: u64) -> Result<Episode, String> {
+        let n = self.0.len() as u64;
+        if n == 0 {
+            return Err("the episode pool is empty".into());
+        }
+        let k = crate::seeding::derive(seed, "train-episode", 0) % n;
+        Ok(self.0[k as usize].clone())
+    }
+}
+
+/// Parses `--encoder` (none only with fixed weights).
+fn encoder(name: Option<&str>, fixed: bool) -> anyhow::Result<EncoderKind> {
+    match (name, fixed) {
+        (None | Some("none"), true) => Ok(EncoderKind::None),
+        (Some(e), true) => Err(bad(format!(
+            "--encoder {e} with --fixed-weights: the Prioritized EmbCLIP baseline has no weight \
+             encoder (leave --encoder out)"
+        ))),
+        (None | Some("codebook"), false) => Ok(EncoderKind::Codebook),
+        (Some("lookup"), false) => Ok(EncoderKind::Lookup),
+        (Some("raw"), false) => Ok(EncoderKind::Raw),
+        (Some(e), false) => Err(bad(format!(
+            "--encoder '{e}' is not codebook, lookup or raw"
+        ))),
+    }
+}
+
+/// Parses and checks `--fixed-weights` for `task`, as a TOML array for the config.
+fn fixed_weights(text: &str, task: TaskKind) -> anyhow::Result<Vec<f64>> {
+    let v: Result<Vec<f64>, _> = text.split(',').map(|x| x.trim().parse::<f64>()).collect();
+    let v = v.map_err(|_| {
+        bad(format!(
+            "--fixed-weights '{text}' is not a comma-separated list of numbers"
+        ))
+    })?;
+    Weights::new(task, &v).map_err(|e| bad(format!("--fixed-weights: {e}")))?;
+    Ok(v)
+}
+
+/// Runs `train`.
+pub fn run(a: Args) -> anyhow::Result<()> {
+    let task = TaskKind::parse(&a.task).map_err(|e| bad(e.to_string()))?;
+    let fixed = a
+        .fixed_weights
+        .as_deref()
+        .map(|w| fixed_weights(w, task))
+        .transpose()?;
+    let encoder = encoder(a.encoder.as_deref(), fixed.is_some())?;
+    let mut overrides = a.set.clone();
+    if let Some(s) = a.steps {
+        overrides.push(format!("total_steps={s}"));
+    }
+    if let Some(n) = a.envs {
+        overrides.push(format!("num_envs={n}"));
+    }
+    if let Some(w) = &fixed {
+        let items: Vec<String> = w.iter().map(|x| format!("{x:?}")).collect();
+        overrides.push(format!("fixed_weights=[{}]", items.join(", ")));
+    }
+    let refs: Vec<&str> = overrides.iter().map(String::as_str).collect();
+    let cfg = PpoConfig::load(a.config.as_deref(), &refs).map_err(|e| bad(e.to_string()))?;
+    let net = NetConfig::preset(Preset::Cpu, task, encoder);
+    let (episodes, houses) =
+        episodes_and_houses(&a.episodes, &a.houses, task, &a.out.join("splits"))?;
+    if episodes.is_empty() {
+        return Err(bad(format!("{}: no episodes", a.episodes.display())));
+    }
+    let side = u32::try_from(net.image_size).map_err(|_| bad("network image size"))?;
+    let env_cfg = EnvConfig {
+        width: side,
+        height: side,
+        ..EnvConfig::default()
+    };
+    let bank = HouseBank::from_dir(&houses, Robot::builtin());
+    let mut venv = ThreadedVecEnv::new(cfg.num_envs, bank, task, env_cfg);
+    let mut pool = Pool(episodes);
+    let pb = progress(cfg.num_updates(), a.quiet, "updates");
+    let mut hook = |r: &crate::train::UpdateReport| {
+        let get = |k: &str| r.metrics.get(k).copied();
+        let fmt = |v: Option<f64>, digits: usize| {
+            v.map_or_else(|| "-".to_string(), |x| format!("{x:.digits$}"))
+        };
+        pb.set_position(r.update);
+        pb.set_message(format!(
+            "{} steps/s, return {}, success {}",
+            fmt(get("charts/SPS"), 0),
+            fmt(get("charts/episodic_return"), 2),
+            fmt(get("charts/success"), 2),
+        ));
+        Flow::Continue
+    };
+    let opts = TrainOptions {
+        out_dir: a.out.clone(),
+        resume: a.resume,
+    };
+    let summary = train(&cfg, &net, &mut venv, &mut pool, &opts, &mut hook).map_err(|e| {
+        let input = matches!(
+            e,
+            TrainError::Config(_) | TrainError::ExistingRun(_) | TrainError::Resume { .. }
+        );
+        if input {
+            bad(e.to_string())
+        } else {
+            anyhow::Error::new(e)
+        }
+    })?;
+    pb.finish_and_clear();
+    println!(
+        "{} updates, {} env steps; checkpoint {}; curves {}",
+        summary.updates,
+        summary.global_step,
+        summary.checkpoint.display(),
+        summary.plot.display()
+    );
+    Ok(())
+}
