@@ -336,4 +336,25 @@ mod tests {
         assert_eq!(turn_towards(10.0, -30.0), Some(Action::RotateRight));
         assert_eq!(turn_towards(0.0, 10.0), None);
     }
+
+    #[cfg(feature = "tch")]
+    #[test]
+    fn a_policy_agent_refuses_another_tasks_checkpoint_and_finds_run_checkpoints() {
+        use crate::policy::{ActorCritic, EncoderKind, NetConfig, Preset};
+        let dir = tempfile::tempdir().unwrap();
+        let cfg = NetConfig::preset(Preset::Cpu, TaskKind::FleeNav, EncoderKind::Codebook);
+        let net = ActorCritic::new(&cfg, tch::Device::Cpu, 1).unwrap();
+        let ckpt = dir.path().join("checkpoints/update-0000000003");
+        std::fs::create_dir_all(&ckpt).unwrap();
+        net.save(&ckpt).unwrap();
+        // a run directory resolves to its newest checkpoint
+        assert_eq!(PolicyAgent::checkpoint_dir(dir.path()), ckpt);
+        assert_eq!(PolicyAgent::checkpoint_dir(&ckpt), ckpt);
+        let agent = PolicyAgent::load(dir.path(), TaskKind::FleeNav, "p").unwrap();
+        assert_eq!(agent.name(), "p");
+        assert_eq!(agent.net().config().task, TaskKind::FleeNav);
+        let err = PolicyAgent::load(&ckpt, TaskKind::ObjectNav, "p").unwrap_err();
+        assert!(matches!(err, PolicyAgentError::Task { .. }), "{err}");
+        assert!(err.to_string().contains("fleenav"), "{err}");
+    }
 }
