@@ -12,6 +12,8 @@ mod generate;
 mod infer;
 mod inspect;
 mod render;
+#[cfg(feature = "tch")]
+mod train;
 
 use clap::{Parser, Subcommand};
 use std::process::ExitCode;
@@ -59,6 +61,9 @@ enum Command {
     Rollout(eval::RolloutArgs),
     /// Build datasets for pretraining (labelled robot-camera frames).
     Dataset(dataset::Args),
+    /// Train a weight-conditioned policy (or the fixed-weight baseline) with PPO.
+    #[cfg(feature = "tch")]
+    Train(train::Args),
 }
 
 /// Runs the command line and returns the process exit code.
@@ -75,6 +80,8 @@ pub fn main() -> ExitCode {
         Command::Merge(a) => eval::merge(a),
         Command::Rollout(a) => eval::rollout(a),
         Command::Dataset(a) => dataset::run(a),
+        #[cfg(feature = "tch")]
+        Command::Train(a) => train::run(a),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,

@@ -5,6 +5,7 @@ mod agents;
 mod cli_dataset;
 mod cli_eval;
 mod cli_render;
+mod cli_train;
 mod dataset;
 mod env;
 mod generate;
