@@ -60,16 +60,9 @@ pub fn blocks(cfg: &FramesConfig, houses: usize, shard: usize) -> Vec<Block> {
 /// A uniformly random pose on `lattice` (reachable points): yaw a multiple of 30°, pitch one
 /// of [`PITCHES_DEG`]; `None` for an empty lattice.
 pub fn random_pose<R: Rng>(lattice: &[[f64; 2]], rng: &mut R) -> Option<Pose> {
-    if lattice.is_empty() {
-        return None;
-    }
-    let p = lattice[rng.random_range(0..lattice.len())];
-    Some(Pose {
-        x: p[0],
-        y: p[1],
-        yaw_deg: 30.0 * rng.random_range(0..12) as f64,
-        pitch_deg: PITCHES_DEG[rng.random_range(0..PITCHES_DEG.len())],
-    })
+    let mut pose = crate::task::sampling::random_lattice_pose(lattice, rng)?;
+    pose.pitch_deg = PITCHES_DEG[rng.random_range(0..PITCHES_DEG.len())];
+    Some(pose)
 }
 
 /// Up to `n` poses of a trajectory (`[x, y, yaw_deg, pitch_deg]` per step): its distinct

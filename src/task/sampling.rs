@@ -28,23 +28,34 @@ pub fn observable_targets(ctx: &HouseContext) -> Vec<Vec<usize>> {
         .collect()
 }
 
-fn start_pose<R: Rng>(
-    ctx: &HouseContext,
-    rng: &mut R,
-    ok: &dyn Fn([f64; 2]) -> bool,
-) -> Option<Pose> {
-    let lattice = ctx.nav.lattice();
-    let candidates: Vec<[f64; 2]> = lattice.iter().copied().filter(|&p| ok(p)).collect();
-    if candidates.is_empty() {
+/// A uniformly random pose on `points`: yaw a multiple of 30°, pitch 30° down (the episode
+/// start convention); `None` when `points` is empty. Draws the point, then the yaw.
+pub fn random_lattice_pose<R: Rng>(points: &[[f64; 2]], rng: &mut R) -> Option<Pose> {
+    if points.is_empty() {
         return None;
     }
-    let p = candidates[rng.random_range(0..candidates.len())];
+    let p = points[rng.random_range(0..points.len())];
     Some(Pose {
         x: p[0],
         y: p[1],
         yaw_deg: 30.0 * rng.random_range(0..12) as f64,
         pitch_deg: 30.0,
     })
+}
+
+fn start_pose<R: Rng>(
+    ctx: &HouseContext,
+    rng: &mut R,
+    ok: &dyn Fn([f64; 2]) -> bool,
+) -> Option<Pose> {
+    let candidates: Vec<[f64; 2]> = ctx
+        .nav
+        .lattice()
+        .iter()
+        .copied()
+        .filter(|&p| ok(p))
+        .collect();
+    random_lattice_pose(&candidates, rng)
 }
 
 /// Samples `k` episodes in one house; ids are `<prefix>-<house>-<n>`. ObjectNav updates
