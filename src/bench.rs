@@ -13,7 +13,7 @@ use serde_json::{json, Map, Value};
 use std::time::Instant;
 
 /// How much work each measurement does.
-#[derive(Debug, Clone, Copy)]
+#[derive(Debug, Clone)]
 pub struct BenchOptions {
     /// Houses generated and compiled for `houses_per_s`.
     pub houses: u32,
@@ -23,6 +23,26 @@ pub struct BenchOptions {
     pub physics_steps: u32,
     /// Whether to run the Python peer (needs python3 and PyPI to make its venv).
     pub python: bool,
+    /// Env steps of each PPO throughput run (rounded to whole 16 × 32 updates, at least 2).
+    pub train_steps: u64,
+    /// Run only these sections ([`SECTIONS`]); `None`: all of them.
+    pub only: Option<Vec<String>>,
+}
+
+/// The benchmark's sections, in the order they run: house generation, rendering, physics,
+/// the Python peer, env steps, PPO training throughput, evaluation throughput.
+pub const SECTIONS: [&str; 7] = [
+    "houses", "render", "physics", "python", "env", "train", "eval",
+];
+
+impl BenchOptions {
+    /// Whether section `name` runs.
+    pub fn wants(&self, name: &str) -> bool {
+        debug_assert!(SECTIONS.contains(&name));
+        self.only
+            .as_ref()
+            .is_none_or(|o| o.iter().any(|x| x == name))
+    }
 }
 
 impl Default for BenchOptions {
@@ -32,6 +52,8 @@ impl Default for BenchOptions {
             frames: 600,
             physics_steps: 200_000,
             python: true,
+            train_steps: 16 * 32 * 6,
+            only: None,
         }
     }
 }
@@ -105,28 +127,30 @@ pub fn run(opts: &BenchOptions, log: &dyn Fn(&str)) -> Map<String, Value> {
     let threads = rayon::current_num_threads();
     out.insert("threads".into(), json!(threads));
 
-    // houses generated + emitted + compiled per second, default config (1–10 rooms), all cores
-    let config = HouseConfig::default();
-    let t = Instant::now();
-    let objects: usize = (0..opts.houses)
-        .into_par_iter()
-        .map(|i| {
-            let seed = crate::seeding::derive(1, "bench-gen", i as u64);
-            let h = generate(&format!("house-{i:05}"), seed, &config, lib).expect("generates");
-            let xml = emit(&h, &robot, &EmitOptions::default());
-            MjModel::from_xml_string(&xml).expect("compiles");
-            h.objects.len()
-        })
-        .sum();
-    let hps = opts.houses as f64 / t.elapsed().as_secs_f64();
-    out.insert("houses_per_s".into(), round(hps));
-    out.insert(
-        "houses_mean_objects".into(),
-        round(objects as f64 / opts.houses as f64),
-    );
-    log(&format!(
-        "houses_per_s = {hps:.1} ({threads} threads, 1–10 rooms)"
-    ));
+    if opts.wants("houses") {
+        // houses generated + emitted + compiled per second, default config (1–10 rooms), all cores
+        let config = HouseConfig::default();
+        let t = Instant::now();
+        let objects: usize = (0..opts.houses)
+            .into_par_iter()
+            .map(|i| {
+                let seed = crate::seeding::derive(1, "bench-gen", i as u64);
+                let h = generate(&format!("house-{i:05}"), seed, &config, lib).expect("generates");
+                let xml = emit(&h, &robot, &EmitOptions::default());
+                MjModel::from_xml_string(&xml).expect("compiles");
+                h.objects.len()
+            })
+            .sum();
+        let hps = opts.houses as f64 / t.elapsed().as_secs_f64();
+        out.insert("houses_per_s".into(), round(hps));
+        out.insert(
+            "houses_mean_objects".into(),
+            round(objects as f64 / opts.houses as f64),
+        );
+        log(&format!(
+            "houses_per_s = {hps:.1} ({threads} threads, 1–10 rooms)"
+        ));
+    }
 
     // rendering on typical 5-room houses, one thread
     let houses = typical_houses(3);
@@ -140,51 +164,55 @@ pub fn run(opts: &BenchOptions, log: &dyn Fn(&str)) -> Map<String, Value> {
         .sum::<f64>()
         / 3.0;
     out.insert("typical_house_geoms".into(), round(ngeom));
-    for (key, (w, h), kind) in [
-        ("render_rgb_224_fps", (224, 224), 0),
-        ("render_rgb_400x300_fps", (400, 300), 0),
-        ("render_depth_224_fps", (224, 224), 1),
-        ("render_seg_224_fps", (224, 224), 2),
-    ] {
-        let per_frame = opts.frames / worlds.len() as u32;
-        let mut total = 0.0;
-        for world in &worlds {
-            let mut d = world.make_data();
-            let mut r = Renderer::new(&world.model, w, h).expect("EGL renderer");
-            let mut seg = Vec::new();
-            total += fps(per_frame, || match kind {
-                0 => {
-                    r.rgb(&mut d, View::Robot).expect("render");
-                }
-                1 => {
-                    r.depth(&mut d, View::Robot).expect("render");
-                }
-                _ => r
-                    .segmentation(&mut d, View::Robot, &mut seg)
-                    .expect("render"),
-            });
+    if opts.wants("render") {
+        for (key, (w, h), kind) in [
+            ("render_rgb_224_fps", (224, 224), 0),
+            ("render_rgb_400x300_fps", (400, 300), 0),
+            ("render_depth_224_fps", (224, 224), 1),
+            ("render_seg_224_fps", (224, 224), 2),
+        ] {
+            let per_frame = opts.frames / worlds.len() as u32;
+            let mut total = 0.0;
+            for world in &worlds {
+                let mut d = world.make_data();
+                let mut r = Renderer::new(&world.model, w, h).expect("EGL renderer");
+                let mut seg = Vec::new();
+                total += fps(per_frame, || match kind {
+                    0 => {
+                        r.rgb(&mut d, View::Robot).expect("render");
+                    }
+                    1 => {
+                        r.depth(&mut d, View::Robot).expect("render");
+                    }
+                    _ => r
+                        .segmentation(&mut d, View::Robot, &mut seg)
+                        .expect("render"),
+                });
+            }
+            let v = total / worlds.len() as f64;
+            out.insert(key.into(), round(v));
+            log(&format!("{key} = {v:.1}"));
         }
-        let v = total / worlds.len() as f64;
-        out.insert(key.into(), round(v));
-        log(&format!("{key} = {v:.1}"));
     }
 
     // physics: the robot driving in circles in a typical house
-    let world = &worlds[0];
-    let mut d = world.make_data();
-    d.ctrl_mut()[world.ids.actuators[0]] = 5.0;
-    d.ctrl_mut()[world.ids.actuators[1]] = 3.0;
-    let t = Instant::now();
-    for _ in 0..opts.physics_steps {
-        d.step();
+    if opts.wants("physics") {
+        let world = &worlds[0];
+        let mut d = world.make_data();
+        d.ctrl_mut()[world.ids.actuators[0]] = 5.0;
+        d.ctrl_mut()[world.ids.actuators[1]] = 3.0;
+        let t = Instant::now();
+        for _ in 0..opts.physics_steps {
+            d.step();
+        }
+        let sps = opts.physics_steps as f64 / t.elapsed().as_secs_f64();
+        out.insert("physics_steps_per_s".into(), round(sps));
+        log(&format!("physics_steps_per_s = {sps:.0}"));
     }
-    let sps = opts.physics_steps as f64 / t.elapsed().as_secs_f64();
-    out.insert("physics_steps_per_s".into(), round(sps));
-    log(&format!("physics_steps_per_s = {sps:.0}"));
 
     // the Python peer on the same MJCF, same camera, same size
     let (mut py_default, mut py_same) = (Value::Null, Value::Null);
-    if opts.python {
+    if opts.python && opts.wants("python") {
         let ours = emit(&houses[0], &robot, &EmitOptions::default());
         let default = emit(
             &houses[0],
@@ -219,11 +247,148 @@ pub fn run(opts: &BenchOptions, log: &dyn Fn(&str)) -> Map<String, Value> {
         out.insert("rust_same_house_224_fps".into(), json!(ours_fps));
         log(&format!("python_default_224_fps = {py_default}, python_same_224_fps = {py_same}, ours on that house = {ours_fps}"));
     }
-    out.insert("python_default_224_fps".into(), py_default);
-    out.insert("python_same_224_fps".into(), py_same);
-
-    env_steps(opts, &houses, &robot, &mut out, log);
+    if opts.wants("python") {
+        out.insert("python_default_224_fps".into(), py_default);
+        out.insert("python_same_224_fps".into(), py_same);
+    }
+    if opts.wants("env") {
+        env_steps(opts, &houses, &robot, &mut out, log);
+    }
+    #[cfg(feature = "tch")]
+    if opts.wants("train") {
+        train_throughput(opts, &houses, &robot, &mut out, log);
+    }
     out
+}
+
+/// Four ObjectNav episodes per house, sampled the official way.
+fn bench_episodes(houses: &[HouseSpec]) -> Vec<crate::task::episode::Episode> {
+    use crate::task::episode::HouseContext;
+    use crate::task::sampling::sample;
+    use crate::task::TaskKind;
+    let mut counts = [0; 16];
+    let mut rng = crate::seeding::rng(0, "bench-episodes", 0);
+    houses
+        .iter()
+        .flat_map(|h| {
+            sample(
+                &HouseContext::new(h.clone()),
+                TaskKind::ObjectNav,
+                4,
+                "bench",
+                &mut counts,
+                &mut rng,
+            )
+        })
+        .collect()
+}
+
+/// PPO training throughput of the `cpu` preset (16 threaded envs, the official PPO settings)
+/// on typical houses, with the shipped pretrained trunk (`train_frames_per_s`) and with the
+/// trunk trained from scratch (`train_frames_per_s_scratch`): env frames per second end to
+/// end after a warm-up update, and the rollout / update split.
+#[cfg(feature = "tch")]
+fn train_throughput(
+    opts: &BenchOptions,
+    houses: &[HouseSpec],
+    robot: &Robot,
+    out: &mut Map<String, Value>,
+    log: &dyn Fn(&str),
+) {
+    use crate::env::bank::HouseBank;
+    use crate::env::nav::EnvConfig;
+    use crate::env::threaded::ThreadedVecEnv;
+    use crate::policy::EncoderKind;
+    use crate::task::TaskKind;
+    use crate::train::{train, Flow, PpoConfig, TrainOptions, UpdateReport};
+
+    let episodes = bench_episodes(houses);
+    let n = 16;
+    let updates = (opts.train_steps / (n as u64 * 32)).max(2);
+    for (suffix, pretrained) in [("", true), ("_scratch", false)] {
+        let trunk = pretrained.then(crate::pretrain::shipped_encoder);
+        let net = match crate::pretrain::cpu_net(
+            TaskKind::ObjectNav,
+            EncoderKind::Codebook,
+            trunk.as_deref(),
+        ) {
+            Ok(net) => net,
+            Err(e) => {
+                log(&format!("train_frames_per_s{suffix}: skipped ({e})"));
+                continue;
+            }
+        };
+        let side = net.image_size as u32;
+        let bank =
+            HouseBank::from_specs(houses.to_vec(), robot.clone()).expect("typical houses compile");
+        let env_cfg = EnvConfig {
+            width: side,
+            height: side,
+            ..EnvConfig::default()
+        };
+        let mut venv = ThreadedVecEnv::new(n, bank, TaskKind::ObjectNav, env_cfg);
+        let cfg = PpoConfig {
+            num_envs: n,
+            total_steps: updates * n as u64 * 32,
+            rollout_lengths: vec![32],
+            stage_boundaries: vec![],
+            checkpoint_interval: u64::MAX,
+            ..PpoConfig::default()
+        };
+        let dir = std::env::temp_dir().join(format!(
+            "promptnav-bench-train-{}{suffix}",
+            std::process::id()
+        ));
+        let _ = std::fs::remove_dir_all(&dir);
+        let mut rows: Vec<(f64, f64, f64)> = Vec::new();
+        let mut last_step = 0.0;
+        let mut hook = |r: &UpdateReport| {
+            let get = |k: &str| r.metrics.get(k).copied().unwrap_or(0.0);
+            let step = r.global_step as f64;
+            rows.push((
+                step - last_step,
+                get("timing/rollout_s"),
+                get("timing/update_s"),
+            ));
+            last_step = step;
+            Flow::Continue
+        };
+        let mut pool = |_env: usize, _index: u64, seed: u64| {
+            episodes
+                [(crate::seeding::derive(seed, "bench-train", 0) % episodes.len() as u64) as usize]
+                .clone()
+        };
+        let opts_train = TrainOptions {
+            out_dir: dir.clone(),
+            resume: false,
+        };
+        let result = train(&cfg, &net, &mut venv, &mut pool, &opts_train, &mut hook);
+        let _ = std::fs::remove_dir_all(&dir);
+        if let Err(e) = result {
+            log(&format!("train_frames_per_s{suffix}: failed ({e})"));
+            continue;
+        }
+        // the first update warms up (allocations, EGL contexts, oneDNN kernels)
+        let (frames, roll, upd) = rows
+            .iter()
+            .skip(1)
+            .fold((0.0, 0.0, 0.0), |a, r| (a.0 + r.0, a.1 + r.1, a.2 + r.2));
+        let fps = frames / (roll + upd).max(1e-9);
+        out.insert(format!("train_frames_per_s{suffix}"), round(fps));
+        out.insert(
+            format!("train_rollout_share{suffix}"),
+            json!(((roll / (roll + upd).max(1e-9)) * 1000.0).round() / 1000.0),
+        );
+        out.insert(
+            format!("train_update_ms_per_frame{suffix}"),
+            json!((upd / frames.max(1.0) * 1e5).round() / 100.0),
+        );
+        log(&format!(
+            "train_frames_per_s{suffix} = {fps:.1} ({n} envs, {side}x{side}, rollout {:.0} % of the time, update {:.2} ms per frame)",
+            100.0 * roll / (roll + upd).max(1e-9),
+            upd / frames.max(1.0) * 1e3
+        ));
+    }
 }
 
 /// Full ObjectNav steps (dynamic action + RGB + visibility + rewards) with random actions on
@@ -240,28 +405,12 @@ fn env_steps(
     use crate::env::nav::{EnvConfig, NavEnv};
     use crate::env::threaded::ThreadedVecEnv;
     use crate::env::{Env, VectorEnv};
-    use crate::task::episode::HouseContext;
-    use crate::task::sampling::sample;
     use crate::task::{Action, TaskKind, Weights};
     use rand::Rng;
 
     let bank =
         HouseBank::from_specs(houses.to_vec(), robot.clone()).expect("typical houses compile");
-    let mut counts = [0; 16];
-    let mut rng = crate::seeding::rng(0, "bench-episodes", 0);
-    let episodes: Vec<_> = houses
-        .iter()
-        .flat_map(|h| {
-            sample(
-                &HouseContext::new(h.clone()),
-                TaskKind::ObjectNav,
-                4,
-                "bench",
-                &mut counts,
-                &mut rng,
-            )
-        })
-        .collect();
+    let episodes = bench_episodes(houses);
     let steps = opts.frames as usize;
     let mut act_rng = crate::seeding::rng(0, "bench-actions", 0);
     // random non-End actions, so episodes run long
@@ -338,4 +487,4 @@ fn env_steps(
 }
 
 /// The training resolution of the `cpu` preset used for `objectnav_steps_per_s_train`.
-pub const TRAIN_SIZE: u32 = 96;
+pub const TRAIN_SIZE: u32 = 64;

@@ -21,6 +21,8 @@ pub mod mjcf;
 #[cfg(feature = "tch")]
 pub mod policy;
 pub mod prefs;
+#[cfg(feature = "tch")]
+pub mod pretrain;
 pub mod render;
 pub mod seeding;
 #[cfg(feature = "mujoco")]

@@ -1,7 +1,8 @@
 //! `promptnav bench`: the speed benchmarks, printed and optionally written as one flat JSON
 //! object.
 
-use crate::bench::{run as run_bench, BenchOptions};
+use super::bad;
+use crate::bench::{run as run_bench, BenchOptions, SECTIONS};
 use std::path::PathBuf;
 
 /// Arguments of `bench`.
@@ -16,6 +17,11 @@ pub struct Args {
     /// Skip the Python mujoco.Renderer peer.
     #[arg(long)]
     no_python: bool,
+    /// Run only these sections (comma separated: houses, render, physics, python, env,
+    /// train, eval); with --json, the keys they measure are updated in the existing file and
+    /// the others kept.
+    #[arg(long, value_delimiter = ',')]
+    only: Vec<String>,
 }
 
 /// Runs `bench`.
@@ -25,9 +31,32 @@ pub fn run(a: Args) -> anyhow::Result<()> {
         opts.houses = 60;
         opts.frames = 120;
         opts.physics_steps = 20_000;
+        opts.train_steps = 16 * 32 * 3;
     }
     opts.python = !a.no_python;
-    let results = run_bench(&opts, &|line| eprintln!("bench: {line}"));
+    if let Some(s) = a.only.iter().find(|s| !SECTIONS.contains(&s.as_str())) {
+        return Err(bad(format!(
+            "--only {s}: not a section (one of {})",
+            SECTIONS.join(", ")
+        )));
+    }
+    if !a.only.is_empty() {
+        opts.only = Some(a.only.clone());
+    }
+    let mut results = run_bench(&opts, &|line| eprintln!("bench: {line}"));
+    if let (Some(path), false) = (&a.json, a.only.is_empty()) {
+        if let Ok(text) = std::fs::read_to_string(path) {
+            let mut old: serde_json::Map<String, serde_json::Value> = serde_json::from_str(&text)
+                .map_err(|e| {
+                bad(format!(
+                    "{}: not a bench results object: {e}",
+                    path.display()
+                ))
+            })?;
+            old.append(&mut results);
+            results = old;
+        }
+    }
     let text = serde_json::to_string_pretty(&results)? + "\n";
     if let Some(path) = &a.json {
         crate::io::write_atomic(path, text.as_bytes())?;

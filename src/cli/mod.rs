@@ -11,6 +11,8 @@ mod eval;
 mod generate;
 mod infer;
 mod inspect;
+#[cfg(feature = "tch")]
+mod pretrain;
 mod render;
 #[cfg(feature = "tch")]
 mod train;
@@ -64,6 +66,9 @@ enum Command {
     /// Train a weight-conditioned policy (or the fixed-weight baseline) with PPO.
     #[cfg(feature = "tch")]
     Train(train::Args),
+    /// Pretrain the visual trunk on a frames dataset's labels; saves it frozen (TorchScript).
+    #[cfg(feature = "tch")]
+    Pretrain(pretrain::Args),
 }
 
 /// Runs the command line and returns the process exit code.
@@ -82,6 +87,8 @@ pub fn main() -> ExitCode {
         Command::Dataset(a) => dataset::run(a),
         #[cfg(feature = "tch")]
         Command::Train(a) => train::run(a),
+        #[cfg(feature = "tch")]
+        Command::Pretrain(a) => pretrain::run(a),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,

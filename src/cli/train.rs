@@ -44,6 +44,10 @@ pub struct Args {
     /// Folder of the episodes' houses (default: the episodes file's folder).
     #[arg(long)]
     houses: Option<PathBuf>,
+    /// Visual trunk: `scratch` (a CNN trained with the policy) or a pretrained encoder folder
+    /// from `promptnav pretrain` (frozen; its input size becomes the network's).
+    #[arg(long, default_value = "scratch")]
+    trunk: String,
     /// Parallel envs (overrides `num_envs`).
     #[arg(long)]
     envs: Option<usize>,
@@ -124,7 +128,11 @@ pub fn run(a: Args) -> anyhow::Result<()> {
     }
     let refs: Vec<&str> = overrides.iter().map(String::as_str).collect();
     let cfg = PpoConfig::load(a.config.as_deref(), &refs).map_err(|e| bad(e.to_string()))?;
-    let net = NetConfig::preset(Preset::Cpu, task, encoder);
+    let mut net = NetConfig::preset(Preset::Cpu, task, encoder);
+    if a.trunk != "scratch" {
+        crate::pretrain::use_trunk(&mut net, std::path::Path::new(&a.trunk))
+            .map_err(|e| bad(format!("--trunk: {e}")))?;
+    }
     let (episodes, houses) =
         episodes_and_houses(&a.episodes, &a.houses, task, &a.out.join("splits"))?;
     if episodes.is_empty() {

@@ -18,7 +18,7 @@ pub mod checkpoint;
 mod config;
 mod encoders;
 mod net;
-mod trunk;
+pub(crate) mod trunk;
 
 pub(crate) use config::json_differences;
 pub use config::{
@@ -26,7 +26,6 @@ pub use config::{
     TrunkConfig, CLIP_NORMALISATION, NUM_ACTIONS, NUM_TARGETS,
 };
 pub use encoders::weight_input;
-#[cfg(test)]
 pub(crate) use net::seeded;
 pub use net::{ActorCritic, Observed, PolicyInput, PolicyOutput, NO_PREV_ACTION};
 

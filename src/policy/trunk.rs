@@ -55,8 +55,50 @@ pub(crate) fn prepare_images(
     Ok(Tensor::cat(&out, 0))
 }
 
+/// Where a trunk file recorded as `path` is: as given when it exists (or is absolute), else
+/// relative to this repository's root, so a checkpoint naming the shipped
+/// `models/encoder-cpu/trunk.pt` loads from any working directory.
+fn resolve(path: &std::path::Path) -> std::path::PathBuf {
+    let in_repo = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join(path);
+    if path.is_absolute() || path.exists() || !in_repo.exists() {
+        path.to_path_buf()
+    } else {
+        in_repo
+    }
+}
+
+/// The convolutions of a from-scratch CNN trunk (`conv0`, `conv1`, … under `p`; padding
+/// `kernel / 2`), shared with the encoder pretraining.
+pub(crate) fn build_convs(p: &nn::Path, layers: &[super::ConvLayer]) -> Vec<nn::Conv2D> {
+    let mut c_in = 3;
+    layers
+        .iter()
+        .enumerate()
+        .map(|(i, l)| {
+            let conv = nn::conv2d(
+                p / format!("conv{i}"),
+                c_in,
+                l.out_channels,
+                l.kernel,
+                nn::ConvConfig {
+                    stride: l.stride,
+                    padding: l.kernel / 2,
+                    ..Default::default()
+                },
+            );
+            c_in = l.out_channels;
+            conv
+        })
+        .collect()
+}
+
+/// Normalised input → feature map: each convolution followed by a ReLU.
+pub(crate) fn conv_stack(convs: &[nn::Conv2D], x: Tensor) -> Tensor {
+    convs.iter().fold(x, |x, c| c.forward(&x).relu())
+}
+
 /// `[B, 3, S, S] u8` → normalised float.
-fn normalise(images: &Tensor, n: &Normalisation) -> Tensor {
+pub(crate) fn normalise(images: &Tensor, n: &Normalisation) -> Tensor {
     let dev = images.device();
     let to = |v: [f64; 3]| {
         Tensor::of_slice(&v.map(|x| x as f32))
@@ -113,32 +155,10 @@ impl Trunk {
             TrunkConfig::Cnn {
                 layers,
                 normalisation,
-            } => {
-                let mut c_in = 3;
-                let convs = layers
-                    .iter()
-                    .enumerate()
-                    .map(|(i, l)| {
-                        let conv = nn::conv2d(
-                            p / format!("conv{i}"),
-                            c_in,
-                            l.out_channels,
-                            l.kernel,
-                            nn::ConvConfig {
-                                stride: l.stride,
-                                padding: l.kernel / 2,
-                                ..Default::default()
-                            },
-                        );
-                        c_in = l.out_channels;
-                        conv
-                    })
-                    .collect();
-                Ok(Trunk::Cnn {
-                    convs,
-                    norm: *normalisation,
-                })
-            }
+            } => Ok(Trunk::Cnn {
+                convs: build_convs(p, layers),
+                norm: *normalisation,
+            }),
             TrunkConfig::Pretrained {
                 path,
                 channels,
@@ -146,7 +166,7 @@ impl Trunk {
                 normalisation,
                 file_fnv1a,
             } => {
-                let bytes = std::fs::read(&*path).map_err(|error| crate::io::IoError {
+                let bytes = std::fs::read(resolve(path)).map_err(|error| crate::io::IoError {
                     path: path.clone(),
                     error,
                 })?;
@@ -216,9 +236,7 @@ impl Trunk {
     /// pretrained features pass through).
     pub(crate) fn forward(&self, stored: &Tensor) -> Tensor {
         match self {
-            Trunk::Cnn { convs, norm } => convs
-                .iter()
-                .fold(normalise(stored, norm), |x, c| c.forward(&x).relu()),
+            Trunk::Cnn { convs, norm } => conv_stack(convs, normalise(stored, norm)),
             Trunk::Pretrained { shape, .. } => {
                 debug_assert_eq!(stored.size()[1..], shape[..]);
                 stored.shallow_clone()

@@ -11,6 +11,7 @@
 //! | `charts/rollout_steps` | the rollout length of this update (staged 32/64/128) |
 //! | `charts/learning_rate` | Adam's learning rate |
 //! | `charts/SPS` | env steps per second since this process started training |
+//! | `timing/rollout_s`, `timing/update_s` | wall seconds of this update's rollout (envs and policy steps) and of its GAE + PPO epochs |
 //! | `losses/value_loss` | clipped value loss, ½·max((V−R)², (V_clip−R)²), last minibatch |
 //! | `losses/policy_loss` | clipped surrogate loss, last minibatch |
 //! | `losses/entropy` | mean policy entropy, last minibatch |
@@ -59,6 +60,8 @@ pub fn columns(task: TaskKind) -> Vec<String> {
             "charts/rollout_steps",
             "charts/learning_rate",
             "charts/SPS",
+            "timing/rollout_s",
+            "timing/update_s",
             "losses/value_loss",
             "losses/policy_loss",
             "losses/entropy",

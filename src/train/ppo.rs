@@ -592,6 +592,7 @@ where
         let mut finished: Vec<Finished> = Vec::new();
 
         // ---- rollout --------------------------------------------------------------------
+        let rollout_start = Instant::now();
         for step in 0..sizes.num_steps as i64 {
             let x = &input;
             storage.visual.get(step).copy_(&x.visual);
@@ -674,6 +675,8 @@ where
             input = StepInput::current(&net, &run.slots)?;
         }
 
+        let rollout_s = rollout_start.elapsed().as_secs_f64();
+        let update_start = Instant::now();
         // ---- GAE ------------------------------------------------------------------------
         let next_value = input.run(&net, &run.hidden).values.get(0);
         let (advantages, returns) = gae(
@@ -769,6 +772,7 @@ where
             }
         }
         run.update += 1;
+        let update_s = update_start.elapsed().as_secs_f64();
 
         // ---- logging --------------------------------------------------------------------
         let mut row = Row::new();
@@ -807,6 +811,8 @@ where
             "charts/SPS",
             ((run.global_step - start_step) as f64 / elapsed).floor(),
         );
+        put("timing/rollout_s", rollout_s);
+        put("timing/update_s", update_s);
         put("losses/value_loss", last.value);
         put("losses/policy_loss", last.policy);
         put("losses/entropy", last.entropy);

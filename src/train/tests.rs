@@ -148,6 +148,7 @@ fn metrics_without_sps(dir: &Path) -> Vec<String> {
         .map(|l| {
             let mut row: metrics::Row = serde_json::from_str(l).unwrap();
             row.remove("charts/SPS");
+            row.retain(|k, _| !k.starts_with("timing/"));
             serde_json::to_string(&row).unwrap()
         })
         .collect()
@@ -455,4 +456,53 @@ fn a_failed_save_leaves_the_previous_checkpoint_intact() {
     assert_eq!(s.updates, 4);
     assert!(!ckpts.root().join(".update-0000000004.tmp").exists());
     assert!(dir.path().join("curves.png").exists());
+}
+
+#[test]
+fn a_frozen_pretrained_trunk_is_not_changed_by_ppo_updates() {
+    tch::set_num_threads(1);
+    let dir = tempfile::tempdir().unwrap();
+    let enc_cfg = crate::pretrain::PretrainConfig {
+        layers: crate::pretrain::parse_layers("8k3s2").unwrap(),
+        ..crate::pretrain::PretrainConfig::default()
+    };
+    let encoder = crate::pretrain::EncoderNet::new(&enc_cfg, 2, 3);
+    let path = dir.path().join("trunk.pt");
+    encoder.trace_trunk(8).unwrap().save(&path).unwrap();
+    let bytes = std::fs::read(&path).unwrap();
+    let mut net_cfg = tiny_net(EncoderKind::Codebook);
+    net_cfg.trunk = TrunkConfig::Pretrained {
+        path: path.clone(),
+        channels: 8,
+        grid: 4,
+        normalisation: CLIP_NORMALISATION,
+        file_fnv1a: None,
+    };
+    let frame: Obs = WeightBandit::new(8, 1)
+        .reset(&BanditEpisode { goal: 3 }, 0)
+        .unwrap()
+        .0;
+    let image = crate::policy::trunk::prepare_images(&[&frame], &[false], 8, Device::Cpu).unwrap();
+    let expected = tch::no_grad(|| encoder.features(&image));
+    let out = dir.path().join("run");
+    let summary = train_bandits(
+        &quick(512, 1e-2),
+        &net_cfg,
+        &out,
+        bandits(16, 2),
+        false,
+        None,
+    )
+    .unwrap();
+    assert_eq!(summary.updates, 4);
+    let trained = ActorCritic::load(&summary.checkpoint, Device::Cpu).unwrap();
+    let names: Vec<String> = trained.var_store().variables().into_keys().collect();
+    assert!(
+        names.iter().all(|n| !n.starts_with("trunk")),
+        "no trunk parameter reaches the optimiser: {names:?}"
+    );
+    let after = trained.observe(&[&frame], &[false]).unwrap().visual;
+    let diff = (&after - &expected).abs().max().double_value(&[]);
+    assert!(diff < 1e-6, "the trunk's features moved by {diff}");
+    assert_eq!(std::fs::read(&path).unwrap(), bytes, "trunk file untouched");
 }

@@ -1,0 +1,122 @@
+//! `promptnav pretrain`: train the visual trunk on a frames dataset's labels and save it frozen
+//! (format: `pretrain` module doc).
+
+use super::{bad, progress};
+use crate::dataset::Dataset;
+use crate::pretrain::{parse_layers, pretrain, save, PretrainConfig, PretrainError};
+use std::path::PathBuf;
+
+/// Arguments of `pretrain`.
+#[derive(clap::Args, Debug)]
+pub struct Args {
+    /// Training frames (a `promptnav dataset frames` folder).
+    #[arg(long)]
+    frames: PathBuf,
+    /// Held-out frames (validation houses) for the report; same size, grid and label set.
+    #[arg(long)]
+    val: Option<PathBuf>,
+    /// Output folder (trunk.pt, encoder.json, report.md); must not hold an encoder yet.
+    #[arg(long)]
+    out: PathBuf,
+    /// Passes over the training frames.
+    #[arg(long)]
+    epochs: Option<usize>,
+    /// Frames per gradient step.
+    #[arg(long)]
+    batch: Option<usize>,
+    /// Adam learning rate.
+    #[arg(long)]
+    lr: Option<f64>,
+    /// Seed (initial parameters, batch order, mirroring).
+    #[arg(long)]
+    seed: Option<u64>,
+    /// Trunk convolutions, e.g. 32k5s2,64k3s2,128k3s2,128k3s2 (channels, kernel, stride).
+    #[arg(long)]
+    layers: Option<String>,
+    /// libtorch threads (0: all cores).
+    #[arg(long)]
+    threads: Option<usize>,
+    /// No progress bar.
+    #[arg(long)]
+    quiet: bool,
+}
+
+fn input(e: PretrainError) -> anyhow::Error {
+    match e {
+        PretrainError::Io(_) | PretrainError::Torch(_) => anyhow::Error::new(e),
+        other => bad(other.to_string()),
+    }
+}
+
+/// Runs `pretrain`.
+pub fn run(a: Args) -> anyhow::Result<()> {
+    let d = PretrainConfig::default();
+    let cfg = PretrainConfig {
+        seed: a.seed.unwrap_or(d.seed),
+        epochs: a.epochs.unwrap_or(d.epochs),
+        batch_size: a.batch.unwrap_or(d.batch_size),
+        learning_rate: a.lr.unwrap_or(d.learning_rate),
+        layers: match &a.layers {
+            Some(t) => parse_layers(t).map_err(input)?,
+            None => d.layers.clone(),
+        },
+        threads: a.threads.unwrap_or(d.threads),
+        ..d
+    };
+    cfg.validate().map_err(input)?;
+    if a.out.join(crate::pretrain::ENCODER_FILE).exists() {
+        return Err(bad(format!(
+            "{}: already holds an encoder; choose another --out (nothing was overwritten)",
+            a.out.display()
+        )));
+    }
+    let train = Dataset::open(&a.frames).map_err(|e| bad(e.to_string()))?;
+    let val = a
+        .val
+        .as_deref()
+        .map(Dataset::open)
+        .transpose()
+        .map_err(|e| bad(e.to_string()))?;
+    let pb = progress(1, a.quiet, "batches");
+    let mut hook = |done: usize, all: usize, loss: f64| {
+        pb.set_length(all as u64);
+        pb.set_position(done as u64);
+        pb.set_message(format!("loss {loss:.3}"));
+    };
+    let mut result = pretrain(&cfg, &train, val.as_ref(), &mut hook).map_err(input)?;
+    pb.finish_and_clear();
+    save(&mut result, &a.out).map_err(input)?;
+    let m = &result.meta;
+    println!(
+        "trunk {0}x{0} → {1}×{2}×{2}, {3} frames, {4} epochs in {5:.0} s → {6}",
+        m.image_size,
+        m.channels,
+        m.grid,
+        m.train_frames.frames,
+        m.config.epochs,
+        m.wall_s,
+        a.out.display()
+    );
+    for r in &m.history {
+        let v = r.val_loss.map_or("-".into(), |v| format!("{v:.4}"));
+        println!(
+            "epoch {:>3}: train loss {:.4}, held-out loss {v}, {:.0} frames/s",
+            r.epoch, r.train_loss, r.frames_per_s
+        );
+    }
+    if let Some(r) = &m.report {
+        println!(
+            "held out ({} frames): mAP ≤ 1 m {:.3} (targets {:.3}), mAP in view {:.3} (targets {:.3}), \
+             cell accuracy {:.3} (majority {:.3}), depth MAE {:.3} m",
+            r.frames,
+            r.near_map,
+            r.targets_near_map,
+            r.in_view_map,
+            r.targets_in_view_map,
+            r.cell_accuracy,
+            r.cell_majority_baseline,
+            r.depth_mae_m
+        );
+    }
+    Ok(())
+}

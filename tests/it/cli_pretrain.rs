@@ -1,0 +1,183 @@
+//! `promptnav pretrain` end to end: frames from two generated houses train a small trunk whose
+//! held-out report is written, `train --trunk` uses it frozen, and a folder that already holds
+//! an encoder, held-out frames of another size and a grid the trunk does not produce are
+//! refused with exit code 2, leaving what is on disk untouched.
+
+use super::cli_eval::setup;
+use super::run;
+use promptnav::pretrain::EncoderMeta;
+use std::path::Path;
+
+const LAYERS: &str = "8k3s2,16k3s2";
+
+/// Two generated houses in `dir/houses`, labelled 16 × 16 frames with a 4 × 4 grid in
+/// `dir/frames` (32) and `dir/val` (16, another seed).
+fn frames(dir: &Path) {
+    let (code, _, err) = run(
+        &[
+            "generate",
+            "--count",
+            "2",
+            "--rooms",
+            "1..2",
+            "--out",
+            "houses",
+            "--no-maps",
+            "--quiet",
+        ],
+        dir,
+    );
+    assert_eq!(code, 0, "{err}");
+    for (out, count, seed, size, grid) in [
+        ("frames", "32", "1", "16x16", "4"),
+        ("val", "16", "2", "16x16", "4"),
+        ("val-20", "16", "2", "20x20", "4"),
+        ("grid-3", "16", "2", "16x16", "3"),
+    ] {
+        let (code, _, err) = run(
+            &[
+                "dataset",
+                "frames",
+                "--houses",
+                "houses",
+                "--count",
+                count,
+                "--seed",
+                seed,
+                "--size",
+                size,
+                "--grid",
+                grid,
+                "--shard-size",
+                "16",
+                "--out",
+                out,
+                "--quiet",
+            ],
+            dir,
+        );
+        assert_eq!(code, 0, "{out}: {err}");
+    }
+}
+
+fn pretrain(dir: &Path, frames: &str, val: &str, out: &str) -> (i32, String, String) {
+    run(
+        &[
+            "pretrain",
+            "--frames",
+            frames,
+            "--val",
+            val,
+            "--out",
+            out,
+            "--epochs",
+            "3",
+            "--batch",
+            "8",
+            "--layers",
+            LAYERS,
+            "--threads",
+            "1",
+            "--quiet",
+        ],
+        dir,
+    )
+}
+
+#[test]
+fn pretrain_writes_a_frozen_trunk_that_train_uses_and_refuses_bad_input() {
+    let dir = tempfile::tempdir().unwrap();
+    let d = dir.path();
+    frames(d);
+    let (code, out, err) = pretrain(d, "frames", "val", "enc");
+    assert_eq!(code, 0, "{err}");
+    assert!(
+        out.contains("trunk 16x16 → 16×4×4, 32 frames, 3 epochs"),
+        "{out}"
+    );
+    let meta = EncoderMeta::read(&d.join("enc")).unwrap();
+    assert_eq!((meta.image_size, meta.channels, meta.grid), (16, 16, 4));
+    assert_eq!(meta.history.len(), 3);
+    assert!(
+        meta.history[2].train_loss < meta.history[0].train_loss,
+        "{:?}",
+        meta.history
+    );
+    let report = meta.report.as_ref().unwrap();
+    assert_eq!(report.frames, 16);
+    assert_eq!(report.categories.len(), meta.labels.categories.len());
+    let md = std::fs::read_to_string(d.join("enc/report.md")).unwrap();
+    assert!(md.contains("| category | target | AP ≤ 1 m"), "{md}");
+    let trunk = std::fs::read(d.join("enc/trunk.pt")).unwrap();
+    let json = std::fs::read(d.join("enc/encoder.json")).unwrap();
+
+    // the policy trains on top of it, frozen: the checkpoint records it and has no trunk weights
+    setup(d);
+    let (code, _, err) = run(
+        &[
+            "train",
+            "--task",
+            "objectnav",
+            "--episodes",
+            "episodes.jsonl",
+            "--steps",
+            "64",
+            "--envs",
+            "2",
+            "--trunk",
+            "enc",
+            "--out",
+            "run",
+            "--quiet",
+        ],
+        d,
+    );
+    assert_eq!(code, 0, "{err}");
+    let net = std::fs::read_to_string(d.join("run/network.json")).unwrap();
+    assert!(
+        net.contains("\"pretrained\"") && net.contains("\"image_size\": 16"),
+        "{net}"
+    );
+    assert_eq!(std::fs::read(d.join("enc/trunk.pt")).unwrap(), trunk);
+
+    // an existing encoder is not overwritten
+    let (code, _, err) = pretrain(d, "frames", "val", "enc");
+    assert_eq!(code, 2);
+    assert!(err.contains("already holds an encoder"), "{err}");
+    assert_eq!(std::fs::read(d.join("enc/trunk.pt")).unwrap(), trunk);
+    assert_eq!(std::fs::read(d.join("enc/encoder.json")).unwrap(), json);
+    // held-out frames of another size, and a label grid the trunk does not produce
+    let (code, _, err) = pretrain(d, "frames", "val-20", "enc2");
+    assert_eq!(code, 2);
+    assert!(err.contains("resolution differs") && err.contains("20x20"), "{err}");
+    let (code, _, err) = pretrain(d, "grid-3", "val", "enc3");
+    assert_eq!(code, 2);
+    assert!(
+        err.contains("the label grid is 3x3") && err.contains("--grid 4"),
+        "{err}"
+    );
+    assert!(!d.join("enc2").exists() && !d.join("enc3").exists());
+    // a trunk folder that is not an encoder
+    let (code, _, err) = run(
+        &[
+            "train",
+            "--task",
+            "objectnav",
+            "--episodes",
+            "episodes.jsonl",
+            "--steps",
+            "64",
+            "--trunk",
+            "frames",
+            "--out",
+            "run2",
+            "--quiet",
+        ],
+        d,
+    );
+    assert_eq!(code, 2);
+    assert!(
+        err.contains("--trunk") && err.contains("not a promptnav encoder"),
+        "{err}"
+    );
+}
