@@ -404,8 +404,8 @@ fn env_steps(
     use crate::env::bank::HouseBank;
     use crate::env::nav::{EnvConfig, NavEnv};
     use crate::env::threaded::ThreadedVecEnv;
-    use crate::env::{Env, VectorEnv};
-    use crate::task::{Action, TaskKind, Weights};
+    use crate::env::Env;
+    use crate::task::{Action, TaskKind};
     use rand::Rng;
 
     let bank =
@@ -452,15 +452,46 @@ fn env_steps(
             tm.physics_s / tm.steps as f64 * 1e3, tm.render_s / tm.steps as f64 * 1e3,
             tm.visibility_s / tm.steps as f64 * 1e3, tm.rewards_s / tm.steps as f64 * 1e3));
     }
-    let n = std::thread::available_parallelism().map_or(2, |n| n.get());
-    let cfg = EnvConfig::default();
-    let mut v = ThreadedVecEnv::new(n, bank, TaskKind::ObjectNav, cfg);
+    let cores = std::thread::available_parallelism().map_or(2, |n| n.get());
+    let one = out
+        .get("objectnav_steps_per_s_224")
+        .and_then(Value::as_f64)
+        .unwrap_or(f64::NAN);
+    for (n, key) in [
+        (cores, "objectnav_vec_steps_per_s_224"),
+        (4 * cores, "objectnav_vec4x_steps_per_s_224"),
+    ] {
+        let mut v = ThreadedVecEnv::new(n, bank.clone(), TaskKind::ObjectNav, EnvConfig::default());
+        let sps = vec_steps(&mut v, &episodes, steps, &mut action);
+        out.insert(key.into(), round(sps));
+        out.insert(format!("{key}_envs"), json!(n));
+        out.insert(
+            format!("{key}_speedup"),
+            json!((sps / one * 100.0).round() / 100.0),
+        );
+        log(&format!(
+            "{key} = {sps:.1} ({n} envs on {cores} cores, {:.2}x one env)",
+            sps / one
+        ));
+    }
+}
+
+/// Env steps per second of a vector env stepped in lock-step with random actions for about
+/// `steps` steps in all.
+fn vec_steps(
+    v: &mut dyn crate::env::VectorEnv<Episode = crate::task::episode::Episode>,
+    episodes: &[crate::task::episode::Episode],
+    steps: usize,
+    action: &mut impl FnMut() -> crate::task::Action,
+) -> f64 {
+    use crate::task::{Action, TaskKind, Weights};
+    let n = v.num_envs();
     let mut which: Vec<usize> = (0..n).map(|i| i % episodes.len()).collect();
     for (i, &e) in which.iter().enumerate() {
         v.reset(i, &episodes[e], Weights::uniform(TaskKind::ObjectNav), 0)
             .expect("reset");
     }
-    let rounds = steps / n;
+    let rounds = (steps / n).max(1);
     let t = Instant::now();
     for _ in 0..rounds {
         let acts: Vec<Action> = (0..n).map(|_| action()).collect();
@@ -478,12 +509,7 @@ fn env_steps(
             }
         }
     }
-    let sps = (rounds * n) as f64 / t.elapsed().as_secs_f64();
-    out.insert("objectnav_vec_steps_per_s_224".into(), round(sps));
-    out.insert("objectnav_vec_envs".into(), json!(n));
-    log(&format!(
-        "objectnav_vec_steps_per_s_224 = {sps:.1} ({n} envs)"
-    ));
+    (rounds * n) as f64 / t.elapsed().as_secs_f64()
 }
 
 /// The training resolution of the `cpu` preset used for `objectnav_steps_per_s_train`.

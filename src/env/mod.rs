@@ -70,7 +70,8 @@ pub struct Obs {
 #[derive(Debug, Clone, PartialEq, Default, Serialize, Deserialize)]
 pub struct Info {
     /// Named numbers: each sub-reward (`time_efficiency`, …), the safety parts
-    /// (`safety_reachability`, `safety_collision`), `reward` (the scalar), and diagnostics.
+    /// (`safety_reachability`, `safety_collision`), `reward` (the scalar), diagnostics, and
+    /// on an episode's last step its `spl` and `spl_geodesic`.
     pub terms: BTreeMap<String, f64>,
     /// The normalised weights used for the scalar reward.
     pub weights: Vec<f64>,

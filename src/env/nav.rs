@@ -374,6 +374,11 @@ impl Env for NavEnv {
         info.terms.insert("reward".into(), reward);
         info.terms
             .insert("visible_objects".into(), visible.len() as f64);
+        if out.terminated || truncated {
+            let m = state.metrics(&house.ctx);
+            info.terms.insert("spl".into(), m.spl);
+            info.terms.insert("spl_geodesic".into(), m.spl_geodesic);
+        }
         let t3 = std::time::Instant::now();
         let obs = self.observe()?;
         let t4 = std::time::Instant::now();

@@ -6,6 +6,7 @@
 //! | `charts/episodic_return` | mean scalar return of the episodes that ended in this update |
 //! | `charts/episodic_length` | their mean length (steps) |
 //! | `charts/success` | their success rate (`Info::success` at the last step) |
+//! | `charts/spl` | their mean SPL (Euclidean ℓ*), when the env reports it |
 //! | `charts/sub_reward/<objective>` | their mean unweighted per-objective sum |
 //! | `charts/episodes` | how many episodes ended in this update |
 //! | `charts/rollout_steps` | the rollout length of this update (staged 32/64/128) |
@@ -46,6 +47,7 @@ pub fn columns(task: TaskKind) -> Vec<String> {
         "charts/episodic_return",
         "charts/episodic_length",
         "charts/success",
+        "charts/spl",
     ]
     .map(String::from)
     .to_vec();

@@ -479,6 +479,8 @@ struct Finished {
     ret: f64,
     len: u64,
     success: bool,
+    /// SPL when the env reports one (`Info::terms["spl"]` on the last step).
+    spl: Option<f64>,
     sub: Vec<f64>,
 }
 
@@ -664,6 +666,7 @@ where
                         ret: slot.stats.ret,
                         len: slot.stats.len,
                         success: s.info.success,
+                        spl: s.info.terms.get("spl").copied(),
                         sub: slot.stats.sub.0.clone(),
                     });
                     let next = slot.index + 1;
@@ -796,6 +799,10 @@ where
                 "charts/success",
                 finished.iter().filter(|f| f.success).count() as f64 / m,
             );
+            let spl: Vec<f64> = finished.iter().filter_map(|f| f.spl).collect();
+            if !spl.is_empty() {
+                put("charts/spl", spl.iter().sum::<f64>() / spl.len() as f64);
+            }
             for (k, o) in objectives.iter().enumerate() {
                 let total: f64 = finished
                     .iter()

@@ -149,7 +149,10 @@ fn pretrain_writes_a_frozen_trunk_that_train_uses_and_refuses_bad_input() {
     // held-out frames of another size, and a label grid the trunk does not produce
     let (code, _, err) = pretrain(d, "frames", "val-20", "enc2");
     assert_eq!(code, 2);
-    assert!(err.contains("resolution differs") && err.contains("20x20"), "{err}");
+    assert!(
+        err.contains("resolution differs") && err.contains("20x20"),
+        "{err}"
+    );
     let (code, _, err) = pretrain(d, "grid-3", "val", "enc3");
     assert_eq!(code, 2);
     assert!(
