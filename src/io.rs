@@ -1,7 +1,10 @@
 //! File output that never leaves a half-written file: write to a temporary name in the same
-//! directory, flush, then rename over the destination.
+//! directory, flush, then rename over the destination. And append-only JSONL streams: one
+//! `write_all` + `fsync` per line ([`JsonlAppender`]), so a crash leaves at most one torn last
+//! line, which readers ([`read_jsonl`]) skip and the appender cuts off before writing again.
 
-use std::io::Write;
+use std::fs::{File, OpenOptions};
+use std::io::{Read, Write};
 use std::path::{Path, PathBuf};
 
 /// An I/O failure, naming the path.
@@ -70,6 +73,116 @@ pub fn write_png(path: &Path, rgb: &[u8], width: u32, height: u32) -> Result<(),
     write_atomic(path, &out)
 }
 
+/// A last line without its newline (an interrupted append): its 1-based line number and length.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct TornLine {
+    /// 1-based line number.
+    pub line: usize,
+    /// Length in bytes.
+    pub bytes: usize,
+}
+
+fn io_err(path: &Path) -> impl Fn(std::io::Error) -> IoError + '_ {
+    move |error| IoError {
+        path: path.to_path_buf(),
+        error,
+    }
+}
+
+/// The complete lines of a JSONL file as `(1-based line number, text)`, blank lines skipped, and
+/// the torn last line, if any (a non-blank tail without a newline).
+///
+/// # Errors
+/// The file cannot be read, or a complete line is not UTF-8 (the error names the line).
+pub fn read_jsonl(path: &Path) -> Result<(Vec<(usize, String)>, Option<TornLine>), IoError> {
+    let mut bytes = Vec::new();
+    File::open(path)
+        .and_then(|mut f| f.read_to_end(&mut bytes))
+        .map_err(io_err(path))?;
+    let (complete, torn) = match bytes.iter().rposition(|&b| b == b'\n') {
+        Some(i) => bytes.split_at(i + 1),
+        None => bytes.split_at(0),
+    };
+    let complete_lines = complete.split(|&b| b == b'\n').count().saturating_sub(1);
+    let torn = (!torn.iter().all(u8::is_ascii_whitespace)).then_some(TornLine {
+        line: complete_lines + 1,
+        bytes: torn.len(),
+    });
+    let mut lines = Vec::new();
+    for (i, raw) in complete.split(|&b| b == b'\n').enumerate() {
+        let text = std::str::from_utf8(raw).map_err(|e| IoError {
+            path: path.to_path_buf(),
+            error: std::io::Error::other(format!("line {}: not UTF-8: {e}", i + 1)),
+        })?;
+        if !text.trim().is_empty() {
+            lines.push((i + 1, text.to_string()));
+        }
+    }
+    Ok((lines, torn))
+}
+
+/// Appends lines to a JSONL file, each with one `write_all`, then flush and `fsync`.
+#[derive(Debug)]
+pub struct JsonlAppender {
+    file: File,
+    path: PathBuf,
+}
+
+impl JsonlAppender {
+    /// Opens (or creates) `path` for appending. A torn last line left by a crash is cut off
+    /// first, so the next line starts on a line of its own; it is returned for a warning.
+    ///
+    /// # Errors
+    /// The file cannot be opened, read or truncated.
+    pub fn open(path: &Path) -> Result<(JsonlAppender, Option<TornLine>), IoError> {
+        let mut file = OpenOptions::new()
+            .read(true)
+            .append(true)
+            .create(true)
+            .open(path)
+            .map_err(io_err(path))?;
+        let mut bytes = Vec::new();
+        file.read_to_end(&mut bytes).map_err(io_err(path))?;
+        let keep = bytes.iter().rposition(|&b| b == b'\n').map_or(0, |i| i + 1);
+        let torn = (keep < bytes.len()).then(|| TornLine {
+            line: bytes[..keep].iter().filter(|&&b| b == b'\n').count() + 1,
+            bytes: bytes.len() - keep,
+        });
+        if torn.is_some() {
+            file.set_len(keep as u64)
+                .and_then(|()| file.sync_all())
+                .map_err(io_err(path))?;
+        }
+        Ok((
+            JsonlAppender {
+                file,
+                path: path.to_path_buf(),
+            },
+            torn,
+        ))
+    }
+
+    /// The file appended to.
+    pub fn path(&self) -> &Path {
+        &self.path
+    }
+
+    /// Appends `value` as one JSON line (newline added), then flushes and `fsync`s.
+    ///
+    /// # Errors
+    /// The value cannot be serialised, or the write fails.
+    pub fn append<T: serde::Serialize>(&mut self, value: &T) -> Result<(), IoError> {
+        let mut line = serde_json::to_string(value)
+            .map_err(|e| io_err(&self.path)(std::io::Error::other(e)))?;
+        line.push('\n');
+        self.file
+            .write_all(line.as_bytes())
+            .and_then(|()| self.file.flush())
+            .and_then(|()| self.file.sync_data())
+            .map_err(io_err(&self.path))
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -90,5 +203,33 @@ mod tests {
         assert_eq!(std::fs::read(&p).unwrap(), b"new");
         let leftovers = std::fs::read_dir(dir.path()).unwrap().count();
         assert_eq!(leftovers, 1);
+    }
+
+    #[test]
+    fn jsonl_appends_whole_lines_and_cuts_a_torn_tail() {
+        let dir = tempfile::tempdir().unwrap();
+        let p = dir.path().join("s.jsonl");
+        {
+            let (mut w, torn) = JsonlAppender::open(&p).unwrap();
+            assert!(torn.is_none());
+            w.append(&serde_json::json!({"a": 1})).unwrap();
+            w.append(&serde_json::json!({"a": 2})).unwrap();
+        }
+        // a crash in the middle of a third line
+        let mut f = OpenOptions::new().append(true).open(&p).unwrap();
+        f.write_all(b"{\"a\": 3").unwrap();
+        let (lines, torn) = read_jsonl(&p).unwrap();
+        assert_eq!(
+            lines,
+            vec![(1, "{\"a\":1}".into()), (2, "{\"a\":2}".into())]
+        );
+        assert_eq!(torn, Some(TornLine { line: 3, bytes: 7 }));
+        let (mut w, torn) = JsonlAppender::open(&p).unwrap();
+        assert_eq!(torn, Some(TornLine { line: 3, bytes: 7 }));
+        w.append(&serde_json::json!({"a": 4})).unwrap();
+        let (lines, torn) = read_jsonl(&p).unwrap();
+        assert_eq!(lines.len(), 3);
+        assert_eq!(lines[2], (3, "{\"a\":4}".into()));
+        assert!(torn.is_none());
     }
 }

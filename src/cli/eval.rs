@@ -168,11 +168,11 @@ enum Source {
 /// The method name of `baseline:DIR` policies in the tables.
 pub const BASELINE_METHOD: &str = "Prioritized EmbCLIP";
 /// The policy-name prefix of a per-configuration baseline.
-const BASELINE_PREFIX: &str = "baseline:";
+pub(super) const BASELINE_PREFIX: &str = "baseline:";
 
 /// The agents `eval` and `rollout` can build: reference agents, checkpoints, baselines.
 #[derive(Debug, Clone)]
-struct Agents {
+pub(super) struct Agents {
     #[cfg_attr(not(feature = "tch"), allow(dead_code))]
     task: TaskKind,
     policies: Vec<(String, Source)>,
@@ -223,7 +223,7 @@ fn methods<'a>(policies: impl IntoIterator<Item = &'a str>) -> MethodMap {
 
 /// The policies `eval` and `rollout` can build for `task` under `configs`; every checkpoint
 /// is loaded once here so a bad one is refused before any episode runs.
-fn factory(
+pub(super) fn factory(
     policies: &[String],
     task: TaskKind,
     configs: &[WeightConfig],
@@ -283,7 +283,7 @@ fn checkpoint_source(p: &str, task: TaskKind, configs: &[WeightConfig]) -> anyho
     Ok(Source::Checkpoint(dir))
 }
 
-fn env_config(size: &str) -> anyhow::Result<EnvConfig> {
+pub(super) fn env_config(size: &str) -> anyhow::Result<EnvConfig> {
     let (width, height) = parse_size(size).map_err(bad)?;
     Ok(EnvConfig {
         width,
@@ -444,8 +444,7 @@ pub fn pictures(
     out: &Path,
     n: usize,
 ) -> anyhow::Result<()> {
-    use crate::render::camera::Renderer;
-    use crate::render::film::{filmstrip, frames, gif, trajectories_map};
+    use crate::render::film::{filmstrip, gif, trajectories_map, trajectory_frames};
     if n == 0 {
         return Ok(());
     }
@@ -494,9 +493,7 @@ pub fn pictures(
                 map.height(),
             )?;
             let goals = house.ctx.object_indices(&ep.goal_ids);
-            let mut r = Renderer::new(&house.world.model, 160, 160)?;
-            let stride = (first.trajectory.len() / 24).max(1);
-            let fr = frames(&house.world, &mut r, &first.trajectory, &goals, stride)?;
+            let fr = trajectory_frames(&house.world, &first.trajectory, &goals, 160, 24)?;
             let strip = filmstrip(&fr, 6);
             crate::io::write_png(
                 &out.join(format!("{stem}-film.png")),
@@ -528,15 +525,7 @@ pub fn rollout(a: RolloutArgs) -> anyhow::Result<()> {
     let task = TaskKind::parse(&a.task).map_err(|e| bad(e.to_string()))?;
     let weights = match &a.weights {
         None => Weights::uniform(task),
-        Some(w) => {
-            let v: Result<Vec<f64>, _> = w.split(',').map(|x| x.trim().parse::<f64>()).collect();
-            let v = v.map_err(|_| {
-                bad(format!(
-                    "--weights '{w}' is not a comma-separated list of numbers"
-                ))
-            })?;
-            Weights::new(task, &v).map_err(|e| bad(format!("--weights: {e}")))?
-        }
+        Some(w) => super::parse_weights("--weights", w, task)?,
     };
     let config = WeightConfig::new(
         crate::eval::configs::priority_of(&weights)

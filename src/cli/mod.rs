@@ -53,7 +53,8 @@ enum Command {
     Episodes(episodes::Args),
     /// Speed benchmarks (one flat JSON object).
     Bench(bench::Args),
-    /// Infer reward weights from a person's input (language today).
+    /// Infer reward weights from a person's input: comparisons, demonstrations, language;
+    /// Table 3.
     Infer(infer::Args),
     /// Evaluate policies over episodes × weight configurations; tables, MORL metrics, plots.
     Eval(eval::EvalArgs),
@@ -117,6 +118,25 @@ fn is_input_error(e: &(dyn std::error::Error + 'static)) -> bool {
     e.is::<crate::house::io::SpecError>()
         || e.is::<crate::mjcf::robot::RobotError>()
         || e.is::<crate::task::WeightsError>()
+}
+
+/// A comma-separated weight vector given to flag `flag`, in `task`'s objective order,
+/// normalised.
+///
+/// # Errors
+/// Bad input: not numbers, or not a valid weight vector for the task.
+pub fn parse_weights(
+    flag: &str,
+    text: &str,
+    task: crate::task::TaskKind,
+) -> anyhow::Result<crate::task::Weights> {
+    let v: Result<Vec<f64>, _> = text.split(',').map(|x| x.trim().parse::<f64>()).collect();
+    let v = v.map_err(|_| {
+        bad(format!(
+            "{flag} '{text}' is not a comma-separated list of numbers"
+        ))
+    })?;
+    crate::task::Weights::new(task, &v).map_err(|e| bad(format!("{flag}: {e}")))
 }
 
 /// A progress bar on stderr (hidden with `quiet`).

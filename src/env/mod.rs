@@ -129,6 +129,9 @@ pub enum EnvError {
     /// Rendering failed.
     #[error("rendering failed: {0}")]
     Render(String),
+    /// The agent could not choose an action (a person stopped, input ended).
+    #[error("no action: {0}")]
+    Agent(String),
 }
 
 /// The environment contract every env (the navigation envs, and synthetic test envs) follows.

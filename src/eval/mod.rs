@@ -1,19 +1,24 @@
-//! Benchmark evaluation, the pure parts: per-episode records and their JSONL files, named
-//! weight configurations, aggregated tables with bootstrap confidence intervals in the layout
-//! of the paper's supplement (Tables 1, 2 and 4), Pareto fronts and MORL metrics, scatter
-//! plots, and merging of sharded runs.
+//! Benchmark evaluation: per-episode records and their JSONL files, named weight
+//! configurations, aggregated tables with bootstrap confidence intervals in the layout of the
+//! paper's supplement (Tables 1, 2 and 4; [`prefs_table`] for Table 3 of preference
+//! inference), Pareto fronts and MORL metrics, scatter plots, merging of sharded runs, and
+//! (with MuJoCo) the runners: [`run`] for benchmark evaluations, [`source`] for the cached
+//! rollouts preference inference asks for.
 //!
-//! Rollouts live elsewhere; everything here consumes [`record::EpisodeRecord`]s, so this module
-//! builds without MuJoCo (`--no-default-features`). Protocol: `reference/promptable-behaviors.md`
+//! Everything but the runners consumes [`record::EpisodeRecord`]s, so the module builds without
+//! MuJoCo (`--no-default-features`). Protocol: `reference/promptable-behaviors.md`
 //! §6 and R10, R17, R18.
 
 pub mod configs;
 pub mod merge;
 pub mod pareto;
 pub mod plots;
+pub mod prefs_table;
 pub mod record;
 #[cfg(feature = "mujoco")]
 pub mod run;
+#[cfg(feature = "mujoco")]
+pub mod source;
 pub mod tables;
 mod text;
 

@@ -9,8 +9,6 @@
 //! resumes by skipping [`completed_keys`].
 
 use std::collections::{BTreeMap, BTreeSet};
-use std::fs::{File, OpenOptions};
-use std::io::{Read, Write};
 use std::path::{Path, PathBuf};
 
 use serde::{Deserialize, Serialize};
@@ -342,13 +340,6 @@ pub struct RecordFile {
     pub torn_tail: Option<TornTail>,
 }
 
-fn io_err(path: &Path, error: std::io::Error) -> RecordError {
-    RecordError::Io(crate::io::IoError {
-        path: path.to_path_buf(),
-        error,
-    })
-}
-
 /// Parses one JSONL line into a validated record.
 fn parse_line(path: &Path, line: usize, text: &str) -> Result<EpisodeRecord, RecordError> {
     let bad = |field: String, reason: String| RecordError::Bad {
@@ -375,41 +366,23 @@ fn parse_line(path: &Path, line: usize, text: &str) -> Result<EpisodeRecord, Rec
 /// The file cannot be read; any complete line is malformed or breaks the record contract
 /// (the error names file, line and field); a key appears twice.
 pub fn read_records(path: &Path) -> Result<RecordFile, RecordError> {
-    let mut bytes = Vec::new();
-    File::open(path)
-        .and_then(|mut f| f.read_to_end(&mut bytes))
-        .map_err(|e| io_err(path, e))?;
-    let (complete, torn) = match bytes.iter().rposition(|&b| b == b'\n') {
-        Some(i) => bytes.split_at(i + 1),
-        None => bytes.split_at(0),
-    };
-    let complete_lines = complete.split(|&b| b == b'\n').count().saturating_sub(1);
-    let torn_tail = (!torn.iter().all(u8::is_ascii_whitespace)).then(|| TornTail {
+    let (lines, torn) = crate::io::read_jsonl(path)?;
+    let torn_tail = torn.map(|t| TornTail {
         path: path.to_path_buf(),
-        line: complete_lines + 1,
-        bytes: torn.len(),
+        line: t.line,
+        bytes: t.bytes,
     });
     let mut records = Vec::new();
-    let mut lines = Vec::new();
-    for (i, raw) in complete.split(|&b| b == b'\n').enumerate() {
-        let line = i + 1;
-        let text = std::str::from_utf8(raw).map_err(|e| RecordError::Bad {
-            path: path.to_path_buf(),
-            line,
-            field: ".".into(),
-            reason: format!("not UTF-8: {e}"),
-        })?;
-        if text.trim().is_empty() {
-            continue;
-        }
-        records.push(parse_line(path, line, text)?);
-        lines.push(line);
+    let mut numbers = Vec::new();
+    for (line, text) in &lines {
+        records.push(parse_line(path, *line, text)?);
+        numbers.push(*line);
     }
     if let Some((first, second)) = first_duplicate(&records) {
         return Err(RecordError::Duplicate {
             path: path.to_path_buf(),
-            line: lines[second],
-            first: lines[first],
+            line: numbers[second],
+            first: numbers[first],
             key: records[second].key(),
         });
     }
@@ -444,11 +417,10 @@ pub fn completed_keys(path: &Path) -> Result<BTreeSet<RecordKey>, RecordError> {
     Ok(file.records.iter().map(EpisodeRecord::key).collect())
 }
 
-/// Appends records to a JSONL file, one atomic line each.
+/// Appends records to a JSONL file, one atomic line each ([`crate::io::JsonlAppender`]).
 #[derive(Debug)]
 pub struct RecordWriter {
-    file: File,
-    path: PathBuf,
+    out: crate::io::JsonlAppender,
 }
 
 impl RecordWriter {
@@ -458,32 +430,13 @@ impl RecordWriter {
     /// # Errors
     /// The file cannot be opened, read or truncated.
     pub fn open(path: &Path) -> Result<(RecordWriter, Option<TornTail>), RecordError> {
-        let mut file = OpenOptions::new()
-            .read(true)
-            .append(true)
-            .create(true)
-            .open(path)
-            .map_err(|e| io_err(path, e))?;
-        let mut bytes = Vec::new();
-        file.read_to_end(&mut bytes).map_err(|e| io_err(path, e))?;
-        let keep = bytes.iter().rposition(|&b| b == b'\n').map_or(0, |i| i + 1);
-        let torn = (keep < bytes.len()).then(|| TornTail {
+        let (out, torn) = crate::io::JsonlAppender::open(path)?;
+        let torn = torn.map(|t| TornTail {
             path: path.to_path_buf(),
-            line: bytes[..keep].iter().filter(|&&b| b == b'\n').count() + 1,
-            bytes: bytes.len() - keep,
+            line: t.line,
+            bytes: t.bytes,
         });
-        if torn.is_some() {
-            file.set_len(keep as u64)
-                .and_then(|()| file.sync_all())
-                .map_err(|e| io_err(path, e))?;
-        }
-        Ok((
-            RecordWriter {
-                file,
-                path: path.to_path_buf(),
-            },
-            torn,
-        ))
+        Ok((RecordWriter { out }, torn))
     }
 
     /// Validates `record` and appends it as one line: a single `write_all` of the whole line,
@@ -495,17 +448,10 @@ impl RecordWriter {
         record
             .validate()
             .map_err(|error| RecordError::InvalidAppend {
-                path: self.path.clone(),
+                path: self.out.path().to_path_buf(),
                 error,
             })?;
-        let mut line = serde_json::to_string(record)
-            .map_err(|e| io_err(&self.path, std::io::Error::other(e)))?;
-        line.push('\n');
-        self.file
-            .write_all(line.as_bytes())
-            .and_then(|()| self.file.flush())
-            .and_then(|()| self.file.sync_data())
-            .map_err(|e| io_err(&self.path, e))
+        Ok(self.out.append(record)?)
     }
 }
 
@@ -603,6 +549,8 @@ pub(crate) mod fixtures {
 mod tests {
     use super::fixtures::objectnav;
     use super::*;
+    use std::fs::OpenOptions;
+    use std::io::Write;
 
     fn rec(ep: &str) -> EpisodeRecord {
         objectnav("pb", "uniform", ep, 1.0, [-0.02, 1.0, 0.3, -0.5, 0.8])

@@ -13,7 +13,7 @@ use super::simplex::uniform;
 use super::{check_vector, rollout_in_space, PrefSpace, Preferred, PrefsError, RolloutSource};
 
 /// Fits weights to one demonstration `demo` (sub-reward sums in the estimator's space) and the
-/// policy rollouts it is preferred over.
+/// policy rollouts it is preferred over (already rolled out).
 ///
 /// # Errors
 /// [`PrefsError::Empty`] without rollouts; dimension, finiteness and configuration errors as
@@ -29,15 +29,18 @@ pub fn fit_demo(
         });
     }
     check_vector("demonstration sub-rewards", demo, demo.len())?;
-    let comparisons: Vec<Comparison> = rollouts
-        .iter()
-        .map(|r| Comparison {
+    fit(&preferred_over(demo, rollouts.iter().cloned()), cfg)
+}
+
+/// The comparisons "`demo` ≻ each rollout".
+fn preferred_over(demo: &[f64], rollouts: impl Iterator<Item = Vec<f64>>) -> Vec<Comparison> {
+    rollouts
+        .map(|b| Comparison {
             a: demo.to_vec(),
-            b: r.clone(),
+            b,
             preferred: Preferred::A,
         })
-        .collect();
-    fit(&comparisons, cfg)
+        .collect()
 }
 
 /// Rolls out `j` Dirichlet(1) weight vectors of `space` in the demonstration's `episode` and
@@ -54,11 +57,43 @@ pub fn estimate<R: Rng + ?Sized>(
     cfg: &PairwiseConfig,
     rng: &mut R,
 ) -> Result<PairwiseFit, PrefsError> {
-    check_vector("demonstration sub-rewards", demo, space.k())?;
-    let rollouts = (0..j)
-        .map(|_| rollout_in_space(space, source, &uniform(space.k(), rng), episode))
-        .collect::<Result<Vec<_>, _>>()?;
-    fit_demo(demo, &rollouts, cfg)
+    estimate_many(space, source, &[(demo.to_vec(), episode)], j, cfg, rng)
+}
+
+/// Several demonstrations `(sub-reward sums in space, episode)`: each is preferred over `j`
+/// rollouts of Dirichlet(1) weights in its own episode, and all comparisons are fitted together
+/// as in [`fit_demo`].
+///
+/// # Errors
+/// [`PrefsError::Empty`] without demonstrations or with `j = 0`; rollout, dimension,
+/// finiteness and configuration errors.
+pub fn estimate_many<R: Rng + ?Sized>(
+    space: PrefSpace,
+    source: &mut dyn RolloutSource,
+    demos: &[(Vec<f64>, u64)],
+    j: usize,
+    cfg: &PairwiseConfig,
+    rng: &mut R,
+) -> Result<PairwiseFit, PrefsError> {
+    if j == 0 {
+        return Err(PrefsError::Empty {
+            what: "policy rollouts to compare the demonstration with",
+        });
+    }
+    let mut comparisons = Vec::with_capacity(demos.len() * j);
+    for (demo, episode) in demos {
+        check_vector("demonstration sub-rewards", demo, space.k())?;
+        let rollouts = (0..j)
+            .map(|_| rollout_in_space(space, source, &uniform(space.k(), rng), *episode))
+            .collect::<Result<Vec<_>, _>>()?;
+        comparisons.extend(preferred_over(demo, rollouts.into_iter()));
+    }
+    if comparisons.is_empty() {
+        return Err(PrefsError::Empty {
+            what: "demonstrations",
+        });
+    }
+    fit(&comparisons, cfg)
 }
 
 #[cfg(test)]

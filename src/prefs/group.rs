@@ -5,8 +5,9 @@
 //! `G2 = {w ∈ Δ : a·w < b2}`, `b1 − b2 = 0.5` after scaling `a` ([`MARGIN`]). `M` weights are
 //! drawn uniformly from each group (rejection sampling from Dirichlet(1)), rolled out in `M`
 //! shared episodes, and the person labels the `M` pairs. G1 is preferred when it wins at least
-//! `⌈α·M⌉` pairs (α = 2/3), G2 likewise, and otherwise the query is rejected ([`vote`]). A
-//! preference removes the loser's volume: "G1 ≻ G2" adds `a·w ≥ b2`, "G2 ≻ G1" adds `a·w ≤ b1`.
+//! `⌈α·M⌉` pairs (α = 2/3), G2 likewise, and otherwise the query is rejected
+//! ([`group_preference`]). A preference removes the loser's volume: "G1 ≻ G2" adds `a·w ≥ b2`,
+//! "G2 ≻ G1" adds `a·w ≤ b1`.
 //! The estimate maximises `Σ_n ln σ(±c (a_n·w − (b1+b2)/2))`, `c = 2.8`, over the simplex and all
 //! constraints: at least 10⁵ Dirichlet candidates plus the feasible pool are scored, the best
 //! feasible one is kept and refined by projected gradient ascent that only accepts feasible
@@ -33,13 +34,11 @@ use rand::Rng;
 use rand_distr::{Distribution, StandardNormal};
 use serde::{Deserialize, Serialize};
 
+use super::session::{self, LabelerJudge, MemoryLog};
 use super::simplex::{
     dot, log_sigmoid, max_abs_diff, on_truncated_simplex, project_truncated, sigmoid, uniform,
 };
-use super::{
-    check_vector, require_positive, rollout_in_space, Labeler, PrefSpace, Preferred, PrefsError,
-    RolloutSource,
-};
+use super::{check_vector, require_positive, Labeler, PrefSpace, PrefsError, RolloutSource};
 
 /// `b1 − b2` after scaling `a` (R12).
 pub const MARGIN: f64 = 0.5;
@@ -207,40 +206,34 @@ pub fn win_threshold(m: usize, alpha: f64) -> usize {
     by_alpha.max(m / 2 + 1)
 }
 
-/// Algorithm 1's group preference from G1's pair wins out of `m`: G1 if it reaches
-/// [`win_threshold`], G2 if G2 does, otherwise rejected (`None`).
-pub fn group_preference(g1_wins: usize, m: usize, alpha: f64) -> Option<GroupLabel> {
+/// Algorithm 1's group preference from the pair wins of each group out of `m` pairs (a pair
+/// without a preference counts for neither): G1 if it reaches [`win_threshold`], G2 if G2 does,
+/// otherwise rejected (`None`).
+pub fn group_preference(
+    g1_wins: usize,
+    g2_wins: usize,
+    m: usize,
+    alpha: f64,
+) -> Option<GroupLabel> {
     let t = win_threshold(m, alpha);
     if g1_wins >= t {
         Some(GroupLabel::G1)
-    } else if m.saturating_sub(g1_wins) >= t {
+    } else if g2_wins >= t {
         Some(GroupLabel::G2)
     } else {
         None
     }
 }
 
-/// Asks `labeler` about each pair `(G1 trajectory, G2 trajectory)` and applies
-/// [`group_preference`].
-///
-/// # Errors
-/// The labeler's errors.
-pub fn vote(
-    labeler: &mut dyn Labeler,
-    pairs: &[(Vec<f64>, Vec<f64>)],
-    alpha: f64,
-) -> Result<GroupVote, PrefsError> {
-    let mut g1_wins = 0;
-    for (r1, r2) in pairs {
-        if labeler.prefer(r1, r2)? == Preferred::A {
-            g1_wins += 1;
+impl GroupVote {
+    /// The vote of `g1_wins` and `g2_wins` out of `m` pairs under threshold `alpha`.
+    pub fn new(g1_wins: usize, g2_wins: usize, m: usize, alpha: f64) -> Self {
+        GroupVote {
+            g1_wins,
+            g2_wins,
+            label: group_preference(g1_wins, g2_wins, m, alpha),
         }
     }
-    Ok(GroupVote {
-        g1_wins,
-        g2_wins: pairs.len() - g1_wins,
-        label: group_preference(g1_wins, pairs.len(), alpha),
-    })
 }
 
 /// How the next hyperplane is chosen (module docs).
@@ -508,6 +501,17 @@ pub struct GroupOutcome {
     pub warnings: Vec<GroupWarning>,
 }
 
+/// One query of Algorithm 1: the two groups and the weights drawn from each.
+#[derive(Debug, Clone, PartialEq)]
+pub struct GroupQuery {
+    /// The two groups.
+    pub hyperplane: Hyperplane,
+    /// `M` weights in G1.
+    pub g1: Vec<Vec<f64>>,
+    /// `M` weights in G2.
+    pub g2: Vec<Vec<f64>>,
+}
+
 /// Algorithm 1 as a state machine: ask [`GroupEstimator::next_query`], record the vote, and
 /// finally [`GroupEstimator::estimate`]. [`run`] drives it with rollouts; a front end for people
 /// (or a replay of recorded answers) can drive it directly.
@@ -572,6 +576,24 @@ impl GroupEstimator {
     /// As [`FeasibleSet::select`].
     pub fn next_query<R: Rng + ?Sized>(&self, rng: &mut R) -> Result<Hyperplane, PrefsError> {
         self.feasible.select(self.cfg.selection, rng)
+    }
+
+    /// The next query: its hyperplane and `M` weights drawn uniformly from each group (G1's,
+    /// then G2's).
+    ///
+    /// # Errors
+    /// As [`FeasibleSet::select`] and [`sample_group`].
+    pub fn draw_query<R: Rng + ?Sized>(&self, rng: &mut R) -> Result<GroupQuery, PrefsError> {
+        let hyperplane = self.next_query(rng)?;
+        let (m, draws) = (self.cfg.m, self.cfg.max_group_draws);
+        let g1 = sample_group(&hyperplane, GroupLabel::G1, m, draws, rng)?;
+        let g2 = sample_group(&hyperplane, GroupLabel::G2, m, draws, rng)?;
+        Ok(GroupQuery { hyperplane, g1, g2 })
+    }
+
+    /// The configuration.
+    pub fn config(&self) -> &GroupConfig {
+        &self.cfg
     }
 
     /// Records a query's vote: a preference enters the likelihood and, unless it empties the
@@ -751,7 +773,8 @@ pub fn sample_group<R: Rng + ?Sized>(
 }
 
 /// Runs Algorithm 1 against a rollout source and a labeler: `n_queries` queries, pair `j` of
-/// query `n` in episode `first_episode + n·M + j`, then the constrained estimate.
+/// query `n` in episode `first_episode + n·M + j`, then the constrained estimate
+/// ([`super::session::group`] with the labeler as judge and nothing logged).
 ///
 /// # Errors
 /// Configuration, rollout, labeler and group-sampling errors.
@@ -763,24 +786,9 @@ pub fn run<R: Rng + ?Sized>(
     first_episode: u64,
     rng: &mut R,
 ) -> Result<GroupOutcome, PrefsError> {
-    let mut est = GroupEstimator::new(space.k(), cfg, rng)?;
-    let m = cfg.m as u64;
-    for n in 0..cfg.n_queries as u64 {
-        let h = est.next_query(rng)?;
-        let w1 = sample_group(&h, GroupLabel::G1, cfg.m, cfg.max_group_draws, rng)?;
-        let w2 = sample_group(&h, GroupLabel::G2, cfg.m, cfg.max_group_draws, rng)?;
-        let pairs = (0..m)
-            .map(|j| {
-                let episode = first_episode + n * m + j;
-                let r1 = rollout_in_space(space, source, &w1[j as usize], episode)?;
-                let r2 = rollout_in_space(space, source, &w2[j as usize], episode)?;
-                Ok((r1, r2))
-            })
-            .collect::<Result<Vec<_>, PrefsError>>()?;
-        let v = vote(labeler, &pairs, cfg.alpha)?;
-        est.record(h, v, rng)?;
-    }
-    Ok(est.estimate(rng))
+    let mut judge = LabelerJudge(labeler);
+    let mut log = MemoryLog::default();
+    session::group(space, source, &mut judge, &mut log, cfg, first_episode, rng)
 }
 
 #[cfg(test)]
@@ -815,10 +823,16 @@ mod tests {
         assert_eq!(win_threshold(3, 2.0 / 3.0), 2);
         assert_eq!(win_threshold(5, 2.0 / 3.0), 4);
         assert_eq!(win_threshold(4, 0.5), 3);
-        assert_eq!(group_preference(4, 5, 2.0 / 3.0), Some(GroupLabel::G1));
-        assert_eq!(group_preference(1, 5, 2.0 / 3.0), Some(GroupLabel::G2));
-        assert_eq!(group_preference(3, 5, 2.0 / 3.0), None);
-        assert_eq!(group_preference(1, 2, 2.0 / 3.0), None);
+        assert_eq!(group_preference(4, 1, 5, 2.0 / 3.0), Some(GroupLabel::G1));
+        assert_eq!(group_preference(1, 4, 5, 2.0 / 3.0), Some(GroupLabel::G2));
+        assert_eq!(group_preference(3, 2, 5, 2.0 / 3.0), None);
+        assert_eq!(group_preference(1, 1, 2, 2.0 / 3.0), None);
+        // pairs without a preference count for neither group
+        assert_eq!(group_preference(3, 0, 5, 2.0 / 3.0), None);
+        assert_eq!(
+            GroupVote::new(0, 4, 5, 2.0 / 3.0).label,
+            Some(GroupLabel::G2)
+        );
     }
 
     #[test]

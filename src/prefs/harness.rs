@@ -9,6 +9,10 @@
 //! * `peak`: the estimate's largest weight;
 //! * `cosine`: cosine similarity with `w*`; `l1`: `‖ŵ − w*‖₁`.
 //!
+//! [`language_rows`] adds the offline language estimator on the paper's six test instructions
+//! (ground truth: the in-context rule's vector for the intended objective, 0.6 on it and the
+//! rest shared; `n = m = 1`, the interval is over the instructions).
+//!
 //! Random and active group runs of a user share episodes and seeds. The demonstration is an
 //! idealised demonstrator, the policy itself prompted with `w*` in the episode (a stand-in for
 //! the scripted demonstrator), compared with `J` rollouts of Dirichlet(1) weights; its row has
@@ -22,7 +26,8 @@ use super::group::{self, GroupConfig, Selection};
 use super::pairwise::{self, PairwiseConfig};
 use super::simplex::{dot, unique_argmax};
 use super::simulate::{SimulatedLabeler, SimulatedUser};
-use super::{demo, rollout_in_space, stream_seed, PrefSpace, PrefsError, RolloutSource};
+use super::{demo, language, rollout_in_space, stream_seed, PrefSpace, PrefsError, RolloutSource};
+use crate::task::TaskKind;
 
 /// What to run.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -340,6 +345,45 @@ pub fn run(
     Ok(rows)
 }
 
+/// The offline language estimator's row on `task`'s six test instructions: `acc` counts an
+/// instruction when the estimate's unique top objective is the intended one; `cosine` and `l1`
+/// compare with the in-context rule's vector for that objective
+/// ([`super::language::spiked_from_scores`] of its indicator).
+pub fn language_rows(task: TaskKind, bootstrap_resamples: usize, seed: u64) -> Vec<Row> {
+    let space = language::language_space(task);
+    let scores: Vec<Score> = language::test_instructions(task)
+        .iter()
+        .map(|t| {
+            let indicator: Vec<f64> = space
+                .objectives()
+                .iter()
+                .map(|&o| f64::from(o == t.intended))
+                .collect();
+            let truth = language::spiked_from_scores(&indicator);
+            let weights = language::offline_weights(task, t.text);
+            // the estimator's weights come from its own space, so this cannot fail
+            let estimate = space
+                .from_weights(&weights)
+                .unwrap_or_else(|_| truth.clone());
+            score(&estimate, &truth)
+        })
+        .collect();
+    let mut rng = ChaCha8Rng::seed_from_u64(stream_seed(&[seed, 98]));
+    let mut column = |f: fn(&Score) -> f64| {
+        let v: Vec<f64> = scores.iter().map(f).collect();
+        bootstrap(&v, bootstrap_resamples, &mut rng)
+    };
+    vec![Row {
+        method: "language_offline".into(),
+        n: 1,
+        m: 1,
+        acc: column(|s| s.acc),
+        peak: column(|s| s.peak),
+        cosine: column(|s| s.cosine),
+        l1: column(|s| s.l1),
+    }]
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -437,6 +481,21 @@ mod tests {
             run(&mut a, &ua, &cfg).unwrap(),
             run(&mut b, &ub, &cfg).unwrap()
         );
+    }
+
+    #[test]
+    fn the_offline_language_row_scores_the_six_instructions() {
+        for task in [TaskKind::ObjectNav, TaskKind::FleeNav] {
+            let rows = language_rows(task, 200, 1);
+            assert_eq!(rows.len(), 1);
+            let r = &rows[0];
+            assert_eq!((r.method.as_str(), r.n, r.m), ("language_offline", 1, 1));
+            // the offline lexicon picks the intended objective of every test instruction
+            assert_eq!(r.acc.mean, 1.0, "{task:?}: {r:?}");
+            assert!(r.peak.mean >= 0.4 && r.peak.mean <= 0.6 + 1e-12, "{r:?}");
+            assert!(r.cosine.mean > 0.8, "{r:?}");
+            assert_eq!(language_rows(task, 200, 1), rows);
+        }
     }
 
     #[test]

@@ -12,7 +12,11 @@
 //! * [`demo`]: demonstrations as comparisons against the policy's own rollouts (R14).
 //! * [`language`]: prompt templates, answer parser, an OpenAI-compatible client and an offline
 //!   lexicon estimator.
-//! * [`harness`]: the Table-3-style evaluation over simulated users.
+//! * [`harness`]: the Table-3-style evaluation over simulated users (and the offline language
+//!   estimator's rows).
+//! * [`session`]: the questions of a pairwise or group session put to a [`session::Judge`] (a
+//!   person or a simulated user), every answer logged at once and replayed on a rerun;
+//!   [`labels`] is the labels file that logs them.
 //!
 //! Estimators work in a [`PrefSpace`]: all of a task's objectives, or FleeNav's three preference
 //! objectives `[TE, HE, S]`, which R6 maps back onto the policy's four weights.
@@ -20,8 +24,10 @@
 pub mod demo;
 pub mod group;
 pub mod harness;
+pub mod labels;
 pub mod language;
 pub mod pairwise;
+pub mod session;
 pub mod simplex;
 pub mod simulate;
 pub mod synthetic;
@@ -232,6 +238,21 @@ pub enum PrefsError {
     /// The labeler could not answer.
     #[error("labeler failed: {0}")]
     Labeler(String),
+    /// An answer could not be logged.
+    #[error("could not log the answer: {0}")]
+    Log(String),
+    /// A logged answer was given about other trajectories than the query drawn now (the log
+    /// belongs to another run or another version).
+    #[error(
+        "the logged answer to query {query}, pair {pair} was given about another episode or \
+         other weights than this run draws; the labels belong to another run"
+    )]
+    Replay {
+        /// Query index.
+        query: usize,
+        /// Pair index.
+        pair: usize,
+    },
     /// Rejection sampling of a group of weights ran out of draws (the group is a negligible part
     /// of the simplex).
     #[error("could not sample weights in the group after {draws} Dirichlet draws")]

@@ -24,12 +24,12 @@
 use rand::Rng;
 use serde::{Deserialize, Serialize};
 
+use super::session::{self, LabelerJudge, MemoryLog};
 use super::simplex::{
-    check_lower_bound, dot, log_sigmoid, max_abs_diff, project_truncated, sigmoid, uniform,
+    check_lower_bound, dot, log_sigmoid, max_abs_diff, project_truncated, sigmoid,
 };
 use super::{
-    check_vector, require_positive, rollout_in_space, Labeler, PrefSpace, Preferred, PrefsError,
-    RolloutSource,
+    check_vector, require_positive, Labeler, PrefSpace, Preferred, PrefsError, RolloutSource,
 };
 
 /// One answered query: two trajectories' sub-reward sums and the preferred one.
@@ -225,7 +225,8 @@ pub fn fit(comparisons: &[Comparison], cfg: &PairwiseConfig) -> Result<PairwiseF
 }
 
 /// Asks `labeler` about `n` fresh pairs: per query two Dirichlet(1) weight vectors of `space`
-/// (our reading of §7.2), rolled out in the same episode `first_episode + query`.
+/// (our reading of §7.2), rolled out in the same episode `first_episode + query`
+/// ([`super::session::pairwise`] with the labeler as judge and nothing logged).
 ///
 /// # Errors
 /// Rollout, labeler and dimension errors.
@@ -237,16 +238,9 @@ pub fn collect<R: Rng + ?Sized>(
     first_episode: u64,
     rng: &mut R,
 ) -> Result<Vec<Comparison>, PrefsError> {
-    (0..n as u64)
-        .map(|q| {
-            let episode = first_episode + q;
-            let (wa, wb) = (uniform(space.k(), rng), uniform(space.k(), rng));
-            let a = rollout_in_space(space, source, &wa, episode)?;
-            let b = rollout_in_space(space, source, &wb, episode)?;
-            let preferred = labeler.prefer(&a, &b)?;
-            Ok(Comparison { a, b, preferred })
-        })
-        .collect()
+    let mut judge = LabelerJudge(labeler);
+    let mut log = MemoryLog::default();
+    session::pairwise(space, source, &mut judge, &mut log, n, first_episode, rng)
 }
 
 fn check_config(cfg: &PairwiseConfig, k: usize) -> Result<(), PrefsError> {

@@ -7,8 +7,8 @@
 //! so `w*` is stated in the same standardised units the estimators see), `T` the temperature and
 //! `ε` the probability of a random answer. In [`LabelMode::Deterministic`] the user picks the
 //! higher utility (the `T → 0` limit). Sampling always goes through an explicit, caller-seeded
-//! RNG. Group preferences (Algorithm 1) are [`crate::prefs::group::vote`] applied with a
-//! [`SimulatedLabeler`].
+//! RNG. Group preferences (Algorithm 1) are [`crate::prefs::group::group_preference`] over a
+//! [`SimulatedLabeler`]'s pair labels.
 
 use rand::Rng;
 use serde::{Deserialize, Serialize};

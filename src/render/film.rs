@@ -138,6 +138,23 @@ pub fn frames(
         .collect()
 }
 
+/// About `max_frames` annotated frames along a recorded trajectory (every `len / max_frames`-th
+/// pose plus the last), rendered `size × size` with a renderer of its own.
+///
+/// # Errors
+/// A rendering failure.
+pub fn trajectory_frames(
+    world: &World,
+    poses: &[[f64; 4]],
+    goals: &[usize],
+    size: u32,
+    max_frames: usize,
+) -> Result<Vec<RgbImage>, RenderError> {
+    let mut r = Renderer::new(&world.model, size, size)?;
+    let stride = (poses.len() / max_frames.max(1)).max(1);
+    frames(world, &mut r, poses, goals, stride)
+}
+
 /// A filmstrip: frames in a grid of `columns`, separated by 2 px.
 pub fn filmstrip(frames: &[RgbImage], columns: usize) -> RgbImage {
     let Some(first) = frames.first() else {

@@ -1,0 +1,194 @@
+//! `promptnav infer`: turn a person's input into a weight vector for the frozen policy.
+//!
+//! * `infer pairwise | group | demo`: a session with a person (terminal or a local web page) or
+//!   a simulated user (`--simulate W*`) over real rollouts of a frozen policy; answers go to
+//!   `DIR/labels.jsonl` as they are given, so rerunning the command resumes ([`session`]).
+//! * `infer language`: the offline cue-based estimator, or any OpenAI-compatible
+//!   chat-completions endpoint.
+//! * `infer eval`: the Table-3 evaluation over simulated users on real rollouts ([`table`]).
+
+mod ask;
+mod session;
+mod table;
+mod web;
+
+use super::bad;
+use crate::prefs::language::{offline_estimate, LlmClient, LlmConfig, PromptVariant};
+use crate::task::TaskKind;
+use std::path::PathBuf;
+use std::time::Duration;
+
+/// Arguments of `infer`.
+#[derive(clap::Args, Debug)]
+pub struct Args {
+    #[command(subcommand)]
+    mode: Mode,
+}
+
+#[derive(clap::Subcommand, Debug)]
+enum Mode {
+    /// Weights from pairwise trajectory comparisons (Bradley–Terry, R13).
+    Pairwise(SessionArgs),
+    /// Weights from group comparisons (Algorithm 1): N queries of M trajectory pairs.
+    Group(SessionArgs),
+    /// Weights from demonstrations, each preferred over M policy rollouts of its episode (R14).
+    Demo(SessionArgs),
+    /// Weights from a sentence describing the user's situation.
+    Language(LanguageArgs),
+    /// Table 3: every estimator over simulated users on real rollouts, plus the language rows.
+    Eval(table::EvalArgs),
+}
+
+/// Arguments shared by `infer pairwise`, `group` and `demo`.
+#[derive(clap::Args, Debug)]
+struct SessionArgs {
+    /// The frozen policy: random, oracle, or a checkpoint directory (a folder with
+    /// network.json, or a training run's folder: its newest checkpoint).
+    #[arg(long)]
+    policy: String,
+    /// objectnav or fleenav.
+    #[arg(long, default_value = "objectnav")]
+    task: String,
+    /// Episodes: a JSONL file, or a built-in split (val, test, robothor-like, val-mini),
+    /// generated into `<out>/splits/<name>` on first use. Query i plays episode i (cycling).
+    #[arg(long)]
+    episodes: PathBuf,
+    /// Folder of the episodes' houses (default: the episodes file's folder).
+    #[arg(long)]
+    houses: Option<PathBuf>,
+    /// Run seed (the queries' weights, the rollouts, the simulated user's labels).
+    #[arg(long, default_value_t = 0)]
+    seed: u64,
+    /// Queries (pairwise, group) or demonstrations (demo).
+    #[arg(long, default_value_t = 10)]
+    n: usize,
+    /// Trajectory pairs per group query (default 5), or policy rollouts each demonstration is
+    /// compared with (default 16); pairwise uses 1.
+    #[arg(long)]
+    m: Option<usize>,
+    /// Output folder: labels.jsonl, rollouts.jsonl, clips/, demos.jsonl, result.json.
+    #[arg(long)]
+    out: PathBuf,
+    /// Observation size WxH (the policy's input and the demonstrator's frame).
+    #[arg(long, default_value = "224x224")]
+    size: String,
+    /// Side of the square clip frames, pixels.
+    #[arg(long, default_value_t = 160)]
+    clip_size: u32,
+    /// A simulated user with these ground-truth weights (comma separated, in the task's
+    /// weight order) answers instead of a person.
+    #[arg(long)]
+    simulate: Option<String>,
+    /// Simulated user: Bradley–Terry temperature (in calibrated, standardised units).
+    #[arg(long, default_value_t = 1.0)]
+    temperature: f64,
+    /// Simulated user: always prefer the higher utility instead of sampling.
+    #[arg(long)]
+    deterministic: bool,
+    /// Simulated user: rollouts of Dirichlet(1) weights that calibrate its utility units.
+    #[arg(long, default_value_t = 16)]
+    calibration: usize,
+    /// How a person answers: terminal (type 1, 2 or =; q stops) or web (a page on
+    /// 127.0.0.1).
+    #[arg(long, default_value = "terminal")]
+    ui: String,
+    /// Port of the web page (0 = any free port; the URL is printed).
+    #[arg(long, default_value_t = 0)]
+    port: u16,
+    /// Group threshold α: a group is preferred when it wins at least ⌈α·M⌉ pairs.
+    #[arg(long, default_value_t = crate::prefs::group::DEFAULT_ALPHA)]
+    alpha: f64,
+    /// Group hyperplanes: random (the paper's) or active (even splits of the feasible set).
+    #[arg(long, default_value = "random")]
+    selection: String,
+    /// Test hook: the web page clicks this button (a, b or equal) once it has loaded.
+    #[arg(long, hide = true)]
+    web_autoclick: Option<String>,
+    /// No progress messages.
+    #[arg(long)]
+    quiet: bool,
+}
+
+/// Arguments of `infer language`.
+#[derive(clap::Args, Debug)]
+struct LanguageArgs {
+    /// objectnav or fleenav.
+    #[arg(long, default_value = "objectnav")]
+    task: String,
+    /// Use the offline estimator (no network; the default when no --endpoint is given).
+    #[arg(long)]
+    offline: bool,
+    /// Base URL of an OpenAI-compatible API (…/v1); `/chat/completions` is appended.
+    #[arg(long)]
+    endpoint: Option<String>,
+    /// Model name for the endpoint.
+    #[arg(long, default_value = "gpt-3.5-turbo")]
+    model: String,
+    /// Environment variable holding the API key ("" = send none).
+    #[arg(long, default_value = "OPENAI_API_KEY")]
+    api_key_env: String,
+    /// Prompt variant: plain, icl, cot or icl-cot.
+    #[arg(long, default_value = "cot")]
+    variant: String,
+    /// Request timeout in seconds.
+    #[arg(long, default_value_t = 60)]
+    timeout_s: u64,
+    /// The sentence.
+    sentence: String,
+}
+
+fn variant(s: &str) -> Option<PromptVariant> {
+    match s {
+        "plain" => Some(PromptVariant::Plain),
+        "icl" => Some(PromptVariant::Icl),
+        "cot" => Some(PromptVariant::Cot),
+        "icl-cot" => Some(PromptVariant::IclCot),
+        _ => None,
+    }
+}
+
+/// Runs `infer`.
+pub fn run(a: Args) -> anyhow::Result<()> {
+    match a.mode {
+        Mode::Pairwise(s) => session::run(session::Method::Pairwise, s),
+        Mode::Group(s) => session::run(session::Method::Group, s),
+        Mode::Demo(s) => session::run(session::Method::Demo, s),
+        Mode::Eval(e) => table::run(e),
+        Mode::Language(l) => {
+            let task = TaskKind::parse(&l.task).map_err(|e| bad(e.to_string()))?;
+            if l.sentence.trim().is_empty() {
+                return Err(bad("the sentence is empty"));
+            }
+            let weights = match (&l.endpoint, l.offline) {
+                (Some(url), false) => {
+                    let v = variant(&l.variant).ok_or_else(|| {
+                        bad(format!(
+                            "--variant '{}' is not plain, icl, cot or icl-cot",
+                            l.variant
+                        ))
+                    })?;
+                    let mut cfg = LlmConfig::new(url.clone(), l.model.clone());
+                    cfg.api_key_env = (!l.api_key_env.is_empty()).then(|| l.api_key_env.clone());
+                    cfg.timeout = Duration::from_secs(l.timeout_s);
+                    let client = LlmClient::new(cfg)?;
+                    let est = client.estimate(task, v, &l.sentence)?;
+                    eprintln!("{}", est.reply.trim());
+                    est.weights
+                }
+                _ => offline_estimate(task, &l.sentence).weights,
+            };
+            print_weights(&weights)
+        }
+    }
+}
+
+/// Prints weights on stdout as a JSON list in the task's weight order, rounded to 4 decimals.
+fn print_weights(weights: &crate::task::Weights) -> anyhow::Result<()> {
+    let rounded: Vec<f64> = weights
+        .as_slice()
+        .iter()
+        .map(|w| (w * 1e4).round() / 1e4)
+        .collect();
+    println!("{}", serde_json::to_string(&rounded)?);
+    Ok(())
+}

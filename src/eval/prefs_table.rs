@@ -1,0 +1,207 @@
+//! The Table-3 layout of preference-inference results (supplement Table 3, R11): one row per
+//! (method, N, M) with Acc, peak, cosine and L1, each a mean over simulated users with its 95 %
+//! bootstrap interval, as Markdown, CSV and JSON, plus flat JSON rows for scripts.
+
+use std::path::{Path, PathBuf};
+
+use serde::Serialize;
+
+use super::text::{csv_line, fixed, json_text, markdown_table, write_files};
+use crate::io::IoError;
+use crate::prefs::harness::{Interval, Row};
+
+/// One row with plain numbers: `acc`, `peak`, `cosine`, `l1` are the means; `*_lo`, `*_hi` the
+/// interval.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct FlatRow {
+    /// Method name (`pairwise`, `group_random`, `group_active`, `demo`, `language_offline`).
+    pub method: String,
+    /// Queries N.
+    pub n: usize,
+    /// Trajectories per group M.
+    pub m: usize,
+    /// Top-1 accuracy.
+    pub acc: f64,
+    /// Lower end of its interval.
+    pub acc_lo: f64,
+    /// Upper end.
+    pub acc_hi: f64,
+    /// Mean largest weight.
+    pub peak: f64,
+    /// Lower end.
+    pub peak_lo: f64,
+    /// Upper end.
+    pub peak_hi: f64,
+    /// Mean cosine similarity.
+    pub cosine: f64,
+    /// Lower end.
+    pub cosine_lo: f64,
+    /// Upper end.
+    pub cosine_hi: f64,
+    /// Mean L1 error.
+    pub l1: f64,
+    /// Lower end.
+    pub l1_lo: f64,
+    /// Upper end.
+    pub l1_hi: f64,
+}
+
+impl From<&Row> for FlatRow {
+    fn from(r: &Row) -> Self {
+        FlatRow {
+            method: r.method.clone(),
+            n: r.n,
+            m: r.m,
+            acc: r.acc.mean,
+            acc_lo: r.acc.lo,
+            acc_hi: r.acc.hi,
+            peak: r.peak.mean,
+            peak_lo: r.peak.lo,
+            peak_hi: r.peak.hi,
+            cosine: r.cosine.mean,
+            cosine_lo: r.cosine.lo,
+            cosine_hi: r.cosine.hi,
+            l1: r.l1.mean,
+            l1_lo: r.l1.lo,
+            l1_hi: r.l1.hi,
+        }
+    }
+}
+
+/// Rows as flat JSON (an array, pretty-printed).
+pub fn json_rows(rows: &[Row]) -> String {
+    let flat: Vec<FlatRow> = rows.iter().map(FlatRow::from).collect();
+    json_text(&flat)
+}
+
+fn cell(i: &Interval) -> String {
+    format!(
+        "{} [{}, {}]",
+        fixed(i.mean, 3),
+        fixed(i.lo, 3),
+        fixed(i.hi, 3)
+    )
+}
+
+const HEADER: [&str; 7] = ["method", "N", "M", "Acc", "peak", "cosine", "L1"];
+
+/// The Markdown table: mean and `[lo, hi]` per cell.
+pub fn markdown(rows: &[Row]) -> String {
+    let header: Vec<String> = HEADER.iter().map(|s| s.to_string()).collect();
+    let right = [false, true, true, true, true, true, true];
+    let cells: Vec<Vec<String>> = rows
+        .iter()
+        .map(|r| {
+            vec![
+                r.method.clone(),
+                r.n.to_string(),
+                r.m.to_string(),
+                cell(&r.acc),
+                cell(&r.peak),
+                cell(&r.cosine),
+                cell(&r.l1),
+            ]
+        })
+        .collect();
+    markdown_table(&header, &right, &cells)
+}
+
+/// The CSV table: one column per mean and interval end.
+pub fn csv(rows: &[Row]) -> String {
+    let mut out = csv_line(
+        &[
+            "method",
+            "n",
+            "m",
+            "acc",
+            "acc_lo",
+            "acc_hi",
+            "peak",
+            "peak_lo",
+            "peak_hi",
+            "cosine",
+            "cosine_lo",
+            "cosine_hi",
+            "l1",
+            "l1_lo",
+            "l1_hi",
+        ]
+        .map(String::from),
+    );
+    for r in rows {
+        let mut f = vec![r.method.clone(), r.n.to_string(), r.m.to_string()];
+        for i in [&r.acc, &r.peak, &r.cosine, &r.l1] {
+            f.extend([i.mean, i.lo, i.hi].map(|v| fixed(v, 4)));
+        }
+        out += &csv_line(&f);
+    }
+    out
+}
+
+/// Writes `<stem>.md`, `<stem>.csv` and `<stem>.json` (flat rows) into `dir`.
+///
+/// # Errors
+/// A file cannot be written.
+pub fn write(rows: &[Row], dir: &Path, stem: &str) -> Result<Vec<PathBuf>, IoError> {
+    write_files(
+        dir,
+        stem,
+        &[
+            ("md", &markdown(rows)),
+            ("csv", &csv(rows)),
+            ("json", &json_rows(rows)),
+        ],
+    )
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn row() -> Row {
+        let i = |mean: f64| Interval {
+            mean,
+            lo: mean - 0.1,
+            hi: mean + 0.1,
+        };
+        Row {
+            method: "group_active".into(),
+            n: 10,
+            m: 5,
+            acc: i(0.9),
+            peak: i(0.6),
+            cosine: i(0.95),
+            l1: i(0.3),
+        }
+    }
+
+    #[test]
+    fn the_three_formats_hold_the_same_row() {
+        let rows = [row()];
+        let md = markdown(&rows);
+        assert!(
+            md.starts_with("| method | N | M | Acc | peak | cosine | L1 |"),
+            "{md}"
+        );
+        assert!(
+            md.contains("| group_active | 10 | 5 | 0.900 [0.800, 1.000] |"),
+            "{md}"
+        );
+        let c = csv(&rows);
+        assert_eq!(c.lines().count(), 2);
+        assert!(c
+            .lines()
+            .nth(1)
+            .unwrap()
+            .starts_with("group_active,10,5,0.9000,0.8000,1.0000"));
+        let v: serde_json::Value = serde_json::from_str(&json_rows(&rows)).unwrap();
+        let r = &v[0];
+        for key in ["method", "n", "m", "acc", "peak", "cosine", "l1"] {
+            assert!(r.get(key).is_some(), "{key}");
+        }
+        assert_eq!(r["acc"].as_f64(), Some(0.9));
+        let dir = tempfile::tempdir().unwrap();
+        assert_eq!(write(&rows, dir.path(), "table3").unwrap().len(), 3);
+        assert!(dir.path().join("table3.md").exists());
+    }
+}
