@@ -4,6 +4,7 @@ mod actions;
 mod agents;
 mod cli_dataset;
 mod cli_eval;
+mod cli_infer;
 mod cli_pretrain;
 mod cli_render;
 mod cli_train;

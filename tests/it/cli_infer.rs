@@ -1,0 +1,391 @@
+//! `promptnav infer pairwise | group | demo | eval` end to end on the hand-made house of
+//! `cli_eval`: simulated sessions give simplex vectors, the same for the same seed; an
+//! interrupted terminal session resumes to the uninterrupted result; another run's labels are
+//! refused; a person's demonstration is typed in; the web page is answered in headless
+//! Chromium; `infer eval` writes the Table-3 rows.
+
+use super::cli_eval::setup;
+use super::{bin, run};
+use std::io::{BufRead, BufReader, Write};
+use std::path::Path;
+use std::process::{Command, Stdio};
+
+/// The common arguments of a small session on the fixture's three episodes.
+fn session<'a>(method: &'a str, policy: &'a str, out: &'a str) -> Vec<&'a str> {
+    vec![
+        "infer",
+        method,
+        "--policy",
+        policy,
+        "--episodes",
+        "episodes.jsonl",
+        "--size",
+        "64x64",
+        "--clip-size",
+        "48",
+        "--seed",
+        "5",
+        "--out",
+        out,
+    ]
+}
+
+/// Runs the binary with `stdin` fed to it; returns (exit code, stdout, stderr).
+fn run_with_input(args: &[&str], cwd: &Path, stdin: &str) -> (i32, String, String) {
+    let mut child = Command::new(bin())
+        .args(args)
+        .current_dir(cwd)
+        .stdin(Stdio::piped())
+        .stdout(Stdio::piped())
+        .stderr(Stdio::piped())
+        .spawn()
+        .expect("run promptnav");
+    child
+        .stdin
+        .take()
+        .unwrap()
+        .write_all(stdin.as_bytes())
+        .unwrap();
+    let out = child.wait_with_output().unwrap();
+    (
+        out.status.code().unwrap_or(-1),
+        String::from_utf8_lossy(&out.stdout).into_owned(),
+        String::from_utf8_lossy(&out.stderr).into_owned(),
+    )
+}
+
+/// The printed weight vector, checked to lie on the simplex with `k` entries.
+fn weights(stdout: &str, k: usize) -> Vec<f64> {
+    let w: Vec<f64> =
+        serde_json::from_str(stdout.trim()).unwrap_or_else(|e| panic!("{e}: {stdout}"));
+    assert_eq!(w.len(), k, "{stdout}");
+    assert!(w.iter().all(|&v| v >= 0.0), "{stdout}");
+    assert!((w.iter().sum::<f64>() - 1.0).abs() < 1e-3, "{stdout}");
+    w
+}
+
+/// The answer lines of a labels file (the header excluded).
+fn labels(path: &Path) -> Vec<serde_json::Value> {
+    let text = std::fs::read_to_string(path).unwrap();
+    let mut lines = text.lines().map(|l| serde_json::from_str(l).unwrap());
+    let header: serde_json::Value = lines.next().unwrap();
+    assert_eq!(header["kind"], "header");
+    lines.collect()
+}
+
+#[test]
+fn simulated_sessions_give_simplex_weights_and_repeat_for_a_seed() {
+    let dir = tempfile::tempdir().unwrap();
+    setup(dir.path());
+    let w_star = [
+        "--simulate",
+        "0.05,0.05,0.05,0.8,0.05",
+        "--calibration",
+        "4",
+    ];
+    let cases: [(&str, &[&str]); 3] = [
+        ("pairwise", &["--n", "6"]),
+        ("group", &["--n", "3", "--m", "2", "--selection", "active"]),
+        ("demo", &["--n", "2", "--m", "4"]),
+    ];
+    let mut pairwise_stdout = String::new();
+    for (method, extra) in cases {
+        let mut results = Vec::new();
+        for out in ["a", "b"] {
+            let out = format!("{method}-{out}");
+            let mut args = session(method, "random", &out);
+            args.extend(w_star);
+            args.extend(extra);
+            let (code, stdout, err) = run(&args, dir.path());
+            assert_eq!(code, 0, "{method}: {err}");
+            weights(&stdout, 5);
+            let result: serde_json::Value = serde_json::from_str(
+                &std::fs::read_to_string(dir.path().join(&out).join("result.json")).unwrap(),
+            )
+            .unwrap();
+            assert_eq!(
+                result["method"],
+                if method == "group" {
+                    "group_active"
+                } else {
+                    method
+                }
+            );
+            assert!(result["simulated"].is_array(), "{result}");
+            results.push((stdout, result));
+        }
+        assert_eq!(results[0], results[1], "{method}: same seed, other result");
+        if method == "pairwise" {
+            pairwise_stdout = results[0].0.clone();
+        }
+    }
+    // every answer of the group session is in its labels file: N·M pairs
+    assert_eq!(labels(&dir.path().join("group-a/labels.jsonl")).len(), 6);
+    // a rerun of a finished session replays everything and prints the same weights
+    let mut args = session("pairwise", "random", "pairwise-a");
+    args.extend(w_star);
+    args.extend(["--n", "6"]);
+    let (code, stdout, err) = run(&args, dir.path());
+    assert_eq!(code, 0, "{err}");
+    assert!(err.contains("resuming: 6 answers"), "{err}");
+    assert!(err.contains("0 rollouts simulated"), "{err}");
+    assert_eq!(stdout, pairwise_stdout);
+}
+
+#[test]
+fn an_interrupted_terminal_session_resumes_to_the_uninterrupted_result() {
+    let dir = tempfile::tempdir().unwrap();
+    setup(dir.path());
+    let args = |out| {
+        let mut a = session("pairwise", "random", out);
+        a.extend(["--n", "4"]);
+        a
+    };
+    let (code, full, err) = run_with_input(&args("full"), dir.path(), "1\n2\n=\n1\n");
+    assert_eq!(code, 0, "{err}");
+    assert_eq!(err.matches("which trajectory").count(), 4, "{err}");
+    weights(&full, 5);
+    // the clips a person sees
+    let gif = std::fs::read(dir.path().join("full/clips/q0-p0-a.gif")).unwrap();
+    assert_eq!(&gif[..6], b"GIF89a");
+    // two answers, then the input ends: both are saved, the run stops with exit 1
+    let (code, _, err) = run_with_input(&args("part"), dir.path(), "1\n2\n");
+    assert_eq!(code, 1, "{err}");
+    assert!(err.contains("2 answers are saved"), "{err}");
+    assert_eq!(labels(&dir.path().join("part/labels.jsonl")).len(), 2);
+    // the rerun asks only the two others and ends where the uninterrupted run did
+    let (code, resumed, err) = run_with_input(&args("part"), dir.path(), "=\n1\n");
+    assert_eq!(code, 0, "{err}");
+    assert_eq!(err.matches("which trajectory").count(), 2, "{err}");
+    assert!(err.contains("query 3/4"), "{err}");
+    assert_eq!(resumed, full);
+    let answers: Vec<String> = labels(&dir.path().join("part/labels.jsonl"))
+        .iter()
+        .map(|l| l["answer"].as_str().unwrap().to_string())
+        .collect();
+    assert_eq!(answers, ["a", "b", "equal", "a"]);
+    // the same folder under another seed or method is another run: refused, naming the field
+    let mut other = args("part");
+    let seed = other.iter().position(|a| *a == "5").unwrap();
+    other[seed] = "6";
+    let (code, _, err) = run_with_input(&other, dir.path(), "");
+    assert_eq!(code, 2, "{err}");
+    assert!(err.contains("its seed is '5', this run's is '6'"), "{err}");
+    let mut other = session("group", "random", "part");
+    other.extend(["--n", "4"]);
+    let (code, _, err) = run_with_input(&other, dir.path(), "");
+    assert_eq!(code, 2, "{err}");
+    assert!(err.contains("method"), "{err}");
+    // bad arguments
+    for (extra, what) in [
+        (["--m", "3"], "--m 3"),
+        (["--ui", "phone"], "--ui"),
+        (["--simulate", "1,2"], "--simulate"),
+    ] {
+        let mut a = args("bad");
+        a.extend(extra);
+        let (code, _, err) = run_with_input(&a, dir.path(), "");
+        assert_eq!(code, 2, "{err}");
+        assert!(err.contains(what), "{err}");
+    }
+}
+
+#[test]
+fn a_person_types_a_demonstration() {
+    let dir = tempfile::tempdir().unwrap();
+    setup(dir.path());
+    let mut args = session("demo", "random", "demo");
+    args.extend(["--n", "1", "--m", "3"]);
+    // an unknown key is asked again; End finishes the episode
+    let (code, stdout, err) = run_with_input(&args, dir.path(), "w\nx\na\nj\ne\n");
+    assert_eq!(code, 0, "{err}");
+    weights(&stdout, 5);
+    assert!(err.contains("find the Vase"), "{err}");
+    assert!(err.contains("'x' is not one of the choices"), "{err}");
+    let demos = promptnav::eval::record::read_records(&dir.path().join("demo/demos.jsonl"))
+        .unwrap()
+        .records;
+    assert_eq!(demos.len(), 1);
+    assert_eq!(demos[0].policy, "person");
+    // MoveAhead, RotateLeft, LookDown, End in the official action order
+    assert_eq!(demos[0].actions, vec![0, 1, 5, 3]);
+    assert!(image::open(dir.path().join("demo/demo-frame.png")).is_ok());
+    // the rerun reuses the recorded demonstration without asking
+    let (code, again, err) = run_with_input(&args, dir.path(), "");
+    assert_eq!(code, 0, "{err}");
+    assert_eq!(again, stdout);
+}
+
+/// Chromium from Debian's package, if installed.
+fn chromium() -> Option<&'static str> {
+    ["chromium", "chromium-browser"].into_iter().find(|c| {
+        Command::new(c)
+            .arg("--version")
+            .stdout(Stdio::null())
+            .stderr(Stdio::null())
+            .status()
+            .is_ok_and(|s| s.success())
+    })
+}
+
+#[test]
+fn the_web_page_is_answered_in_headless_chromium() {
+    let Some(browser) = chromium() else {
+        eprintln!(
+            "SKIPPED the_web_page_is_answered_in_headless_chromium: no chromium on PATH \
+             (scripts/setup.sh installs Debian's chromium)"
+        );
+        return;
+    };
+    let dir = tempfile::tempdir().unwrap();
+    setup(dir.path());
+    let mut args = session("pairwise", "random", "web");
+    args.extend(["--n", "3", "--ui", "web", "--web-autoclick", "b"]);
+    let mut child = Command::new(bin())
+        .args(&args)
+        .current_dir(dir.path())
+        .stdin(Stdio::null())
+        .stdout(Stdio::piped())
+        .stderr(Stdio::piped())
+        .spawn()
+        .unwrap();
+    // the URL is printed on stderr; keep draining it afterwards
+    let (tx, rx) = std::sync::mpsc::channel();
+    let stderr = child.stderr.take().unwrap();
+    let drain = std::thread::spawn(move || {
+        let mut all = String::new();
+        for line in BufReader::new(stderr).lines().map_while(Result::ok) {
+            if let Some(i) = line.find("http://127.0.0.1:") {
+                let url = line[i..].split_whitespace().next().unwrap().to_string();
+                let _ = tx.send(url);
+            }
+            all.push_str(&line);
+            all.push('\n');
+        }
+        all
+    });
+    let url = rx
+        .recv_timeout(std::time::Duration::from_secs(60))
+        .expect("the server printed its URL");
+    let profile = tempfile::tempdir().unwrap();
+    let mut visits = 0;
+    while child.try_wait().unwrap().is_none() && visits < 10 {
+        visits += 1;
+        let page = Command::new("timeout")
+            .args(["60", browser, "--headless", "--no-sandbox", "--disable-gpu"])
+            .arg(format!("--user-data-dir={}", profile.path().display()))
+            .args(["--virtual-time-budget=3000", "--dump-dom", &url])
+            .stderr(Stdio::null())
+            .output()
+            .unwrap();
+        assert!(page.status.success() || page.status.code() == Some(124));
+    }
+    let out = child.wait_with_output().unwrap();
+    let err = drain.join().unwrap();
+    assert_eq!(out.status.code(), Some(0), "{err}");
+    weights(&String::from_utf8_lossy(&out.stdout), 5);
+    let answers: Vec<String> = labels(&dir.path().join("web/labels.jsonl"))
+        .iter()
+        .map(|l| l["answer"].as_str().unwrap().to_string())
+        .collect();
+    assert_eq!(answers, ["b", "b", "b"], "{err}");
+    // the page showed each query's two clips
+    for q in 0..3 {
+        for side in ["a", "b"] {
+            let clip = dir.path().join(format!("web/clips/q{q}-p0-{side}.gif"));
+            assert!(clip.exists(), "{}", clip.display());
+        }
+    }
+}
+
+#[test]
+fn infer_eval_writes_the_table_3_rows() {
+    let dir = tempfile::tempdir().unwrap();
+    setup(dir.path());
+    let args = [
+        "infer",
+        "eval",
+        "--policy",
+        "random",
+        "--episodes",
+        "episodes.jsonl",
+        "--size",
+        "64x64",
+        "--users",
+        "2",
+        "--calibration",
+        "4",
+        "--pairwise",
+        "3",
+        "--group",
+        "2:2",
+        "--demo-rollouts",
+        "2",
+        "--candidates",
+        "500",
+        "--pool-size",
+        "200",
+        "--bootstrap",
+        "20",
+        "--out",
+        "t3",
+        "--json",
+        "rows.json",
+        "--quiet",
+    ];
+    let (code, stdout, err) = run(&args, dir.path());
+    assert_eq!(code, 0, "{err}");
+    assert!(
+        stdout.contains("| method | N | M | Acc | peak | cosine | L1 |"),
+        "{stdout}"
+    );
+    let rows: Vec<serde_json::Value> =
+        serde_json::from_str(&std::fs::read_to_string(dir.path().join("rows.json")).unwrap())
+            .unwrap();
+    let methods: Vec<(&str, u64, u64)> = rows
+        .iter()
+        .map(|r| {
+            for key in ["method", "n", "m", "acc", "peak", "cosine", "l1"] {
+                assert!(r.get(key).is_some(), "{key} missing in {r}");
+            }
+            let acc = r["acc"].as_f64().unwrap();
+            assert!((0.0..=1.0).contains(&acc), "{r}");
+            (
+                r["method"].as_str().unwrap(),
+                r["n"].as_u64().unwrap(),
+                r["m"].as_u64().unwrap(),
+            )
+        })
+        .collect();
+    assert_eq!(
+        methods,
+        [
+            ("pairwise", 3, 1),
+            ("group_random", 2, 2),
+            ("group_active", 2, 2),
+            ("demo", 1, 2),
+            ("language_offline", 1, 1)
+        ]
+    );
+    for f in ["table3.md", "table3.csv", "table3.json", "rollouts.jsonl"] {
+        assert!(dir.path().join("t3").join(f).exists(), "{f}");
+    }
+    // the rerun replays every rollout and writes the same table
+    let before = std::fs::read_to_string(dir.path().join("t3/table3.json")).unwrap();
+    let mut again = args.to_vec();
+    again.retain(|a| *a != "--quiet");
+    let (code, _, err) = run(&again, dir.path());
+    assert_eq!(code, 0, "{err}");
+    assert!(err.contains("0 rollouts played"), "{err}");
+    assert_eq!(
+        std::fs::read_to_string(dir.path().join("t3/table3.json")).unwrap(),
+        before
+    );
+    // no policy and nothing shipped for it: bad input
+    let (code, _, err) = run(
+        &["infer", "eval", "--out", "x", "--task", "fleenav"],
+        dir.path(),
+    );
+    assert_eq!(code, 2, "{err}");
+    assert!(err.contains("--policy"), "{err}");
+}
