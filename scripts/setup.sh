@@ -1,6 +1,7 @@
 #!/usr/bin/env bash
 # Idempotent set-up for a fresh Debian 12 machine (run as root). Quick when already done.
-# - Debian packages for headless EGL rendering (Mesa on CPU; NVIDIA EGL works too)
+# - Debian packages for headless EGL rendering (Mesa on CPU; NVIDIA EGL works too), and
+#   chromium for the headless-browser test of the preference web page
 # - MuJoCo 3.17.0's shared library, taken from the PyPI wheel mujoco==3.17.0,
 #   into .deps/mujoco/lib (see .cargo/config.toml and build.rs)
 # - libtorch 1.13 (Debian `libtorch-dev`, about 170 packages, a few minutes) and OpenBLAS for
@@ -10,7 +11,8 @@ set -euo pipefail
 cd "$(dirname "$0")/.."
 
 need_pkgs=()
-for p in libegl1 libegl-mesa0 libgl1-mesa-dri; do
+# chromium: the end-to-end test of `infer --ui web` drives the page in headless Chromium
+for p in libegl1 libegl-mesa0 libgl1-mesa-dri chromium; do
   dpkg -s "$p" >/dev/null 2>&1 || need_pkgs+=("$p")
 done
 # pip fetches the MuJoCo wheel; Debian's python3-pip only where python3 has no pip module
