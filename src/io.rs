@@ -89,12 +89,15 @@ fn io_err(path: &Path) -> impl Fn(std::io::Error) -> IoError + '_ {
     }
 }
 
-/// The complete lines of a JSONL file as `(1-based line number, text)`, blank lines skipped, and
-/// the torn last line, if any (a non-blank tail without a newline).
+/// Numbered lines `(1-based line number, text)`.
+pub type Lines = Vec<(usize, String)>;
+
+/// The complete lines of a JSONL file, blank lines skipped, and the torn last line, if any (a
+/// non-blank tail without a newline).
 ///
 /// # Errors
 /// The file cannot be read, or a complete line is not UTF-8 (the error names the line).
-pub fn read_jsonl(path: &Path) -> Result<(Vec<(usize, String)>, Option<TornLine>), IoError> {
+pub fn read_jsonl(path: &Path) -> Result<(Lines, Option<TornLine>), IoError> {
     let mut bytes = Vec::new();
     File::open(path)
         .and_then(|mut f| f.read_to_end(&mut bytes))

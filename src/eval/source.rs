@@ -109,6 +109,11 @@ impl PolicyRollouts {
         ))
     }
 
+    /// The episodes.
+    pub fn episodes(&self) -> &[Episode] {
+        &self.episodes
+    }
+
     /// The episode of index `i`.
     pub fn episode(&self, i: u64) -> &Episode {
         &self.episodes[(i % self.episodes.len() as u64) as usize]

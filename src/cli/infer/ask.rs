@@ -230,17 +230,7 @@ mod tests {
             .into_iter()
             .map(parse_action)
             .collect();
-        let mut want: Vec<Option<Action>> = [
-            Action::MoveAhead,
-            Action::RotateLeft,
-            Action::RotateRight,
-            Action::End,
-            Action::LookUp,
-            Action::LookDown,
-        ]
-        .into_iter()
-        .map(Some)
-        .collect();
+        let mut want: Vec<Option<Action>> = Action::ALL.map(Some).to_vec();
         want.push(None);
         assert_eq!(keys, want);
     }

@@ -13,9 +13,14 @@ mod table;
 mod web;
 
 use super::bad;
+use super::eval::{env_config, episodes_and_houses, factory, BASELINE_PREFIX};
+use crate::env::bank::HouseBank;
+use crate::eval::run::{uniform_only, AgentFactory};
+use crate::eval::source::PolicyRollouts;
+use crate::mjcf::robot::Robot;
 use crate::prefs::language::{offline_estimate, LlmClient, LlmConfig, PromptVariant};
 use crate::task::TaskKind;
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 use std::time::Duration;
 
 /// Arguments of `infer`.
@@ -180,6 +185,55 @@ pub fn run(a: Args) -> anyhow::Result<()> {
             print_weights(&weights)
         }
     }
+}
+
+/// The frozen `policy`'s rollouts over `episodes` (a file or a split, materialised under
+/// `out/splits`), cached in `out/rollouts.jsonl`: what every trajectory-based mode asks.
+///
+/// # Errors
+/// Bad input: a baseline, an unknown policy or checkpoint, no episodes, a bad size; a cache
+/// that cannot be read.
+fn policy_rollouts(
+    policy: &str,
+    task: TaskKind,
+    episodes: &Path,
+    houses: &Option<PathBuf>,
+    size: &str,
+    seed: u64,
+    out: &Path,
+) -> anyhow::Result<PolicyRollouts> {
+    if policy.starts_with(BASELINE_PREFIX) {
+        return Err(bad(format!(
+            "--policy '{policy}': a baseline has one checkpoint per fixed configuration; \
+             inference prompts one weight-conditioned policy"
+        )));
+    }
+    let env_cfg = env_config(size)?;
+    std::fs::create_dir_all(out)?;
+    let (eps, houses) = episodes_and_houses(episodes, houses, task, &out.join("splits"))?;
+    if eps.is_empty() {
+        return Err(bad(format!(
+            "--episodes {}: no episodes",
+            episodes.display()
+        )));
+    }
+    let configs = uniform_only(task);
+    let agents = factory(&[policy.to_string()], task, &configs)?;
+    let agent = agents.make(policy, &configs[0]).map_err(bad)?;
+    let (rollouts, torn) = PolicyRollouts::new(
+        HouseBank::from_dir(&houses, Robot::builtin()),
+        task,
+        env_cfg,
+        agent,
+        policy,
+        eps,
+        seed,
+        Some(&out.join("rollouts.jsonl")),
+    )?;
+    if let Some(t) = torn {
+        eprintln!("{t}");
+    }
+    Ok(rollouts)
 }
 
 /// Prints weights on stdout as a JSON list in the task's weight order, rounded to 4 decimals.

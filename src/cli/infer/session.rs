@@ -19,13 +19,9 @@ use super::ask::{Clips, Person, Terminal};
 use super::web::Web;
 use super::SessionArgs;
 use crate::cli::bad;
-use crate::cli::eval::{env_config, episodes_and_houses, factory, BASELINE_PREFIX};
-use crate::env::bank::HouseBank;
 use crate::eval::merge::episodes_hash;
 use crate::eval::record::{read_records, EpisodeRecord, RecordWriter};
-use crate::eval::run::{uniform_only, AgentFactory};
 use crate::eval::source::{sub_reward_vector, PolicyRollouts};
-use crate::mjcf::robot::Robot;
 use crate::prefs::group::{GroupConfig, GroupWarning, Selection};
 use crate::prefs::harness::{score, Score};
 use crate::prefs::labels::{LabelsError, LabelsFile, RunHeader, LABELS_SCHEMA_VERSION};
@@ -162,23 +158,16 @@ pub(in crate::cli) fn run(method: Method, a: SessionArgs) -> anyhow::Result<()> 
              (--ui terminal)",
         ));
     }
-    if a.policy.starts_with(BASELINE_PREFIX) {
-        return Err(bad(format!(
-            "--policy '{}': a baseline has one checkpoint per fixed configuration; inference \
-             prompts one weight-conditioned policy",
-            a.policy
-        )));
-    }
-    let env_cfg = env_config(&a.size)?;
-    std::fs::create_dir_all(&a.out)?;
-    let (episodes, houses) =
-        episodes_and_houses(&a.episodes, &a.houses, task, &a.out.join("splits"))?;
-    if episodes.is_empty() {
-        return Err(bad(format!(
-            "--episodes {}: no episodes",
-            a.episodes.display()
-        )));
-    }
+    let rollouts = super::policy_rollouts(
+        &a.policy,
+        task,
+        &a.episodes,
+        &a.houses,
+        &a.size,
+        a.seed,
+        &a.out,
+    )?;
+    let episodes = rollouts.episodes();
     if method == Method::Demo && a.n > episodes.len() {
         return Err(bad(format!(
             "--n {}: one demonstration per episode, and {} has {}",
@@ -187,9 +176,6 @@ pub(in crate::cli) fn run(method: Method, a: SessionArgs) -> anyhow::Result<()> 
             episodes.len()
         )));
     }
-    let configs = uniform_only(task);
-    let agents = factory(std::slice::from_ref(&a.policy), task, &configs)?;
-    let agent = agents.make(&a.policy, &configs[0]).map_err(bad)?;
 
     // the run's identity guards the folder
     let ids: Vec<&str> = episodes.iter().map(|e| e.id.as_str()).collect();
@@ -241,20 +227,6 @@ pub(in crate::cli) fn run(method: Method, a: SessionArgs) -> anyhow::Result<()> 
             labels.len(),
             labels_path.display()
         );
-    }
-    let bank = HouseBank::from_dir(&houses, Robot::builtin());
-    let (rollouts, torn) = PolicyRollouts::new(
-        bank,
-        task,
-        env_cfg,
-        agent,
-        &a.policy,
-        episodes,
-        a.seed,
-        Some(&a.out.join("rollouts.jsonl")),
-    )?;
-    if let Some(t) = torn {
-        eprintln!("{t}");
     }
     let rollouts = RefCell::new(rollouts);
 

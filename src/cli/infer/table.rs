@@ -10,13 +10,9 @@ use std::path::PathBuf;
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
 
-use crate::cli::eval::{env_config, episodes_and_houses, factory, BASELINE_PREFIX};
 use crate::cli::{bad, progress};
-use crate::env::bank::HouseBank;
 use crate::eval::prefs_table;
-use crate::eval::run::{uniform_only, AgentFactory};
 use crate::eval::source::PolicyRollouts;
-use crate::mjcf::robot::Robot;
 use crate::prefs::group::Selection;
 use crate::prefs::harness::{self, HarnessConfig};
 use crate::prefs::language::language_space;
@@ -185,11 +181,6 @@ pub(in crate::cli) fn run(a: EvalArgs) -> anyhow::Result<()> {
             ))
         }
     };
-    if policy.starts_with(BASELINE_PREFIX) {
-        return Err(bad(format!(
-            "--policy '{policy}': inference prompts one weight-conditioned policy"
-        )));
-    }
     if a.users == 0 {
         return Err(bad("--users must be at least 1"));
     }
@@ -204,26 +195,15 @@ pub(in crate::cli) fn run(a: EvalArgs) -> anyhow::Result<()> {
         seed: a.seed,
         ..HarnessConfig::default()
     };
-    let env_cfg = env_config(&a.size)?;
-    std::fs::create_dir_all(&a.out)?;
-    let (episodes, houses) =
-        episodes_and_houses(&a.episodes, &a.houses, task, &a.out.join("splits"))?;
-    let configs = uniform_only(task);
-    let agents = factory(std::slice::from_ref(&policy), task, &configs)?;
-    let agent = agents.make(&policy, &configs[0]).map_err(bad)?;
-    let (mut rollouts, torn) = PolicyRollouts::new(
-        HouseBank::from_dir(&houses, Robot::builtin()),
-        task,
-        env_cfg,
-        agent,
+    let mut rollouts = super::policy_rollouts(
         &policy,
-        episodes,
+        task,
+        &a.episodes,
+        &a.houses,
+        &a.size,
         a.seed,
-        Some(&a.out.join("rollouts.jsonl")),
+        &a.out,
     )?;
-    if let Some(t) = torn {
-        eprintln!("{t}");
-    }
     let bar = if a.quiet {
         indicatif::ProgressBar::hidden()
     } else {
