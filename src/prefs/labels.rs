@@ -45,13 +45,15 @@ pub struct RunHeader {
     pub n: usize,
     /// Trajectories per group (1 for pairwise; rollouts per demonstration for demo).
     pub m: usize,
+    /// The group threshold α (group methods only).
+    pub alpha: Option<f64>,
     /// Who answers: `person`, or `simulated [w*]` with the ground truth.
     pub user: String,
 }
 
 impl RunHeader {
     /// The fields in order, as text, for comparisons.
-    fn fields(&self) -> [(&'static str, String); 10] {
+    fn fields(&self) -> [(&'static str, String); 11] {
         [
             ("schema_version", self.schema_version.to_string()),
             ("task", self.task.name().to_string()),
@@ -62,6 +64,11 @@ impl RunHeader {
             ("method", self.method.clone()),
             ("n", self.n.to_string()),
             ("m", self.m.to_string()),
+            (
+                "alpha",
+                self.alpha
+                    .map_or_else(|| "none".into(), |a| format!("{a:?}")),
+            ),
             ("user", self.user.clone()),
         ]
     }
@@ -222,6 +229,7 @@ mod tests {
             method: "pairwise".into(),
             n: 4,
             m: 1,
+            alpha: None,
             user: "person".into(),
         }
     }
@@ -269,6 +277,13 @@ mod tests {
             e => panic!("{e}"),
         }
         assert!(err.to_string().contains("labels.jsonl"), "{err}");
+        let mut other = header();
+        other.alpha = Some(0.75);
+        let err = LabelsFile::open(&p, &other).unwrap_err().to_string();
+        assert!(
+            err.contains("its alpha is 'none', this run's is '0.75'"),
+            "{err}"
+        );
         let mut other = header();
         other.method = "group_random".into();
         let err = LabelsFile::open(&p, &other).unwrap_err().to_string();

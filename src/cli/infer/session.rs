@@ -209,6 +209,7 @@ pub(in crate::cli) fn run(method: Method, a: SessionArgs) -> anyhow::Result<()> 
         method: method_name.into(),
         n: a.n,
         m,
+        alpha: (method == Method::Group).then_some(a.alpha),
         user,
     };
     let labels_path = a.out.join("labels.jsonl");
