@@ -67,6 +67,9 @@ enum Command {
     /// Train a weight-conditioned policy (or the fixed-weight baseline) with PPO.
     #[cfg(feature = "tch")]
     Train(train::Args),
+    /// Compare training runs: learning curves on one PNG and each run's final means.
+    #[cfg(feature = "tch")]
+    Curves(train::CurvesArgs),
     /// Pretrain the visual trunk on a frames dataset's labels; saves it frozen (TorchScript).
     #[cfg(feature = "tch")]
     Pretrain(pretrain::Args),
@@ -90,6 +93,8 @@ pub fn main() -> ExitCode {
         Command::Train(a) => train::run(a),
         #[cfg(feature = "tch")]
         Command::Pretrain(a) => pretrain::run(a),
+        #[cfg(feature = "tch")]
+        Command::Curves(a) => train::curves(a),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,

@@ -187,3 +187,82 @@ pub fn run(a: Args) -> anyhow::Result<()> {
     );
     Ok(())
 }
+
+/// Arguments of `curves`.
+#[derive(clap::Args, Debug)]
+pub struct CurvesArgs {
+    /// A run directory of `promptnav train`, optionally `DIR=LABEL` (repeatable, up to 4).
+    #[arg(long = "run", required = true)]
+    runs: Vec<String>,
+    /// Compare the runs up to this many env steps (default: the shortest run's last step).
+    #[arg(long)]
+    steps: Option<f64>,
+    /// Trailing-mean window in updates.
+    #[arg(long, default_value_t = 20)]
+    window: usize,
+    /// The PNG to write.
+    #[arg(long)]
+    out: PathBuf,
+}
+
+/// Runs `curves`: several runs' learning curves on one PNG, and a table of each run's final
+/// means.
+pub fn curves(a: CurvesArgs) -> anyhow::Result<()> {
+    use crate::train::metrics::read_rows;
+    use crate::train::plot::comparison_curves;
+    if a.runs.len() > 4 {
+        return Err(bad(format!(
+            "--run given {} times; at most 4",
+            a.runs.len()
+        )));
+    }
+    let mut runs = Vec::new();
+    for r in &a.runs {
+        let (dir, label) = r.split_once('=').unwrap_or((r, r));
+        let rows = read_rows(std::path::Path::new(dir)).map_err(|e| bad(e.to_string()))?;
+        if rows.is_empty() {
+            return Err(bad(format!("{dir}: the run has no metrics rows yet")));
+        }
+        runs.push((label.to_string(), rows));
+    }
+    let last = |rows: &[crate::train::metrics::Row]| {
+        rows.iter()
+            .filter_map(|r| r.get("global_step").copied())
+            .fold(0.0, f64::max)
+    };
+    let limit = a
+        .steps
+        .unwrap_or_else(|| runs.iter().map(|(_, r)| last(r)).fold(f64::MAX, f64::min));
+    for (_, rows) in &mut runs {
+        rows.retain(|r| r.get("global_step").is_some_and(|&s| s <= limit));
+    }
+    comparison_curves(&runs, a.window, &a.out)?;
+    println!("| run | env steps | success | SPL | return | episode length | steps/s |");
+    println!("|---|---|---|---|---|---|---|");
+    for (label, rows) in &runs {
+        let tail = &rows[rows.len().saturating_sub(a.window)..];
+        let mean = |k: &str| {
+            let v: Vec<f64> = tail.iter().filter_map(|r| r.get(k).copied()).collect();
+            if v.is_empty() {
+                "-".to_string()
+            } else {
+                format!("{:.3}", v.iter().sum::<f64>() / v.len() as f64)
+            }
+        };
+        println!(
+            "| {label} | {} | {} | {} | {} | {} | {} |",
+            last(rows),
+            mean("charts/success"),
+            mean("charts/spl"),
+            mean("charts/episodic_return"),
+            mean("charts/episodic_length"),
+            mean("charts/SPS")
+        );
+    }
+    println!(
+        "(means over each run's last {} updates up to {limit} steps; curves in {})",
+        a.window,
+        a.out.display()
+    );
+    Ok(())
+}

@@ -102,6 +102,27 @@ fn json_line(row: &Row) -> String {
     format!("{}\n", serde_json::Value::Object(map))
 }
 
+/// The rows of the run in `dir` (its `metrics.jsonl`).
+///
+/// # Errors
+/// The file cannot be read, or a line is malformed (the error names it).
+pub fn read_rows(dir: &Path) -> Result<Vec<Row>, IoError> {
+    let jsonl = dir.join(JSONL_FILE);
+    let text = std::fs::read_to_string(&jsonl).map_err(|error| IoError {
+        path: jsonl.clone(),
+        error,
+    })?;
+    text.lines()
+        .enumerate()
+        .map(|(i, line)| {
+            serde_json::from_str(line).map_err(|e| IoError {
+                path: jsonl.clone(),
+                error: std::io::Error::other(format!("line {}: {e}", i + 1)),
+            })
+        })
+        .collect()
+}
+
 impl MetricsLog {
     /// Starts the files in `dir` for a run with `columns`, keeping the rows of an earlier run
     /// up to update `keep_up_to` (resume), or none (`0`, a fresh run).
@@ -113,19 +134,8 @@ impl MetricsLog {
         let jsonl = dir.join(JSONL_FILE);
         let mut rows = Vec::new();
         if keep_up_to > 0 {
-            let text = std::fs::read_to_string(&jsonl).map_err(|error| IoError {
-                path: jsonl.clone(),
-                error,
-            })?;
-            for (i, line) in text.lines().enumerate() {
-                let row: Row = serde_json::from_str(line).map_err(|e| IoError {
-                    path: jsonl.clone(),
-                    error: std::io::Error::other(format!("line {}: {e}", i + 1)),
-                })?;
-                if row.get("update").is_some_and(|&u| u <= keep_up_to as f64) {
-                    rows.push(row);
-                }
-            }
+            rows = read_rows(dir)?;
+            rows.retain(|row| row.get("update").is_some_and(|&u| u <= keep_up_to as f64));
         }
         let mut csv_text = format!("{}\n", columns.join(","));
         let mut json_text = String::new();
