@@ -43,12 +43,15 @@ fn label(v: f64) -> String {
     }
 }
 
+/// One line of a panel: its points and colour.
+type Series<'a> = (&'a [(f64, f64)], [u8; 3]);
+
 /// Line colours of the runs in a comparison (the first is the single-run colour).
 const COLOURS: [[u8; 3]; 4] = [LINE, [214, 39, 40], [44, 160, 44], [148, 103, 189]];
 
 /// Draws one panel with its top-left corner at (`x0`, `y0`): one line per series, on shared
 /// axes.
-fn panel(img: &mut RgbImage, x0: f64, y0: f64, name: &str, series: &[(&[(f64, f64)], [u8; 3])]) {
+fn panel(img: &mut RgbImage, x0: f64, y0: f64, name: &str, series: &[Series<'_>]) {
     let scale = 1;
     let th = f64::from(text_height(scale));
     draw_text(img, x0 as i32 + 4, y0 as i32 + 4, name, TEXT, scale);
@@ -200,7 +203,7 @@ pub fn comparison_curves(
             .iter()
             .map(|(_, rows)| moving_mean(&points(rows, name), window))
             .collect();
-        let series: Vec<(&[(f64, f64)], [u8; 3])> = smoothed
+        let series: Vec<Series<'_>> = smoothed
             .iter()
             .zip(COLOURS)
             .map(|(p, c)| (p.as_slice(), c))
