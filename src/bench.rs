@@ -258,6 +258,10 @@ pub fn run(opts: &BenchOptions, log: &dyn Fn(&str)) -> Map<String, Value> {
     if opts.wants("train") {
         train_throughput(opts, &houses, &robot, &mut out, log);
     }
+    #[cfg(feature = "tch")]
+    if opts.wants("eval") {
+        eval_throughput(&houses, &robot, &mut out, log);
+    }
     out
 }
 
@@ -388,6 +392,108 @@ fn train_throughput(
             100.0 * roll / (roll + upd).max(1e-9),
             upd / frames.max(1.0) * 1e3
         ));
+    }
+}
+
+/// The `cpu`-preset policy `eval` plays: the shipped promptable checkpoint when there is one
+/// (`models/objectnav-codebook`), else a freshly initialised network of the same shape (the
+/// same cost per step) saved into `dir`.
+#[cfg(feature = "tch")]
+fn bench_policy(dir: &std::path::Path) -> Result<(std::path::PathBuf, &'static str), String> {
+    use crate::policy::{ActorCritic, EncoderKind};
+    use crate::task::TaskKind;
+    let shipped =
+        std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("models/objectnav-codebook");
+    if shipped.join("network.json").exists() {
+        return Ok((shipped, "shipped promptable policy"));
+    }
+    let trunk = crate::pretrain::shipped_encoder();
+    let cfg = crate::pretrain::cpu_net(TaskKind::ObjectNav, EncoderKind::Codebook, Some(&trunk))
+        .map_err(|e| e.to_string())?;
+    let net = ActorCritic::new(&cfg, tch::Device::Cpu, 1).map_err(|e| e.to_string())?;
+    net.save(dir).map_err(|e| e.to_string())?;
+    Ok((dir.to_path_buf(), "untrained cpu-preset network"))
+}
+
+/// Evaluation throughput as `promptnav eval` runs it (episodes in parallel on every core, one
+/// libtorch thread each): the paper's six configurations × the bench episodes with the `cpu`
+/// policy ([`bench_policy`]), in episodes per minute and env steps per second.
+#[cfg(feature = "tch")]
+fn eval_throughput(
+    houses: &[HouseSpec],
+    robot: &Robot,
+    out: &mut Map<String, Value>,
+    log: &dyn Fn(&str),
+) {
+    use crate::env::bank::HouseBank;
+    use crate::env::nav::EnvConfig;
+    use crate::eval::configs::{paper, WeightConfig};
+    use crate::eval::run::{jobs, run_jobs, AgentFactory};
+    use crate::task::TaskKind;
+
+    struct Policy(std::path::PathBuf);
+    impl AgentFactory for Policy {
+        fn policies(&self) -> Vec<String> {
+            vec!["policy".into()]
+        }
+        fn make(
+            &self,
+            policy: &str,
+            _config: &WeightConfig,
+        ) -> Result<Box<dyn crate::agents::Agent>, String> {
+            crate::agents::PolicyAgent::load(&self.0, TaskKind::ObjectNav, policy)
+                .map(|a| Box::new(a) as Box<dyn crate::agents::Agent>)
+                .map_err(|e| e.to_string())
+        }
+    }
+    let dir = std::env::temp_dir().join(format!("promptnav-bench-eval-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    let result = (|| -> Result<(f64, f64, &'static str), String> {
+        std::fs::create_dir_all(&dir).map_err(|e| e.to_string())?;
+        let (ckpt, what) = bench_policy(&dir.join("policy"))?;
+        let factory = Policy(ckpt);
+        let episodes = bench_episodes(houses);
+        let configs = paper(TaskKind::ObjectNav);
+        let all = jobs(&factory.policies(), &configs, &episodes);
+        let bank =
+            HouseBank::from_specs(houses.to_vec(), robot.clone()).map_err(|e| e.to_string())?;
+        let threads = std::thread::available_parallelism().map_or(2, |n| n.get());
+        tch::set_num_threads(1);
+        let records = dir.join("records.jsonl");
+        let t = Instant::now();
+        let n = run_jobs(
+            &all,
+            TaskKind::ObjectNav,
+            &bank,
+            EnvConfig {
+                width: 64,
+                height: 64,
+                ..EnvConfig::default()
+            },
+            &factory,
+            0,
+            threads,
+            &records,
+            &|| {},
+        )
+        .map_err(|e| e.to_string())?;
+        let secs = t.elapsed().as_secs_f64();
+        let recs = crate::eval::record::read_records(&records).map_err(|e| e.to_string())?;
+        let steps: f64 = recs
+            .records
+            .iter()
+            .map(|r| f64::from(r.episode_length))
+            .sum();
+        Ok((n as f64 / secs * 60.0, steps / secs, what))
+    })();
+    let _ = std::fs::remove_dir_all(&dir);
+    match result {
+        Ok((epm, sps, what)) => {
+            out.insert("eval_episodes_per_min".into(), round(epm));
+            out.insert("eval_steps_per_s".into(), round(sps));
+            log(&format!("eval_episodes_per_min = {epm:.1}, eval_steps_per_s = {sps:.1} ({what}, 64x64, every core)"));
+        }
+        Err(e) => log(&format!("eval_episodes_per_min: skipped ({e})")),
     }
 }
 

@@ -17,6 +17,18 @@ pub struct IoError {
     pub error: std::io::Error,
 }
 
+/// Where a file recorded as `path` is: as given when it exists (or is absolute), else relative
+/// to this repository's root, so a checkpoint or flag naming a shipped file such as
+/// `models/encoder-cpu/trunk.pt` works from any working directory.
+pub fn resolve_in_repo(path: &Path) -> PathBuf {
+    let in_repo = Path::new(env!("CARGO_MANIFEST_DIR")).join(path);
+    if path.is_absolute() || path.exists() || !in_repo.exists() {
+        path.to_path_buf()
+    } else {
+        in_repo
+    }
+}
+
 /// Writes `bytes` to `path` atomically (temporary file + rename).
 ///
 /// # Errors

@@ -44,9 +44,10 @@ pub struct Args {
     /// Folder of the episodes' houses (default: the episodes file's folder).
     #[arg(long)]
     houses: Option<PathBuf>,
-    /// Visual trunk: `scratch` (a CNN trained with the policy) or a pretrained encoder folder
-    /// from `promptnav pretrain` (frozen; its input size becomes the network's).
-    #[arg(long, default_value = "scratch")]
+    /// Visual trunk: a pretrained encoder folder from `promptnav pretrain` (frozen; its input
+    /// size becomes the network's), by default the shipped one, or `scratch` (a CNN trained
+    /// with the policy).
+    #[arg(long, default_value = crate::pretrain::SHIPPED_ENCODER)]
     trunk: String,
     /// Parallel envs (overrides `num_envs`).
     #[arg(long)]

@@ -55,18 +55,6 @@ pub(crate) fn prepare_images(
     Ok(Tensor::cat(&out, 0))
 }
 
-/// Where a trunk file recorded as `path` is: as given when it exists (or is absolute), else
-/// relative to this repository's root, so a checkpoint naming the shipped
-/// `models/encoder-cpu/trunk.pt` loads from any working directory.
-fn resolve(path: &std::path::Path) -> std::path::PathBuf {
-    let in_repo = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join(path);
-    if path.is_absolute() || path.exists() || !in_repo.exists() {
-        path.to_path_buf()
-    } else {
-        in_repo
-    }
-}
-
 /// The convolutions of a from-scratch CNN trunk (`conv0`, `conv1`, … under `p`; padding
 /// `kernel / 2`), shared with the encoder pretraining.
 pub(crate) fn build_convs(p: &nn::Path, layers: &[super::ConvLayer]) -> Vec<nn::Conv2D> {
@@ -166,9 +154,11 @@ impl Trunk {
                 normalisation,
                 file_fnv1a,
             } => {
-                let bytes = std::fs::read(resolve(path)).map_err(|error| crate::io::IoError {
-                    path: path.clone(),
-                    error,
+                let bytes = std::fs::read(crate::io::resolve_in_repo(path)).map_err(|error| {
+                    crate::io::IoError {
+                        path: path.clone(),
+                        error,
+                    }
                 })?;
                 let hash = format!("{:016x}", crate::render::topdown::fnv1a(&bytes));
                 if let Some(recorded) = file_fnv1a {

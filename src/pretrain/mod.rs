@@ -622,14 +622,15 @@ pub fn cpu_net(
     Ok(net)
 }
 
-/// Points `net` at the pretrained trunk in `dir`: its input size, output map and
+/// Points `net` at the pretrained trunk in `dir` (relative paths that do not exist are taken
+/// from the repository root, as [`crate::io::resolve_in_repo`]): its input size, output map and
 /// normalisation, loaded frozen when the network is built (which checks the file's hash and
 /// output shape).
 ///
 /// # Errors
 /// `dir` holds no readable encoder.
 pub fn use_trunk(net: &mut NetConfig, dir: &Path) -> Result<(), PretrainError> {
-    let meta = EncoderMeta::read(dir)?;
+    let meta = EncoderMeta::read(&crate::io::resolve_in_repo(dir))?;
     net.image_size = meta.image_size;
     net.trunk = TrunkConfig::Pretrained {
         path: dir.join(TRUNK_FILE),

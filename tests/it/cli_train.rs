@@ -53,6 +53,12 @@ fn train_writes_a_checkpoint_that_eval_plays_and_resume_keeps() {
         std::fs::read_to_string(run_dir.join("metrics.csv")).unwrap(),
         metrics
     );
+    // by default the network runs the shipped pretrained trunk, frozen, recorded by its path
+    let net = std::fs::read_to_string(run_dir.join("network.json")).unwrap();
+    assert!(
+        net.contains("\"pretrained\"") && net.contains("models/encoder-cpu/trunk.pt"),
+        "{net}"
+    );
     // without --resume the run directory is refused
     let (code, _, err) = run(&args[..args.len() - 1], dir.path());
     assert_eq!(code, 2, "{err}");
