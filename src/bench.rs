@@ -336,7 +336,7 @@ fn train_throughput(
             total_steps: updates * n as u64 * 32,
             rollout_lengths: vec![32],
             stage_boundaries: vec![],
-            checkpoint_interval: u64::MAX,
+            checkpoint_interval: 1_000_000,
             ..PpoConfig::default()
         };
         let dir = std::env::temp_dir().join(format!(
@@ -411,6 +411,7 @@ fn bench_policy(dir: &std::path::Path) -> Result<(std::path::PathBuf, &'static s
     let cfg = crate::pretrain::cpu_net(TaskKind::ObjectNav, EncoderKind::Codebook, Some(&trunk))
         .map_err(|e| e.to_string())?;
     let net = ActorCritic::new(&cfg, tch::Device::Cpu, 1).map_err(|e| e.to_string())?;
+    std::fs::create_dir_all(dir).map_err(|e| e.to_string())?;
     net.save(dir).map_err(|e| e.to_string())?;
     Ok((dir.to_path_buf(), "untrained cpu-preset network"))
 }
