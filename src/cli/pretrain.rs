@@ -105,18 +105,7 @@ pub fn run(a: Args) -> anyhow::Result<()> {
         );
     }
     if let Some(r) = &m.report {
-        println!(
-            "held out ({} frames): mAP ≤ 1 m {:.3} (targets {:.3}), mAP in view {:.3} (targets {:.3}), \
-             cell accuracy {:.3} (majority {:.3}), depth MAE {:.3} m",
-            r.frames,
-            r.near_map,
-            r.targets_near_map,
-            r.in_view_map,
-            r.targets_in_view_map,
-            r.cell_accuracy,
-            r.cell_majority_baseline,
-            r.depth_mae_m
-        );
+        println!("held out ({} frames): {}", r.frames, r.summary());
     }
     Ok(())
 }

@@ -71,6 +71,23 @@ pub struct EvalReport {
     pub categories: Vec<CategoryAp>,
 }
 
+impl EvalReport {
+    /// The headline numbers on one line.
+    pub fn summary(&self) -> String {
+        format!(
+            "mAP ≤ 1 m {:.3} (targets {:.3}), mAP in view {:.3} (targets {:.3}), cell accuracy \
+             {:.3} (majority class {:.3}), depth MAE {:.3} m",
+            self.near_map,
+            self.targets_near_map,
+            self.in_view_map,
+            self.targets_in_view_map,
+            self.cell_accuracy,
+            self.cell_majority_baseline,
+            self.depth_mae_m
+        )
+    }
+}
+
 /// `data` in consecutive batches of [`EVAL_BATCH`] frames.
 fn batches(data: &FrameTensors) -> impl Iterator<Item = (i64, FrameTensors)> + '_ {
     let n = data.len() as i64;
@@ -216,18 +233,10 @@ pub(super) fn report_markdown(meta: &EncoderMeta) -> String {
     };
     let _ = writeln!(
         s,
-        "\nHeld out: {} frames from {} houses with unseen asset variants.\n\n\
-         - mAP within 1 m: {:.3} (targets {:.3}); mAP in view: {:.3} (targets {:.3})\n\
-         - cell accuracy {:.3} (majority class {:.3}); depth MAE {:.3} m\n",
+        "\nHeld out: {} frames from {} houses with unseen asset variants: {}.\n",
         r.frames,
         meta.val_frames.as_ref().map_or(0, |v| v.houses),
-        r.near_map,
-        r.targets_near_map,
-        r.in_view_map,
-        r.targets_in_view_map,
-        r.cell_accuracy,
-        r.cell_majority_baseline,
-        r.depth_mae_m
+        r.summary()
     );
     let _ = writeln!(
         s,

@@ -9,7 +9,7 @@ use std::collections::BTreeMap;
 use std::path::Path;
 
 /// Two generated houses in `dir/houses`.
-fn houses(dir: &Path) {
+pub(super) fn houses(dir: &Path) {
     let (code, _, err) = run(
         &[
             "generate",

@@ -13,21 +13,7 @@ const LAYERS: &str = "8k3s2,16k3s2";
 /// Two generated houses in `dir/houses`, labelled 16 × 16 frames with a 4 × 4 grid in
 /// `dir/frames` (32) and `dir/val` (16, another seed).
 fn frames(dir: &Path) {
-    let (code, _, err) = run(
-        &[
-            "generate",
-            "--count",
-            "2",
-            "--rooms",
-            "1..2",
-            "--out",
-            "houses",
-            "--no-maps",
-            "--quiet",
-        ],
-        dir,
-    );
-    assert_eq!(code, 0, "{err}");
+    super::cli_dataset::houses(dir);
     for (out, count, seed, size, grid) in [
         ("frames", "32", "1", "16x16", "4"),
         ("val", "16", "2", "16x16", "4"),
