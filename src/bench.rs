@@ -511,17 +511,14 @@ fn env_steps(
     use crate::env::bank::HouseBank;
     use crate::env::nav::{EnvConfig, NavEnv};
     use crate::env::threaded::ThreadedVecEnv;
-    use crate::env::Env;
-    use crate::task::{Action, TaskKind};
-    use rand::Rng;
+    use crate::task::TaskKind;
 
     let bank =
         HouseBank::from_specs(houses.to_vec(), robot.clone()).expect("typical houses compile");
     let episodes = bench_episodes(houses);
     let steps = opts.frames as usize;
-    let mut act_rng = crate::seeding::rng(0, "bench-actions", 0);
-    // random non-End actions, so episodes run long
-    let mut action = move || Action::ALL[[0, 0, 1, 2, 4, 5][act_rng.random_range(0..6)]];
+    let cores = std::thread::available_parallelism().map_or(2, |n| n.get());
+    let workloads = 4 * cores;
     for (key, size) in [
         ("objectnav_steps_per_s_224", 224),
         ("objectnav_steps_per_s_train", TRAIN_SIZE),
@@ -532,17 +529,7 @@ fn env_steps(
             ..EnvConfig::default()
         };
         let mut env = NavEnv::new(bank.clone(), TaskKind::ObjectNav, cfg);
-        let mut k = 0;
-        env.reset(&episodes[0], 0).expect("reset");
-        let t = Instant::now();
-        for _ in 0..steps {
-            let s = env.step(action()).expect("step");
-            if s.terminated || s.truncated {
-                k = (k + 1) % episodes.len();
-                env.reset(&episodes[k], 0).expect("reset");
-            }
-        }
-        let sps = steps as f64 / t.elapsed().as_secs_f64();
+        let sps = single_rate(&mut env, &episodes, workloads, steps / workloads);
         out.insert(key.into(), round(sps));
         let tm = env.timings();
         let per = |v: f64| json!((v / tm.steps as f64 * 1e5).round() / 100.0);
@@ -559,64 +546,92 @@ fn env_steps(
             tm.physics_s / tm.steps as f64 * 1e3, tm.render_s / tm.steps as f64 * 1e3,
             tm.visibility_s / tm.steps as f64 * 1e3, tm.rewards_s / tm.steps as f64 * 1e3));
     }
-    let cores = std::thread::available_parallelism().map_or(2, |n| n.get());
-    let one = out
-        .get("objectnav_steps_per_s_224")
-        .and_then(Value::as_f64)
-        .unwrap_or(f64::NAN);
     for (n, key) in [
         (cores, "objectnav_vec_steps_per_s_224"),
-        (4 * cores, "objectnav_vec4x_steps_per_s_224"),
+        (workloads, "objectnav_vec4x_steps_per_s_224"),
     ] {
+        let rounds = steps / n;
+        // the baseline: one env doing the very same work (workloads 0..n, `rounds` steps each)
+        let mut env = NavEnv::new(bank.clone(), TaskKind::ObjectNav, EnvConfig::default());
+        let one = single_rate(&mut env, &episodes, n, rounds);
         let mut v = ThreadedVecEnv::new(n, bank.clone(), TaskKind::ObjectNav, EnvConfig::default());
-        let sps = vec_steps(&mut v, &episodes, steps, &mut action);
+        let sps = vec_steps(&mut v, &episodes, rounds);
         out.insert(key.into(), round(sps));
         out.insert(format!("{key}_envs"), json!(n));
+        out.insert(format!("{key}_one_env_same_work"), round(one));
         out.insert(
             format!("{key}_speedup"),
             json!((sps / one * 100.0).round() / 100.0),
         );
         log(&format!(
-            "{key} = {sps:.1} ({n} envs on {cores} cores, {:.2}x one env)",
+            "{key} = {sps:.1} ({n} envs on {cores} cores; one env on the same work {one:.1}: {:.2}x)",
             sps / one
         ));
     }
 }
 
-/// Env steps per second of a vector env stepped in lock-step with random actions for about
-/// `steps` steps in all.
-fn vec_steps(
-    v: &mut dyn crate::env::VectorEnv<Episode = crate::task::episode::Episode>,
+/// Bench workload `i`: episode `i` (cycling) and its own stream of random non-End actions
+/// (so episodes run long); an env resets to the same episode when it ends.
+fn workload_actions(i: usize) -> impl FnMut() -> crate::task::Action {
+    use rand::Rng;
+    let mut rng = crate::seeding::rng(0, "bench-actions", i as u64);
+    move || crate::task::Action::ALL[[0, 0, 1, 2, 4, 5][rng.random_range(0..6)]]
+}
+
+/// Steps/s of one env doing workloads `0..n` in turn, `rounds` steps each (resets untimed).
+fn single_rate(
+    env: &mut crate::env::nav::NavEnv,
     episodes: &[crate::task::episode::Episode],
-    steps: usize,
-    action: &mut impl FnMut() -> crate::task::Action,
+    n: usize,
+    rounds: usize,
 ) -> f64 {
-    use crate::task::{Action, TaskKind, Weights};
-    let n = v.num_envs();
-    let mut which: Vec<usize> = (0..n).map(|i| i % episodes.len()).collect();
-    for (i, &e) in which.iter().enumerate() {
-        v.reset(i, &episodes[e], Weights::uniform(TaskKind::ObjectNav), 0)
-            .expect("reset");
-    }
-    let rounds = (steps / n).max(1);
-    let t = Instant::now();
-    for _ in 0..rounds {
-        let acts: Vec<Action> = (0..n).map(|_| action()).collect();
-        let res = v.step(&acts).expect("step");
-        for (i, s) in res.iter().enumerate() {
+    use crate::env::Env;
+    let mut busy = 0.0;
+    for i in 0..n {
+        let ep = &episodes[i % episodes.len()];
+        let mut action = workload_actions(i);
+        env.reset(ep, 0).expect("reset");
+        for _ in 0..rounds {
+            let t = Instant::now();
+            let s = env.step(action()).expect("step");
+            busy += t.elapsed().as_secs_f64();
             if s.terminated || s.truncated {
-                which[i] = (which[i] + n) % episodes.len();
-                v.reset(
-                    i,
-                    &episodes[which[i]],
-                    Weights::uniform(TaskKind::ObjectNav),
-                    0,
-                )
-                .expect("reset");
+                env.reset(ep, 0).expect("reset");
             }
         }
     }
-    (rounds * n) as f64 / t.elapsed().as_secs_f64()
+    (n * rounds) as f64 / busy.max(1e-9)
+}
+
+/// Steps/s of a vector env whose env `i` does workload `i`, stepped in lock-step for `rounds`
+/// rounds (resets untimed).
+fn vec_steps(
+    v: &mut dyn crate::env::VectorEnv<Episode = crate::task::episode::Episode>,
+    episodes: &[crate::task::episode::Episode],
+    rounds: usize,
+) -> f64 {
+    use crate::task::{TaskKind, Weights};
+    let n = v.num_envs();
+    let mut streams: Vec<_> = (0..n).map(workload_actions).collect();
+    let ep = |i: usize| &episodes[i % episodes.len()];
+    for i in 0..n {
+        v.reset(i, ep(i), Weights::uniform(TaskKind::ObjectNav), 0)
+            .expect("reset");
+    }
+    let mut busy = 0.0;
+    for _ in 0..rounds.max(1) {
+        let acts: Vec<_> = streams.iter_mut().map(|a| a()).collect();
+        let t = Instant::now();
+        let res = v.step(&acts).expect("step");
+        busy += t.elapsed().as_secs_f64();
+        for (i, s) in res.iter().enumerate() {
+            if s.terminated || s.truncated {
+                v.reset(i, ep(i), Weights::uniform(TaskKind::ObjectNav), 0)
+                    .expect("reset");
+            }
+        }
+    }
+    (rounds.max(1) * n) as f64 / busy.max(1e-9)
 }
 
 /// The training resolution of the `cpu` preset used for `objectnav_steps_per_s_train`.
