@@ -2,9 +2,11 @@
 # The main job on the built-in defaults: installs what it needs (idempotent), builds, then runs
 # the most complete end-to-end job that exists: a benchmark evaluation on the built-in
 # `val-mini` split (12 validation houses with held-out asset variants, 24 ObjectNav episodes)
-# under the paper's weight configurations (uniform and each objective x10), for the reference
-# agents (shortest-path oracle, uniform random), printing the Table-1-style comparison. It also
-# generates a few houses with their top-down maps. Output goes to out/ (override with OUT=...).
+# under the paper's weight configurations (uniform and each objective x10), for the shipped
+# promptable policy (models/objectnav-codebook, still training: see README "Status") and the
+# reference agents (shortest-path oracle, uniform random), printing the Table-1-style
+# comparison. It also generates a few houses with their top-down maps. Output goes to out/
+# (override with OUT=...).
 set -euo pipefail
 cd "$(dirname "$0")/.."
 bash scripts/setup.sh
@@ -13,6 +15,6 @@ OUT=${OUT:-out}
 bin=target/release/promptnav
 "$bin" generate --count 4 --seed 0 --rooms 1..3 --split val --out "$OUT/houses" --quiet
 "$bin" inspect "$OUT/houses/house-00000.json"
-"$bin" eval --policy oracle --policy random --task objectnav --episodes val-mini \
-  --configs paper --out "$OUT/eval" --quiet
+"$bin" eval --policy models/objectnav-codebook --policy oracle --policy random --task objectnav \
+  --episodes val-mini --configs paper --out "$OUT/eval" --quiet
 echo "main job done: tables, MORL metrics, Pareto plots and trajectory pictures in $OUT/eval"
