@@ -110,6 +110,55 @@ pub fn objects_near(house: &HouseSpec, x: f64, y: f64) -> Vec<usize> {
         .collect()
 }
 
+/// Half-angle tangents of the robot camera's view, widened by 10 % so that the test below can
+/// only err towards "maybe in view": horizontal, vertical.
+const FRUSTUM_TAN: [f64; 2] = {
+    // tan(63.453° / 2) = 0.618, the AI2-THOR vertical field of view; horizontal × 4/3
+    let t = 0.618_034;
+    [t * crate::mjcf::robot::ASPECT * 1.1, t * 1.1]
+};
+
+/// Whether any part of `aabb` may lie inside the view frustum of a camera at `pos` whose
+/// orientation `mat` (MuJoCo's row-major `cam_xmat`: columns are the camera's x right, y up,
+/// z backwards) is given. Conservative: `false` only when all eight corners lie beyond one
+/// frustum plane (behind the camera, or beyond the left, right, top or bottom edge, with the
+/// 10 % margin of [`FRUSTUM_TAN`]), in which case no pixel of the box can be rendered.
+pub fn aabb_may_be_in_view(pos: [f64; 3], mat: &[f64; 9], aabb: &crate::house::spec::Aabb) -> bool {
+    let corners = (0..8).map(|k| {
+        let p = [
+            if k & 1 == 0 { aabb.min[0] } else { aabb.max[0] },
+            if k & 2 == 0 { aabb.min[1] } else { aabb.max[1] },
+            if k & 4 == 0 { aabb.min[2] } else { aabb.max[2] },
+        ];
+        let d = [p[0] - pos[0], p[1] - pos[1], p[2] - pos[2]];
+        // camera coordinates: c_i = Σ_j R[j][i] d_j; depth along the view axis is −c_z
+        let c = |i: usize| mat[i] * d[0] + mat[3 + i] * d[1] + mat[6 + i] * d[2];
+        (c(0), c(1), -c(2))
+    });
+    let [tx, ty] = FRUSTUM_TAN;
+    // bits: behind, left, right, below, above — a box is out if all corners share one
+    let outside = corners.fold(0b11111u8, |acc, (x, y, z)| {
+        let mut bits = 0;
+        if z <= 0.0 {
+            bits |= 1;
+        }
+        if x < -tx * z {
+            bits |= 2;
+        }
+        if x > tx * z {
+            bits |= 4;
+        }
+        if y < -ty * z {
+            bits |= 8;
+        }
+        if y > ty * z {
+            bits |= 16;
+        }
+        acc & bits
+    });
+    outside == 0
+}
+
 fn bank_err(episode: &Episode, e: BankError) -> EnvError {
     EnvError::BadEpisode {
         episode: episode.id.clone(),
@@ -202,7 +251,13 @@ impl NavEnv {
         let slot = self.slot.as_mut().ok_or(EnvError::NeedsReset)?;
         let w = &slot.house.world;
         let p = w.pose(&slot.data);
-        let near = objects_near(&w.house, p.x, p.y);
+        let cam = w.ids.camera;
+        let (pos, mat) = (slot.data.cam_xpos()[cam], slot.data.cam_xmat()[cam]);
+        // objects entirely outside the view cannot have a pixel: skip the render without them
+        let near: Vec<usize> = objects_near(&w.house, p.x, p.y)
+            .into_iter()
+            .filter(|&i| aabb_may_be_in_view(pos, &mat, &w.house.objects[i].aabb))
+            .collect();
         if near.is_empty() {
             return Ok(near);
         }

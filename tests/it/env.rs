@@ -260,3 +260,63 @@ fn an_episode_does_not_depend_on_the_one_before_it() {
     play(&mut used, &a);
     assert_eq!(play(&mut used, &b), expect);
 }
+
+/// The step loop skips the segmentation render for near objects whose box lies outside the
+/// view frustum; on random poses of generated houses (every pitch), no such box ever has a
+/// pixel in the segmentation render, so the skip never changes what is visible.
+#[test]
+fn boxes_outside_the_view_frustum_never_have_a_pixel() {
+    use promptnav::env::nav::aabb_may_be_in_view;
+    use promptnav::house::assets::AssetLibrary;
+    use promptnav::house::generate::generate;
+    use promptnav::house::HouseConfig;
+    use promptnav::render::camera::{Renderer, View};
+    use promptnav::sim::GeomOwner;
+    let cfg = HouseConfig {
+        rooms_min: 1,
+        rooms_max: 3,
+        ..HouseConfig::default()
+    };
+    let houses: Vec<_> = (0..3)
+        .map(|i| generate(&format!("h{i}"), 40 + i, &cfg, AssetLibrary::builtin()).unwrap())
+        .collect();
+    let bank = HouseBank::from_specs(houses.clone(), Robot::builtin()).unwrap();
+    let mut rng = promptnav::seeding::rng(7, "frustum-test", 0);
+    let (mut skipped, mut seen) = (0, 0);
+    let mut seg = Vec::new();
+    for h in &houses {
+        let loaded = bank.get(&h.id).unwrap();
+        let w = &loaded.world;
+        let mut d = w.make_data();
+        let mut r = Renderer::new(&w.model, 224, 224).unwrap();
+        let lattice = loaded.ctx.nav.lattice();
+        for _ in 0..60 {
+            let pose = promptnav::dataset::poses::random_pose(lattice, &mut rng).unwrap();
+            w.set_pose(&mut d, pose);
+            r.segmentation(&mut d, View::Robot, &mut seg).unwrap();
+            let mut pixels = vec![0usize; h.objects.len()];
+            for &g in &seg {
+                if let Some(GeomOwner::Object(i)) =
+                    usize::try_from(g).ok().and_then(|g| w.geom_owner.get(g))
+                {
+                    pixels[*i] += 1;
+                }
+            }
+            let cam = w.ids.camera;
+            let (pos, mat) = (d.cam_xpos()[cam], d.cam_xmat()[cam]);
+            for (i, o) in h.objects.iter().enumerate() {
+                if aabb_may_be_in_view(pos, &mat, &o.aabb) {
+                    seen += usize::from(pixels[i] > 0);
+                } else {
+                    assert_eq!(pixels[i], 0, "{} {} at {pose:?}", h.id, o.id);
+                    skipped += 1;
+                }
+            }
+        }
+    }
+    // the test means something: many boxes are judged outside, many inside are visible
+    assert!(
+        skipped > 1000 && seen > 300,
+        "skipped {skipped}, seen {seen}"
+    );
+}
