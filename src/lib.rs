@@ -21,7 +21,7 @@ pub mod mjcf;
 #[cfg(feature = "tch")]
 pub mod policy;
 pub mod prefs;
-#[cfg(feature = "tch")]
+#[cfg(all(feature = "tch", feature = "mujoco"))]
 pub mod pretrain;
 pub mod render;
 pub mod seeding;

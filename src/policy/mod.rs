@@ -26,6 +26,7 @@ pub use config::{
     TrunkConfig, CLIP_NORMALISATION, NUM_ACTIONS, NUM_TARGETS,
 };
 pub use encoders::weight_input;
+#[cfg(any(test, feature = "mujoco"))]
 pub(crate) use net::seeded;
 pub use net::{ActorCritic, Observed, PolicyInput, PolicyOutput, NO_PREV_ACTION};
 

@@ -458,6 +458,7 @@ fn a_failed_save_leaves_the_previous_checkpoint_intact() {
     assert!(dir.path().join("curves.png").exists());
 }
 
+#[cfg(feature = "mujoco")]
 #[test]
 fn a_frozen_pretrained_trunk_is_not_changed_by_ppo_updates() {
     tch::set_num_threads(1);
