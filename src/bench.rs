@@ -546,9 +546,10 @@ fn env_steps(
             tm.physics_s / tm.steps as f64 * 1e3, tm.render_s / tm.steps as f64 * 1e3,
             tm.visibility_s / tm.steps as f64 * 1e3, tm.rewards_s / tm.steps as f64 * 1e3));
     }
+    // the vec env as the trainer runs it (more envs than cores, 4 per core), and one per core
     for (n, key) in [
-        (cores, "objectnav_vec_steps_per_s_224"),
-        (workloads, "objectnav_vec4x_steps_per_s_224"),
+        (workloads, "objectnav_vec_steps_per_s_224"),
+        (cores, "objectnav_vec_1x_steps_per_s_224"),
     ] {
         let rounds = steps / n;
         // the baseline: one env doing the very same work (workloads 0..n, `rounds` steps each)
