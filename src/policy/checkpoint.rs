@@ -129,9 +129,9 @@ impl ActorCritic {
 mod tests {
     use super::*;
     use crate::env::Obs;
-    use crate::policy::{weight_input, PolicyInput, NO_PREV_ACTION};
+    use crate::policy::weight_input;
     use crate::task::Weights;
-    use tch::{Kind, Tensor};
+    use tch::Tensor;
 
     fn logits(net: &ActorCritic) -> Tensor {
         let f = Obs {
@@ -142,20 +142,7 @@ mod tests {
         };
         let o = net.observe(&[&f], &[true]).unwrap();
         let w = weight_input(net.config(), &Weights::uniform(net.config().task));
-        let weights = net.weights_tensor(&[&w]).unwrap().unsqueeze(0);
-        let prev = Tensor::full(&[1, 1], NO_PREV_ACTION, (Kind::Int64, Device::Cpu));
-        let start = Tensor::ones(&[1, 1], (Kind::Float, Device::Cpu));
-        let goal = o.goal.map(|g| g.unsqueeze(0));
-        let out = net.forward(
-            &PolicyInput {
-                visual: &o.visual.unsqueeze(0),
-                goal: goal.as_ref(),
-                weights: &weights,
-                prev_action: &prev,
-                start: &start,
-            },
-            &net.initial_hidden(1),
-        );
+        let out = net.first_step(&o, &[&w], &[1.0]);
         Tensor::cat(&[out.logits.flatten(0, -1), out.values.flatten(0, -1)], 0)
     }
 

@@ -352,6 +352,35 @@ impl ActorCritic {
 }
 
 #[cfg(test)]
+impl ActorCritic {
+    /// Tests: one step of fresh episodes for the frames in `o` (no previous action, zero
+    /// hidden state, on the CPU), one weight-input row per frame, `starts` the episode-start
+    /// flags.
+    pub(crate) fn first_step(
+        &self,
+        o: &Observed,
+        weights: &[&[f32]],
+        starts: &[f32],
+    ) -> PolicyOutput {
+        let b = starts.len() as i64;
+        let weights = self.weights_tensor(weights).unwrap().unsqueeze(0);
+        let prev = Tensor::full(&[1, b], NO_PREV_ACTION, (Kind::Int64, Device::Cpu));
+        let start = Tensor::of_slice(starts).view([1, b]);
+        let goal = o.goal.as_ref().map(|g| g.unsqueeze(0));
+        self.forward(
+            &PolicyInput {
+                visual: &o.visual.unsqueeze(0),
+                goal: goal.as_ref(),
+                weights: &weights,
+                prev_action: &prev,
+                start: &start,
+            },
+            &self.initial_hidden(starts.len()),
+        )
+    }
+}
+
+#[cfg(test)]
 mod tests {
     use super::*;
     use crate::policy::config::{EncoderKind, Preset, TrunkConfig, CLIP_NORMALISATION};
@@ -381,19 +410,7 @@ mod tests {
         let o = net.observe(&refs, &vec![false; frames.len()]).unwrap();
         let w = weight_input(net.config(), &Weights::uniform(net.config().task));
         let rows: Vec<&[f32]> = frames.iter().map(|_| w.as_slice()).collect();
-        let weights = net.weights_tensor(&rows).unwrap().unsqueeze(0);
-        let b = frames.len() as i64;
-        let prev = Tensor::full(&[1, b], NO_PREV_ACTION, (Kind::Int64, Device::Cpu));
-        let start = Tensor::of_slice(starts).view([1, b]);
-        let goal = o.goal.as_ref().map(|g| g.unsqueeze(0));
-        let input = PolicyInput {
-            visual: &o.visual.unsqueeze(0),
-            goal: goal.as_ref(),
-            weights: &weights,
-            prev_action: &prev,
-            start: &start,
-        };
-        net.forward(&input, &net.initial_hidden(frames.len()))
+        net.first_step(&o, &rows, starts)
     }
 
     #[test]

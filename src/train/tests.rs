@@ -12,8 +12,8 @@ use super::synthetic::{BanditEpisode, WeightBandit};
 use super::*;
 use crate::env::{Env, Obs, SyncVectorEnv};
 use crate::policy::{
-    weight_input, ActorCritic, ConvLayer, EncoderKind, NetConfig, PolicyInput, PolicyOutput,
-    Preset, TrunkConfig, CLIP_NORMALISATION, NO_PREV_ACTION,
+    weight_input, ActorCritic, ConvLayer, EncoderKind, NetConfig, PolicyOutput, Preset,
+    TrunkConfig, CLIP_NORMALISATION,
 };
 use crate::task::{TaskKind, Weights};
 use std::path::Path;
@@ -97,20 +97,7 @@ fn on_frame(net: &ActorCritic, w: &Weights, mirror: bool) -> PolicyOutput {
     let frame: Obs = b.reset(&BanditEpisode { goal: 3 }, 0).unwrap().0;
     let o = net.observe(&[&frame], &[mirror]).unwrap();
     let x = weight_input(net.config(), w);
-    let weights = net.weights_tensor(&[&x]).unwrap().unsqueeze(0);
-    let prev = Tensor::full(&[1, 1], NO_PREV_ACTION, (Kind::Int64, Device::Cpu));
-    let start = Tensor::ones(&[1, 1], (Kind::Float, Device::Cpu));
-    let goal = o.goal.map(|g| g.unsqueeze(0));
-    net.forward(
-        &PolicyInput {
-            visual: &o.visual.unsqueeze(0),
-            goal: goal.as_ref(),
-            weights: &weights,
-            prev_action: &prev,
-            start: &start,
-        },
-        &net.initial_hidden(1),
-    )
+    net.first_step(&o, &[&x], &[1.0])
 }
 
 /// The policy's probability of choosing, on a plain or mirrored frame, the action that
