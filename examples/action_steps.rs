@@ -1,52 +1,63 @@
-//! How many physics steps each action takes in a typical generated house (random actions):
-//! `cargo run --release --example action_steps [TIMESTEP_S]`.
+//! How many physics steps each action takes in a generated house under uniformly random
+//! actions from its start pose (blocked moves and timeouts included):
+//! `cargo run --release --example action_steps [HOUSE_JSON] [ACTIONS] [TIMESTEP_S]`
+//! (default: the single-room fixture, 600 actions, the emitter's timestep).
 
-use promptnav::house::fixture;
-use promptnav::house::Pose;
+use promptnav::house::{fixture, io::load_spec};
 use promptnav::mjcf::{robot::Robot, EmitOptions};
 use promptnav::sim::{execute, Action, ActionParams, Mode, World};
+use rand::{Rng, SeedableRng};
 
 fn main() {
-    let ts: f64 = std::env::args()
-        .nth(1)
-        .and_then(|s| s.parse().ok())
-        .unwrap_or(0.005);
-    let opts = EmitOptions {
-        timestep_s: ts,
-        ..EmitOptions::default()
+    let args: Vec<String> = std::env::args().collect();
+    let house = match args.get(1) {
+        Some(p) => load_spec(std::path::Path::new(p)).expect("house spec"),
+        None => fixture::single_room(),
     };
-    let w = World::build(fixture::single_room(), &Robot::builtin(), &opts).expect("compile");
+    let n: usize = args.get(2).and_then(|s| s.parse().ok()).unwrap_or(600);
+    let mut opts = EmitOptions::default();
+    if let Some(ts) = args.get(3).and_then(|s| s.parse().ok()) {
+        opts.timestep_s = ts;
+    }
+    let start = house.start_pose;
+    let w = World::build(house, &Robot::builtin(), &opts).expect("compile");
     let mut d = w.make_data();
-    w.set_pose(
-        &mut d,
-        Pose {
-            x: 1.0,
-            y: 1.5,
-            yaw_deg: 0.0,
-            pitch_deg: 30.0,
-        },
-    );
+    w.reset_data(&mut d, start);
     let p = ActionParams::default();
-    for a in [
-        Action::MoveAhead,
-        Action::MoveAhead,
-        Action::RotateLeft,
-        Action::RotateRight,
-        Action::LookUp,
-        Action::LookDown,
-    ] {
-        let before = w.pose(&d);
+    let mut rng = rand::rngs::StdRng::seed_from_u64(1);
+    // per action index: count, sim steps, seconds, failures, collisions
+    let mut stats = [(0u32, 0u64, 0f64, 0u32, 0u32); 6];
+    for _ in 0..n {
+        let a = Action::ALL[rng.random_range(0..6)];
         let t = std::time::Instant::now();
         let o = execute(&w, &mut d, a, Mode::Dynamic, &p);
-        let after = w.pose(&d);
+        let s = &mut stats[a.index()];
+        s.0 += 1;
+        s.1 += u64::from(o.sim_steps);
+        s.2 += t.elapsed().as_secs_f64();
+        s.3 += u32::from(!o.success);
+        s.4 += u32::from(o.collided);
+    }
+    println!("action        n  steps/action  ms/action  failed  collided");
+    let (mut steps, mut secs) = (0u64, 0f64);
+    for (a, s) in Action::ALL.iter().zip(stats) {
+        steps += s.1;
+        secs += s.2;
+        let k = f64::from(s.0.max(1));
         println!(
-            "{a:?}: {} steps, {:.2} ms, success {}, moved {:.4} m, dyaw {:.2}°, dpitch {:.2}°",
-            o.sim_steps,
-            t.elapsed().as_secs_f64() * 1e3,
-            o.success,
-            o.moved_m,
-            after.yaw_deg - before.yaw_deg,
-            after.pitch_deg - before.pitch_deg
+            "{:<12} {:>3}  {:>12.1}  {:>9.3}  {:>6}  {:>8}",
+            format!("{a:?}"),
+            s.0,
+            s.1 as f64 / k,
+            s.2 * 1e3 / k,
+            s.3,
+            s.4
         );
     }
+    println!(
+        "all          {n:>3}  {:>12.1}  {:>9.3}   ({:.1} µs per physics step)",
+        steps as f64 / n as f64,
+        secs * 1e3 / n as f64,
+        secs * 1e6 / steps.max(1) as f64
+    );
 }

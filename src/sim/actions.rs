@@ -63,6 +63,14 @@ impl Default for ActionParams {
     }
 }
 
+/// A MoveAhead in contact with something counts as blocked once it has made less than
+/// `STALL_M` of progress over the last `STALL_S` of simulated time. (A robot pressed against a
+/// wall still creeps by fractions of a millimetre as the contact settles or it slides along the
+/// wall, so "no new best distance" alone would let a blocked move run for seconds.)
+const STALL_M: f64 = 0.005;
+/// See [`STALL_M`].
+const STALL_S: f64 = 0.25;
+
 /// What happened during one action.
 #[derive(Debug, Clone, Copy, PartialEq, Default, Serialize, Deserialize)]
 pub struct Outcome {
@@ -176,8 +184,9 @@ fn dynamic<M: ModelType>(
     };
     let warn0 = warnings(d);
     let mut out = Outcome::default();
-    let mut best_remaining = f64::INFINITY;
-    let mut stalled = 0u32;
+    // blocked: while in contact, less than `STALL_M` of progress over the last `STALL_S`
+    let window = ((STALL_S / dt).round() as usize).max(1);
+    let mut along_hist = std::collections::VecDeque::with_capacity(window + 1);
     for _ in 0..max_steps {
         let pose = world.pose(d);
         let (mut v, mut w) = (0.0, 0.0);
@@ -191,11 +200,9 @@ fn dynamic<M: ModelType>(
                 let heading_err = wrap_deg(target_yaw - pose.yaw_deg).to_radians();
                 v = profile(along, 1.5, 0.03, p.tol_m).clamp(-0.2, p.max_speed_mps);
                 w = (6.0 * heading_err + 8.0 * lateral).clamp(-p.max_turn_rps, p.max_turn_rps);
-                if along < best_remaining - 1e-4 {
-                    best_remaining = along;
-                    stalled = 0;
-                } else {
-                    stalled += 1;
+                along_hist.push_back(along);
+                if along_hist.len() > window + 1 {
+                    along_hist.pop_front();
                 }
                 along.abs() < p.tol_m
             }
@@ -215,8 +222,11 @@ fn dynamic<M: ModelType>(
             out.success = true;
             break;
         }
-        // blocked: no progress for 0.25 s while pushing into something
-        if action == Action::MoveAhead && stalled as f64 * dt > 0.25 && out.contact_steps > 0 {
+        if action == Action::MoveAhead
+            && out.contact_steps > 0
+            && along_hist.len() > window
+            && along_hist[0] - along_hist[window] < STALL_M
+        {
             break;
         }
         {

@@ -77,6 +77,22 @@ fn driving_into_a_wall_collides_and_stops_short() {
 }
 
 #[test]
+fn a_move_pressed_against_a_wall_gives_up_within_half_a_second() {
+    let w = world();
+    let p = ActionParams::default();
+    let dt = w.model.ffi().opt.timestep;
+    // already touching the wall x = 4 (base face at 3.76), head-on and at 30° to it (the base
+    // slides and the contact creeps, which must not count as progress)
+    for yaw in [0.0, 30.0, -30.0] {
+        let mut d = at(&w, 3.75, 1.5, yaw);
+        let o = execute(&w, &mut d, Action::MoveAhead, Mode::Dynamic, &p);
+        assert!(o.collided && !o.success, "yaw {yaw}: {o:?}");
+        let sim_s = f64::from(o.sim_steps) * dt;
+        assert!(sim_s <= 0.5, "yaw {yaw}: pushed for {sim_s:.2} s: {o:?}");
+    }
+}
+
+#[test]
 fn camera_tilt_is_clamped_to_minus_30_plus_60() {
     let w = world();
     let p = ActionParams::default();
