@@ -54,6 +54,7 @@ fn main() -> ExitCode {
     let opts = TrainOptions {
         out_dir: out,
         resume,
+        restart_episodes: false,
     };
     let mut hook = |r: &promptnav::train::UpdateReport| {
         if r.update % 40 == 0 {

@@ -365,6 +365,7 @@ fn train_throughput(
         let opts_train = TrainOptions {
             out_dir: dir.clone(),
             resume: false,
+            restart_episodes: false,
         };
         let result = train(&cfg, &net, &mut venv, &mut pool, &opts_train, &mut hook);
         let _ = std::fs::remove_dir_all(&dir);

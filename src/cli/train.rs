@@ -55,6 +55,11 @@ pub struct Args {
     /// Continue from the newest checkpoint in --out (a finished run stays as it is).
     #[arg(long)]
     resume: bool,
+    /// With --resume: start every env's current episode again instead of replaying it (for a
+    /// checkpoint written before a simulator change, which a replay cannot reproduce; the run
+    /// is then no longer identical to an uninterrupted one).
+    #[arg(long, requires = "resume")]
+    restart_episodes: bool,
     /// Run directory: config, network, metrics, curves, checkpoints.
     #[arg(long)]
     out: PathBuf,
@@ -166,6 +171,7 @@ pub fn run(a: Args) -> anyhow::Result<()> {
     let opts = TrainOptions {
         out_dir: a.out.clone(),
         resume: a.resume,
+        restart_episodes: a.restart_episodes,
     };
     let summary = train(&cfg, &net, &mut venv, &mut pool, &opts, &mut hook).map_err(|e| {
         let input = matches!(

@@ -228,6 +228,12 @@ pub struct TrainOptions {
     pub out_dir: PathBuf,
     /// Continue from the newest checkpoint in `out_dir` (else `out_dir` must have none).
     pub resume: bool,
+    /// With `resume`: start every env's current episode again from its beginning (same
+    /// episode, weights and seed, fresh GRU state) instead of replaying its recorded actions.
+    /// For a simulator that changed since the checkpoint was written, where the replay cannot
+    /// reproduce the recorded frames; the run then continues, but is no longer identical to an
+    /// uninterrupted one.
+    pub restart_episodes: bool,
 }
 
 /// What the per-update hook asks for.
@@ -570,7 +576,14 @@ where
                 why: "no checkpoint".into(),
             })
         }
-        (true, Some((_, path))) => Run::resume(&path, venv, source, &plan, &mut net, &mut opt)?,
+        (true, Some((_, path))) => Run::resume(
+            &path,
+            venv,
+            source,
+            &plan,
+            (&mut net, &mut opt),
+            opts.restart_episodes,
+        )?,
         (false, None) => Run::start(venv, source, &plan, &net)?,
     };
     let toml_text =

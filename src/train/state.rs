@@ -241,7 +241,8 @@ impl<E> Run<E> {
 
     /// Continues from the checkpoint at `path`: loads the parameters and Adam's state into
     /// `net` and `opt` (after checking both configs), restores the episode source and the
-    /// streams, and replays every env's current episode.
+    /// streams, and replays every env's current episode — or, with `restart_episodes`, starts
+    /// each again from its beginning with a fresh GRU state.
     ///
     /// # Errors
     /// A checkpoint from another config; missing or malformed files; a replay that does not
@@ -251,8 +252,8 @@ impl<E> Run<E> {
         venv: &mut V,
         source: &mut S,
         plan: &Plan,
-        net: &mut ActorCritic,
-        opt: &mut Adam,
+        (net, opt): (&mut ActorCritic, &mut Adam),
+        restart_episodes: bool,
     ) -> Result<Run<E>, TrainError>
     where
         V: VectorEnv<Episode = E>,
@@ -266,12 +267,20 @@ impl<E> Run<E> {
                 dir: path.to_path_buf(),
                 why: format!("episode source: {why}"),
             })?;
+        let (slots, hidden) = if restart_episodes {
+            (
+                restart(venv, plan, state.envs)?,
+                net.initial_hidden(plan.cfg.num_envs),
+            )
+        } else {
+            (replay(venv, plan, state.envs, path)?, hidden)
+        };
         Ok(Run {
             update: state.update,
             global_step: state.global_step,
             action_rng: state.action_rng,
             minibatch_rng: state.minibatch_rng,
-            slots: replay(venv, plan, state.envs, path)?,
+            slots,
             hidden,
         })
     }
@@ -448,7 +457,11 @@ fn replay<V: VectorEnv>(
             if obs_hash(&obs) != s.obs_fnv1a {
                 return Err(TrainError::Resume {
                     dir: path.to_path_buf(),
-                    why: format!("env {i} replays to another frame than recorded (is the env deterministic?)"),
+                    why: format!(
+                        "env {i} replays to another frame than recorded (is the env deterministic? \
+                         if the simulator changed since this checkpoint, --restart-episodes starts \
+                         the current episodes again instead)"
+                    ),
                 });
             }
             Ok(Slot {
@@ -457,6 +470,30 @@ fn replay<V: VectorEnv>(
                 draw,
                 actions: s.actions,
                 stats,
+                obs,
+            })
+        })
+        .collect()
+}
+
+/// Starts every env's saved episode again from its beginning (see [`Run::resume`]).
+fn restart<V: VectorEnv>(
+    venv: &mut V,
+    plan: &Plan,
+    saved: Vec<EnvState<V::Episode>>,
+) -> Result<Vec<Slot<V::Episode>>, TrainError> {
+    saved
+        .into_iter()
+        .enumerate()
+        .map(|(i, s)| {
+            let draw = draw(plan.cfg, plan.net, plan.fixed, i, s.episode_index);
+            let obs = reset_env(venv, i, &s.episode, &draw)?;
+            Ok(Slot {
+                index: s.episode_index,
+                episode: s.episode,
+                draw,
+                actions: Vec::new(),
+                stats: EpisodeStats::default(),
                 obs,
             })
         })

@@ -62,20 +62,32 @@ fn episodes(env: usize, index: u64, _seed: u64) -> BanditEpisode {
     }
 }
 
+/// How [`train_bandits`] treats an existing checkpoint.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+enum Resume {
+    /// A fresh run.
+    No,
+    /// Resume, replaying the envs' current episodes.
+    Replay,
+    /// Resume, restarting the envs' current episodes.
+    Restart,
+}
+
 /// Trains on bandits with horizon `horizon(i)` for env `i`; the hook stops after `stop_at`.
 fn train_bandits(
     cfg: &PpoConfig,
     net: &NetConfig,
     dir: &Path,
     envs: Vec<WeightBandit>,
-    resume: bool,
+    resume: Resume,
     stop_at: Option<u64>,
 ) -> Result<TrainSummary, TrainError> {
     tch::set_num_threads(1);
     let mut venv = SyncVectorEnv::new(envs);
     let opts = TrainOptions {
         out_dir: dir.to_path_buf(),
-        resume,
+        resume: resume != Resume::No,
+        restart_episodes: resume == Resume::Restart,
     };
     let mut hook = |r: &UpdateReport| {
         if stop_at == Some(r.update) {
@@ -227,8 +239,15 @@ fn ppo_learns_the_weight_dependent_optimum_and_a_blind_policy_cannot() {
     let mut success = Vec::new();
     for encoder in [EncoderKind::Codebook, EncoderKind::None] {
         let out = dir.path().join(encoder.name());
-        let summary =
-            train_bandits(&cfg, &tiny_net(encoder), &out, bandits(16, 2), false, None).unwrap();
+        let summary = train_bandits(
+            &cfg,
+            &tiny_net(encoder),
+            &out,
+            bandits(16, 2),
+            Resume::No,
+            None,
+        )
+        .unwrap();
         let net = ActorCritic::load(&summary.checkpoint, Device::Cpu).unwrap();
         optimal.push([0, 2, 4].map(|k| p_optimal(&net, &peaked(k), false)));
         success.push(late_success(&out));
@@ -269,7 +288,8 @@ fn mirrored_episodes_get_the_swapped_rotation() {
         ..quick(6_144, 3e-3)
     };
     let net_cfg = tiny_net(EncoderKind::Codebook);
-    let summary = train_bandits(&cfg, &net_cfg, dir.path(), bandits(16, 2), false, None).unwrap();
+    let summary =
+        train_bandits(&cfg, &net_cfg, dir.path(), bandits(16, 2), Resume::No, None).unwrap();
     let net = ActorCritic::load(&summary.checkpoint, Device::Cpu).unwrap();
     let w = peaked(1);
     let (plain, mirrored) = (p_optimal(&net, &w, false), p_optimal(&net, &w, true));
@@ -304,7 +324,7 @@ fn truncated_episodes_are_bootstrapped_and_terminated_ones_are_not() {
             })
             .collect();
         let out = dir.path().join(if truncate { "cut" } else { "end" });
-        let summary = train_bandits(&cfg, &net_cfg, &out, envs, false, None).unwrap();
+        let summary = train_bandits(&cfg, &net_cfg, &out, envs, Resume::No, None).unwrap();
         let net = ActorCritic::load(&summary.checkpoint, Device::Cpu).unwrap();
         values.push(
             on_frame(&net, &peaked(0), false)
@@ -344,18 +364,18 @@ fn a_resumed_run_equals_an_uninterrupted_one() {
     };
     let net_cfg = tiny_net(EncoderKind::Codebook);
     let (a, b) = (dir.path().join("a"), dir.path().join("b"));
-    let whole = train_bandits(&cfg, &net_cfg, &a, envs(), false, None).unwrap();
+    let whole = train_bandits(&cfg, &net_cfg, &a, envs(), Resume::No, None).unwrap();
     assert_eq!((whole.updates, whole.global_step), (5, 124));
     // b stops after update 3; its update-3 checkpoint is then lost, as if killed before it
-    let part = train_bandits(&cfg, &net_cfg, &b, envs(), false, Some(3)).unwrap();
+    let part = train_bandits(&cfg, &net_cfg, &b, envs(), Resume::No, Some(3)).unwrap();
     assert!(part.stopped);
     std::fs::remove_dir_all(&part.checkpoint).unwrap();
     let ckpts = CheckpointDir::new(b.join("checkpoints"));
     assert_eq!(ckpts.latest().unwrap().unwrap().0, 2);
     // a fresh run refuses the directory; resume continues from update 2
-    let e = train_bandits(&cfg, &net_cfg, &b, envs(), false, None).unwrap_err();
+    let e = train_bandits(&cfg, &net_cfg, &b, envs(), Resume::No, None).unwrap_err();
     assert!(matches!(e, TrainError::ExistingRun(_)), "{e}");
-    let rest = train_bandits(&cfg, &net_cfg, &b, envs(), true, None).unwrap();
+    let rest = train_bandits(&cfg, &net_cfg, &b, envs(), Resume::Replay, None).unwrap();
     assert_eq!((rest.updates, rest.global_step), (5, 124));
     assert_same_parameters(&whole.checkpoint, &rest.checkpoint);
     assert_eq!(metrics_without_sps(&a), metrics_without_sps(&b));
@@ -364,13 +384,59 @@ fn a_resumed_run_equals_an_uninterrupted_one() {
 }
 
 #[test]
+fn a_checkpoint_the_replay_cannot_reproduce_resumes_with_restarted_episodes() {
+    let dir = tempfile::tempdir().unwrap();
+    let cfg = PpoConfig {
+        num_envs: 4,
+        checkpoint_interval: 2,
+        ..quick(160, 3e-3)
+    };
+    let net_cfg = tiny_net(EncoderKind::Codebook);
+    let envs = || bandits(4, 3);
+    let part = train_bandits(&cfg, &net_cfg, dir.path(), envs(), Resume::No, Some(2)).unwrap();
+    // as if the simulator had changed: no recorded frame matches what the envs now produce
+    let state_file = part.checkpoint.join("trainer.json");
+    let mut state: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(&state_file).unwrap()).unwrap();
+    let envs_state = state["envs"].as_array_mut().unwrap();
+    assert_eq!(envs_state.len(), 4);
+    for e in envs_state.iter_mut() {
+        e["obs_fnv1a"] = "0000000000000000".into();
+    }
+    std::fs::write(&state_file, serde_json::to_string(&state).unwrap()).unwrap();
+    let e = train_bandits(&cfg, &net_cfg, dir.path(), envs(), Resume::Replay, None).unwrap_err();
+    let msg = e.to_string();
+    assert!(
+        msg.contains("replays to another frame") && msg.contains("--restart-episodes"),
+        "{msg}"
+    );
+    let done = train_bandits(&cfg, &net_cfg, dir.path(), envs(), Resume::Restart, None).unwrap();
+    assert_eq!((done.updates, done.global_step), (5, 160));
+    // the restarted run continued from the checkpoint's parameters, not from scratch
+    let fresh = tempfile::tempdir().unwrap();
+    let scratch = train_bandits(&cfg, &net_cfg, fresh.path(), envs(), Resume::No, None).unwrap();
+    let load = |p: &Path| ActorCritic::load(p, Device::Cpu).unwrap();
+    let (a, b) = (load(&done.checkpoint), load(&scratch.checkpoint));
+    let (va, vb) = (a.var_store().variables(), b.var_store().variables());
+    assert!(va.iter().any(|(n, t)| !t.equal(&vb[n])));
+}
+
+#[test]
 fn resuming_checks_both_configs_by_field() {
     let dir = tempfile::tempdir().unwrap();
     let cfg = quick(256, 3e-3);
     let net_cfg = tiny_net(EncoderKind::Codebook);
-    train_bandits(&cfg, &net_cfg, dir.path(), bandits(16, 2), false, None).unwrap();
+    train_bandits(&cfg, &net_cfg, dir.path(), bandits(16, 2), Resume::No, None).unwrap();
     let other_net = tiny_net(EncoderKind::Lookup);
-    let e = train_bandits(&cfg, &other_net, dir.path(), bandits(16, 2), true, None).unwrap_err();
+    let e = train_bandits(
+        &cfg,
+        &other_net,
+        dir.path(),
+        bandits(16, 2),
+        Resume::Replay,
+        None,
+    )
+    .unwrap_err();
     let e = e.to_string();
     assert!(
         e.contains("encoder: checkpoint \"codebook\", network \"lookup\""),
@@ -380,19 +446,35 @@ fn resuming_checks_both_configs_by_field() {
         gamma: 0.9,
         ..cfg.clone()
     };
-    let e = train_bandits(&other, &net_cfg, dir.path(), bandits(16, 2), true, None).unwrap_err();
+    let e = train_bandits(
+        &other,
+        &net_cfg,
+        dir.path(),
+        bandits(16, 2),
+        Resume::Replay,
+        None,
+    )
+    .unwrap_err();
     let e = e.to_string();
     assert!(e.contains("gamma: checkpoint 0.99, config 0.9"), "{e}");
     // envs that do not reproduce the recorded frames are caught
     let wide = (0..16).map(|_| WeightBandit::new(16, 2)).collect();
-    let e = train_bandits(&cfg, &net_cfg, dir.path(), wide, true, None).unwrap_err();
+    let e = train_bandits(&cfg, &net_cfg, dir.path(), wide, Resume::Replay, None).unwrap_err();
     assert!(e.to_string().contains("replays to another frame"), "{e}");
     // more steps is fine
     let longer = PpoConfig {
         total_steps: 512,
         ..cfg
     };
-    let s = train_bandits(&longer, &net_cfg, dir.path(), bandits(16, 2), true, None).unwrap();
+    let s = train_bandits(
+        &longer,
+        &net_cfg,
+        dir.path(),
+        bandits(16, 2),
+        Resume::Replay,
+        None,
+    )
+    .unwrap();
     assert_eq!(s.updates, 4);
 }
 
@@ -404,7 +486,8 @@ fn a_failed_save_leaves_the_previous_checkpoint_intact() {
         ..quick(256, 3e-3)
     };
     let net_cfg = tiny_net(EncoderKind::Codebook);
-    let first = train_bandits(&cfg, &net_cfg, dir.path(), bandits(16, 2), false, None).unwrap();
+    let first =
+        train_bandits(&cfg, &net_cfg, dir.path(), bandits(16, 2), Resume::No, None).unwrap();
     let ckpts = CheckpointDir::new(dir.path().join("checkpoints"));
     let before: Vec<(String, Vec<u8>)> = ["model.ot", "trainer.json", "trainer.ot", "network.json"]
         .iter()
@@ -422,7 +505,15 @@ fn a_failed_save_leaves_the_previous_checkpoint_intact() {
         total_steps: 512,
         ..cfg
     };
-    let e = train_bandits(&longer, &net_cfg, dir.path(), bandits(16, 2), true, None).unwrap_err();
+    let e = train_bandits(
+        &longer,
+        &net_cfg,
+        dir.path(),
+        bandits(16, 2),
+        Resume::Replay,
+        None,
+    )
+    .unwrap_err();
     assert!(e.to_string().contains("already exists"), "{e}");
     assert!(ckpts
         .root()
@@ -439,7 +530,15 @@ fn a_failed_save_leaves_the_previous_checkpoint_intact() {
     }
     // once the way is clear, the run resumes from the intact checkpoint
     std::fs::remove_file(&blocker).unwrap();
-    let s = train_bandits(&longer, &net_cfg, dir.path(), bandits(16, 2), true, None).unwrap();
+    let s = train_bandits(
+        &longer,
+        &net_cfg,
+        dir.path(),
+        bandits(16, 2),
+        Resume::Replay,
+        None,
+    )
+    .unwrap();
     assert_eq!(s.updates, 4);
     assert!(!ckpts.root().join(".update-0000000004.tmp").exists());
     assert!(dir.path().join("curves.png").exists());
@@ -478,7 +577,7 @@ fn a_frozen_pretrained_trunk_is_not_changed_by_ppo_updates() {
         &net_cfg,
         &out,
         bandits(16, 2),
-        false,
+        Resume::No,
         None,
     )
     .unwrap();
