@@ -331,14 +331,22 @@ impl Env for NavEnv {
             .as_ref()
             .is_some_and(|s| s.house.ctx.spec.id == episode.house);
         if !same_house {
-            // release the old house's GL resources before making the new renderer
-            self.slot = None;
             let house = self
                 .bank
                 .get(&episode.house)
                 .map_err(|e| bank_err(episode, e))?;
-            let renderer = Renderer::new(&house.world.model, self.cfg.width, self.cfg.height)
-                .map_err(|e| EnvError::Render(e.to_string()))?;
+            let render_err =
+                |e: crate::render::camera::RenderError| EnvError::Render(e.to_string());
+            // keep the renderer's OpenGL context across houses (a new one recompiles shaders)
+            let renderer = match self.slot.take() {
+                Some(old) => {
+                    let mut r = old.renderer;
+                    r.set_model(&house.world.model).map_err(render_err)?;
+                    r
+                }
+                None => Renderer::new(&house.world.model, self.cfg.width, self.cfg.height)
+                    .map_err(render_err)?,
+            };
             let data = house.world.make_data();
             self.slot = Some(Slot {
                 house,

@@ -167,20 +167,64 @@ impl Drop for GlState {
     }
 }
 
-/// An offscreen renderer for one model (see the module doc).
-pub struct Renderer {
-    // field order = drop order: MuJoCo's GL resources go before the context
+/// A model's share of a renderer: MuJoCo's GL resources and scene for it.
+struct ModelGl {
     context: MjrContext,
     scene: MjvScene,
+    camera_id: usize,
+    near: f32,
+    far: f32,
+}
+
+impl ModelGl {
+    /// Uploads `model` for `width × height` frames.
+    ///
+    /// # Safety
+    /// An OpenGL context must be current on this thread; the resources belong to it.
+    unsafe fn new(model: &MjModel, width: u32, height: u32) -> Result<ModelGl, RenderError> {
+        let camera_id = model
+            .name_to_id(MjtObjBase::mjOBJ_CAMERA, "robot_camera")
+            .ok_or_else(|| RenderError::NoCamera("robot_camera".into()))?;
+        let global = &model.ffi().vis.global;
+        let fits = global.offwidth as u32 >= width && global.offheight as u32 >= height;
+        // SAFETY: the caller made an OpenGL context current on this thread.
+        let mut context = if fits {
+            unsafe { MjrContext::new(model) }
+        } else {
+            // the offscreen buffer is sized from the model: enlarge it on a private copy
+            let mut bigger = model.clone();
+            // SAFETY: only the visual offscreen size changes; nothing else reads it.
+            unsafe {
+                let g = &mut bigger.ffi_mut().vis.global;
+                g.offwidth = g.offwidth.max(width as i32);
+                g.offheight = g.offheight.max(height as i32);
+            }
+            unsafe { MjrContext::new(&bigger) }
+        };
+        context.offscreen();
+        let scene = MjvScene::new(model, model.ffi().ngeom as usize + 50);
+        let extent = model.ffi().stat.extent as f32;
+        let map = &model.ffi().vis.map;
+        Ok(ModelGl {
+            context,
+            scene,
+            camera_id,
+            near: map.znear * extent,
+            far: map.zfar * extent,
+        })
+    }
+}
+
+/// An offscreen renderer for one model at a time (see the module doc).
+pub struct Renderer {
+    // field order = drop order: MuJoCo's GL resources go before the context
+    m: ModelGl,
     gl: GlState,
     opt: MjvOption,
-    camera_id: usize,
     width: usize,
     height: usize,
     rgb: Vec<u8>,
     depth: Vec<f32>,
-    near: f32,
-    far: f32,
 }
 
 impl Drop for Renderer {
@@ -207,44 +251,40 @@ impl Renderer {
         if width == 0 || height == 0 || width > 8192 || height > 8192 {
             return Err(RenderError::Size { width, height });
         }
-        let camera_id = model
+        if model
             .name_to_id(MjtObjBase::mjOBJ_CAMERA, "robot_camera")
-            .ok_or_else(|| RenderError::NoCamera("robot_camera".into()))?;
+            .is_none()
+        {
+            return Err(RenderError::NoCamera("robot_camera".into()));
+        }
         let gl = GlState::new(width, height)?;
-        let global = &model.ffi().vis.global;
-        let fits = global.offwidth as u32 >= width && global.offheight as u32 >= height;
-        // SAFETY: `gl` made an OpenGL context current on this thread just above.
-        let mut context = if fits {
-            unsafe { MjrContext::new(model) }
-        } else {
-            // the offscreen buffer is sized from the model: enlarge it on a private copy
-            let mut bigger = model.clone();
-            // SAFETY: only the visual offscreen size changes; nothing else reads it.
-            unsafe {
-                let g = &mut bigger.ffi_mut().vis.global;
-                g.offwidth = g.offwidth.max(width as i32);
-                g.offheight = g.offheight.max(height as i32);
-            }
-            unsafe { MjrContext::new(&bigger) }
-        };
-        context.offscreen();
-        let scene = MjvScene::new(model, model.ffi().ngeom as usize + 50);
-        let extent = model.ffi().stat.extent as f32;
-        let map = &model.ffi().vis.map;
+        // SAFETY: `gl` made its OpenGL context current on this thread just above.
+        let m = unsafe { ModelGl::new(model, width, height)? };
         let n = (width * height) as usize;
         Ok(Renderer {
-            context,
-            scene,
+            m,
             gl,
             opt: MjvOption::default(),
-            camera_id,
             width: width as usize,
             height: height as usize,
             rgb: vec![0; n * 3],
             depth: vec![0.0; n],
-            near: map.znear * extent,
-            far: map.zfar * extent,
         })
+    }
+
+    /// Switches to another model (another house) at the same size, keeping the OpenGL
+    /// context. Cheaper than a new renderer: on llvmpipe a fresh context compiles its shaders
+    /// again, which costs more than all the frames of a short episode.
+    ///
+    /// # Errors
+    /// The context could not be made current, or the model has no `robot_camera` (the
+    /// renderer then still draws the previous model).
+    pub fn set_model(&mut self, model: &MjModel) -> Result<(), RenderError> {
+        self.gl.make_current()?;
+        // SAFETY: this renderer's context is current (just above); the old model's resources
+        // are freed, when `self.m` is replaced, in that same context.
+        self.m = unsafe { ModelGl::new(model, self.width as u32, self.height as u32)? };
+        Ok(())
     }
 
     /// Frame width in pixels.
@@ -262,7 +302,7 @@ impl Renderer {
         self.opt = MjvOption::default();
         match view {
             View::Robot => {
-                cam.fix(self.camera_id);
+                cam.fix(self.m.camera_id);
                 self.opt.geomgroup = [1, 1, 0, 0, 0, 0];
             }
             View::Free {
@@ -281,7 +321,7 @@ impl Renderer {
         }
         self.opt.flags[mjtVisFlag::mjVIS_LIGHT as usize] = 0;
         self.opt.flags[mjtVisFlag::mjVIS_STATIC as usize] = 1;
-        self.scene.update_with_catmask(
+        self.m.scene.update_with_catmask(
             data,
             &self.opt,
             &MjvPerturb::default(),
@@ -290,7 +330,7 @@ impl Renderer {
         );
         // SAFETY: the render flags are plain bytes read by mjr_render; no invariant depends on them.
         unsafe {
-            let flags = &mut self.scene.ffi_mut().flags;
+            let flags = &mut self.m.scene.ffi_mut().flags;
             flags[mjtRndFlag::mjRND_SEGMENT as usize] = segment as u8;
             flags[mjtRndFlag::mjRND_IDCOLOR as usize] = segment as u8;
             flags[mjtRndFlag::mjRND_SKYBOX as usize] = 0;
@@ -304,10 +344,11 @@ impl Renderer {
     fn draw(&mut self, rgb: bool, depth: bool) -> Result<(), RenderError> {
         self.gl.make_current()?;
         let vp = MjrRectangle::new(0, 0, self.width as i32, self.height as i32);
-        self.scene.render(&vp, &self.context);
+        self.m.scene.render(&vp, &self.m.context);
         let rgb_buf = rgb.then_some(self.rgb.as_mut_slice());
         let depth_buf = depth.then_some(self.depth.as_mut_slice());
-        self.context
+        self.m
+            .context
             .read_pixels(rgb_buf, depth_buf, &vp)
             .map_err(|e| RenderError::ReadPixels(e.to_string()))?;
         if rgb {
@@ -365,7 +406,7 @@ impl Renderer {
     }
 
     fn depth_to_metres(&mut self) {
-        let (near, far) = (self.near, self.far);
+        let (near, far) = (self.m.near, self.m.far);
         for d in &mut self.depth {
             // OpenGL's non-linear depth → metres
             *d = near / (1.0 - *d * (1.0 - near / far));
@@ -384,7 +425,7 @@ impl Renderer {
     ) -> Result<(), RenderError> {
         self.update(data, view, true);
         self.draw(true, false)?;
-        let geoms = self.scene.geoms();
+        let geoms = self.m.scene.geoms();
         out.clear();
         out.extend(self.rgb.chunks_exact(3).map(|p| {
             let code = p[0] as usize | (p[1] as usize) << 8 | (p[2] as usize) << 16;

@@ -156,3 +156,35 @@ fn dropping_one_renderer_leaves_another_on_the_same_thread_intact() {
     r.segmentation(&mut d, View::Robot, &mut seg_after).unwrap();
     assert_eq!(seg_after, seg_before);
 }
+
+#[test]
+fn a_renderer_switched_to_another_house_draws_what_a_fresh_one_does() {
+    let mut h = fixture::single_room();
+    fixture::with_box(&mut h, "Vase", 1, 3.2, 1.5, 0.0, [0.2, 0.2, 1.2], RED);
+    let first = build(h);
+    let mut h2 = fixture::two_rooms();
+    fixture::with_box(&mut h2, "Apple", 1, 2.6, 1.5, 0.0, [0.3, 0.3, 0.4], RED);
+    let second = build(h2);
+    let frames = |r: &mut Renderer, w: &World| {
+        let mut d = w.make_data();
+        let rgb = r.rgb(&mut d, View::Robot).unwrap().to_vec();
+        let depth = r.depth(&mut d, View::Robot).unwrap().to_vec();
+        let mut seg = Vec::new();
+        r.segmentation(&mut d, View::Robot, &mut seg).unwrap();
+        (rgb, depth, seg)
+    };
+    let mut fresh = Renderer::new(&second.model, 96, 72).unwrap();
+    let want = frames(&mut fresh, &second);
+    let mut r = Renderer::new(&first.model, 96, 72).unwrap();
+    let before = frames(&mut r, &first);
+    r.set_model(&second.model).unwrap();
+    let got = frames(&mut r, &second);
+    assert!(got == want, "the switched renderer draws another frame");
+    assert!(got.2.iter().any(|&g| matches!(
+        second.geom_owner.get(g as usize),
+        Some(GeomOwner::Object(_))
+    )));
+    // and back: the first house again, as at first
+    r.set_model(&first.model).unwrap();
+    assert!(frames(&mut r, &first) == before);
+}
