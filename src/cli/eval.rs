@@ -53,8 +53,9 @@ pub struct EvalArgs {
     /// Run seed.
     #[arg(long, default_value_t = 0)]
     seed: u64,
-    /// Observation size WxH.
-    #[arg(long, default_value = "224x224")]
+    /// Observation size WxH, or `auto`: the input size of the checkpoints played (the
+    /// resolution they were trained at), 224x224 for the reference agents alone.
+    #[arg(long, default_value = "auto")]
     size: String,
     /// Trajectory pictures for this many episodes (top-down map with every configuration's
     /// path, and an egocentric GIF + filmstrip of the first configuration's).
@@ -103,8 +104,9 @@ pub struct RolloutArgs {
     /// Run seed.
     #[arg(long, default_value_t = 0)]
     seed: u64,
-    /// Observation size WxH.
-    #[arg(long, default_value = "224x224")]
+    /// Observation size WxH, or `auto`: the input size of the checkpoints played (the
+    /// resolution they were trained at), 224x224 for the reference agents alone.
+    #[arg(long, default_value = "auto")]
     size: String,
     /// No progress bar.
     #[arg(long)]
@@ -176,6 +178,31 @@ pub(super) struct Agents {
     #[cfg_attr(not(feature = "tch"), allow(dead_code))]
     task: TaskKind,
     policies: Vec<(String, Source)>,
+    /// The image sizes of the networks of every checkpoint played.
+    input_sizes: Vec<i64>,
+}
+
+impl Agents {
+    /// The env config for `--size` (`auto` or `WxH`) with these agents.
+    ///
+    /// # Errors
+    /// A malformed size; `auto` with checkpoints trained at different sizes.
+    pub(super) fn env_config(&self, size: &str) -> anyhow::Result<EnvConfig> {
+        if size != "auto" {
+            return env_config(size);
+        }
+        let mut sizes = self.input_sizes.clone();
+        sizes.sort_unstable();
+        sizes.dedup();
+        match sizes.as_slice() {
+            [] => env_config("224x224"),
+            [s] => env_config(&format!("{s}x{s}")),
+            _ => Err(bad(format!(
+                "--size auto: the checkpoints take different input sizes ({sizes:?} pixels); \
+                 pass --size WxH"
+            ))),
+        }
+    }
 }
 
 impl AgentFactory for Agents {
@@ -229,11 +256,12 @@ pub(super) fn factory(
     configs: &[WeightConfig],
 ) -> anyhow::Result<Agents> {
     let mut out = Vec::new();
+    let mut input_sizes = Vec::new();
     for p in policies {
         let source = match p.as_str() {
             "random" | "oracle" => Source::Reference,
             #[cfg(feature = "tch")]
-            _ => checkpoint_source(p, task, configs)?,
+            _ => checkpoint_source(p, task, configs, &mut input_sizes)?,
             #[cfg(not(feature = "tch"))]
             _ => {
                 let _ = (task, configs);
@@ -252,14 +280,20 @@ pub(super) fn factory(
     Ok(Agents {
         task,
         policies: out,
+        input_sizes,
     })
 }
 
 /// A checkpoint path or `baseline:DIR`, checked by loading every checkpoint it names.
 #[cfg(feature = "tch")]
-fn checkpoint_source(p: &str, task: TaskKind, configs: &[WeightConfig]) -> anyhow::Result<Source> {
+fn checkpoint_source(
+    p: &str,
+    task: TaskKind,
+    configs: &[WeightConfig],
+    input_sizes: &mut Vec<i64>,
+) -> anyhow::Result<Source> {
     use crate::agents::PolicyAgent;
-    let check = |dir: &Path| -> anyhow::Result<()> {
+    let mut check = |dir: &Path| -> anyhow::Result<()> {
         let ckpt = PolicyAgent::checkpoint_dir(dir);
         if !ckpt.join(crate::policy::checkpoint::NETWORK_FILE).exists() {
             return Err(bad(format!(
@@ -268,7 +302,9 @@ fn checkpoint_source(p: &str, task: TaskKind, configs: &[WeightConfig]) -> anyho
                 crate::policy::checkpoint::NETWORK_FILE
             )));
         }
-        PolicyAgent::load(&ckpt, task, p).map_err(|e| bad(format!("--policy '{p}': {e}")))?;
+        let agent =
+            PolicyAgent::load(&ckpt, task, p).map_err(|e| bad(format!("--policy '{p}': {e}")))?;
+        input_sizes.push(agent.net().config().image_size);
         Ok(())
     };
     if let Some(dir) = p.strip_prefix(BASELINE_PREFIX) {
@@ -376,13 +412,13 @@ pub fn eval(a: EvalArgs) -> anyhow::Result<()> {
     let (episodes, houses) =
         episodes_and_houses(&a.episodes, &a.houses, task, &a.out.join("splits"))?;
     let factory = factory(&a.policies, task, &configs)?;
+    let env_cfg = factory.env_config(&a.size)?;
     let shard = a
         .shard
         .as_deref()
         .map(parse_shard)
         .transpose()?
         .unwrap_or((0, 1));
-    let env_cfg = env_config(&a.size)?;
     std::fs::create_dir_all(&a.out)?;
     let ids: Vec<&str> = episodes.iter().map(|e| e.id.as_str()).collect();
     let meta = ShardMeta {
@@ -556,7 +592,7 @@ pub fn rollout(a: RolloutArgs) -> anyhow::Result<()> {
         &[config],
         &episodes,
         &houses,
-        env_config(&a.size)?,
+        factory.env_config(&a.size)?,
         a.seed,
         threads(a.threads),
         &a.out,
@@ -565,4 +601,29 @@ pub fn rollout(a: RolloutArgs) -> anyhow::Result<()> {
     )?;
     println!("wrote {n} records to {}", a.out.display());
     Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn agents(input_sizes: Vec<i64>) -> Agents {
+        Agents {
+            task: TaskKind::ObjectNav,
+            policies: vec![("random".into(), Source::Reference)],
+            input_sizes,
+        }
+    }
+
+    #[test]
+    fn size_auto_is_the_checkpoints_input_size() {
+        let side = |a: &Agents, s: &str| a.env_config(s).map(|c| (c.width, c.height));
+        assert_eq!(side(&agents(vec![]), "auto").unwrap(), (224, 224));
+        assert_eq!(side(&agents(vec![64, 64]), "auto").unwrap(), (64, 64));
+        assert_eq!(side(&agents(vec![64]), "96x72").unwrap(), (96, 72));
+        let e = side(&agents(vec![64, 224]), "auto")
+            .unwrap_err()
+            .to_string();
+        assert!(e.contains("[64, 224]") && e.contains("--size WxH"), "{e}");
+    }
 }

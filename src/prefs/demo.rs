@@ -9,7 +9,6 @@
 use rand::Rng;
 
 use super::pairwise::{fit, Comparison, PairwiseConfig, PairwiseFit};
-use super::simplex::uniform;
 use super::{check_vector, rollout_in_space, PrefSpace, Preferred, PrefsError, RolloutSource};
 
 /// Fits weights to one demonstration `demo` (sub-reward sums in the estimator's space) and the
@@ -84,7 +83,10 @@ pub fn estimate_many<R: Rng + ?Sized>(
     for (demo, episode) in demos {
         check_vector("demonstration sub-rewards", demo, space.k())?;
         let rollouts = (0..j)
-            .map(|_| rollout_in_space(space, source, &uniform(space.k(), rng), *episode))
+            .map(|_| {
+                let w = source.prompts().draw(space.k(), rng);
+                rollout_in_space(space, source, &w, *episode)
+            })
             .collect::<Result<Vec<_>, _>>()?;
         comparisons.extend(preferred_over(demo, rollouts.into_iter()));
     }

@@ -38,7 +38,9 @@ use super::session::{self, LabelerJudge, MemoryLog};
 use super::simplex::{
     dot, log_sigmoid, max_abs_diff, on_truncated_simplex, project_truncated, sigmoid, uniform,
 };
-use super::{check_vector, require_positive, Labeler, PrefSpace, PrefsError, RolloutSource};
+use super::{
+    check_vector, require_positive, Labeler, PrefSpace, PrefsError, Prompts, RolloutSource,
+};
 
 /// `b1 − b2` after scaling `a` (R12).
 pub const MARGIN: f64 = 0.5;
@@ -165,6 +167,14 @@ impl Hyperplane {
     /// True if `w ∈ G2` (`a·w < b2`).
     pub fn in_g2(&self, w: &[f64]) -> bool {
         dot(&self.a, w) < self.b2
+    }
+
+    /// True if `w` lies in `group`.
+    pub fn in_group(&self, group: GroupLabel, w: &[f64]) -> bool {
+        match group {
+            GroupLabel::G1 => self.in_g1(w),
+            GroupLabel::G2 => self.in_g2(w),
+        }
     }
 
     /// The constraint a preference adds: G1 preferred keeps `a·w ≥ b2`, G2 preferred keeps
@@ -578,16 +588,32 @@ impl GroupEstimator {
         self.feasible.select(self.cfg.selection, rng)
     }
 
-    /// The next query: its hyperplane and `M` weights drawn uniformly from each group (G1's,
-    /// then G2's).
+    /// The next query: its hyperplane and `M` prompt weights drawn uniformly from each group
+    /// (G1's, then G2's). With a [`Prompts::Library`] a group's weights are library members
+    /// inside it; a group that holds none (a sliver of the simplex far from every member, as
+    /// late queries near a vertex can be) is drawn fresh instead, so every prompt lies in its
+    /// group.
     ///
     /// # Errors
     /// As [`FeasibleSet::select`] and [`sample_group`].
-    pub fn draw_query<R: Rng + ?Sized>(&self, rng: &mut R) -> Result<GroupQuery, PrefsError> {
-        let hyperplane = self.next_query(rng)?;
+    pub fn draw_query<R: Rng + ?Sized>(
+        &self,
+        prompts: Prompts<'_>,
+        rng: &mut R,
+    ) -> Result<GroupQuery, PrefsError> {
         let (m, draws) = (self.cfg.m, self.cfg.max_group_draws);
-        let g1 = sample_group(&hyperplane, GroupLabel::G1, m, draws, rng)?;
-        let g2 = sample_group(&hyperplane, GroupLabel::G2, m, draws, rng)?;
+        let hyperplane = self.next_query(rng)?;
+        let mut group = |g: GroupLabel| {
+            let source = match prompts {
+                Prompts::Library(lib) if !lib.iter().any(|w| hyperplane.in_group(g, w)) => {
+                    Prompts::Fresh
+                }
+                p => p,
+            };
+            sample_group(&hyperplane, g, m, source, draws, rng)
+        };
+        let g1 = group(GroupLabel::G1)?;
+        let g2 = group(GroupLabel::G2)?;
         Ok(GroupQuery { hyperplane, g1, g2 })
     }
 
@@ -749,6 +775,7 @@ pub fn sample_group<R: Rng + ?Sized>(
     hyperplane: &Hyperplane,
     group: GroupLabel,
     m: usize,
+    prompts: Prompts<'_>,
     max_draws: usize,
     rng: &mut R,
 ) -> Result<Vec<Vec<f64>>, PrefsError> {
@@ -760,12 +787,8 @@ pub fn sample_group<R: Rng + ?Sized>(
             return Err(PrefsError::GroupSampling { draws });
         }
         draws += 1;
-        let w = uniform(k, rng);
-        let inside = match group {
-            GroupLabel::G1 => hyperplane.in_g1(&w),
-            GroupLabel::G2 => hyperplane.in_g2(&w),
-        };
-        if inside {
+        let w = prompts.draw(k, rng);
+        if hyperplane.in_group(group, &w) {
             out.push(w);
         }
     }

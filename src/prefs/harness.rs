@@ -463,6 +463,77 @@ mod tests {
         }
     }
 
+    /// Records every (weights, episode) a harness asks for.
+    struct Recording<'a> {
+        inner: &'a mut LinearBehaviour,
+        asked: std::collections::BTreeSet<(Vec<u64>, u64)>,
+    }
+
+    impl RolloutSource for Recording<'_> {
+        fn rollout(
+            &mut self,
+            weights: &crate::task::Weights,
+            episode: u64,
+        ) -> Result<Vec<f64>, super::super::RolloutError> {
+            let bits = weights.as_slice().iter().map(|w| w.to_bits()).collect();
+            self.asked.insert((bits, episode % 24));
+            self.inner.rollout(weights, episode)
+        }
+    }
+
+    #[test]
+    fn with_a_prompt_library_every_query_reuses_the_library_rollouts() {
+        use super::super::{PromptLibrary, WithLibrary};
+        let mut behaviour = LinearBehaviour::new(TaskKind::ObjectNav, 21);
+        let users = users(&mut behaviour, 20);
+        let library = PromptLibrary::sample(OBJ, 16, 5).unwrap();
+        let mut recording = Recording {
+            inner: &mut behaviour,
+            asked: Default::default(),
+        };
+        let cfg = HarnessConfig {
+            pairwise_ns: vec![200],
+            group_settings: vec![(5, vec![10])],
+            demo_rollouts: None,
+            ..quick_config()
+        };
+        let mut source = WithLibrary {
+            source: &mut recording,
+            library: &library,
+        };
+        let rows = run(&mut source, &users, &cfg).unwrap();
+        // 20 users × (200 pairs + 2 × 50 group pairs) = 6000 comparisons; the prompts come
+        // from the 31 library weights (16 Dirichlet, 15 spiked) in (episode mod 24)
+        let allowed: std::collections::BTreeSet<Vec<u64>> = library
+            .weights()
+            .iter()
+            .map(|w| {
+                let w = OBJ.to_weights(w).unwrap();
+                w.as_slice().iter().map(|x| x.to_bits()).collect()
+            })
+            .collect();
+        let outside = recording
+            .asked
+            .iter()
+            .filter(|(w, _)| !allowed.contains(w))
+            .count();
+        let inside = recording.asked.len() - outside;
+        assert!(inside <= (16 + 15) * 24, "{inside}");
+        // only group prompts for slivers without a library member are fresh: a few per run
+        assert!(outside <= 20 * 50 / 4, "{outside} fresh prompts");
+        eprintln!("{inside} library rollouts, {outside} fresh");
+        // and the estimators still recover the prioritised objective
+        assert!(row(&rows, "pairwise", 200, 1).acc.mean >= 0.85, "{rows:?}");
+        assert!(
+            row(&rows, "group_random", 10, 5).acc.mean >= 0.8,
+            "{rows:?}"
+        );
+        assert!(
+            row(&rows, "group_active", 10, 5).acc.mean >= 0.8,
+            "{rows:?}"
+        );
+    }
+
     #[test]
     fn same_seed_same_table() {
         let cfg = HarnessConfig {

@@ -52,6 +52,130 @@ pub trait RolloutSource {
     /// # Errors
     /// Whatever the implementation cannot do (a failed simulation, a missing record).
     fn rollout(&mut self, weights: &Weights, episode: u64) -> Result<Vec<f64>, RolloutError>;
+
+    /// Where the estimators' prompt weights come from: fresh Dirichlet(1) draws (the default)
+    /// or a fixed [`PromptLibrary`] ([`WithLibrary`]).
+    fn prompts(&self) -> Prompts<'_> {
+        Prompts::Fresh
+    }
+}
+
+/// Where prompt weights (the weights a trajectory shown to a person is rolled out with) come
+/// from, in a preference space's coordinates.
+#[derive(Debug, Clone, Copy)]
+pub enum Prompts<'a> {
+    /// A fresh Dirichlet(1) sample per draw.
+    Fresh,
+    /// A uniform choice from a fixed set of weight vectors.
+    Library(&'a [Vec<f64>]),
+}
+
+impl Prompts<'_> {
+    /// One prompt weight vector of `k` entries.
+    ///
+    /// # Panics
+    /// A library of other-width (or no) vectors: a programmer error ([`PromptLibrary::new`]
+    /// checks its input).
+    pub fn draw<R: rand::Rng + ?Sized>(&self, k: usize, rng: &mut R) -> Vec<f64> {
+        match self {
+            Prompts::Fresh => simplex::uniform(k, rng),
+            Prompts::Library(lib) => {
+                let w = &lib[rng.random_range(0..lib.len())];
+                assert_eq!(w.len(), k, "prompt library width");
+                w.clone()
+            }
+        }
+    }
+}
+
+/// A fixed set of prompt weights that every query draws from, so that all the simulated users
+/// of an evaluation share one pool of policy rollouts: with `E` episodes and `J` library
+/// weights at most `E·J` distinct rollouts are played (and cached) for pairwise queries,
+/// demonstrations and calibration, however many users and queries there are. Pairwise queries
+/// compare two library weights in one episode, demonstrations are compared with rollouts of
+/// library weights, and group queries draw each group's `M` weights from the library members
+/// inside the group — or fresh when a group holds none ([`group::GroupEstimator::draw_query`]).
+/// Dirichlet(1) members leave the distribution of a pairwise query unchanged; the spiked
+/// members ([`PromptLibrary::sample`]) give the slivers near the vertices, where group queries
+/// end up for prioritised users, members of their own.
+#[derive(Debug, Clone, PartialEq)]
+pub struct PromptLibrary {
+    weights: Vec<Vec<f64>>,
+}
+
+impl PromptLibrary {
+    /// `j` Dirichlet(1) samples of `space` from `seed`, then for every objective the weights
+    /// that prioritise it by each of [`SPIKED_FACTORS`] (`f` on it, 1 on the others,
+    /// normalised).
+    ///
+    /// # Errors
+    /// [`PrefsError::Empty`] for `j = 0`.
+    pub fn sample(space: PrefSpace, j: usize, seed: u64) -> Result<PromptLibrary, PrefsError> {
+        use rand::SeedableRng;
+        if j == 0 {
+            return Err(PrefsError::Empty {
+                what: "prompt library weights",
+            });
+        }
+        let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(stream_seed(&[seed, 0x11b]));
+        let k = space.k();
+        let mut weights: Vec<Vec<f64>> = (0..j).map(|_| simplex::uniform(k, &mut rng)).collect();
+        for i in 0..k {
+            for f in SPIKED_FACTORS {
+                let total = f + (k - 1) as f64;
+                weights.push(
+                    (0..k)
+                        .map(|o| if o == i { f } else { 1.0 } / total)
+                        .collect(),
+                );
+            }
+        }
+        PromptLibrary::new(weights)
+    }
+
+    /// A library of these vectors (all of one width).
+    ///
+    /// # Errors
+    /// [`PrefsError::Empty`] without vectors, [`PrefsError::Dimension`] for mixed widths.
+    pub fn new(weights: Vec<Vec<f64>>) -> Result<PromptLibrary, PrefsError> {
+        let k = weights.first().map(Vec::len).ok_or(PrefsError::Empty {
+            what: "prompt library weights",
+        })?;
+        if let Some(w) = weights.iter().find(|w| w.len() != k) {
+            return Err(PrefsError::Dimension {
+                what: "prompt library weights",
+                expected: k,
+                got: w.len(),
+            });
+        }
+        Ok(PromptLibrary { weights })
+    }
+
+    /// The vectors.
+    pub fn weights(&self) -> &[Vec<f64>] {
+        &self.weights
+    }
+}
+
+/// Priority factors of the spiked members of a sampled [`PromptLibrary`].
+pub const SPIKED_FACTORS: [f64; 3] = [4.0, 10.0, 30.0];
+
+/// A rollout source whose prompts come from a [`PromptLibrary`].
+pub struct WithLibrary<'a> {
+    /// The rollouts.
+    pub source: &'a mut dyn RolloutSource,
+    /// The prompt weights.
+    pub library: &'a PromptLibrary,
+}
+
+impl RolloutSource for WithLibrary<'_> {
+    fn rollout(&mut self, weights: &Weights, episode: u64) -> Result<Vec<f64>, RolloutError> {
+        self.source.rollout(weights, episode)
+    }
+
+    fn prompts(&self) -> Prompts<'_> {
+        Prompts::Library(self.library.weights())
+    }
 }
 
 /// Which of two trajectories a person prefers.

@@ -21,7 +21,6 @@ use serde::{Deserialize, Serialize};
 
 use super::group::{GroupConfig, GroupEstimator, GroupOutcome, GroupVote};
 use super::pairwise::Comparison;
-use super::simplex::uniform;
 use super::{rollout_in_space, Labeler, PrefSpace, Preferred, PrefsError, RolloutSource};
 
 /// A judge's answer to one question.
@@ -223,7 +222,8 @@ pub fn pairwise<R: Rng + ?Sized>(
 ) -> Result<Vec<Comparison>, PrefsError> {
     let mut out = Vec::with_capacity(n);
     for q in 0..n {
-        let (wa, wb) = (uniform(space.k(), rng), uniform(space.k(), rng));
+        let prompts = source.prompts();
+        let (wa, wb) = (prompts.draw(space.k(), rng), prompts.draw(space.k(), rng));
         let episode = first_episode + q as u64;
         let at = (q, 0, 1, n);
         let (answer, a, b) = ask(space, source, judge, log, at, episode, &wa, &wb)?;
@@ -252,7 +252,7 @@ pub fn group<R: Rng + ?Sized>(
 ) -> Result<GroupOutcome, PrefsError> {
     let mut est = GroupEstimator::new(space.k(), cfg, rng)?;
     for n in 0..cfg.n_queries {
-        let q = est.draw_query(rng)?;
+        let q = est.draw_query(source.prompts(), rng)?;
         let (mut g1, mut g2) = (0, 0);
         for (j, (w1, w2)) in q.g1.iter().zip(&q.g2).enumerate() {
             let episode = first_episode + (n * cfg.m + j) as u64;

@@ -14,7 +14,7 @@ use rand::Rng;
 use serde::{Deserialize, Serialize};
 
 use super::pairwise::Standardizer;
-use super::simplex::{argmax, dirichlet, dot, on_truncated_simplex, sigmoid, uniform};
+use super::simplex::{argmax, dirichlet, dot, on_truncated_simplex, sigmoid};
 use super::{
     check_vector, require_positive, rollout_in_space, Labeler, PrefSpace, Preferred, PrefsError,
     RolloutSource,
@@ -244,7 +244,10 @@ pub fn calibrate<R: Rng + ?Sized>(
     rng: &mut R,
 ) -> Result<Standardizer, PrefsError> {
     let pool = (0..n as u64)
-        .map(|i| rollout_in_space(space, source, &uniform(space.k(), rng), first_episode + i))
+        .map(|i| {
+            let w = source.prompts().draw(space.k(), rng);
+            rollout_in_space(space, source, &w, first_episode + i)
+        })
         .collect::<Result<Vec<_>, _>>()?;
     Standardizer::fit(pool.iter().map(|r| r.as_slice()))
 }

@@ -13,7 +13,7 @@ mod table;
 mod web;
 
 use super::bad;
-use super::eval::{env_config, episodes_and_houses, factory, BASELINE_PREFIX};
+use super::eval::{episodes_and_houses, factory, BASELINE_PREFIX};
 use crate::env::bank::HouseBank;
 use crate::eval::run::{uniform_only, AgentFactory};
 use crate::eval::source::PolicyRollouts;
@@ -74,8 +74,9 @@ struct SessionArgs {
     /// Output folder: labels.jsonl, rollouts.jsonl, clips/, demos.jsonl, result.json.
     #[arg(long)]
     out: PathBuf,
-    /// Observation size WxH (the policy's input and the demonstrator's frame).
-    #[arg(long, default_value = "224x224")]
+    /// Observation size WxH (the policy's input and the demonstrator's frame), or `auto`: the
+    /// checkpoint's input size (224x224 for the reference agents).
+    #[arg(long, default_value = "auto")]
     size: String,
     /// Side of the square clip frames, pixels.
     #[arg(long, default_value_t = 160)]
@@ -208,7 +209,6 @@ fn policy_rollouts(
              inference prompts one weight-conditioned policy"
         )));
     }
-    let env_cfg = env_config(size)?;
     std::fs::create_dir_all(out)?;
     let (eps, houses) = episodes_and_houses(episodes, houses, task, &out.join("splits"))?;
     if eps.is_empty() {
@@ -219,6 +219,7 @@ fn policy_rollouts(
     }
     let configs = uniform_only(task);
     let agents = factory(&[policy.to_string()], task, &configs)?;
+    let env_cfg = agents.env_config(size)?;
     let agent = agents.make(policy, &configs[0]).map_err(bad)?;
     let (rollouts, torn) = PolicyRollouts::new(
         HouseBank::from_dir(&houses, Robot::builtin()),

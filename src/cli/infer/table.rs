@@ -17,7 +17,7 @@ use crate::prefs::group::Selection;
 use crate::prefs::harness::{self, HarnessConfig};
 use crate::prefs::language::language_space;
 use crate::prefs::simulate::{calibrate, LabelMode, SimulatedUser};
-use crate::prefs::{stream_seed, RolloutError, RolloutSource};
+use crate::prefs::{stream_seed, PromptLibrary, RolloutError, RolloutSource, WithLibrary};
 use crate::task::{TaskKind, Weights};
 
 /// Arguments of `infer eval`.
@@ -63,6 +63,12 @@ pub(in crate::cli) struct EvalArgs {
     /// Policy rollouts each demonstration is compared with (0 = no demonstration row).
     #[arg(long, default_value_t = 16)]
     demo_rollouts: usize,
+    /// Prompt library: every query's prompt weights are drawn from this many fixed Dirichlet(1)
+    /// samples plus each objective prioritised ×4, ×10 and ×30, so all users share one pool of
+    /// at most episodes × (J + 3·objectives) rollouts; 0 = a fresh sample per query (then every
+    /// query plays new rollouts).
+    #[arg(long, default_value_t = 16)]
+    library: usize,
     /// Dirichlet candidates of the group estimate.
     #[arg(long, default_value_t = 100_000)]
     candidates: usize,
@@ -75,8 +81,9 @@ pub(in crate::cli) struct EvalArgs {
     /// Run seed.
     #[arg(long, default_value_t = 0)]
     seed: u64,
-    /// Observation size WxH.
-    #[arg(long, default_value = "224x224")]
+    /// Observation size WxH, or `auto`: the checkpoint's input size (224x224 for the
+    /// reference agents).
+    #[arg(long, default_value = "auto")]
     size: String,
     /// Output folder (rollouts.jsonl, table3.md/csv/json).
     #[arg(long)]
@@ -212,15 +219,29 @@ pub(in crate::cli) fn run(a: EvalArgs) -> anyhow::Result<()> {
                 .expect("valid template"),
         )
     };
-    let mut source = Ticking {
+    let library = (a.library > 0)
+        .then(|| PromptLibrary::sample(space, a.library, a.seed))
+        .transpose()?;
+    let mut ticking = Ticking {
         inner: &mut rollouts,
         bar,
+    };
+    let mut with_library;
+    let source: &mut dyn RolloutSource = match &library {
+        Some(library) => {
+            with_library = WithLibrary {
+                source: &mut ticking,
+                library,
+            };
+            &mut with_library
+        }
+        None => &mut ticking,
     };
 
     // the users, in the units of the policy's own rollouts
     let mut rng = ChaCha8Rng::seed_from_u64(stream_seed(&[a.seed, 3]));
     let scale = (a.calibration > 0)
-        .then(|| calibrate(space, &mut source, a.calibration, 1 << 40, &mut rng))
+        .then(|| calibrate(space, source, a.calibration, 1 << 40, &mut rng))
         .transpose()?;
     let objectives = space.objectives();
     let users = (0..a.users)
@@ -242,8 +263,8 @@ pub(in crate::cli) fn run(a: EvalArgs) -> anyhow::Result<()> {
         })
         .collect::<anyhow::Result<Vec<_>>>()?;
 
-    let mut rows = harness::run(&mut source, &users, &cfg)?;
-    source.bar.finish_and_clear();
+    let mut rows = harness::run(source, &users, &cfg)?;
+    ticking.bar.finish_and_clear();
     rows.extend(harness::language_rows(task, a.bootstrap, a.seed));
     prefs_table::write(&rows, &a.out, "table3")?;
     if let Some(path) = &a.json {
