@@ -59,29 +59,35 @@ pub fn write_atomic(path: &Path, bytes: &[u8]) -> Result<(), IoError> {
     result.map_err(err)
 }
 
+/// Encodes an RGB image (`(height x width x 3) u8`) as PNG bytes.
+///
+/// # Errors
+/// The buffer does not match the size.
+pub fn encode_png(rgb: &[u8], width: u32, height: u32) -> Result<Vec<u8>, std::io::Error> {
+    use image::ImageEncoder;
+    let expected = width as usize * height as usize * 3;
+    if rgb.len() != expected {
+        return Err(std::io::Error::other(format!(
+            "RGB buffer of {} bytes does not match {width}x{height} ({expected} bytes)",
+            rgb.len()
+        )));
+    }
+    let mut out = Vec::new();
+    image::codecs::png::PngEncoder::new(&mut out)
+        .write_image(rgb, width, height, image::ExtendedColorType::Rgb8)
+        .map_err(|e| std::io::Error::other(e.to_string()))?;
+    Ok(out)
+}
+
 /// Encodes an RGB image as PNG and writes it atomically.
 ///
 /// # Errors
 /// As [`write_atomic`], or the buffer does not match the size.
 pub fn write_png(path: &Path, rgb: &[u8], width: u32, height: u32) -> Result<(), IoError> {
-    use image::ImageEncoder;
-    let expected = width as usize * height as usize * 3;
-    if rgb.len() != expected {
-        return Err(IoError {
-            path: path.to_path_buf(),
-            error: std::io::Error::other(format!(
-                "RGB buffer of {} bytes does not match {width}x{height} ({expected} bytes)",
-                rgb.len()
-            )),
-        });
-    }
-    let mut out = Vec::new();
-    image::codecs::png::PngEncoder::new(&mut out)
-        .write_image(rgb, width, height, image::ExtendedColorType::Rgb8)
-        .map_err(|e| IoError {
-            path: path.to_path_buf(),
-            error: std::io::Error::other(e.to_string()),
-        })?;
+    let out = encode_png(rgb, width, height).map_err(|error| IoError {
+        path: path.to_path_buf(),
+        error,
+    })?;
     write_atomic(path, &out)
 }
 

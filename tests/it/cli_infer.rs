@@ -1,8 +1,9 @@
 //! `promptnav infer pairwise | group | demo | eval` end to end on the hand-made house of
 //! `cli_eval`: simulated sessions give simplex vectors, the same for the same seed; an
 //! interrupted terminal session resumes to the uninterrupted result; another run's labels are
-//! refused; a person's demonstration is typed in; the web page is answered in headless
-//! Chromium; `infer eval` writes the Table-3 rows.
+//! refused; a person's demonstration is typed in; the question page is answered and
+//! demonstrations are pressed on the demonstration page in headless Chromium; `infer eval`
+//! writes the Table-3 rows.
 
 use super::cli_eval::setup;
 use super::{bin, run};
@@ -228,22 +229,12 @@ fn chromium() -> Option<&'static str> {
     })
 }
 
-#[test]
-fn the_web_page_is_answered_in_headless_chromium() {
-    let Some(browser) = chromium() else {
-        eprintln!(
-            "SKIPPED the_web_page_is_answered_in_headless_chromium: no chromium on PATH \
-             (scripts/setup.sh installs Debian's chromium)"
-        );
-        return;
-    };
-    let dir = tempfile::tempdir().unwrap();
-    setup(dir.path());
-    let mut args = session("pairwise", "random", "web");
-    args.extend(["--n", "3", "--ui", "web", "--web-autoclick", "b"]);
+/// Runs the binary with `args` in `cwd` while headless `browser` visits the page it prints,
+/// until it exits (at most ten visits); returns (exit code, stdout, stderr).
+fn browse(browser: &str, args: &[&str], cwd: &Path) -> (i32, String, String) {
     let mut child = Command::new(bin())
-        .args(&args)
-        .current_dir(dir.path())
+        .args(args)
+        .current_dir(cwd)
         .stdin(Stdio::null())
         .stdout(Stdio::piped())
         .stderr(Stdio::piped())
@@ -281,9 +272,29 @@ fn the_web_page_is_answered_in_headless_chromium() {
         assert!(page.status.success() || page.status.code() == Some(124));
     }
     let out = child.wait_with_output().unwrap();
-    let err = drain.join().unwrap();
-    assert_eq!(out.status.code(), Some(0), "{err}");
-    weights(&String::from_utf8_lossy(&out.stdout), 5);
+    (
+        out.status.code().unwrap_or(-1),
+        String::from_utf8_lossy(&out.stdout).into_owned(),
+        drain.join().unwrap(),
+    )
+}
+
+#[test]
+fn the_web_page_is_answered_in_headless_chromium() {
+    let Some(browser) = chromium() else {
+        eprintln!(
+            "SKIPPED the_web_page_is_answered_in_headless_chromium: no chromium on PATH \
+             (scripts/setup.sh installs Debian's chromium)"
+        );
+        return;
+    };
+    let dir = tempfile::tempdir().unwrap();
+    setup(dir.path());
+    let mut args = session("pairwise", "random", "web");
+    args.extend(["--n", "3", "--ui", "web", "--web-autoclick", "b"]);
+    let (code, stdout, err) = browse(browser, &args, dir.path());
+    assert_eq!(code, 0, "{err}");
+    weights(&stdout, 5);
     let answers: Vec<String> = labels(&dir.path().join("web/labels.jsonl"))
         .iter()
         .map(|l| l["answer"].as_str().unwrap().to_string())
@@ -296,6 +307,79 @@ fn the_web_page_is_answered_in_headless_chromium() {
             assert!(clip.exists(), "{}", clip.display());
         }
     }
+}
+
+#[test]
+fn demonstrations_are_pressed_on_the_web_page_in_headless_chromium() {
+    let Some(browser) = chromium() else {
+        eprintln!(
+            "SKIPPED demonstrations_are_pressed_on_the_web_page_in_headless_chromium: no \
+             chromium on PATH (scripts/setup.sh installs Debian's chromium)"
+        );
+        return;
+    };
+    let dir = tempfile::tempdir().unwrap();
+    setup(dir.path());
+    let mut args = session("demo", "random", "web-demo");
+    args.extend(["--n", "2", "--m", "2", "--ui", "web"]);
+    let with_keys = |keys| {
+        let mut a = args.clone();
+        a.extend(["--web-autopress", keys]);
+        a
+    };
+    // one step, then Stop: like the terminal's q, nothing is saved and the run exits 1
+    let (code, _, err) = browse(browser, &with_keys("wq"), dir.path());
+    assert_eq!(code, 1, "{err}");
+    assert!(err.contains("the demonstration was stopped"), "{err}");
+    assert!(err.contains("0 demonstrations are saved"), "{err}");
+    // the rerun asks both: MoveAhead, RotateLeft, LookDown, End, then the next episode's
+    // RotateRight, LookUp, End
+    let (code, stdout, err) = browse(browser, &with_keys("wajedue"), dir.path());
+    assert_eq!(code, 0, "{err}");
+    assert_eq!(
+        err.matches("demonstration 1/2: episode ep-0").count(),
+        1,
+        "{err}"
+    );
+    assert_eq!(
+        err.matches("demonstration 2/2: episode ep-1").count(),
+        1,
+        "{err}"
+    );
+    weights(&stdout, 5);
+    let demos = promptnav::eval::record::read_records(&dir.path().join("web-demo/demos.jsonl"))
+        .unwrap()
+        .records;
+    let got: Vec<(&str, &str, &[u8])> = demos
+        .iter()
+        .map(|d| {
+            (
+                d.episode_id.as_str(),
+                d.policy.as_str(),
+                d.actions.as_slice(),
+            )
+        })
+        .collect();
+    assert_eq!(
+        got,
+        [
+            ("ep-0", "person", &[0u8, 1, 5, 3][..]),
+            ("ep-1", "person", &[2u8, 4, 3][..])
+        ],
+        "{err}"
+    );
+    let result: serde_json::Value = serde_json::from_str(
+        &std::fs::read_to_string(dir.path().join("web-demo/result.json")).unwrap(),
+    )
+    .unwrap();
+    assert_eq!(result["method"], "demo");
+    assert_eq!(result["answers"], 2);
+    weights(&result["weights"].to_string(), 5);
+    // the rerun reuses both demonstrations: no page is opened, the same weights are printed
+    let (code, again, err) = run(&args, dir.path());
+    assert_eq!(code, 0, "{err}");
+    assert!(!err.contains("http://"), "{err}");
+    assert_eq!(again, stdout);
 }
 
 #[test]

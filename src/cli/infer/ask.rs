@@ -102,7 +102,7 @@ fn prompt<T>(text: &str, parse: impl Fn(&str) -> Option<T>) -> Option<T> {
         eprint!("{text}");
         let _ = std::io::stderr().flush();
         let line = read_line()?;
-        if line == "q" {
+        if line == STOP_KEY {
             return None;
         }
         if let Some(v) = parse(&line) {
@@ -155,17 +155,22 @@ impl Judge for Terminal<'_> {
     }
 }
 
-/// A terminal action key (module docs).
+/// The key that stops a session, in the terminal and on the web page.
+pub(super) const STOP_KEY: &str = "q";
+
+/// The demonstration keys, in the official action order (module docs).
+pub(super) const ACTION_KEYS: [(&str, Action); 6] = [
+    ("w", Action::MoveAhead),
+    ("a", Action::RotateLeft),
+    ("d", Action::RotateRight),
+    ("e", Action::End),
+    ("u", Action::LookUp),
+    ("j", Action::LookDown),
+];
+
+/// A demonstration key's action ([`ACTION_KEYS`]).
 pub(super) fn parse_action(s: &str) -> Option<Action> {
-    match s {
-        "w" => Some(Action::MoveAhead),
-        "a" => Some(Action::RotateLeft),
-        "d" => Some(Action::RotateRight),
-        "e" => Some(Action::End),
-        "u" => Some(Action::LookUp),
-        "j" => Some(Action::LookDown),
-        _ => None,
-    }
+    ACTION_KEYS.iter().find(|(k, _)| *k == s).map(|&(_, a)| a)
 }
 
 /// A person demonstrating in the terminal: each step's frame goes to `frame`, then a key.

@@ -93,8 +93,9 @@ struct SessionArgs {
     /// Simulated user: rollouts of Dirichlet(1) weights that calibrate its utility units.
     #[arg(long, default_value_t = 16)]
     calibration: usize,
-    /// How a person answers: terminal (type 1, 2 or =; q stops) or web (a page on
-    /// 127.0.0.1).
+    /// How a person answers: terminal (type 1, 2 or =, or a demonstration's action keys; q
+    /// stops) or web (a page on 127.0.0.1 with the clips, or the demonstration's frames, and
+    /// buttons).
     #[arg(long, default_value = "terminal")]
     ui: String,
     /// Port of the web page (0 = any free port; the URL is printed).
@@ -109,6 +110,10 @@ struct SessionArgs {
     /// Test hook: the web page clicks this button (a, b or equal) once it has loaded.
     #[arg(long, hide = true)]
     web_autoclick: Option<String>,
+    /// Test hook: each demonstration page presses the next of these keys (w, a, d, u, j, e or
+    /// q; one per page, in order) once it has loaded.
+    #[arg(long, hide = true)]
+    web_autopress: Option<String>,
     /// No progress messages.
     #[arg(long)]
     quiet: bool,

@@ -15,9 +15,10 @@ use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
 use serde::Serialize;
 
-use super::ask::{Clips, Person, Terminal};
-use super::web::Web;
+use super::ask::{parse_action, Clips, Person, Terminal, STOP_KEY};
+use super::web::{DemoPage, Web};
 use super::SessionArgs;
+use crate::agents::Agent;
 use crate::cli::bad;
 use crate::eval::merge::episodes_hash;
 use crate::eval::record::{read_records, EpisodeRecord, RecordWriter};
@@ -93,7 +94,13 @@ struct Estimate {
 /// How a person answers.
 enum Ui {
     Terminal,
-    Web(Option<Answer>),
+    /// The local page on `port`, with the test hooks: the answer a question page clicks, the
+    /// keys the demonstration pages press (one per page).
+    Web {
+        port: u16,
+        click: Option<Answer>,
+        press: Vec<char>,
+    },
 }
 
 fn ui(a: &SessionArgs) -> anyhow::Result<Ui> {
@@ -104,9 +111,22 @@ fn ui(a: &SessionArgs) -> anyhow::Result<Ui> {
         Some("equal") => Some(Answer::Equal),
         Some(o) => return Err(bad(format!("--web-autoclick '{o}' is not a, b or equal"))),
     };
+    let press: Vec<char> = a.web_autopress.as_deref().unwrap_or("").chars().collect();
+    if let Some(c) = press.iter().find(|c| {
+        let key = c.to_string();
+        parse_action(&key).is_none() && key != STOP_KEY
+    }) {
+        return Err(bad(format!(
+            "--web-autopress: '{c}' is not one of the keys w, a, d, u, j, e, q"
+        )));
+    }
     match a.ui.as_str() {
         "terminal" => Ok(Ui::Terminal),
-        "web" => Ok(Ui::Web(click)),
+        "web" => Ok(Ui::Web {
+            port: a.port,
+            click,
+            press,
+        }),
         o => Err(bad(format!("--ui '{o}' is not terminal or web"))),
     }
 }
@@ -152,12 +172,6 @@ pub(in crate::cli) fn run(method: Method, a: SessionArgs) -> anyhow::Result<()> 
         .map(|s| crate::cli::parse_weights("--simulate", s, task))
         .transpose()?;
     let ui = ui(&a)?;
-    if matches!(ui, Ui::Web(_)) && method == Method::Demo && w_star.is_none() {
-        return Err(bad(
-            "--ui web shows comparisons; a person records demonstrations in the terminal \
-             (--ui terminal)",
-        ));
-    }
     let rollouts = super::policy_rollouts(
         &a.policy,
         task,
@@ -243,14 +257,15 @@ pub(in crate::cli) fn run(method: Method, a: SessionArgs) -> anyhow::Result<()> 
             ChaCha8Rng::seed_from_u64(stream_seed(&[a.seed, LABEL_STREAM])),
         )
     });
-    let mut judge: Box<dyn Judge + '_> = match (&mut labeler, ui) {
+    // (a demonstration session asks no questions: its page is opened by `demonstrations`)
+    let mut judge: Box<dyn Judge + '_> = match (&mut labeler, &ui) {
         (Some(l), _) => Box::new(LabelerJudge(l)),
-        (None, Ui::Terminal) => Box::new(Terminal::new(clips)),
-        (None, Ui::Web(click)) => {
-            let web = Web::bind(a.port, clips, click)?;
+        (None, Ui::Web { port, click, .. }) if method != Method::Demo => {
+            let web = Web::bind(*port, clips, *click)?;
             eprintln!("open {} in a browser to answer", web.url());
             Box::new(web)
         }
+        (None, _) => Box::new(Terminal::new(clips)),
     };
 
     // the session
@@ -323,7 +338,7 @@ pub(in crate::cli) fn run(method: Method, a: SessionArgs) -> anyhow::Result<()> 
         }
         Method::Demo => {
             drop(judge);
-            let shown = demonstrations(&rollouts, space, w_star.as_ref(), a.n, &a.out)?;
+            let shown = demonstrations(&rollouts, space, w_star.as_ref(), &ui, a.n, &a.out)?;
             let fit = demo::estimate_many(
                 space,
                 &mut source,
@@ -407,11 +422,13 @@ fn simulated_user(
 
 /// The demonstrations of episodes `0..n` as (sub-reward sums in `space`, episode index):
 /// recorded ones from `out/demos.jsonl`, the others recorded now (by the policy prompted with
-/// `w_star` when simulated, else by a person in the terminal) and appended at once.
+/// `w_star` when simulated, else by a person in the terminal or on the web page, which is
+/// opened only when a demonstration is missing) and appended at once.
 fn demonstrations(
     rollouts: &RefCell<PolicyRollouts>,
     space: PrefSpace,
     w_star: Option<&Weights>,
+    ui: &Ui,
     n: usize,
     out: &Path,
 ) -> anyhow::Result<Vec<(Vec<f64>, u64)>> {
@@ -426,6 +443,15 @@ fn demonstrations(
     if let Some(t) = torn {
         eprintln!("{t}");
     }
+    let missing = (0..n as u64).any(|d| !recorded.contains_key(&rollouts.borrow().episode(d).id));
+    let mut page = match ui {
+        Ui::Web { port, press, .. } if w_star.is_none() && missing => {
+            let page = DemoPage::bind(*port, press.clone())?;
+            eprintln!("open {} in a browser to demonstrate", page.url());
+            Some(page)
+        }
+        _ => None,
+    };
     let mut shown = Vec::with_capacity(n);
     for d in 0..n as u64 {
         let episode = rollouts.borrow().episode(d).clone();
@@ -441,12 +467,17 @@ fn demonstrations(
                             episode.id,
                             episode.house
                         );
-                        let mut person =
-                            Person::new(out.join("demo-frame.png"), episode.target.clone());
+                        let mut person: Box<dyn Agent + '_> = match page.as_mut() {
+                            Some(p) => Box::new(p.person(d as usize, n, episode.target.clone())),
+                            None => Box::new(Person::new(
+                                out.join("demo-frame.png"),
+                                episode.target.clone(),
+                            )),
+                        };
                         let uniform = Weights::uniform(space.task());
                         rollouts
                             .borrow_mut()
-                            .play(&mut person, "person", &uniform, d)
+                            .play(person.as_mut(), "person", &uniform, d)
                             .map_err(|e| {
                                 anyhow::anyhow!(
                                     "{e}; {d} demonstrations are saved in {}, rerun the same \
