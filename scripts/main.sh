@@ -3,8 +3,9 @@
 # the most complete end-to-end job that exists: a benchmark evaluation on the built-in
 # `val-mini` split (12 validation houses with held-out asset variants, 24 ObjectNav episodes)
 # under the paper's weight configurations (uniform and each objective x10), for the shipped
-# promptable policy (models/objectnav-codebook, still training: see README "Status") and the
-# reference agents (shortest-path oracle, uniform random), printing the Table-1-style
+# promptable policy (models/objectnav-codebook, trained to its 1M-step budget; the baseline
+# set joins once trained, see README "Status") and the reference agents (shortest-path
+# oracle, uniform random), printing the Table-1-style
 # comparison. It also generates a few houses with their top-down maps. Output goes to out/
 # (override with OUT=...).
 set -euo pipefail

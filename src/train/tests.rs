@@ -231,9 +231,12 @@ fn gae_matches_a_hand_computation() {
 #[test]
 fn ppo_learns_the_weight_dependent_optimum_and_a_blind_policy_cannot() {
     let dir = tempfile::tempdir().unwrap();
+    // libtorch's float rounding differs between CPUs (BLAS kernels), and so does a short run's
+    // outcome: with 20 480 steps an Intel Xeon VM had not yet learned one of the three weight
+    // vectors that an AMD EPYC VM had learned; with twice the budget the Xeon learns all three
     let cfg = PpoConfig {
         mirror: false,
-        ..quick(20_480, 1e-2)
+        ..quick(40_960, 1e-2)
     };
     let mut optimal = Vec::new();
     let mut success = Vec::new();
