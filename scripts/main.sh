@@ -5,9 +5,8 @@
 # under the paper's weight configurations (uniform and each objective x10), for the shipped
 # promptable policy (models/objectnav-codebook, trained to its 1M-step budget; the baseline
 # set joins once trained, see README "Status") and the reference agents (shortest-path
-# oracle, uniform random), printing the Table-1-style
-# comparison. It also generates a few houses with their top-down maps. Output goes to out/
-# (override with OUT=...).
+# oracle, uniform random), printing the Table-1-style comparison. It also generates a few
+# houses with their top-down maps. Output goes to out/ (override with OUT=...).
 set -euo pipefail
 cd "$(dirname "$0")/.."
 bash scripts/setup.sh

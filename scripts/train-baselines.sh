@@ -23,6 +23,6 @@ for c in "uniform:1,1,1,1,1" "TE x10:10,1,1,1,1" "PE x10:1,10,1,1,1" "HE x10:1,1
   if [ -d "$runs/$name/checkpoints" ]; then resume=(--resume); fi
   echo "== $name ($weights)"
   "$bin" train --task objectnav --fixed-weights "$weights" --envs 16 --steps "$steps" \
-    --set threads=2 --set checkpoint_interval=25 --set checkpoint_keep=1 --episodes train-easy --out "$runs/$name" \
-    "${resume[@]}"
+    --set threads=2 --set checkpoint_interval=25 --set checkpoint_keep=1 \
+    --episodes train-easy --out "$runs/$name" "${resume[@]}"
 done
