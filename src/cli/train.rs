@@ -49,6 +49,11 @@ pub struct Args {
     /// with the policy).
     #[arg(long, default_value = crate::pretrain::SHIPPED_ENCODER)]
     trunk: String,
+    /// Fine-tune: start from the parameters of this run folder's newest checkpoint (or of
+    /// this checkpoint folder) instead of a random initialisation; the network must be the
+    /// same. Recorded in config.toml as `init_from`, so a resume must name it again.
+    #[arg(long)]
+    init_from: Option<PathBuf>,
     /// Parallel envs (overrides `num_envs`).
     #[arg(long)]
     envs: Option<usize>,
@@ -112,6 +117,18 @@ fn fixed_weights(text: &str, task: TaskKind) -> anyhow::Result<Vec<f64>> {
     Ok(v)
 }
 
+/// The checkpoint `--init-from` names (see [`crate::agents::PolicyAgent::checkpoint_dir`]).
+fn init_checkpoint(from: &std::path::Path) -> anyhow::Result<PathBuf> {
+    let ckpt = crate::agents::PolicyAgent::checkpoint_dir(from);
+    if ckpt.join(crate::policy::checkpoint::MODEL_FILE).is_file() {
+        return Ok(ckpt);
+    }
+    Err(bad(format!(
+        "--init-from {}: neither a run folder with checkpoints nor a checkpoint folder",
+        from.display()
+    )))
+}
+
 /// Runs `train`.
 pub fn run(a: Args) -> anyhow::Result<()> {
     let task = TaskKind::parse(&a.task).map_err(|e| bad(e.to_string()))?;
@@ -131,6 +148,13 @@ pub fn run(a: Args) -> anyhow::Result<()> {
     if let Some(w) = &fixed {
         let items: Vec<String> = w.iter().map(|x| format!("{x:?}")).collect();
         overrides.push(format!("fixed_weights=[{}]", items.join(", ")));
+    }
+    if let Some(from) = &a.init_from {
+        let ckpt = init_checkpoint(from)?;
+        overrides.push(format!(
+            "init_from={}",
+            toml::Value::String(ckpt.display().to_string())
+        ));
     }
     let refs: Vec<&str> = overrides.iter().map(String::as_str).collect();
     let cfg = PpoConfig::load(a.config.as_deref(), &refs).map_err(|e| bad(e.to_string()))?;

@@ -92,6 +92,11 @@ pub struct PpoConfig {
     /// Train with this weight vector in every episode (the Prioritized EmbCLIP baseline)
     /// instead of one sampled per episode; renormalised to sum 1.
     pub fixed_weights: Option<Vec<f64>>,
+    /// Start from the parameters of this checkpoint folder instead of a random
+    /// initialisation (fine-tuning: the network configs must match; Adam's state, the
+    /// episodes, the streams and the step count start afresh). The shipped Prioritized
+    /// EmbCLIP ×10 policies are fine-tuned from the uniform one this way.
+    pub init_from: Option<std::path::PathBuf>,
     /// Mirroring augmentation: flip frames and swap RotateLeft/RotateRight per episode.
     pub mirror: bool,
     /// Probability that an episode is mirrored.
@@ -130,6 +135,7 @@ impl Default for PpoConfig {
             max_grad_norm: 0.5,
             target_kl: None,
             fixed_weights: None,
+            init_from: None,
             mirror: true,
             mirror_prob: 0.5,
             threads: 0,
@@ -584,7 +590,12 @@ where
             (&mut net, &mut opt),
             opts.restart_episodes,
         )?,
-        (false, None) => Run::start(venv, source, &plan, &net)?,
+        (false, None) => {
+            if let Some(from) = &cfg.init_from {
+                net.load_parameters(from)?;
+            }
+            Run::start(venv, source, &plan, &net)?
+        }
     };
     let toml_text =
         toml::to_string(cfg).map_err(|e| TrainError::Setup(format!("config to TOML: {e}")))?;

@@ -481,6 +481,72 @@ fn resuming_checks_both_configs_by_field() {
     assert_eq!(s.updates, 4);
 }
 
+/// The largest absolute difference between two checkpoints' parameters.
+fn max_parameter_difference(a: &Path, b: &Path) -> f64 {
+    let load = |p: &Path| ActorCritic::load(p, Device::Cpu).unwrap();
+    let (x, y) = (load(a), load(b));
+    let (vx, vy) = (x.var_store().variables(), y.var_store().variables());
+    assert_eq!(vx.len(), vy.len());
+    vx.iter()
+        .map(|(name, t)| (t - &vy[name]).abs().max().double_value(&[]))
+        .fold(0.0, f64::max)
+}
+
+#[test]
+fn fine_tuning_starts_from_the_source_parameters_and_checks_the_network() {
+    let dir = tempfile::tempdir().unwrap();
+    let net_cfg = tiny_net(EncoderKind::None);
+    let fixed = |w: &Weights| Some(w.as_slice().to_vec());
+    let source_cfg = PpoConfig {
+        fixed_weights: fixed(&peaked(0)),
+        ..quick(256, 3e-3)
+    };
+    let src = dir.path().join("source");
+    let source = train_bandits(
+        &source_cfg,
+        &net_cfg,
+        &src,
+        bandits(16, 2),
+        Resume::No,
+        None,
+    )
+    .unwrap()
+    .checkpoint;
+    // one update at a vanishing learning rate: the fine-tuned run holds the source's
+    // parameters (to 1e-9), where a fresh run with the same seed does not
+    let tuned_cfg = |init: Option<&Path>| PpoConfig {
+        fixed_weights: fixed(&peaked(3)),
+        init_from: init.map(Path::to_path_buf),
+        seed: 11,
+        ..quick(128, 1e-12)
+    };
+    let run = |name: &str, cfg: &PpoConfig, net: &NetConfig| {
+        train_bandits(
+            cfg,
+            net,
+            &dir.path().join(name),
+            bandits(16, 2),
+            Resume::No,
+            None,
+        )
+    };
+    let tuned = run("tuned", &tuned_cfg(Some(&source)), &net_cfg).unwrap();
+    assert!(max_parameter_difference(&source, &tuned.checkpoint) < 1e-9);
+    let fresh = run("fresh", &tuned_cfg(None), &net_cfg).unwrap();
+    assert!(max_parameter_difference(&source, &fresh.checkpoint) > 1e-3);
+    // the source is recorded in the run's config
+    let toml_text = std::fs::read_to_string(dir.path().join("tuned/config.toml")).unwrap();
+    let recorded: PpoConfig = toml::from_str(&toml_text).unwrap();
+    assert_eq!(recorded.init_from.as_deref(), Some(source.as_path()));
+    // a source with another network is refused, naming the field
+    let other = NetConfig {
+        gru_hidden: 16,
+        ..net_cfg.clone()
+    };
+    let e = run("other", &tuned_cfg(Some(&source)), &other).unwrap_err();
+    assert!(e.to_string().contains("gru_hidden"), "{e}");
+}
+
 #[test]
 fn a_failed_save_leaves_the_previous_checkpoint_intact() {
     let dir = tempfile::tempdir().unwrap();

@@ -1,6 +1,7 @@
 //! `promptnav train` end to end on the fixture house: a short run writes a checkpoint that
 //! `eval --policy` plays into a table, `--resume` on a finished run does not retrain, a
-//! fixed-weight run is usable as a `baseline:DIR`, and bad input exits 2.
+//! fixed-weight run is usable as a `baseline:DIR` and can be fine-tuned from, and bad input
+//! exits 2.
 
 use super::cli_eval::setup;
 use super::run;
@@ -102,6 +103,25 @@ fn a_fixed_weight_run_is_a_baseline_checkpoint() {
     assert_eq!(code, 0, "{err}");
     let net = std::fs::read_to_string(dir.path().join("base/uniform/network.json")).unwrap();
     assert!(net.contains("\"none\""), "{net}");
+    // a prioritised policy fine-tuned from it records the checkpoint it started from
+    let mut tune = TRAIN.to_vec();
+    tune.extend([
+        "--fixed-weights",
+        "10,1,1,1,1",
+        "--init-from",
+        "base/uniform",
+    ]);
+    tune.extend(["--out", "tuned/TE x10"]);
+    let (code, _, err) = run(&tune, dir.path());
+    assert_eq!(code, 0, "{err}");
+    let config = std::fs::read_to_string(dir.path().join("tuned/TE x10/config.toml")).unwrap();
+    let source = checkpoints(&dir.path().join("base/uniform")).pop().unwrap();
+    assert!(
+        config.contains(&format!(
+            "init_from = \"base/uniform/checkpoints/{source}\""
+        )),
+        "{config}"
+    );
     std::fs::write(
         dir.path().join("configs.json"),
         r#"[{"name": "uniform", "weights": [0.2, 0.2, 0.2, 0.2, 0.2]}]"#,
@@ -134,7 +154,8 @@ fn a_fixed_weight_run_is_a_baseline_checkpoint() {
 fn train_refuses_bad_input() {
     let dir = tempfile::tempdir().unwrap();
     setup(dir.path());
-    let cases: [(&[&str], &str); 4] = [
+    let cases: [(&[&str], &str); 5] = [
+        (&["--init-from", "nowhere"], "init-from nowhere"),
         (&["--encoder", "bogus"], "bogus"),
         (&["--fixed-weights", "1,2"], "fixed-weights"),
         (&["--fixed-weights", "1,1,nan,1,1"], "fixed-weights"),
