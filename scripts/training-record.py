@@ -1,12 +1,14 @@
 #!/usr/bin/env python3
-"""Prints the figures table of a shipped model's TRAINING.md from its run folder.
+"""Prints the figures table of a shipped model's TRAINING.md from its run folder(s).
 
-Usage: scripts/training-record.py RUN_DIR [LAST_UPDATES]
+Usage: scripts/training-record.py [--last N] RUN_DIR [RUN_DIR ...]
 
-Reads RUN_DIR/metrics.jsonl (one row per PPO update, cleanrl names) and prints a Markdown table:
-env steps, updates, training wall time (sum of rollout and update seconds), the machine it
-runs on (this one: models are shipped where they were trained), and episode-weighted means of
-success, SPL, return and episode length over the last LAST_UPDATES updates (default 40).
+Reads RUN_DIR/metrics.jsonl (one row per PPO update, cleanrl names) and prints Markdown: env
+steps, updates, training wall time (sum of rollout and update seconds), the checkpoint the run
+was fine-tuned from (`init_from` in its config.toml, if any), the machine it runs on (this one:
+models are shipped where they were trained), and episode-weighted means of success, SPL, return
+and episode length over the last N updates (default 40). One run gives a two-column table;
+several give one row per run.
 """
 import json
 import os
@@ -28,11 +30,18 @@ def machine():
     return f"{os.cpu_count()} cores ({model}), {mem_gib:.0f} GiB, no GPU"
 
 
-def main():
-    if len(sys.argv) not in (2, 3):
-        sys.exit(__doc__)
-    run = sys.argv[1]
-    last_n = int(sys.argv[2]) if len(sys.argv) == 3 else 40
+def init_from(run):
+    try:
+        with open(os.path.join(run, "config.toml")) as f:
+            for line in f:
+                if line.startswith("init_from"):
+                    return line.split("=", 1)[1].strip().strip('"')
+    except OSError:
+        pass
+    return "-"
+
+
+def figures(run, last_n):
     path = os.path.join(run, "metrics.jsonl")
     try:
         with open(path) as f:
@@ -49,16 +58,43 @@ def main():
         tot = sum(r[key] * r.get("charts/episodes", 0) for r in last if key in r)
         return tot / eps if eps else float("nan")
 
-    print("| | |")
-    print("|---|---|")
-    print(f"| env steps | {int(rows[-1]['global_step'])} |")
-    print(f"| updates | {int(rows[-1]['update'])} |")
-    print(f"| training wall time (rollouts + updates) | {wall / 3600:.2f} h |")
-    print(f"| machine | {machine()} |")
-    print(f"| training success, last {len(last)} updates (episode-weighted) | {mean('charts/success'):.3f} |")
-    print(f"| training SPL, last {len(last)} updates | {mean('charts/spl'):.3f} |")
-    print(f"| mean episodic return, last {len(last)} updates | {mean('charts/episodic_return'):.3f} |")
-    print(f"| mean episode length, last {len(last)} updates | {mean('charts/episodic_length'):.1f} |")
+    return len(last), [
+        ("env steps", f"{int(rows[-1]['global_step'])}"),
+        ("updates", f"{int(rows[-1]['update'])}"),
+        ("training wall time (rollouts + updates)", f"{wall / 3600:.2f} h"),
+        ("fine-tuned from", init_from(run)),
+        ("training success", f"{mean('charts/success'):.3f}"),
+        ("training SPL", f"{mean('charts/spl'):.3f}"),
+        ("mean episodic return", f"{mean('charts/episodic_return'):.3f}"),
+        ("mean episode length", f"{mean('charts/episodic_length'):.1f}"),
+    ]
+
+
+def main():
+    args = sys.argv[1:]
+    last_n = 40
+    if args[:1] == ["--last"] and len(args) >= 2:
+        last_n = int(args[1])
+        args = args[2:]
+    if not args or any(a.startswith("-") for a in args):
+        sys.exit(__doc__)
+    runs = [(run, *figures(run, last_n)) for run in args]
+    if len(runs) == 1:
+        _, n, items = runs[0]
+        print("| | |")
+        print("|---|---|")
+        for i, (name, value) in enumerate(items):
+            if i == 3:
+                print(f"| machine | {machine()} |")
+            suffix = f", last {n} updates (episode-weighted)" if i >= 4 else ""
+            print(f"| {name}{suffix} | {value} |")
+        return
+    names = [name for name, _ in runs[0][2]]
+    print(f"| run | {' | '.join(names)} |")
+    print("|---" * (len(names) + 1) + "|")
+    for run, _, items in runs:
+        print(f"| `{os.path.basename(run.rstrip('/'))}` | {' | '.join(v for _, v in items)} |")
+    print(f"\n(episode-weighted means over each run's last {last_n} updates; machine: {machine()})")
 
 
 if __name__ == "__main__":
