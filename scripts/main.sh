@@ -3,9 +3,10 @@
 # the most complete end-to-end job that exists: a benchmark evaluation on the built-in
 # `val-mini` split (12 validation houses with held-out asset variants, 24 ObjectNav episodes)
 # under the paper's weight configurations (uniform and each objective x10), for the shipped
-# promptable policy (models/objectnav-codebook, trained to its 1M-step budget; the baseline
-# set joins once trained, see README "Status") and the reference agents (shortest-path
-# oracle, uniform random), printing the Table-1-style comparison. It also generates a few
+# promptable policy (models/objectnav-codebook), the shipped Prioritized EmbCLIP set
+# (models/prioritized-embclip: each configuration played by the policy trained for it) and
+# the reference agents (shortest-path oracle, uniform random), printing the Table-1-style
+# comparison. It also generates a few
 # houses with their top-down maps. Output goes to out/ (override with OUT=...).
 set -euo pipefail
 cd "$(dirname "$0")/.."
@@ -15,6 +16,7 @@ OUT=${OUT:-out}
 bin=target/release/promptnav
 "$bin" generate --count 4 --seed 0 --rooms 1..3 --split val --out "$OUT/houses" --quiet
 "$bin" inspect "$OUT/houses/house-00000.json"
-"$bin" eval --policy models/objectnav-codebook --policy oracle --policy random --task objectnav \
+"$bin" eval --policy models/objectnav-codebook \
+  --policy baseline:models/prioritized-embclip --policy oracle --policy random --task objectnav \
   --episodes val-mini --configs paper --out "$OUT/eval" --quiet
 echo "main job done: tables, MORL metrics, Pareto plots and trajectory pictures in $OUT/eval"
