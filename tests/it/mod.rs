@@ -14,6 +14,7 @@ mod generate;
 mod mjcf;
 mod physics;
 mod rendering;
+mod shipped;
 
 use std::path::{Path, PathBuf};
 
