@@ -15,7 +15,7 @@
 # Usage: scripts/train-baselines.sh RUNS_DIR [STEPS] [TUNE_STEPS] (defaults 1000000, the
 # shipped promptable policy's budget, and 100000).
 set -euo pipefail
-runs=${1:?usage: train-baselines.sh RUNS_DIR [STEPS]}
+runs=${1:?usage: train-baselines.sh RUNS_DIR [STEPS] [TUNE_STEPS]}
 steps=${2:-1000000}
 tune_steps=${3:-100000}
 cd "$(dirname "$0")/.."
