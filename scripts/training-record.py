@@ -14,6 +14,7 @@ import json
 import os
 import platform
 import sys
+import tomllib
 
 
 def machine():
@@ -32,13 +33,10 @@ def machine():
 
 def init_from(run):
     try:
-        with open(os.path.join(run, "config.toml")) as f:
-            for line in f:
-                if line.startswith("init_from"):
-                    return line.split("=", 1)[1].strip().strip('"')
-    except OSError:
-        pass
-    return "-"
+        with open(os.path.join(run, "config.toml"), "rb") as f:
+            return tomllib.load(f).get("init_from", "-")
+    except (OSError, tomllib.TOMLDecodeError):
+        return "-"
 
 
 def figures(run, last_n):
