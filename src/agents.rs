@@ -11,19 +11,7 @@ use crate::task::{Action, TaskKind};
 use rand::Rng;
 use rand_chacha::ChaCha8Rng;
 
-/// Something that picks actions in a `NavEnv`.
-pub trait Agent {
-    /// Name used in records (`random`, `oracle`, `policy:<ckpt>`).
-    fn name(&self) -> String;
-    /// Called at each episode start with the episode's seed.
-    fn reset(&mut self, seed: u64);
-    /// The next action given the latest observation (the env is mutable only for privileged
-    /// queries such as visibility; its weights are `env.weights()`).
-    ///
-    /// # Errors
-    /// A failing env query.
-    fn act(&mut self, env: &mut NavEnv, obs: &Obs) -> Result<Action, EnvError>;
-}
+pub use crate::env::Agent;
 
 /// Uniformly random over the six actions (End included, as the official random baseline).
 #[derive(Debug, Clone)]
@@ -138,8 +126,7 @@ impl Agent for OracleAgent {
             }
             TaskKind::ObjectNav => {
                 let goals = state.goals().to_vec();
-                let visible = env.visible_objects()?;
-                if goals.iter().any(|g| visible.contains(g)) {
+                if env.goal_sight().is_some_and(|g| g.end_succeeds) {
                     return Ok(Action::End);
                 }
                 let state = env.task_state().ok_or(EnvError::NeedsReset)?;

@@ -4,6 +4,8 @@
 //! Scalarisation `r = Σ ŵ_k r_k + success_reward` lives in exactly one function, [`scalarize`].
 
 #[cfg(feature = "mujoco")]
+mod agent;
+#[cfg(feature = "mujoco")]
 pub mod bank;
 #[cfg(feature = "mujoco")]
 pub mod nav;
@@ -13,6 +15,9 @@ pub mod threaded;
 use crate::task::{TaskKind, Weights};
 use serde::{Deserialize, Serialize};
 use std::collections::BTreeMap;
+
+#[cfg(feature = "mujoco")]
+pub use agent::Agent;
 
 /// The discrete action type shared by every env (the official six, in index order).
 pub use crate::task::action::Action;
@@ -83,6 +88,30 @@ pub struct Info {
     pub sim_warning: bool,
     /// The episode ended successfully (ObjectNav: End with the target visible).
     pub success: bool,
+    /// ObjectNav: what the camera shows of the goal in the state reached (ground truth, for
+    /// failure analysis and as training targets; never part of the observation).
+    pub goal: Option<GoalSight>,
+    /// The action an expert attached to the env (see `threaded::ThreadedVecEnv::with_expert`)
+    /// takes in the state reached; `None` without an expert, after the episode ended, or where
+    /// the expert gave up.
+    pub expert_action: Option<Action>,
+}
+
+/// What the robot's camera shows of an ObjectNav episode's goal instances in one state,
+/// from the segmentation render (ground truth).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+pub struct GoalSight {
+    /// Pixels of the frame showing a goal instance, at any distance.
+    pub pixels: u32,
+    /// End here would succeed: a goal instance has a pixel and lies within 1 m (R16).
+    pub end_succeeds: bool,
+}
+
+impl GoalSight {
+    /// A goal instance is in view (at least one pixel, at any distance).
+    pub fn in_view(&self) -> bool {
+        self.pixels > 0
+    }
 }
 
 /// The result of one step.
@@ -176,7 +205,7 @@ pub trait VectorEnv {
     /// The task.
     fn task(&self) -> TaskKind;
 
-    /// Resets env `i` to `episode` with `weights`.
+    /// Resets env `i` to `episode` with `weights`: the first observation and its info.
     ///
     /// # Errors
     /// As [`Env::set_weights`] and [`Env::reset`].
@@ -186,7 +215,7 @@ pub trait VectorEnv {
         episode: &Self::Episode,
         weights: Weights,
         seed: u64,
-    ) -> Result<Obs, EnvError>;
+    ) -> Result<(Obs, Info), EnvError>;
 
     /// Steps every env with its action (`actions.len() == num_envs()`).
     ///
@@ -230,10 +259,10 @@ impl<E: Env> VectorEnv for SyncVectorEnv<E> {
         episode: &E::Episode,
         weights: Weights,
         seed: u64,
-    ) -> Result<Obs, EnvError> {
+    ) -> Result<(Obs, Info), EnvError> {
         let env = &mut self.envs[i];
         env.set_weights(weights)?;
-        Ok(env.reset(episode, seed)?.0)
+        env.reset(episode, seed)
     }
 
     fn step(&mut self, actions: &[Action]) -> Result<Vec<Step>, EnvError> {

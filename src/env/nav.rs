@@ -4,18 +4,20 @@
 //!
 //! Visibility (R16) — success and object exploration: an object is visible when it has ≥ 1
 //! pixel in a segmentation render of the current view **and** its AABB is within 1.0 m (x–y)
-//! of the robot's vertical axis. Since only objects that near can count, the segmentation
-//! render is skipped when no object is within 1.0 m (exact, and most steps in open space).
-//! This lives here, not in `sim`, because it needs the renderer.
+//! of the robot's vertical axis. The same render gives each ObjectNav state's goal sight (the
+//! goal instances' pixels at any distance: failure analysis, experts and training targets,
+//! never an observation). The segmentation render is skipped when neither an object within
+//! 1.0 m nor a goal instance can be in the view frustum (exact, and most steps in open
+//! space). This lives here, not in `sim`, because it needs the renderer.
 
 use super::bank::{BankError, HouseBank, LoadedHouse};
-use super::{scalarize, Env, EnvError, Info, Obs, Step};
+use super::{scalarize, Env, EnvError, GoalSight, Info, Obs, Step};
 use crate::house::visibility::VISIBILITY_DISTANCE_M;
 use crate::house::{HouseSpec, Pose};
 use crate::render::camera::{Renderer, View};
 use crate::sim::{execute, ActionParams, GeomOwner, Mode};
 use crate::task::episode::Episode;
-use crate::task::nav::{EpisodeMetrics, NavTask, StepInput, TaskConfig};
+use crate::task::nav::{EpisodeMetrics, NavTask, Sight, StepInput, TaskConfig};
 use crate::task::{Action, TaskKind, Weights};
 use mujoco_rs::prelude::{MjData, MjModel};
 use serde::{Deserialize, Serialize};
@@ -79,6 +81,10 @@ pub struct NavEnv {
     slot: Option<Slot>,
     state: Option<NavTask>,
     target: Option<usize>,
+    /// The episode's goal instances (object indices; empty for FleeNav).
+    goals: Vec<usize>,
+    /// What the camera shows in the current state (see [`NavEnv::sight`]).
+    sight: Sight,
     seg: Vec<i32>,
     trajectory: Vec<[f64; 4]>,
     collision_points: Vec<[f64; 2]>,
@@ -177,6 +183,8 @@ impl NavEnv {
             slot: None,
             state: None,
             target: None,
+            goals: Vec::new(),
+            sight: Sight::default(),
             seg: Vec::new(),
             trajectory: Vec::new(),
             collision_points: Vec::new(),
@@ -243,36 +251,63 @@ impl NavEnv {
         &self.actions
     }
 
-    /// Objects visible now (R16; see the module doc), as object indices.
-    ///
-    /// # Errors
-    /// Before the first reset, or a rendering failure.
-    pub fn visible_objects(&mut self) -> Result<Vec<usize>, EnvError> {
+    /// What the camera shows in the current state: the R16-visible objects and the goal's
+    /// pixels (computed once per reset and step).
+    pub fn sight(&self) -> &Sight {
+        &self.sight
+    }
+
+    /// The goal as seen in the current state (ObjectNav; `None` for FleeNav).
+    pub fn goal_sight(&self) -> Option<GoalSight> {
+        let goals = &self.goals;
+        (self.task == TaskKind::ObjectNav).then(|| GoalSight {
+            pixels: self.sight.goal_pixels,
+            end_succeeds: self.sight.visible.iter().any(|v| goals.contains(v)),
+        })
+    }
+
+    /// Recomputes [`NavEnv::sight`] for the current state: one segmentation render, skipped
+    /// when neither an object within 1 m nor a goal instance can be in the view frustum.
+    fn look(&mut self) -> Result<(), EnvError> {
         let slot = self.slot.as_mut().ok_or(EnvError::NeedsReset)?;
         let w = &slot.house.world;
         let p = w.pose(&slot.data);
         let cam = w.ids.camera;
         let (pos, mat) = (slot.data.cam_xpos()[cam], slot.data.cam_xmat()[cam]);
+        let objects = &w.house.objects;
+        let in_frustum = |i: usize| aabb_may_be_in_view(pos, &mat, &objects[i].aabb);
         // objects entirely outside the view cannot have a pixel: skip the render without them
         let near: Vec<usize> = objects_near(&w.house, p.x, p.y)
             .into_iter()
-            .filter(|&i| aabb_may_be_in_view(pos, &mat, &w.house.objects[i].aabb))
+            .filter(|&i| in_frustum(i))
             .collect();
-        if near.is_empty() {
-            return Ok(near);
+        let goal_may_show = self.goals.iter().any(|&g| in_frustum(g));
+        self.sight.visible.clear();
+        self.sight.goal_pixels = 0;
+        self.sight.goals_in_view.clear();
+        if near.is_empty() && !goal_may_show {
+            return Ok(());
         }
         slot.renderer
             .segmentation(&mut slot.data, View::Robot, &mut self.seg)
             .map_err(|e| EnvError::Render(e.to_string()))?;
-        let mut seen = vec![false; w.house.objects.len()];
+        let mut pixels = vec![0u32; objects.len()];
         for &g in &self.seg {
             if let Some(GeomOwner::Object(i)) =
                 usize::try_from(g).ok().and_then(|g| w.geom_owner.get(g))
             {
-                seen[*i] = true;
+                pixels[*i] += 1;
             }
         }
-        Ok(near.into_iter().filter(|&i| seen[i]).collect())
+        self.sight.goals_in_view = self
+            .goals
+            .iter()
+            .copied()
+            .filter(|&g| pixels[g] > 0)
+            .collect();
+        self.sight.goal_pixels = self.goals.iter().map(|&g| pixels[g]).sum();
+        self.sight.visible = near.into_iter().filter(|&i| pixels[i] > 0).collect();
+        Ok(())
     }
 
     fn observe(&mut self) -> Result<Obs, EnvError> {
@@ -357,13 +392,15 @@ impl Env for NavEnv {
         let slot = self.slot.as_mut().ok_or(EnvError::NeedsReset)?;
         slot.house.world.reset_data(&mut slot.data, episode.start);
         self.target = episode.target_index();
+        self.goals = slot.house.ctx.object_indices(&episode.goal_ids);
         self.trajectory.clear();
         self.collision_points.clear();
         self.actions.clear();
         self.state = None;
-        let visible = self.visible_objects()?;
+        self.look()?;
         let house = self.slot()?.house.clone();
-        let state = NavTask::reset(&house.ctx, episode, self.cfg.task, &visible).map_err(|e| {
+        let start = self.sight.clone();
+        let state = NavTask::reset(&house.ctx, episode, self.cfg.task, &start).map_err(|e| {
             EnvError::BadEpisode {
                 episode: episode.id.clone(),
                 why: e.to_string(),
@@ -375,6 +412,7 @@ impl Env for NavEnv {
         let info = Info {
             weights: self.weights.as_slice().to_vec(),
             action_success: true,
+            goal: self.goal_sight(),
             ..Info::default()
         };
         Ok((obs, info))
@@ -396,7 +434,8 @@ impl Env for NavEnv {
             self.collision_points.push([pose.x, pose.y]);
         }
         let t1 = std::time::Instant::now();
-        let visible = self.visible_objects()?;
+        self.look()?;
+        let goal = self.goal_sight();
         let t2 = std::time::Instant::now();
         let house = self.slot()?.house.clone();
         let state = self.state.as_mut().ok_or(EnvError::NeedsReset)?;
@@ -408,7 +447,8 @@ impl Env for NavEnv {
                 moved_m: outcome.moved_m,
                 collided: outcome.collided,
                 action_success: outcome.success,
-                visible: &visible,
+                visible: &self.sight.visible,
+                goal_pixels: self.sight.goal_pixels,
             },
         );
         let mut truncated = out.truncated;
@@ -425,6 +465,7 @@ impl Env for NavEnv {
             success: out.success,
             ..Info::default()
         };
+        info.goal = goal;
         for (o, v) in self.task.objectives().iter().zip(&out.sub_rewards.0) {
             info.terms.insert(o.name().to_string(), *v);
         }
@@ -436,7 +477,7 @@ impl Env for NavEnv {
             .insert("success_reward".into(), out.success_reward);
         info.terms.insert("reward".into(), reward);
         info.terms
-            .insert("visible_objects".into(), visible.len() as f64);
+            .insert("visible_objects".into(), self.sight.visible.len() as f64);
         if out.terminated || truncated {
             let m = state.metrics(&house.ctx);
             info.terms.insert("spl".into(), m.spl);

@@ -1,14 +1,20 @@
 //! A [`VectorEnv`] of navigation envs on worker threads: one `NavEnv` (its own `MjData` and EGL
 //! context) per worker, the compiled houses shared through the `HouseBank`. Autoreset mode:
 //! none (see [`VectorEnv`]).
+//!
+//! An expert can ride along ([`ThreadedVecEnv::with_expert`], AllenAct's expert-action
+//! sensor): each worker then asks its own expert for the action it would take in every state
+//! the episode reaches, whatever action was actually taken, and reports it as
+//! [`Info::expert_action`] — the labels of imitation learning.
 
 use super::bank::HouseBank;
 use super::nav::{EnvConfig, NavEnv};
-use super::{Action, Env, EnvError, Obs, Step, VectorEnv};
+use super::{Action, Agent, Env, EnvError, Info, Obs, Step, VectorEnv};
 use crate::task::episode::Episode;
 use crate::task::nav::EpisodeMetrics;
 use crate::task::{TaskKind, Weights};
 use std::sync::mpsc::{channel, Receiver, Sender};
+use std::sync::Arc;
 use std::thread::JoinHandle;
 
 enum Cmd {
@@ -18,7 +24,7 @@ enum Cmd {
 }
 
 enum Reply {
-    Obs(Result<Obs, EnvError>),
+    Obs(Result<(Obs, Info), EnvError>),
     Step(Box<Result<Step, EnvError>>),
     Metrics(EpisodeSummary),
 }
@@ -31,6 +37,44 @@ struct Worker {
 
 /// An episode's metrics (if one ran), trajectory and collision points.
 pub type EpisodeSummary = (Option<EpisodeMetrics>, Vec<[f64; 4]>, Vec<[f64; 2]>);
+
+/// Makes one expert per worker (see the module doc).
+pub type ExpertFactory = Arc<dyn Fn() -> Box<dyn Agent + Send> + Send + Sync>;
+
+/// The expert's action in `env`'s current state, `None` where it gave up.
+fn ask(expert: &mut dyn Agent, env: &mut NavEnv, obs: &Obs) -> Result<Option<Action>, EnvError> {
+    let a = expert.act(env, obs)?;
+    Ok(expert.gave_up().is_none().then_some(a))
+}
+
+/// Runs one command on a worker's env (and its expert, if any).
+fn serve(env: &mut NavEnv, expert: &mut Option<Box<dyn Agent + Send>>, cmd: Cmd) -> Reply {
+    match cmd {
+        Cmd::Reset(ep, w, seed) => Reply::Obs((|| {
+            env.set_weights(w)?;
+            let (obs, mut info) = env.reset(&ep, seed)?;
+            if let Some(x) = expert {
+                x.reset(seed);
+                info.expert_action = ask(x.as_mut(), env, &obs)?;
+            }
+            Ok((obs, info))
+        })()),
+        Cmd::Step(a) => Reply::Step(Box::new((|| {
+            let mut step = env.step(a)?;
+            if let Some(x) = expert {
+                if !(step.terminated || step.truncated) {
+                    step.info.expert_action = ask(x.as_mut(), env, &step.obs)?;
+                }
+            }
+            Ok(step)
+        })())),
+        Cmd::Metrics => Reply::Metrics((
+            env.metrics(),
+            env.trajectory().to_vec(),
+            env.collision_points().to_vec(),
+        )),
+    }
+}
 
 /// N `NavEnv`s on N threads.
 pub struct ThreadedVecEnv {
@@ -56,27 +100,39 @@ fn worker_gone() -> EnvError {
 impl ThreadedVecEnv {
     /// Starts `n` workers (at least one).
     pub fn new(n: usize, bank: HouseBank, task: TaskKind, cfg: EnvConfig) -> ThreadedVecEnv {
+        ThreadedVecEnv::start(n, bank, task, cfg, None)
+    }
+
+    /// Starts `n` workers, each with an expert from `expert` whose action in every state is
+    /// reported as [`Info::expert_action`] (see the module doc).
+    pub fn with_expert(
+        n: usize,
+        bank: HouseBank,
+        task: TaskKind,
+        cfg: EnvConfig,
+        expert: ExpertFactory,
+    ) -> ThreadedVecEnv {
+        ThreadedVecEnv::start(n, bank, task, cfg, Some(expert))
+    }
+
+    fn start(
+        n: usize,
+        bank: HouseBank,
+        task: TaskKind,
+        cfg: EnvConfig,
+        expert: Option<ExpertFactory>,
+    ) -> ThreadedVecEnv {
         let workers = (0..n.max(1))
             .map(|_| {
                 let (tx, crx) = channel::<Cmd>();
                 let (ctx, rx) = channel::<Reply>();
                 let bank = bank.clone();
+                let expert = expert.clone();
                 let handle = std::thread::spawn(move || {
                     let mut env = NavEnv::new(bank, task, cfg);
+                    let mut expert = expert.map(|make| make());
                     for cmd in crx {
-                        let reply = match cmd {
-                            Cmd::Reset(ep, w, seed) => Reply::Obs(
-                                env.set_weights(w)
-                                    .and_then(|_| env.reset(&ep, seed))
-                                    .map(|r| r.0),
-                            ),
-                            Cmd::Step(a) => Reply::Step(Box::new(env.step(a))),
-                            Cmd::Metrics => Reply::Metrics((
-                                env.metrics(),
-                                env.trajectory().to_vec(),
-                                env.collision_points().to_vec(),
-                            )),
-                        };
+                        let reply = serve(&mut env, &mut expert, cmd);
                         if ctx.send(reply).is_err() {
                             break;
                         }
@@ -124,7 +180,7 @@ impl VectorEnv for ThreadedVecEnv {
         episode: &Episode,
         weights: Weights,
         seed: u64,
-    ) -> Result<Obs, EnvError> {
+    ) -> Result<(Obs, Info), EnvError> {
         let w = &self.workers[i];
         w.tx.send(Cmd::Reset(Box::new(episode.clone()), weights, seed))
             .map_err(|_| worker_gone())?;

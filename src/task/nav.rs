@@ -82,6 +82,19 @@ impl Default for TaskConfig {
     }
 }
 
+/// What the camera shows of the house's objects in one state, from one segmentation render
+/// (the env measures it; ground truth for rewards, failure analysis, experts and training
+/// targets).
+#[derive(Debug, Clone, Default, PartialEq, Eq)]
+pub struct Sight {
+    /// Objects visible in the R16 sense (≥ 1 pixel and within 1 m), as object indices.
+    pub visible: Vec<usize>,
+    /// Pixels showing one of the episode's goal instances, at any distance (ObjectNav).
+    pub goal_pixels: u32,
+    /// The goal instances with at least one of those pixels (object indices).
+    pub goals_in_view: Vec<usize>,
+}
+
 /// What happened in one step, as the env measured it.
 #[derive(Debug, Clone, Copy)]
 pub struct StepInput<'a> {
@@ -97,6 +110,8 @@ pub struct StepInput<'a> {
     pub action_success: bool,
     /// Objects visible after the action (≥ 1 pixel and within 1 m), as object indices.
     pub visible: &'a [usize],
+    /// Pixels showing a goal instance after the action, at any distance (ObjectNav).
+    pub goal_pixels: u32,
 }
 
 /// What the task makes of a step.
@@ -114,6 +129,76 @@ pub struct StepOutput {
     pub success: bool,
     /// The two safety parts: reachability, collision.
     pub safety_parts: [f64; 2],
+}
+
+/// How an ObjectNav episode went besides success: the flags of Habitat's ObjectNav failure
+/// analysis, from the env's segmentation (every state counts, the start included).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+pub struct Outcome {
+    /// A goal instance had at least one pixel in some state (at any distance).
+    pub goal_seen: bool,
+    /// In some state the success condition held: End there would have succeeded (the
+    /// "oracle-stop" success).
+    pub goal_reached: bool,
+    /// The agent called End where it did not succeed.
+    pub stopped_wrong: bool,
+    /// The episode was cut without End (the step limit, or a simulator warning).
+    pub timed_out: bool,
+}
+
+/// Where an ObjectNav episode ended up: success, or the one failure category it falls in.
+/// The categories partition the episodes: an End that fails is `StoppedWrong`; an episode
+/// cut without End is split by how far it got.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord, Hash, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum FailureMode {
+    /// End with the success condition holding.
+    Success,
+    /// Cut without End, no goal instance ever in view.
+    NeverSaw,
+    /// Cut without End, a goal seen but the success condition never held.
+    SawNotReached,
+    /// Cut without End although the success condition held at some state.
+    ReachedNotStopped,
+    /// End where it did not succeed.
+    StoppedWrong,
+}
+
+impl FailureMode {
+    /// Every category, in the order tables show them.
+    pub const ALL: [FailureMode; 5] = [
+        FailureMode::Success,
+        FailureMode::NeverSaw,
+        FailureMode::SawNotReached,
+        FailureMode::ReachedNotStopped,
+        FailureMode::StoppedWrong,
+    ];
+
+    /// The category of an episode with these flags.
+    pub fn of(success: bool, o: &Outcome) -> FailureMode {
+        if success {
+            FailureMode::Success
+        } else if o.stopped_wrong || !o.timed_out {
+            FailureMode::StoppedWrong
+        } else if o.goal_reached {
+            FailureMode::ReachedNotStopped
+        } else if o.goal_seen {
+            FailureMode::SawNotReached
+        } else {
+            FailureMode::NeverSaw
+        }
+    }
+
+    /// The column label.
+    pub fn label(self) -> &'static str {
+        match self {
+            FailureMode::Success => "success",
+            FailureMode::NeverSaw => "never saw a goal",
+            FailureMode::SawNotReached => "saw, never reached",
+            FailureMode::ReachedNotStopped => "reached, did not stop",
+            FailureMode::StoppedWrong => "stopped wrong",
+        }
+    }
 }
 
 /// Per-episode metrics (habitat-style measures, one number each).
@@ -138,6 +223,8 @@ pub struct EpisodeMetrics {
     /// Unweighted sub-reward sums by objective name, plus `safety_reachability` and
     /// `safety_collision`.
     pub sub_rewards: BTreeMap<String, f64>,
+    /// ObjectNav: the failure-analysis flags (`None` for FleeNav).
+    pub outcome: Option<Outcome>,
 }
 
 enum PathEff {
@@ -150,7 +237,10 @@ enum Kind {
         goals: Vec<usize>,
         pe: PathEff,
         oe: ObjectExploration,
+        /// A goal was R16-visible (within 1 m) in some state: gates house exploration.
         goal_seen: bool,
+        /// The failure-analysis flags so far.
+        outcome: Outcome,
         l2_star: f64,
         geo_star: Option<f64>,
     },
@@ -226,8 +316,8 @@ pub enum EpisodeError {
 }
 
 impl NavTask {
-    /// Starts `episode` in `ctx`; `visible_at_start` are the objects visible from the start
-    /// pose (they count as already seen).
+    /// Starts `episode` in `ctx`; `start` is what the camera shows from the start pose (its
+    /// objects count as already seen).
     ///
     /// # Errors
     /// Another house, an unreachable start, or (ObjectNav) a missing or unknown target.
@@ -235,8 +325,9 @@ impl NavTask {
         ctx: &HouseContext,
         episode: &Episode,
         cfg: TaskConfig,
-        visible_at_start: &[usize],
+        start: &Sight,
     ) -> Result<NavTask, EpisodeError> {
+        let visible_at_start = start.visible.as_slice();
         if episode.house != ctx.spec.id {
             return Err(EpisodeError::WrongHouse {
                 episode: episode.id.clone(),
@@ -290,6 +381,11 @@ impl NavTask {
                         cfg.object_found,
                     ),
                     goal_seen: goals.iter().any(|g| visible_at_start.contains(g)),
+                    outcome: Outcome {
+                        goal_seen: start.goal_pixels > 0,
+                        goal_reached: goals.iter().any(|g| visible_at_start.contains(g)),
+                        ..Outcome::default()
+                    },
                     goals,
                     pe,
                     l2_star: l2,
@@ -421,8 +517,10 @@ impl NavTask {
                 pe,
                 oe,
                 goal_seen,
+                outcome,
                 ..
             } => {
+                let visible = s.visible;
                 let d = ctx.l2_to_goals(p.x, p.y, goals);
                 let pe_r = match pe {
                     PathEff::Best(t) => t.update(d),
@@ -440,7 +538,10 @@ impl NavTask {
                 } else {
                     self.he.update(lattice)
                 };
-                *goal_seen |= goals.iter().any(|g| s.visible.contains(g));
+                let reached = goals.iter().any(|g| visible.contains(g));
+                *goal_seen |= reached;
+                outcome.goal_seen |= s.goal_pixels > 0;
+                outcome.goal_reached |= reached;
                 let near = goals.iter().any(|&g| {
                     let c = ctx.spec.objects[g].aabb.center();
                     let dz = c[2] - super::episode::AGENT_POINT_HEIGHT_M;
@@ -448,11 +549,12 @@ impl NavTask {
                         < self.cfg.safety_goal_distance_m
                 });
                 let reach = Self::reach_term(&self.cfg, ctx, p, near);
-                let oe_r = oe.update(s.visible);
-                if end && goals.iter().any(|g| s.visible.contains(g)) {
+                let oe_r = oe.update(visible);
+                if end && reached {
                     self.success = true;
                     success_reward = self.cfg.success_reward;
                 }
+                outcome.stopped_wrong = end && !reached;
                 (vec![te, pe_r, he_r, reach + collision, oe_r], reach)
             }
             Kind::FleeNav {
@@ -550,7 +652,15 @@ impl NavTask {
                 )
             }
         };
+        let outcome = match &self.kind {
+            Kind::ObjectNav { outcome, .. } => Some(Outcome {
+                timed_out: self.ended && !self.end_called,
+                ..*outcome
+            }),
+            Kind::FleeNav { .. } => None,
+        };
         EpisodeMetrics {
+            outcome,
             success,
             spl: spl_l2,
             spl_geodesic: spl_geo,
@@ -627,6 +737,8 @@ mod tests {
             collided: false,
             action_success: true,
             visible,
+            // the goal (object 0, the mug) shows some pixels whenever it is R16-visible
+            goal_pixels: if visible.contains(&0) { 12 } else { 0 },
         }
     }
 
@@ -634,7 +746,7 @@ mod tests {
     fn objectnav_rewards_and_success_on_a_scripted_path() {
         let c = ctx();
         let ep = episode(TaskKind::ObjectNav, &["obj_0000"]);
-        let mut t = NavTask::reset(&c, &ep, TaskConfig::default(), &[]).unwrap();
+        let mut t = NavTask::reset(&c, &ep, TaskConfig::default(), &Sight::default()).unwrap();
         let d0 = c.l2_to_goals(1.0, 1.5, &[0]);
         // walk straight towards the mug along y = 1.5 through the doorway
         let mut pe_sum = 0.0;
@@ -676,7 +788,7 @@ mod tests {
     fn end_without_the_target_visible_fails_and_collisions_cost_safety() {
         let c = ctx();
         let ep = episode(TaskKind::ObjectNav, &["obj_0000"]);
-        let mut t = NavTask::reset(&c, &ep, TaskConfig::default(), &[]).unwrap();
+        let mut t = NavTask::reset(&c, &ep, TaskConfig::default(), &Sight::default()).unwrap();
         let mut s = input(Action::MoveAhead, 1.1, 1.5, 0.1, &[1]);
         s.collided = true;
         s.action_success = false;
@@ -694,6 +806,86 @@ mod tests {
         );
     }
 
+    /// Plays `steps` (action, visible objects, goal pixels) from a start that shows `start`,
+    /// with a 4-step limit, and returns the final flags and category.
+    fn outcome_of(start: Sight, steps: &[(Action, &[usize], u32)]) -> (Outcome, FailureMode) {
+        let c = ctx();
+        let ep = episode(TaskKind::ObjectNav, &["obj_0000"]);
+        let cfg = TaskConfig {
+            max_steps: 4,
+            ..TaskConfig::default()
+        };
+        let mut t = NavTask::reset(&c, &ep, cfg, &start).unwrap();
+        let mut success = false;
+        for &(action, visible, goal_pixels) in steps {
+            let mut s = input(action, 1.0, 1.5, 0.0, visible);
+            s.goal_pixels = goal_pixels;
+            success = t.step(&c, &s).success;
+        }
+        assert!(t.done());
+        let o = t.metrics(&c).outcome.expect("ObjectNav has an outcome");
+        (o, FailureMode::of(success, &o))
+    }
+
+    #[test]
+    fn failure_flags_and_categories_follow_what_was_seen_and_done() {
+        let (l, r, e) = (Action::RotateLeft, Action::RotateRight, Action::End);
+        let none = Sight::default();
+        // never a goal pixel (the vase, object 1, is in view): timed out, never saw
+        let far: &[usize] = &[1];
+        let (o, m) = outcome_of(none.clone(), &[(l, far, 0); 4]);
+        assert_eq!(
+            (o.goal_seen, o.goal_reached, o.stopped_wrong, o.timed_out),
+            (false, false, false, true)
+        );
+        assert_eq!(m, FailureMode::NeverSaw);
+        // the mug shows far away (pixels, not R16-visible), then leaves the view
+        let (o, m) = outcome_of(
+            none.clone(),
+            &[(l, &[], 0), (l, &[], 3), (r, &[], 0), (l, &[], 0)],
+        );
+        assert!(o.goal_seen && !o.goal_reached && o.timed_out);
+        assert_eq!(m, FailureMode::SawNotReached);
+        // the success condition held at step 2, but the agent turned away and timed out
+        let (o, m) = outcome_of(
+            none.clone(),
+            &[(l, &[], 0), (l, &[0], 40), (r, &[], 0), (r, &[], 0)],
+        );
+        assert!(o.goal_seen && o.goal_reached && o.timed_out && !o.stopped_wrong);
+        assert_eq!(m, FailureMode::ReachedNotStopped);
+        // End with the goal only far away: stopped wrong, whatever was reached before
+        let (o, m) = outcome_of(none.clone(), &[(l, &[0], 40), (r, &[], 5), (e, &[], 5)]);
+        assert!(o.goal_reached && o.stopped_wrong && !o.timed_out);
+        assert_eq!(m, FailureMode::StoppedWrong);
+        // End with the mug R16-visible: success
+        let (o, m) = outcome_of(none, &[(l, &[], 0), (e, &[0], 30)]);
+        assert!(o.goal_seen && o.goal_reached && !o.stopped_wrong && !o.timed_out);
+        assert_eq!(m, FailureMode::Success);
+        // the start state counts: the goal in reach from the first frame, then a timeout
+        let start = Sight {
+            visible: vec![0],
+            goal_pixels: 25,
+            goals_in_view: vec![0],
+        };
+        let nothing: &[usize] = &[];
+        let (o, m) = outcome_of(start, &[(l, nothing, 0); 4]);
+        assert!(o.goal_seen && o.goal_reached);
+        assert_eq!(m, FailureMode::ReachedNotStopped);
+        // the categories partition: every combination of flags falls in exactly one
+        let cats: std::collections::BTreeSet<FailureMode> = (0..32u8)
+            .map(|b| {
+                let o = Outcome {
+                    goal_seen: b & 1 != 0,
+                    goal_reached: b & 2 != 0,
+                    stopped_wrong: b & 4 != 0,
+                    timed_out: b & 8 != 0,
+                };
+                FailureMode::of(b & 16 != 0, &o)
+            })
+            .collect();
+        assert_eq!(cats.len(), FailureMode::ALL.len());
+    }
+
     #[test]
     fn timeout_truncates_at_the_step_limit() {
         let c = ctx();
@@ -702,7 +894,7 @@ mod tests {
             max_steps: 3,
             ..TaskConfig::default()
         };
-        let mut t = NavTask::reset(&c, &ep, cfg, &[]).unwrap();
+        let mut t = NavTask::reset(&c, &ep, cfg, &Sight::default()).unwrap();
         for k in 0..3 {
             let out = t.step(&c, &input(Action::RotateLeft, 1.0, 1.5, 0.0, &[]));
             assert_eq!(out.truncated, k == 2);
@@ -715,7 +907,7 @@ mod tests {
     fn fleenav_pays_new_maximum_distance_shaping_and_the_end_bonus() {
         let c = ctx();
         let ep = episode(TaskKind::FleeNav, &[]);
-        let mut t = NavTask::reset(&c, &ep, TaskConfig::default(), &[]).unwrap();
+        let mut t = NavTask::reset(&c, &ep, TaskConfig::default(), &Sight::default()).unwrap();
         let out = t.step(&c, &input(Action::MoveAhead, 1.25, 1.5, 0.25, &[]));
         // e = 0.25 (a new maximum), and f decreased by the same 0.25 if the furthest point
         // lies straight ahead (it is in room 2, far right)
@@ -742,25 +934,25 @@ mod tests {
         let c = ctx();
         let mut ep = episode(TaskKind::ObjectNav, &["obj_0099"]);
         assert!(matches!(
-            NavTask::reset(&c, &ep, TaskConfig::default(), &[]),
+            NavTask::reset(&c, &ep, TaskConfig::default(), &Sight::default()),
             Err(EpisodeError::Goals { .. })
         ));
         ep.goal_ids = vec!["obj_0000".into()];
         ep.target = Some("Unicorn".into());
         assert!(matches!(
-            NavTask::reset(&c, &ep, TaskConfig::default(), &[]),
+            NavTask::reset(&c, &ep, TaskConfig::default(), &Sight::default()),
             Err(EpisodeError::Goals { .. })
         ));
         ep.target = Some("Mug".into());
         ep.start.x = 4.0; // inside the wall x = 4 (its doorway spans y ∈ [1, 2])
         ep.start.y = 0.5;
         assert!(matches!(
-            NavTask::reset(&c, &ep, TaskConfig::default(), &[]),
+            NavTask::reset(&c, &ep, TaskConfig::default(), &Sight::default()),
             Err(EpisodeError::Unreachable { .. })
         ));
         ep.house = "elsewhere".into();
         assert!(matches!(
-            NavTask::reset(&c, &ep, TaskConfig::default(), &[]),
+            NavTask::reset(&c, &ep, TaskConfig::default(), &Sight::default()),
             Err(EpisodeError::WrongHouse { .. })
         ));
     }

@@ -697,6 +697,7 @@ where
                     run.slots[i] = begin_episode(venv, source, &plan, i, next)?;
                 } else {
                     slot.obs = s.obs;
+                    slot.info = s.info;
                 }
             }
             input = StepInput::current(&net, &run.slots)?;

@@ -8,7 +8,7 @@
 use super::adam::Adam;
 use super::checkpoint::CheckpointDir;
 use super::ppo::{EpisodeSource, PpoConfig, TrainError};
-use crate::env::{Action, Obs, RewardVec, Step, VectorEnv};
+use crate::env::{Action, Info, Obs, RewardVec, Step, VectorEnv};
 use crate::policy::checkpoint::{read_json, write_json};
 use crate::policy::{
     json_differences, weight_input, ActorCritic, EncoderKind, NetConfig, PolicyError,
@@ -108,6 +108,8 @@ pub(super) struct Slot<E> {
     pub(super) actions: Vec<Action>,
     pub(super) stats: EpisodeStats,
     pub(super) obs: Obs,
+    /// The info of the state `obs` shows (labels: the expert's action, the goal's sight).
+    pub(super) info: Info,
 }
 
 impl<E> Slot<E> {
@@ -126,7 +128,7 @@ fn reset_env<V: VectorEnv>(
     i: usize,
     episode: &V::Episode,
     d: &Draw,
-) -> Result<Obs, TrainError> {
+) -> Result<(Obs, Info), TrainError> {
     Ok(venv.reset(i, episode, d.weights.clone(), d.env_seed)?)
 }
 
@@ -153,7 +155,7 @@ where
     let episode = source
         .episode(i, index, d.source_seed)
         .map_err(|why| TrainError::Episode { env: i, index, why })?;
-    let obs = reset_env(venv, i, &episode, &d)?;
+    let (obs, info) = reset_env(venv, i, &episode, &d)?;
     Ok(Slot {
         index,
         episode,
@@ -161,6 +163,7 @@ where
         actions: Vec::new(),
         stats: EpisodeStats::default(),
         obs,
+        info,
     })
 }
 
@@ -412,7 +415,7 @@ fn replay<V: VectorEnv>(
         .collect();
     let longest = saved.iter().map(|s| s.actions.len()).max().unwrap_or(0);
     let offset: Vec<usize> = saved.iter().map(|s| longest - s.actions.len()).collect();
-    let mut obs: Vec<Option<Obs>> = (0..n).map(|_| None).collect();
+    let mut obs: Vec<Option<(Obs, Info)>> = (0..n).map(|_| None).collect();
     let mut stats = vec![EpisodeStats::default(); n];
     for t in 0..=longest {
         for i in 0..n {
@@ -441,7 +444,7 @@ fn replay<V: VectorEnv>(
                     });
                 }
                 stats[i].add(&step);
-                obs[i] = Some(step.obs);
+                obs[i] = Some((step.obs, step.info));
             } else if ended {
                 obs[i] = Some(reset_env(venv, i, &saved[i].episode, &draws[i])?);
             }
@@ -453,7 +456,7 @@ fn replay<V: VectorEnv>(
         .zip(obs.into_iter().zip(stats))
         .enumerate()
         .map(|(i, ((s, draw), (o, stats)))| {
-            let obs = o.expect("every env was reset");
+            let (obs, info) = o.expect("every env was reset");
             if obs_hash(&obs) != s.obs_fnv1a {
                 return Err(TrainError::Resume {
                     dir: path.to_path_buf(),
@@ -471,6 +474,7 @@ fn replay<V: VectorEnv>(
                 actions: s.actions,
                 stats,
                 obs,
+                info,
             })
         })
         .collect()
@@ -487,7 +491,7 @@ fn restart<V: VectorEnv>(
         .enumerate()
         .map(|(i, s)| {
             let draw = draw(plan.cfg, plan.net, plan.fixed, i, s.episode_index);
-            let obs = reset_env(venv, i, &s.episode, &draw)?;
+            let (obs, info) = reset_env(venv, i, &s.episode, &draw)?;
             Ok(Slot {
                 index: s.episode_index,
                 episode: s.episode,
@@ -495,6 +499,7 @@ fn restart<V: VectorEnv>(
                 actions: Vec::new(),
                 stats: EpisodeStats::default(),
                 obs,
+                info,
             })
         })
         .collect()

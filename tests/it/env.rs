@@ -86,6 +86,69 @@ fn end_facing_the_target_within_one_metre_succeeds() {
 }
 
 #[test]
+fn the_goal_sight_and_failure_flags_follow_the_camera() {
+    use promptnav::task::nav::FailureMode;
+    let mut e = env();
+    // 1.6 m from the mug, facing it: in view, but End would not succeed
+    let (_, info) = e
+        .reset(&episode("Mug", "obj_0000", 1.5, 1.5, 0.0), 0)
+        .unwrap();
+    let g = info.goal.expect("ObjectNav reports the goal's sight");
+    assert!(g.in_view() && !g.end_succeeds, "{g:?}");
+    // a full turn in place: the mug leaves the view and comes back
+    let mut pixels = Vec::new();
+    for _ in 0..12 {
+        let s = e.step(Action::RotateLeft).unwrap();
+        pixels.push(s.info.goal.unwrap().pixels);
+    }
+    assert!(pixels.contains(&0), "facing away hides the mug: {pixels:?}");
+    assert!(pixels[11] > 0, "back where it started: {pixels:?}");
+    let s = e.step(Action::End).unwrap();
+    assert!(s.terminated && !s.info.success);
+    let o = e.metrics().unwrap().outcome.unwrap();
+    assert!(o.goal_seen && !o.goal_reached && o.stopped_wrong && !o.timed_out);
+    assert_eq!(FailureMode::of(false, &o), FailureMode::StoppedWrong);
+    // 0.7 m away, facing it: End would succeed from the first frame
+    let (_, info) = e
+        .reset(&episode("Mug", "obj_0000", 2.5, 1.5, 0.0), 0)
+        .unwrap();
+    assert!(info.goal.unwrap().end_succeeds);
+    let s = e.step(Action::RotateLeft).unwrap();
+    let g = s.info.goal.unwrap();
+    assert!(!g.end_succeeds || g.pixels > 0, "{g:?}");
+    // facing away, then a timeout: reached (at the start), did not stop
+    let cut = EnvConfig {
+        width: 96,
+        height: 96,
+        task: promptnav::task::nav::TaskConfig {
+            max_steps: 3,
+            ..Default::default()
+        },
+        ..EnvConfig::default()
+    };
+    let mut short = NavEnv::new(bank(), TaskKind::ObjectNav, cut);
+    short
+        .reset(&episode("Mug", "obj_0000", 2.5, 1.5, 180.0), 0)
+        .unwrap();
+    let mut last = None;
+    for _ in 0..3 {
+        last = Some(short.step(Action::LookUp).unwrap());
+    }
+    assert!(last.unwrap().truncated);
+    let o = short.metrics().unwrap().outcome.unwrap();
+    assert_eq!(
+        (o.goal_seen, o.goal_reached, o.timed_out),
+        (false, false, true)
+    );
+    assert_eq!(FailureMode::of(false, &o), FailureMode::NeverSaw);
+    // behind the wall, the vase has no pixel even within 1 m
+    let (_, info) = e
+        .reset(&episode("Vase", "obj_0001", 3.6, 0.5, 0.0), 0)
+        .unwrap();
+    assert_eq!(info.goal.unwrap().pixels, 0);
+}
+
+#[test]
 fn end_with_the_target_behind_a_wall_fails() {
     let mut e = env();
     // 0.6 m from the vase's AABB, facing it, but the wall x = 4 is in between
