@@ -23,7 +23,7 @@ use std::path::{Path, PathBuf};
 /// Arguments of `eval`.
 #[derive(clap::Args, Debug)]
 pub struct EvalArgs {
-    /// Policy to evaluate (repeatable): random, oracle, a checkpoint directory (or a training
+    /// Policy to evaluate (repeatable): random, oracle, explorer, a checkpoint directory (or a training
     /// run's folder: its newest checkpoint), or `baseline:DIR` with one checkpoint per
     /// configuration in DIR/<configuration name> (shown as Prioritized EmbCLIP).
     #[arg(long = "policy", required = true)]
@@ -80,7 +80,7 @@ pub struct MergeArgs {
 /// Arguments of `rollout`.
 #[derive(clap::Args, Debug)]
 pub struct RolloutArgs {
-    /// random, oracle, a checkpoint directory, or `baseline:DIR` (as `eval --policy`).
+    /// random, oracle, explorer, a checkpoint directory, or `baseline:DIR` (as `eval --policy`).
     #[arg(long, alias = "policy")]
     agent: String,
     /// objectnav or fleenav.
@@ -157,7 +157,7 @@ pub(super) fn episodes_and_houses(
 /// How one `--policy` is played.
 #[derive(Debug, Clone)]
 enum Source {
-    /// `random` or `oracle`.
+    /// `random`, `oracle` or `explorer`.
     Reference,
     /// A checkpoint directory (or a training run's newest checkpoint).
     #[cfg(feature = "tch")]
@@ -259,14 +259,14 @@ pub(super) fn factory(
     let mut input_sizes = Vec::new();
     for p in policies {
         let source = match p.as_str() {
-            "random" | "oracle" => Source::Reference,
+            "random" | "oracle" | "explorer" => Source::Reference,
             #[cfg(feature = "tch")]
             _ => checkpoint_source(p, task, configs, &mut input_sizes)?,
             #[cfg(not(feature = "tch"))]
             _ => {
                 let _ = (task, configs);
                 return Err(bad(format!(
-                    "--policy '{p}' is not random or oracle (this build cannot load checkpoints)"
+                    "--policy '{p}' is not random, oracle or explorer (this build cannot load checkpoints)"
                 )));
             }
         };
@@ -297,7 +297,7 @@ fn checkpoint_source(
         let ckpt = PolicyAgent::checkpoint_dir(dir);
         if !ckpt.join(crate::policy::checkpoint::NETWORK_FILE).exists() {
             return Err(bad(format!(
-                "--policy '{p}': {} is not random, oracle, or a checkpoint directory (no {})",
+                "--policy '{p}': {} is not random, oracle, explorer, or a checkpoint directory (no {})",
                 dir.display(),
                 crate::policy::checkpoint::NETWORK_FILE
             )));

@@ -271,7 +271,10 @@ impl AgentFactory for ReferenceAgents {
         match policy {
             "random" => Ok(Box::new(crate::agents::RandomAgent::default())),
             "oracle" => Ok(Box::new(crate::agents::OracleAgent::default())),
-            other => Err(format!("'{other}' is not random, oracle or a checkpoint")),
+            "explorer" => Ok(Box::new(crate::agents::ExplorerAgent::default())),
+            other => Err(format!(
+                "'{other}' is not random, oracle, explorer or a checkpoint"
+            )),
         }
     }
 }

@@ -207,7 +207,15 @@ pub struct NetConfig {
     /// Feed an Embedding(7, 6) of the previous action (row 6 = none, at episode starts) to the
     /// GRU. The released training scripts turn it off (R7).
     pub prev_action_embedding: bool,
+    /// Goal-perception heads on the GRU output ([`AUX_LABELS`] logits: a goal instance is in
+    /// view; End here would succeed), trained from the simulator's labels as auxiliary tasks.
+    /// They never feed the actor: at evaluation the policy sees only its observations.
+    #[serde(default, skip_serializing_if = "std::ops::Not::not")]
+    pub aux_heads: bool,
 }
+
+/// The goal-perception labels the auxiliary heads predict, in output order.
+pub const AUX_LABELS: [&str; 2] = ["goal_in_view", "end_succeeds"];
 
 impl NetConfig {
     /// The `paper` or `cpu` preset for a task and encoder (`Custom` gives the `cpu` sizes,
@@ -262,6 +270,7 @@ impl NetConfig {
                 width: 12,
             },
             prev_action_embedding: false,
+            aux_heads: false,
         }
     }
 

@@ -8,6 +8,7 @@
 //!   ─flatten─▶ ⊕ weight embedding (codebook 12K | lookup 12K | raw K | none) ⊕ [prev action 6]
 //!   ─GRU (hidden reset at episode starts)─▶ actor Linear(H→6) (orthogonal, gain 0.01)
 //!                                          critic Linear(H→1) (orthogonal, gain 1)
+//!                                          [aux Linear(H→2): goal in view, End would succeed]
 //! ```
 //!
 //! [`NetConfig`] (serde, JSON) says everything needed to rebuild a network; a checkpoint is
@@ -23,7 +24,7 @@ pub(crate) mod trunk;
 pub(crate) use config::json_differences;
 pub use config::{
     CodebookConfig, ConvLayer, EncoderKind, LookupConfig, NetConfig, Normalisation, Preset,
-    TrunkConfig, CLIP_NORMALISATION, NUM_ACTIONS, NUM_TARGETS,
+    TrunkConfig, AUX_LABELS, CLIP_NORMALISATION, NUM_ACTIONS, NUM_TARGETS,
 };
 pub use encoders::weight_input;
 #[cfg(any(test, feature = "mujoco"))]

@@ -1,15 +1,15 @@
 //! The actor-critic network: trunk → compressor (→ goal combiner) → ⊕ weight embedding
-//! (⊕ previous action) → GRU → actor and critic heads.
+//! (⊕ previous action) → GRU → actor and critic heads (and the goal-perception heads).
 //!
 //! Variable paths in the `VarStore`: `trunk.conv<i>`, `compressor.c1|c2`, `goal.embedding`,
 //! `combiner.c1|c2`, `weights.fc1|fc2|codes|table`, `prev_action.embedding`,
-//! `gru.{weight,bias}_{ih,hh}_l0`, `actor`, `critic`.
+//! `gru.{weight,bias}_{ih,hh}_l0`, `actor`, `critic`, `aux`.
 //!
 //! Sequences are `[T, B, …]`. The GRU hidden state is multiplied by `1 − start[t]` before step
 //! `t`, so it restarts from zero at every episode start, inside a rollout or across rollouts.
 //! Contiguous stretches without any start run as one GRU sequence call.
 
-use super::config::{NetConfig, NUM_ACTIONS, NUM_TARGETS};
+use super::config::{NetConfig, AUX_LABELS, NUM_ACTIONS, NUM_TARGETS};
 use super::encoders::WeightEncoder;
 use super::trunk::{prepare_images, Trunk};
 use super::PolicyError;
@@ -68,6 +68,8 @@ pub struct PolicyOutput {
     pub values: Tensor,
     /// `[B, H]` GRU state after the last step.
     pub hidden: Tensor,
+    /// `[T, B, 2]` goal-perception logits ([`AUX_LABELS`] order), with `aux_heads`.
+    pub aux: Option<Tensor>,
 }
 
 /// The actor-critic and the `VarStore` holding its trainable variables.
@@ -83,6 +85,7 @@ pub struct ActorCritic {
     gru: nn::GRU,
     actor: nn::Linear,
     critic: nn::Linear,
+    aux: Option<nn::Linear>,
 }
 
 /// A 1×1 convolution.
@@ -175,6 +178,9 @@ impl ActorCritic {
         );
         let actor = head(&root / "actor", cfg.gru_hidden, NUM_ACTIONS, 0.01);
         let critic = head(&root / "critic", cfg.gru_hidden, 1, 1.0);
+        let aux = cfg
+            .aux_heads
+            .then(|| head(&root / "aux", cfg.gru_hidden, AUX_LABELS.len() as i64, 1.0));
         Ok(ActorCritic {
             vs,
             cfg,
@@ -186,6 +192,7 @@ impl ActorCritic {
             gru,
             actor,
             critic,
+            aux,
         })
     }
 
@@ -300,6 +307,7 @@ impl ActorCritic {
             logits: self.actor.forward(&out),
             values: self.critic.forward(&out).squeeze_dim(-1),
             hidden: h.squeeze_dim(0),
+            aux: self.aux.as_ref().map(|a| a.forward(&out)),
         }
     }
 

@@ -1,23 +1,47 @@
 //! Reference agents on hand-made rooms: the shortest-path oracle finds a target in the next
-//! room through the doorway, with a high geodesic SPL; FleeNav's oracle ends far away.
+//! room through the doorway, with a high geodesic SPL; FleeNav's oracle ends far away; the
+//! explorer finds it too without using where it is, and gives up (with a reason) on a goal it
+//! can never see.
 
-use promptnav::agents::{Agent, OracleAgent, RandomAgent};
+use promptnav::agents::{Agent, ExplorerAgent, OracleAgent, RandomAgent};
 use promptnav::env::bank::HouseBank;
 use promptnav::env::nav::{EnvConfig, NavEnv};
 use promptnav::env::Env;
 use promptnav::house::Pose;
 use promptnav::mjcf::robot::Robot;
 use promptnav::task::episode::{Episode, EPISODE_SCHEMA_VERSION};
-use promptnav::task::TaskKind;
+use promptnav::task::{Action, TaskKind};
 
 fn bank() -> HouseBank {
     let h = super::two_rooms_with_vase();
     HouseBank::from_specs(vec![h], Robot::builtin()).unwrap()
 }
 
-fn run(agent: &mut dyn Agent, task: TaskKind) -> promptnav::task::nav::EpisodeMetrics {
+/// The two rooms with only a vase at (x, y).
+fn bank_with_vase_at(x: f64, y: f64) -> HouseBank {
+    let mut h = promptnav::house::fixture::two_rooms();
+    promptnav::house::fixture::with_box(
+        &mut h,
+        "Vase",
+        2,
+        x,
+        y,
+        0.0,
+        [0.1, 0.1, 0.5],
+        [0.9, 0.1, 0.1, 1.0],
+    );
+    HouseBank::from_specs(vec![h], Robot::builtin()).unwrap()
+}
+
+/// Plays `agent` in `bank`'s house from the usual start; returns the metrics and, per step,
+/// the action taken and the goal pixels of the state it was taken in.
+fn play(
+    bank: HouseBank,
+    agent: &mut dyn Agent,
+    task: TaskKind,
+) -> (promptnav::task::nav::EpisodeMetrics, Vec<(Action, u32)>) {
     let mut env = NavEnv::new(
-        bank(),
+        bank,
         task,
         EnvConfig {
             width: 64,
@@ -47,14 +71,74 @@ fn run(agent: &mut dyn Agent, task: TaskKind) -> promptnav::task::nav::EpisodeMe
     };
     let (mut obs, _) = env.reset(&ep, 3).unwrap();
     agent.reset(3);
+    let mut steps = Vec::new();
     loop {
+        let pixels = env.goal_sight().map_or(0, |g| g.pixels);
         let a = agent.act(&mut env, &obs).unwrap();
+        steps.push((a, pixels));
         let s = env.step(a).unwrap();
         obs = s.obs.clone();
         if s.terminated || s.truncated {
-            return env.metrics().unwrap();
+            return (env.metrics().unwrap(), steps);
         }
     }
+}
+
+fn run(agent: &mut dyn Agent, task: TaskKind) -> promptnav::task::nav::EpisodeMetrics {
+    play(bank(), agent, task).0
+}
+
+#[test]
+fn explorer_finds_the_target_without_using_where_it_is() {
+    let mut explorer = ExplorerAgent::default();
+    let (a, steps_a) = play(
+        bank_with_vase_at(6.8, 2.4),
+        &mut explorer,
+        TaskKind::ObjectNav,
+    );
+    let (b, steps_b) = play(
+        bank_with_vase_at(7.4, 0.6),
+        &mut explorer,
+        TaskKind::ObjectNav,
+    );
+    for m in [&a, &b] {
+        assert_eq!(m.success, 1.0, "{m:?}");
+        assert!(m.episode_length < 150, "{m:?}");
+    }
+    // until the vase first shows in either house, the explorer does the same thing in both
+    let first_seen = |s: &[(Action, u32)]| s.iter().position(|&(_, p)| p > 0).unwrap();
+    let common = first_seen(&steps_a).min(first_seen(&steps_b));
+    assert!(common >= 4, "the vase showed after {common} steps");
+    let acts = |s: &[(Action, u32)]| s[..common].iter().map(|x| x.0).collect::<Vec<_>>();
+    assert_eq!(acts(&steps_a), acts(&steps_b));
+    // it looks around: the first actions level the camera and turn
+    assert!(
+        acts(&steps_a).contains(&Action::LookUp),
+        "{:?}",
+        acts(&steps_a)
+    );
+    // and it wanders more than the oracle, which heads straight for the goal
+    let oracle = run(&mut OracleAgent::default(), TaskKind::ObjectNav);
+    assert!(
+        a.path_length >= oracle.path_length - 0.5,
+        "{a:?} vs {oracle:?}"
+    );
+}
+
+#[test]
+fn explorer_gives_up_with_a_reason_on_a_goal_it_can_never_see() {
+    // the vase stands outside the house: no view point, no pixel from anywhere reachable
+    let mut explorer = ExplorerAgent::default();
+    let (m, steps) = play(
+        bank_with_vase_at(9.5, 1.5),
+        &mut explorer,
+        TaskKind::ObjectNav,
+    );
+    assert_eq!(steps.last().map(|s| s.0), Some(Action::End), "{m:?}");
+    assert!(m.episode_length < 500, "it ended by itself: {m:?}");
+    let why = explorer.gave_up().expect("a recorded reason");
+    assert!(why.contains("without seeing a goal"), "{why}");
+    assert_eq!(m.success, 0.0);
 }
 
 #[test]

@@ -4,9 +4,14 @@
 //! FleeNav: follow the path to the furthest point and call End there). The oracle proves that
 //! targets are reachable and the metrics are right.
 
+mod explorer;
+
+pub use explorer::{ExplorerAgent, ExplorerConfig};
+
 use crate::env::nav::NavEnv;
 use crate::env::{Env, EnvError, Obs};
-use crate::house::navgrid::DistanceField;
+use crate::house::navgrid::{DistanceField, NavGrid};
+use crate::house::Pose;
 use crate::task::{Action, TaskKind};
 use rand::Rng;
 use rand_chacha::ChaCha8Rng;
@@ -65,6 +70,94 @@ fn turn_towards(yaw_deg: f64, heading_deg: f64) -> Option<Action> {
     }
 }
 
+/// Greedy descent of a geodesic field in MoveAhead steps of `step` m from `pose`: among the
+/// twelve headings reachable by turning, take the one whose move gains most; move if the
+/// current heading gains nearly as much, else turn towards it. `None`: arrived (within 0.12 m
+/// of a source) or no heading makes progress.
+pub(crate) fn follow(
+    nav: &NavGrid,
+    field: &DistanceField,
+    pose: Pose,
+    step: f64,
+) -> Option<Action> {
+    // a MoveAhead from heading `yaw` stays on reachable cells and gets closer
+    let ahead_gain = |yaw: f64| -> Option<f64> {
+        let (s, c) = yaw.to_radians().sin_cos();
+        let clear = (1..=5).all(|k| {
+            let t = step * k as f64 / 5.0;
+            nav.is_reachable(pose.x + t * c, pose.y + t * s)
+        });
+        let now = field.at(pose.x, pose.y).or_else(|| {
+            let i = nav.nearest_lattice_index(pose.x, pose.y)?;
+            let q = nav.lattice()[i];
+            field.at(q[0], q[1])
+        })?;
+        let next = field.at(pose.x + step * c, pose.y + step * s)?;
+        (clear && next < now - 0.02).then_some(now - next)
+    };
+    if field.at(pose.x, pose.y).is_some_and(|d| d < 0.12) {
+        return None;
+    }
+    let (k, gain) = (0..12)
+        .filter_map(|k| ahead_gain(pose.yaw_deg + 30.0 * k as f64).map(|g| (k, g)))
+        .max_by(|a, b| a.1.total_cmp(&b.1))?;
+    let here = ahead_gain(pose.yaw_deg).unwrap_or(0.0);
+    Some(if here >= 0.8 * gain {
+        Action::MoveAhead
+    } else if k <= 6 {
+        Action::RotateLeft
+    } else {
+        Action::RotateRight
+    })
+}
+
+/// The way to a goal instance once its view points' `field` is known: descend the field to a
+/// view point; there (or after 12 steps there without seeing it, descending again), face the
+/// nearest of `goals`, tilt towards it, and nudge forward. `stuck` counts the steps at a view
+/// point. The caller calls End itself when the success condition holds.
+pub(crate) fn approach(
+    house: &crate::task::episode::HouseContext,
+    field: &DistanceField,
+    goals: &[usize],
+    pose: Pose,
+    step: f64,
+    stuck: &mut u32,
+) -> Option<Action> {
+    let at_goal = field.at(pose.x, pose.y).is_some_and(|d| d < 0.12);
+    if !at_goal || *stuck > 12 {
+        if let Some(a) = follow(&house.nav, field, pose, step) {
+            return Some(a);
+        }
+    }
+    // at a view point: face the nearest goal and tilt towards it
+    *stuck += 1;
+    let c = goals
+        .iter()
+        .map(|&g| house.spec.objects[g].aabb.center())
+        .min_by(|a, b| {
+            let da = (a[0] - pose.x).hypot(a[1] - pose.y);
+            let db = (b[0] - pose.x).hypot(b[1] - pose.y);
+            da.total_cmp(&db)
+        })?;
+    let heading = (c[1] - pose.y).atan2(c[0] - pose.x).to_degrees();
+    if let Some(a) = turn_towards(pose.yaw_deg, heading) {
+        return Some(a);
+    }
+    let horizontal = (c[0] - pose.x).hypot(c[1] - pose.y).max(0.05);
+    let down = (crate::task::episode::AGENT_POINT_HEIGHT_M - c[2])
+        .atan2(horizontal)
+        .to_degrees();
+    let want = ((down / 30.0).round() * 30.0).clamp(-30.0, 60.0);
+    Some(if want > pose.pitch_deg + 15.0 {
+        Action::LookDown
+    } else if want < pose.pitch_deg - 15.0 {
+        Action::LookUp
+    } else {
+        // facing it and tilted towards it but not seeing it: nudge forward
+        Action::MoveAhead
+    })
+}
+
 impl Agent for OracleAgent {
     fn name(&self) -> String {
         "oracle".into()
@@ -79,42 +172,7 @@ impl Agent for OracleAgent {
         let pose = env.pose()?;
         let house = env.house().ok_or(EnvError::NeedsReset)?.clone();
         let state = env.task_state().ok_or(EnvError::NeedsReset)?;
-        let nav = &house.ctx.nav;
         let step = env.config().actions.step_m;
-        // a MoveAhead from heading `yaw` stays on reachable cells and gets closer
-        let ahead_gain = |field: &DistanceField, yaw: f64| -> Option<f64> {
-            let (s, c) = yaw.to_radians().sin_cos();
-            let clear = (1..=5).all(|k| {
-                let t = step * k as f64 / 5.0;
-                nav.is_reachable(pose.x + t * c, pose.y + t * s)
-            });
-            let now = field.at(pose.x, pose.y).or_else(|| {
-                let i = nav.nearest_lattice_index(pose.x, pose.y)?;
-                let q = nav.lattice()[i];
-                field.at(q[0], q[1])
-            })?;
-            let next = field.at(pose.x + step * c, pose.y + step * s)?;
-            (clear && next < now - 0.02).then_some(now - next)
-        };
-        // greedy descent of the geodesic field in MoveAhead steps: among the twelve headings
-        // reachable by turning, take the one whose move gains most; move if the current
-        // heading gains nearly as much, else turn towards it. `None` = arrived / no progress.
-        let follow = |field: &DistanceField| -> Option<Action> {
-            if field.at(pose.x, pose.y).is_some_and(|d| d < 0.12) {
-                return None;
-            }
-            let (k, gain) = (0..12)
-                .filter_map(|k| ahead_gain(field, pose.yaw_deg + 30.0 * k as f64).map(|g| (k, g)))
-                .max_by(|a, b| a.1.total_cmp(&b.1))?;
-            let here = ahead_gain(field, pose.yaw_deg).unwrap_or(0.0);
-            Some(if here >= 0.8 * gain {
-                Action::MoveAhead
-            } else if k <= 6 {
-                Action::RotateLeft
-            } else {
-                Action::RotateRight
-            })
-        };
         match env.task() {
             TaskKind::FleeNav => {
                 if self.flee_field.is_none() {
@@ -122,50 +180,23 @@ impl Agent for OracleAgent {
                     self.flee_field = Some(house.ctx.nav.distance_field(&[far]));
                 }
                 let field = self.flee_field.as_ref().ok_or(EnvError::NeedsReset)?;
-                Ok(follow(field).unwrap_or(Action::End))
+                Ok(follow(&house.ctx.nav, field, pose, step).unwrap_or(Action::End))
             }
             TaskKind::ObjectNav => {
-                let goals = state.goals().to_vec();
                 if env.goal_sight().is_some_and(|g| g.end_succeeds) {
                     return Ok(Action::End);
                 }
-                let state = env.task_state().ok_or(EnvError::NeedsReset)?;
                 let field = state.goal_field().ok_or(EnvError::NeedsReset)?;
-                let at_goal = field.at(pose.x, pose.y).is_some_and(|d| d < 0.12);
-                if !at_goal || self.stuck_at_goal > 12 {
-                    if let Some(a) = follow(field) {
-                        return Ok(a);
-                    }
-                }
-                // at a view point: face the nearest goal and tilt towards it
-                self.stuck_at_goal += 1;
-                let spec = &house.ctx.spec;
-                let c = goals
-                    .iter()
-                    .map(|&g| spec.objects[g].aabb.center())
-                    .min_by(|a, b| {
-                        let da = (a[0] - pose.x).hypot(a[1] - pose.y);
-                        let db = (b[0] - pose.x).hypot(b[1] - pose.y);
-                        da.total_cmp(&db)
-                    })
-                    .ok_or(EnvError::NeedsReset)?;
-                let heading = (c[1] - pose.y).atan2(c[0] - pose.x).to_degrees();
-                if let Some(a) = turn_towards(pose.yaw_deg, heading) {
-                    return Ok(a);
-                }
-                let horizontal = (c[0] - pose.x).hypot(c[1] - pose.y).max(0.05);
-                let down = (crate::task::episode::AGENT_POINT_HEIGHT_M - c[2])
-                    .atan2(horizontal)
-                    .to_degrees();
-                let want = ((down / 30.0).round() * 30.0).clamp(-30.0, 60.0);
-                if want > pose.pitch_deg + 15.0 {
-                    Ok(Action::LookDown)
-                } else if want < pose.pitch_deg - 15.0 {
-                    Ok(Action::LookUp)
-                } else {
-                    // facing it and tilted towards it but not seeing it: nudge forward
-                    Ok(Action::MoveAhead)
-                }
+                let goals = state.goals();
+                approach(
+                    &house.ctx,
+                    field,
+                    goals,
+                    pose,
+                    step,
+                    &mut self.stuck_at_goal,
+                )
+                .ok_or(EnvError::NeedsReset)
             }
         }
     }
