@@ -29,35 +29,8 @@ use crate::env::nav::NavEnv;
 use crate::env::{Env, EnvError, Obs};
 use crate::house::navgrid::{DistanceField, NavGrid};
 use crate::house::Pose;
+use crate::task::expert::ExplorerConfig;
 use crate::task::{Action, TaskKind};
-
-/// The explorer's settings.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct ExplorerConfig {
-    /// Range (m) within which lattice points in the field of view count as seen.
-    pub sight_m: f64,
-    /// Radius (m) around the robot within which every lattice point counts as seen.
-    pub near_m: f64,
-    /// Goal pixels (of the env's frame) from which a goal counts as seen.
-    pub min_goal_pixels: u32,
-    /// Steps after which a frontier target that has not been reached is dropped.
-    pub patience: u32,
-    /// Sweeps over the house: once every point is seen without a goal, the map is cleared
-    /// and the next sweep counts points as seen within half the range of the one before.
-    pub sweeps: u32,
-}
-
-impl Default for ExplorerConfig {
-    fn default() -> Self {
-        ExplorerConfig {
-            sight_m: 2.5,
-            near_m: 0.5,
-            min_goal_pixels: 2,
-            patience: 40,
-            sweeps: 2,
-        }
-    }
-}
 
 /// Half the camera's horizontal field of view (degrees): AI2-THOR's 79°.
 const HALF_HFOV_DEG: f64 = 39.5;

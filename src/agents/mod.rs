@@ -6,7 +6,8 @@
 
 mod explorer;
 
-pub use explorer::{ExplorerAgent, ExplorerConfig};
+pub use crate::task::expert::ExplorerConfig;
+pub use explorer::ExplorerAgent;
 
 use crate::env::nav::NavEnv;
 use crate::env::{Env, EnvError, Obs};

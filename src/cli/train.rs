@@ -1,18 +1,22 @@
-//! `promptnav train`: PPO ([`crate::train::train`]) over threaded navigation envs with the CPU
-//! preset network, episodes drawn on the fly from a pool (the built-in `train-easy` split or
+//! `promptnav train`: PPO or imitation of the map-aware explorer ([`crate::train::train`]) over
+//! threaded navigation envs with the CPU preset network, episodes drawn on the fly from a pool (the built-in `train-easy` split or
 //! an episodes file), a progress bar with steps/s, mean return and success.
 
 use super::eval::episodes_and_houses;
 use super::{bad, progress};
+use crate::agents::ExplorerAgent;
 use crate::env::bank::HouseBank;
 use crate::env::nav::EnvConfig;
-use crate::env::threaded::ThreadedVecEnv;
+use crate::env::threaded::{ExpertFactory, ThreadedVecEnv};
 use crate::mjcf::robot::Robot;
 use crate::policy::{EncoderKind, NetConfig, Preset};
 use crate::task::episode::Episode;
 use crate::task::{TaskKind, Weights};
-use crate::train::{train, EpisodeSource, Flow, PpoConfig, TrainError, TrainOptions};
+use crate::train::{
+    train, EpisodeSource, Flow, ImitationConfig, PpoConfig, TrainError, TrainOptions,
+};
 use std::path::PathBuf;
+use std::sync::Arc;
 
 /// Arguments of `train`.
 #[derive(clap::Args, Debug)]
@@ -57,6 +61,16 @@ pub struct Args {
     /// Parallel envs (overrides `num_envs`).
     #[arg(long)]
     envs: Option<usize>,
+    /// The imitation phase: DAgger on the map-aware explorer's actions instead of PPO (the
+    /// `[imitation]` table of the config, defaults where it has none; `--set
+    /// imitation.epochs=2` and the like set its fields).
+    #[arg(long)]
+    imitation: bool,
+    /// Give the network goal-perception heads (a goal in view; End would succeed), trained
+    /// from the simulator's labels in either phase. A fine-tune's network must match its
+    /// `--init-from` run's.
+    #[arg(long)]
+    aux_heads: bool,
     /// Continue from the newest checkpoint in --out (a finished run stays as it is).
     #[arg(long)]
     resume: bool,
@@ -157,8 +171,13 @@ pub fn run(a: Args) -> anyhow::Result<()> {
         ));
     }
     let refs: Vec<&str> = overrides.iter().map(String::as_str).collect();
-    let cfg = PpoConfig::load(a.config.as_deref(), &refs).map_err(|e| bad(e.to_string()))?;
+    let mut cfg = PpoConfig::load(a.config.as_deref(), &refs).map_err(|e| bad(e.to_string()))?;
+    if a.imitation && cfg.imitation.is_none() {
+        cfg.imitation = Some(ImitationConfig::default());
+        cfg.validate().map_err(|e| bad(e.to_string()))?;
+    }
     let mut net = NetConfig::preset(Preset::Cpu, task, encoder);
+    net.aux_heads = a.aux_heads;
     if a.trunk != "scratch" {
         crate::pretrain::use_trunk(&mut net, std::path::Path::new(&a.trunk))
             .map_err(|e| bad(format!("--trunk: {e}")))?;
@@ -175,7 +194,14 @@ pub fn run(a: Args) -> anyhow::Result<()> {
         ..EnvConfig::default()
     };
     let bank = HouseBank::from_dir(&houses, Robot::builtin());
-    let mut venv = ThreadedVecEnv::new(cfg.num_envs, bank, task, env_cfg);
+    let mut venv = match &cfg.imitation {
+        Some(il) => {
+            let expert = il.expert;
+            let make: ExpertFactory = Arc::new(move || Box::new(ExplorerAgent::new(expert)));
+            ThreadedVecEnv::with_expert(cfg.num_envs, bank, task, env_cfg, make)
+        }
+        None => ThreadedVecEnv::new(cfg.num_envs, bank, task, env_cfg),
+    };
     let mut pool = Pool(episodes);
     let pb = progress(cfg.num_updates(), a.quiet, "updates");
     let mut hook = |r: &crate::train::UpdateReport| {

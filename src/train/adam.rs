@@ -107,6 +107,23 @@ impl Adam {
 
     /// One Adam step on every variable that has a gradient.
     pub fn step(&mut self) {
+        self.step_scaled(|_| 1.0);
+    }
+
+    /// Sets the gradients of the variables `frozen` names to zero (so that clipping sees
+    /// only the others).
+    pub fn zero_grad_where(&mut self, frozen: impl Fn(&str) -> bool) {
+        for (name, s) in &mut self.slots {
+            if frozen(name) {
+                s.param.zero_grad();
+            }
+        }
+    }
+
+    /// One Adam step with the learning rate of variable `name` multiplied by `scale(name)`;
+    /// a variable whose scale is 0 is left alone entirely (its moments and step count too),
+    /// as a frozen parameter group in PyTorch.
+    pub fn step_scaled(&mut self, scale: impl Fn(&str) -> f64) {
         let AdamConfig {
             lr,
             beta1,
@@ -114,11 +131,13 @@ impl Adam {
             eps,
         } = self.cfg;
         tch::no_grad(|| {
-            for s in self.slots.values_mut() {
+            for (name, s) in self.slots.iter_mut() {
                 let g = s.param.grad();
-                if !g.defined() {
+                let f = scale(name);
+                if !g.defined() || f == 0.0 {
                     continue;
                 }
+                let lr = lr * f;
                 s.step += 1;
                 s.m *= beta1;
                 s.m += &g * (1.0 - beta1);

@@ -66,7 +66,20 @@ impl PpoConfig {
                 .ok()
                 .and_then(|mut t| t.remove("v"))
                 .unwrap_or_else(|| toml::Value::String(value.to_string()));
-            table.insert(key.to_string(), parsed);
+            // a dotted key sets a field of a table (`imitation.epochs=2`), made if missing
+            let mut parts: Vec<&str> = key.split('.').map(str::trim).collect();
+            let last = parts.pop().unwrap_or(key);
+            let mut at = &mut table;
+            for part in parts {
+                let entry = at
+                    .entry(part.to_string())
+                    .or_insert_with(|| toml::Value::Table(toml::Table::new()));
+                at = match entry {
+                    toml::Value::Table(t) => t,
+                    _ => return Err(ConfigError::BadOverride(o.to_string())),
+                };
+            }
+            at.insert(last.to_string(), parsed);
         }
         let name = if overrides.is_empty() {
             source_name.to_string()
@@ -215,7 +228,26 @@ impl PpoConfig {
         unit("mirror_prob", self.mirror_prob)?;
         self.device()?;
         at_least_1("checkpoint_interval", self.checkpoint_interval)?;
-        at_least_1("checkpoint_keep", self.checkpoint_keep as u64)
+        at_least_1("checkpoint_keep", self.checkpoint_keep as u64)?;
+        if let Some(a) = self.aux_coef {
+            non_negative("aux_coef", a)?;
+        }
+        if let Some(il) = &self.imitation {
+            at_least_1("imitation.epochs", il.epochs as u64)?;
+            non_negative("imitation.value_coef", il.value_coef)?;
+            let x = &il.expert;
+            positive("imitation.expert.sight_m", x.sight_m)?;
+            non_negative("imitation.expert.near_m", x.near_m)?;
+            at_least_1("imitation.expert.patience", u64::from(x.patience))?;
+            at_least_1("imitation.expert.sweeps", u64::from(x.sweeps))?;
+            check(
+                self.critic_warmup.is_none(),
+                "critic_warmup",
+                format!("{:?}", self.critic_warmup),
+                "belongs to PPO, not to the imitation phase",
+            )?;
+        }
+        Ok(())
     }
 
     /// libtorch threads to use (`threads`, or every core for 0).

@@ -7,6 +7,8 @@
 //! | `charts/episodic_length` | their mean length (steps) |
 //! | `charts/success` | their success rate (`Info::success` at the last step) |
 //! | `charts/spl` | their mean SPL (Euclidean ℓ*), when the env reports it |
+//! | `charts/oracle_stop_success` | ObjectNav: the share of them in which End would have succeeded at some state |
+//! | `charts/stopped_wrong` | ObjectNav: the share of them that called End where it failed |
 //! | `charts/sub_reward/<objective>` | their mean unweighted per-objective sum |
 //! | `charts/episodes` | how many episodes ended in this update |
 //! | `charts/rollout_steps` | the rollout length of this update (staged 32/64/128) |
@@ -20,6 +22,13 @@
 //! | `losses/clipfrac` | fraction of ratios outside [1 − ε, 1 + ε], mean over minibatches |
 //! | `losses/explained_variance` | 1 − Var(R − V)/Var(R) over the rollout (`NaN` if Var(R) = 0) |
 //! | `losses/grad_norm` | global gradient norm before clipping, last minibatch |
+//! | `losses/aux` | goal-perception loss (mean binary cross-entropy), last minibatch, networks with heads |
+//! | `aux/ap_goal_in_view`, `aux/ap_end_succeeds` | average precision of the heads' logits for the env's labels over the rollout (before the update) |
+//! | `charts/actor_lr_scale` | PPO with a critic warm-up: the factor on every non-critic learning rate (0 while the critic learns alone) |
+//! | `imitation/teacher_forcing` | imitation: the probability that the expert's action is carried out |
+//! | `imitation/expert_share` | imitation: the share of labelled steps where it was |
+//! | `imitation/accuracy` | imitation: the share of labelled steps where the student's most likely action was the expert's (before the update) |
+//! | `losses/imitation` | imitation: cross-entropy to the expert's actions, last minibatch (`losses/value_loss` is then the critic's unclipped loss on the rollout's returns) |
 //!
 //! Episode columns are empty (CSV) or absent (JSONL) in updates where no episode ended. On
 //! resume both files are rewritten to the rows up to the checkpoint's update, so the log of an
@@ -48,6 +57,8 @@ pub fn columns(task: TaskKind) -> Vec<String> {
         "charts/episodic_length",
         "charts/success",
         "charts/spl",
+        "charts/oracle_stop_success",
+        "charts/stopped_wrong",
     ]
     .map(String::from)
     .to_vec();
@@ -71,6 +82,14 @@ pub fn columns(task: TaskKind) -> Vec<String> {
             "losses/clipfrac",
             "losses/explained_variance",
             "losses/grad_norm",
+            "losses/aux",
+            "aux/ap_goal_in_view",
+            "aux/ap_end_succeeds",
+            "charts/actor_lr_scale",
+            "imitation/teacher_forcing",
+            "imitation/expert_share",
+            "imitation/accuracy",
+            "losses/imitation",
         ]
         .map(String::from),
     );

@@ -7,10 +7,14 @@
 //!   every step and stored in the rollout buffer; or [`PpoConfig::fixed_weights`].
 //! * Mirroring (p = 0.5 per episode): the policy sees left–right flipped frames and its
 //!   RotateLeft/RotateRight are swapped before they reach the env.
-//! * No autoreset: when an episode ends the trainer picks the env's next episode from an
-//!   [`EpisodeSource`] and resets it. Truncated episodes are bootstrapped (`r += γ·V(final
-//!   obs)`), terminated ones are not.
-//! * Losses: clipped surrogate, clipped value loss (coef 0.5), entropy bonus (0.01); Adam
+//! * Rollouts ([`super::rollout`]): no autoreset; truncated episodes are bootstrapped.
+//! * Two phases, one run each: PPO (below), or with [`PpoConfig::imitation`] DAgger on the
+//!   env's expert ([`super::imitation`]); PPO fine-tuning from an imitation run starts from
+//!   its parameters (`init_from`), optionally with PIRLNav's critic warm-up. A network with
+//!   goal-perception heads learns them in both phases. The phase's settings are part of the
+//!   config, so a run resumed with another phase, expert or head weight is refused naming
+//!   the field.
+//! * PPO's losses: clipped surrogate, clipped value loss (coef 0.5), entropy bonus (0.01); Adam
 //!   3e-4; global grad-norm clip 0.5; advantage normalisation; 4 epochs × 1 minibatch;
 //!   staged rollout lengths 32 / 64 / 128 switching at 10 M and 20 M env steps.
 //! * Checkpoints ([`super::checkpoint`]) hold everything needed to continue bit-identically:
@@ -22,15 +26,20 @@
 use super::adam::{Adam, AdamConfig};
 use super::checkpoint::CheckpointDir;
 use super::config::ConfigError;
+use super::imitation::{
+    aux_loss, average_precision, imitation_update, is_critic, CriticWarmup, ImitationConfig,
+    ImitationLosses,
+};
 use super::metrics::{columns, MetricsLog, Row};
 use super::plot::training_curves;
-use super::state::{begin_episode, Plan, Run, Slot};
-use crate::env::{Action, EnvError, Obs, VectorEnv};
+use super::rollout::{collect, Finished, Rollout, StepInput};
+use super::state::{Plan, Run};
+use crate::env::{EnvError, VectorEnv};
 use crate::io::IoError;
 use crate::policy::checkpoint::write_json;
-use crate::policy::{ActorCritic, NetConfig, PolicyError, PolicyInput, NUM_ACTIONS};
+use crate::policy::{ActorCritic, NetConfig, PolicyError, AUX_LABELS};
 use crate::seeding;
-use crate::task::Weights;
+use crate::task::{TaskKind, Weights};
 use rand::seq::SliceRandom;
 use rand::Rng;
 use rand_chacha::ChaCha8Rng;
@@ -97,6 +106,16 @@ pub struct PpoConfig {
     /// episodes, the streams and the step count start afresh). The shipped Prioritized
     /// EmbCLIP ×10 policies are fine-tuned from the uniform one this way.
     pub init_from: Option<std::path::PathBuf>,
+    /// Train by imitation of the env's expert (DAgger) instead of PPO ([`ImitationConfig`]).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub imitation: Option<ImitationConfig>,
+    /// PPO: train the critic alone first, then hand over to the actor gradually (PIRLNav;
+    /// for fine-tuning an imitation checkpoint, see [`CriticWarmup`]).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub critic_warmup: Option<CriticWarmup>,
+    /// Weight of the goal-perception losses of a network with `aux_heads` (default 1).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub aux_coef: Option<f64>,
     /// Mirroring augmentation: flip frames and swap RotateLeft/RotateRight per episode.
     pub mirror: bool,
     /// Probability that an episode is mirrored.
@@ -136,6 +155,9 @@ impl Default for PpoConfig {
             target_kl: None,
             fixed_weights: None,
             init_from: None,
+            imitation: None,
+            critic_warmup: None,
+            aux_coef: None,
             mirror: true,
             mirror_prob: 0.5,
             threads: 0,
@@ -176,6 +198,28 @@ impl PpoConfig {
             minibatch_envs,
             minibatch_size: num_steps * minibatch_envs,
         }
+    }
+
+    /// The weight of the goal-perception losses ([`PpoConfig::aux_coef`], default 1).
+    pub fn aux_weight(&self) -> f64 {
+        self.aux_coef.unwrap_or(1.0)
+    }
+
+    /// [`PpoConfig::fixed_weights`] as weights of `task`.
+    ///
+    /// # Errors
+    /// Weights that do not fit the task.
+    pub fn fixed_weights(&self, task: TaskKind) -> Result<Option<Weights>, ConfigError> {
+        self.fixed_weights
+            .as_ref()
+            .map(|w| {
+                Weights::new(task, w).map_err(|e| ConfigError::OutOfRange {
+                    field: "fixed_weights",
+                    value: format!("{w:?}"),
+                    why: e.to_string(),
+                })
+            })
+            .transpose()
     }
 
     /// Number of updates until `total_steps` is reached.
@@ -377,105 +421,6 @@ fn explained_variance(pred: &Tensor, target: &Tensor) -> f64 {
     }
 }
 
-/// The rollout buffer: `[T, N, …]` tensors, preallocated per update.
-struct Storage {
-    visual: Tensor,
-    goal: Option<Tensor>,
-    weights: Tensor,
-    prev_action: Tensor,
-    start: Tensor,
-    actions: Tensor,
-    logprobs: Tensor,
-    rewards: Tensor,
-    ended: Tensor,
-    values: Tensor,
-    /// GRU state before the first step.
-    hidden0: Tensor,
-}
-
-impl Storage {
-    fn new(t: usize, n: usize, net: &ActorCritic, visual_kind: Kind, hidden: &Tensor) -> Storage {
-        let d = net.device();
-        let (t, n) = (t as i64, n as i64);
-        let mut vshape = vec![t, n];
-        vshape.extend(net.stored_visual_shape());
-        let f = |k| Tensor::zeros(&[t, n], (k, d));
-        Storage {
-            visual: Tensor::zeros(&vshape, (visual_kind, d)),
-            goal: net.config().has_goal().then(|| f(Kind::Int64)),
-            weights: Tensor::zeros(&[t, n, net.config().k() as i64], (Kind::Float, d)),
-            prev_action: f(Kind::Int64),
-            start: f(Kind::Float),
-            actions: f(Kind::Int64),
-            logprobs: f(Kind::Float),
-            rewards: f(Kind::Float),
-            ended: f(Kind::Float),
-            values: f(Kind::Float),
-            hidden0: hidden.copy(),
-        }
-    }
-}
-
-/// One step's network input for a set of envs: the observed visual input and goals, the
-/// weight-encoder input, the previous action and the episode-start flag.
-struct StepInput {
-    visual: Tensor,
-    goal: Option<Tensor>,
-    weights: Tensor,
-    prev_action: Tensor,
-    start: Tensor,
-}
-
-impl StepInput {
-    fn of<E>(
-        net: &ActorCritic,
-        slots: &[&Slot<E>],
-        obs: &[&Obs],
-        first: &[bool],
-        prev: &[i64],
-    ) -> Result<StepInput, TrainError> {
-        let d = net.device();
-        let mirror: Vec<bool> = slots.iter().map(|s| s.draw.mirror).collect();
-        let o = net.observe(obs, &mirror)?;
-        let rows: Vec<&[f32]> = slots.iter().map(|s| s.draw.input.as_slice()).collect();
-        let start: Vec<f32> = first.iter().map(|&f| f32::from(u8::from(f))).collect();
-        Ok(StepInput {
-            visual: o.visual,
-            goal: o.goal,
-            weights: net.weights_tensor(&rows)?,
-            prev_action: Tensor::of_slice(prev).to_device(d),
-            start: Tensor::of_slice(&start).to_device(d),
-        })
-    }
-
-    /// The slots' current observations.
-    fn current<E>(net: &ActorCritic, slots: &[Slot<E>]) -> Result<StepInput, TrainError> {
-        let refs: Vec<&Slot<E>> = slots.iter().collect();
-        let obs: Vec<&Obs> = slots.iter().map(|s| &s.obs).collect();
-        let first: Vec<bool> = slots.iter().map(|s| s.actions.is_empty()).collect();
-        let prev: Vec<i64> = slots.iter().map(Slot::prev_action).collect();
-        StepInput::of(net, &refs, &obs, &first, &prev)
-    }
-
-    /// Runs the network one step (no gradients).
-    fn run(&self, net: &ActorCritic, hidden: &Tensor) -> crate::policy::PolicyOutput {
-        let u = |x: &Tensor| x.unsqueeze(0);
-        let goal = self.goal.as_ref().map(u);
-        tch::no_grad(|| {
-            net.forward(
-                &PolicyInput {
-                    visual: &u(&self.visual),
-                    goal: goal.as_ref(),
-                    weights: &u(&self.weights),
-                    prev_action: &u(&self.prev_action),
-                    start: &u(&self.start),
-                },
-                hidden,
-            )
-        })
-    }
-}
-
 /// Losses of one minibatch.
 #[derive(Debug, Default, Clone, Copy)]
 struct LossStats {
@@ -484,29 +429,241 @@ struct LossStats {
     entropy: f64,
     approx_kl: f64,
     grad_norm: f64,
+    clipfrac: f64,
+    aux: Option<f64>,
 }
 
-/// An episode that ended during the update.
-struct Finished {
-    ret: f64,
-    len: u64,
-    success: bool,
-    /// SPL when the env reports one (`Info::terms["spl"]` on the last step).
-    spl: Option<f64>,
-    sub: Vec<f64>,
+/// PPO's epochs over one rollout. `actor_scale` is the critic warm-up's factor on the
+/// learning rate of every parameter but the critic's (1 without a warm-up, 0 while the critic
+/// learns alone, when only the value loss is optimised).
+fn ppo_update(
+    cfg: &PpoConfig,
+    sizes: Sizes,
+    net: &ActorCritic,
+    opt: &mut Adam,
+    rollout: &Rollout,
+    (advantages, returns): (&Tensor, &Tensor),
+    minibatch_rng: &mut ChaCha8Rng,
+    actor_scale: f64,
+) -> LossStats {
+    let storage = &rollout.storage;
+    let n = cfg.num_envs as i64;
+    let mut last = LossStats::default();
+    let mut clipfracs = Vec::new();
+    let mut order: Vec<i64> = (0..n).collect();
+    'epochs: for _epoch in 0..cfg.update_epochs {
+        if cfg.num_minibatches > 1 {
+            order.shuffle(minibatch_rng);
+        }
+        for envs in order.chunks(sizes.minibatch_envs) {
+            let pick = storage.picker(envs);
+            let input = storage.input(&pick);
+            let out = net.forward(&input.as_input(), &pick(&storage.hidden0, 0));
+            let logp_all = out.logits.log_softmax(-1, Kind::Float);
+            let newlogprob = logp_all
+                .gather(2, &pick(&storage.actions, 1).unsqueeze(-1), false)
+                .squeeze_dim(-1);
+            let entropy =
+                -(logp_all.exp() * &logp_all).sum_dim_intlist(&[-1i64][..], false, Kind::Float);
+            let logratio = newlogprob - pick(&storage.logprobs, 1);
+            let ratio = logratio.exp();
+            tch::no_grad(|| {
+                last.approx_kl = ((&ratio - 1.0) - &logratio)
+                    .mean(Kind::Float)
+                    .double_value(&[]);
+                clipfracs.push(
+                    (&ratio - 1.0)
+                        .abs()
+                        .gt(cfg.clip_coef)
+                        .to_kind(Kind::Float)
+                        .mean(Kind::Float)
+                        .double_value(&[]),
+                );
+            });
+            let mut mb_adv = pick(advantages, 1);
+            if cfg.norm_adv {
+                mb_adv = (&mb_adv - mb_adv.mean(Kind::Float)) / (mb_adv.std(true) + 1e-8);
+            }
+            // policy loss
+            let pg_loss1 = -&mb_adv * &ratio;
+            let pg_loss2 = -&mb_adv * ratio.clamp(1.0 - cfg.clip_coef, 1.0 + cfg.clip_coef);
+            let pg_loss = pg_loss1.maximum(&pg_loss2).mean(Kind::Float);
+            // value loss
+            let newvalue = &out.values;
+            let mb_returns = pick(returns, 1);
+            let v_loss_unclipped = (newvalue - &mb_returns).square();
+            let v_loss: Tensor = if cfg.clip_vloss {
+                let mb_values = pick(&storage.values, 1);
+                let v_clipped =
+                    &mb_values + (newvalue - &mb_values).clamp(-cfg.clip_coef, cfg.clip_coef);
+                let v_loss_clipped = (v_clipped - &mb_returns).square();
+                0.5 * v_loss_unclipped.maximum(&v_loss_clipped).mean(Kind::Float)
+            } else {
+                0.5 * v_loss_unclipped.mean(Kind::Float)
+            };
+            let entropy_loss = entropy.mean(Kind::Float);
+            let aux = aux_loss(&out, &pick(&storage.aux, 1), &pick(&storage.aux_mask, 1));
+            let loss: Tensor = if actor_scale == 0.0 {
+                &v_loss * cfg.vf_coef
+            } else {
+                let mut l = &pg_loss - &entropy_loss * cfg.ent_coef + &v_loss * cfg.vf_coef;
+                if let Some(a) = &aux {
+                    l += a * cfg.aux_weight();
+                }
+                l
+            };
+            opt.zero_grad();
+            loss.backward();
+            let scale = |name: &str| {
+                if is_critic(name) {
+                    1.0
+                } else {
+                    actor_scale
+                }
+            };
+            if actor_scale == 0.0 {
+                opt.zero_grad_where(|name| !is_critic(name));
+            }
+            last.grad_norm = opt.clip_grad_norm(cfg.max_grad_norm);
+            opt.step_scaled(scale);
+            last.value = v_loss.double_value(&[]);
+            last.policy = pg_loss.double_value(&[]);
+            last.entropy = entropy_loss.double_value(&[]);
+            last.aux = aux.map(|a| a.double_value(&[]));
+        }
+        if cfg.target_kl.is_some_and(|kl| last.approx_kl > kl) {
+            break 'epochs;
+        }
+    }
+    last.clipfrac = clipfracs.iter().sum::<f64>() / clipfracs.len().max(1) as f64;
+    last
+}
+
+/// What one update did, for its metrics row.
+struct UpdateLog<'a> {
+    sizes: Sizes,
+    rollout: &'a Rollout,
+    returns: &'a Tensor,
+    rollout_s: f64,
+    update_s: f64,
+    /// The teacher-forcing probability (imitation) or the critic warm-up's actor scale (PPO).
+    schedule: f64,
+    ppo: Option<LossStats>,
+    imitation: Option<ImitationLosses>,
+}
+
+/// The metrics row of an update ([`super::metrics`] names the columns).
+fn metrics_row(
+    cfg: &PpoConfig,
+    task: TaskKind,
+    run_update: u64,
+    global_step: u64,
+    sps: f64,
+    u: &UpdateLog,
+) -> Row {
+    let mut row = Row::new();
+    let mut put = |k: &str, v: f64| {
+        row.insert(k.to_string(), v);
+    };
+    put("update", run_update as f64);
+    put("global_step", global_step as f64);
+    let finished = &u.rollout.finished;
+    put("charts/episodes", finished.len() as f64);
+    if !finished.is_empty() {
+        let m = finished.len() as f64;
+        let share =
+            |f: &dyn Fn(&Finished) -> bool| finished.iter().filter(|x| f(x)).count() as f64 / m;
+        put(
+            "charts/episodic_return",
+            finished.iter().map(|f| f.ret).sum::<f64>() / m,
+        );
+        put(
+            "charts/episodic_length",
+            finished.iter().map(|f| f.len as f64).sum::<f64>() / m,
+        );
+        put("charts/success", share(&|f| f.success));
+        let spl: Vec<f64> = finished.iter().filter_map(|f| f.spl).collect();
+        if !spl.is_empty() {
+            put("charts/spl", spl.iter().sum::<f64>() / spl.len() as f64);
+        }
+        if finished.iter().all(|f| f.outcome.is_some()) {
+            put(
+                "charts/oracle_stop_success",
+                share(&|f| f.outcome.is_some_and(|o| o.0)),
+            );
+            put(
+                "charts/stopped_wrong",
+                share(&|f| f.outcome.is_some_and(|o| o.1)),
+            );
+        }
+        for (k, o) in task.objectives().iter().enumerate() {
+            let total: f64 = finished
+                .iter()
+                .map(|f| f.sub.get(k).copied().unwrap_or(0.0))
+                .sum();
+            put(&format!("charts/sub_reward/{}", o.name()), total / m);
+        }
+    }
+    put("charts/rollout_steps", u.sizes.num_steps as f64);
+    put("charts/learning_rate", cfg.learning_rate);
+    put("charts/SPS", sps.floor());
+    put("timing/rollout_s", u.rollout_s);
+    put("timing/update_s", u.update_s);
+    let storage = &u.rollout.storage;
+    put(
+        "losses/explained_variance",
+        explained_variance(&storage.values.flatten(0, -1), &u.returns.flatten(0, -1)),
+    );
+    let stats = &u.rollout.stats;
+    for (name, scores) in AUX_LABELS.iter().zip(&stats.aux_scores) {
+        if !scores.is_empty() {
+            put(&format!("aux/ap_{name}"), average_precision(scores));
+        }
+    }
+    if let Some(l) = &u.ppo {
+        put("losses/value_loss", l.value);
+        put("losses/policy_loss", l.policy);
+        put("losses/entropy", l.entropy);
+        put("losses/approx_kl", l.approx_kl);
+        put("losses/clipfrac", l.clipfrac);
+        put("losses/grad_norm", l.grad_norm);
+        if let Some(a) = l.aux {
+            put("losses/aux", a);
+        }
+        if cfg.critic_warmup.is_some() {
+            put("charts/actor_lr_scale", u.schedule);
+        }
+    }
+    if let Some(l) = &u.imitation {
+        put("imitation/teacher_forcing", u.schedule);
+        let labelled = stats.labelled.max(1) as f64;
+        put(
+            "imitation/expert_share",
+            stats.expert_steps as f64 / labelled,
+        );
+        put("imitation/accuracy", stats.agree as f64 / labelled);
+        put("losses/imitation", l.imitation);
+        put("losses/value_loss", l.value);
+        put("losses/grad_norm", l.grad_norm);
+        if let Some(a) = l.aux {
+            put("losses/aux", a);
+        }
+    }
+    row
 }
 
 // ---------------------------------------------------------------------------------------------
 // The trainer
 // ---------------------------------------------------------------------------------------------
 
-/// Trains a `net`-shaped policy with PPO on `venv`, episodes from `source`, writing into
-/// `opts.out_dir`. `hook` sees every update's metrics and may stop the run.
+/// Trains a `net`-shaped policy on `venv`, episodes from `source`, writing into
+/// `opts.out_dir`: PPO, or (with [`PpoConfig::imitation`]) imitation of the env's expert.
+/// `hook` sees every update's metrics and may stop the run.
 ///
 /// # Errors
-/// A bad config; envs that do not fit it (count, task); env, episode-source, network or file
-/// failures; on resume, a checkpoint from another config or a replay that does not reproduce
-/// the recorded frames.
+/// A bad config; envs that do not fit it (count, task, no expert for imitation); env,
+/// episode-source, network or file failures; on resume, a checkpoint from another config or a
+/// replay that does not reproduce the recorded frames.
 pub fn train<V, S>(
     cfg: &PpoConfig,
     net_cfg: &NetConfig,
@@ -520,11 +677,9 @@ where
     V::Episode: Serialize + DeserializeOwned,
     S: EpisodeSource<V::Episode>,
 {
-    // ---- seeding ------------------------------------------------------------------------
     cfg.validate()?;
     tch::set_num_threads(cfg.thread_count() as i32);
     let device = cfg.device()?;
-    let n = cfg.num_envs;
     let mut net = ActorCritic::new(net_cfg, device, seeding::derive(cfg.seed, "init", 0))?;
     let mut opt = Adam::new(
         net.var_store(),
@@ -535,16 +690,7 @@ where
             eps: cfg.adam_eps,
         },
     );
-    let fixed = match &cfg.fixed_weights {
-        Some(w) => Some(
-            Weights::new(net_cfg.task, w).map_err(|e| ConfigError::OutOfRange {
-                field: "fixed_weights",
-                value: format!("{w:?}"),
-                why: e.to_string(),
-            })?,
-        ),
-        None => None,
-    };
+    let fixed = cfg.fixed_weights(net_cfg.task)?;
     // the config as built (a pretrained trunk's file hash filled in); loading keeps it
     let built = net.config().clone();
     let plan = Plan {
@@ -552,51 +698,14 @@ where
         net: &built,
         fixed: fixed.as_ref(),
     };
-
-    // ---- env setup ----------------------------------------------------------------------
-    if venv.num_envs() != n {
-        return Err(TrainError::Setup(format!(
-            "the vector env has {} envs, num_envs is {n}",
-            venv.num_envs()
-        )));
-    }
-    if venv.task() != net_cfg.task {
-        return Err(TrainError::Setup(format!(
-            "the envs run {}, the network is for {}",
-            venv.task().name(),
-            net_cfg.task.name()
-        )));
-    }
+    check_envs(venv, cfg, net_cfg)?;
     let out = &opts.out_dir;
     std::fs::create_dir_all(out).map_err(|error| IoError {
         path: out.clone(),
         error,
     })?;
     let ckpts = CheckpointDir::new(out.join("checkpoints"));
-    let latest = ckpts.latest()?;
-    let mut run = match (opts.resume, latest) {
-        (false, Some(_)) => return Err(TrainError::ExistingRun(out.clone())),
-        (true, None) => {
-            return Err(TrainError::Resume {
-                dir: out.clone(),
-                why: "no checkpoint".into(),
-            })
-        }
-        (true, Some((_, path))) => Run::resume(
-            &path,
-            venv,
-            source,
-            &plan,
-            (&mut net, &mut opt),
-            opts.restart_episodes,
-        )?,
-        (false, None) => {
-            if let Some(from) = &cfg.init_from {
-                net.load_parameters(from)?;
-            }
-            Run::start(venv, source, &plan, &net)?
-        }
-    };
+    let mut run = start_or_resume(venv, source, &plan, (&mut net, &mut opt), &ckpts, opts)?;
     let toml_text =
         toml::to_string(cfg).map_err(|e| TrainError::Setup(format!("config to TOML: {e}")))?;
     crate::io::write_atomic(&out.join("config.toml"), toml_text.as_bytes())?;
@@ -606,258 +715,99 @@ where
     let (start_time, start_step) = (Instant::now(), run.global_step);
     let mut last_checkpoint = None;
     let mut stopped = false;
-    let objectives = net_cfg.task.objectives();
 
     // the network input of the envs' current observations (carried across updates)
     let mut input = StepInput::current(&net, &run.slots)?;
     while run.global_step < cfg.total_steps {
-        // ---- storage --------------------------------------------------------------------
         let sizes = cfg.sizes_at(run.global_step);
-        let kind = input.visual.kind();
-        let storage = Storage::new(sizes.num_steps, n, &net, kind, &run.hidden);
-        let mut finished: Vec<Finished> = Vec::new();
-
-        // ---- rollout --------------------------------------------------------------------
+        let schedule = match (&cfg.imitation, &cfg.critic_warmup) {
+            (Some(il), _) => il.teacher_forcing(run.global_step),
+            (None, Some(w)) => w.actor_scale(run.global_step),
+            (None, None) => 1.0,
+        };
+        let teacher_forcing = if cfg.imitation.is_some() {
+            schedule
+        } else {
+            0.0
+        };
         let rollout_start = Instant::now();
-        for step in 0..sizes.num_steps as i64 {
-            let x = &input;
-            storage.visual.get(step).copy_(&x.visual);
-            if let (Some(g), Some(xg)) = (&storage.goal, &x.goal) {
-                g.get(step).copy_(xg);
-            }
-            storage.weights.get(step).copy_(&x.weights);
-            storage.prev_action.get(step).copy_(&x.prev_action);
-            storage.start.get(step).copy_(&x.start);
-            let out = x.run(&net, &run.hidden);
-            let logp = out.logits.get(0).log_softmax(-1, Kind::Float);
-            let probs: Vec<f32> = Vec::from(&logp.exp());
-            let picked: Vec<i64> = probs
-                .chunks(NUM_ACTIONS as usize)
-                .map(|p| sample(p, &mut run.action_rng) as i64)
-                .collect();
-            let a = Tensor::of_slice(&picked).to_device(device);
-            storage.actions.get(step).copy_(&a);
-            storage
-                .logprobs
-                .get(step)
-                .copy_(&logp.gather(1, &a.unsqueeze(1), false).squeeze_dim(1));
-            storage.values.get(step).copy_(&out.values.get(0));
-            let env_actions: Vec<Action> = picked
-                .iter()
-                .zip(&run.slots)
-                .map(|(&p, s)| {
-                    let a = Action::ALL[p as usize];
-                    if s.draw.mirror {
-                        a.mirrored()
-                    } else {
-                        a
-                    }
-                })
-                .collect();
-            let steps = venv.step(&env_actions)?;
-            run.global_step += n as u64;
-            let mut rewards: Vec<f32> = steps.iter().map(|s| s.reward as f32).collect();
-            let ended: Vec<f32> = steps
-                .iter()
-                .map(|s| f32::from(u8::from(s.terminated || s.truncated)))
-                .collect();
-            // bootstrap truncated episodes with the value of their final observation
-            let cut: Vec<usize> = (0..n)
-                .filter(|&i| steps[i].truncated && !steps[i].terminated)
-                .collect();
-            if !cut.is_empty() {
-                let slots: Vec<&Slot<V::Episode>> = cut.iter().map(|&i| &run.slots[i]).collect();
-                let obs: Vec<&Obs> = cut.iter().map(|&i| &steps[i].obs).collect();
-                let prev: Vec<i64> = cut.iter().map(|&i| picked[i]).collect();
-                let finals = StepInput::of(&net, &slots, &obs, &vec![false; cut.len()], &prev)?;
-                let rows = Tensor::of_slice(&cut.iter().map(|&i| i as i64).collect::<Vec<_>>())
-                    .to_device(device);
-                let v: Vec<f32> =
-                    Vec::from(&finals.run(&net, &out.hidden.index_select(0, &rows)).values);
-                for (j, &i) in cut.iter().enumerate() {
-                    rewards[i] += (cfg.gamma as f32) * v[j];
-                }
-            }
-            storage.rewards.get(step).copy_(&Tensor::of_slice(&rewards));
-            storage.ended.get(step).copy_(&Tensor::of_slice(&ended));
-            run.hidden = out.hidden;
-            for (i, s) in steps.into_iter().enumerate() {
-                let slot = &mut run.slots[i];
-                slot.stats.add(&s);
-                slot.actions.push(env_actions[i]);
-                if s.terminated || s.truncated {
-                    finished.push(Finished {
-                        ret: slot.stats.ret,
-                        len: slot.stats.len,
-                        success: s.info.success,
-                        spl: s.info.terms.get("spl").copied(),
-                        sub: slot.stats.sub.0.clone(),
-                    });
-                    let next = slot.index + 1;
-                    run.slots[i] = begin_episode(venv, source, &plan, i, next)?;
-                } else {
-                    slot.obs = s.obs;
-                    slot.info = s.info;
-                }
-            }
-            input = StepInput::current(&net, &run.slots)?;
+        let rollout = collect(
+            venv,
+            source,
+            &plan,
+            &mut run,
+            &net,
+            &mut input,
+            sizes.num_steps,
+            teacher_forcing,
+        )?;
+        if cfg.imitation.is_some() && rollout.stats.labelled == 0 {
+            return Err(TrainError::Setup(
+                "imitation needs envs that report an expert's action (Info::expert_action); \
+                 none did in a whole rollout"
+                    .into(),
+            ));
         }
-
         let rollout_s = rollout_start.elapsed().as_secs_f64();
         let update_start = Instant::now();
-        // ---- GAE ------------------------------------------------------------------------
         let next_value = input.run(&net, &run.hidden).values.get(0);
+        let s = &rollout.storage;
         let (advantages, returns) = gae(
-            &storage.rewards,
-            &storage.values,
-            &storage.ended,
+            &s.rewards,
+            &s.values,
+            &s.ended,
             &next_value,
             cfg.gamma,
             cfg.gae_lambda,
         );
-
-        // ---- update epochs --------------------------------------------------------------
-        let mut last = LossStats::default();
-        let mut clipfracs = Vec::new();
-        let mut order: Vec<i64> = (0..n as i64).collect();
-        'epochs: for _epoch in 0..cfg.update_epochs {
-            if cfg.num_minibatches > 1 {
-                order.shuffle(&mut run.minibatch_rng);
-            }
-            for envs in order.chunks(sizes.minibatch_envs) {
-                // with one minibatch, use the buffers as they are (no copy)
-                let idx =
-                    (cfg.num_minibatches > 1).then(|| Tensor::of_slice(envs).to_device(device));
-                let pick = |x: &Tensor, dim: i64| match &idx {
-                    Some(i) => x.index_select(dim, i),
-                    None => x.shallow_clone(),
-                };
-                let goal = storage.goal.as_ref().map(|g| pick(g, 1));
-                let out = net.forward(
-                    &PolicyInput {
-                        visual: &pick(&storage.visual, 1),
-                        goal: goal.as_ref(),
-                        weights: &pick(&storage.weights, 1),
-                        prev_action: &pick(&storage.prev_action, 1),
-                        start: &pick(&storage.start, 1),
-                    },
-                    &pick(&storage.hidden0, 0),
-                );
-                let logp_all = out.logits.log_softmax(-1, Kind::Float);
-                let newlogprob = logp_all
-                    .gather(2, &pick(&storage.actions, 1).unsqueeze(-1), false)
-                    .squeeze_dim(-1);
-                let entropy =
-                    -(logp_all.exp() * &logp_all).sum_dim_intlist(&[-1i64][..], false, Kind::Float);
-                let logratio = newlogprob - pick(&storage.logprobs, 1);
-                let ratio = logratio.exp();
-                tch::no_grad(|| {
-                    last.approx_kl = ((&ratio - 1.0) - &logratio)
-                        .mean(Kind::Float)
-                        .double_value(&[]);
-                    clipfracs.push(
-                        (&ratio - 1.0)
-                            .abs()
-                            .gt(cfg.clip_coef)
-                            .to_kind(Kind::Float)
-                            .mean(Kind::Float)
-                            .double_value(&[]),
-                    );
-                });
-                let mut mb_adv = pick(&advantages, 1);
-                if cfg.norm_adv {
-                    mb_adv = (&mb_adv - mb_adv.mean(Kind::Float)) / (mb_adv.std(true) + 1e-8);
-                }
-                // policy loss
-                let pg_loss1 = -&mb_adv * &ratio;
-                let pg_loss2 = -&mb_adv * ratio.clamp(1.0 - cfg.clip_coef, 1.0 + cfg.clip_coef);
-                let pg_loss = pg_loss1.maximum(&pg_loss2).mean(Kind::Float);
-                // value loss
-                let newvalue = out.values;
-                let mb_returns = pick(&returns, 1);
-                let v_loss_unclipped = (&newvalue - &mb_returns).square();
-                let v_loss: Tensor = if cfg.clip_vloss {
-                    let mb_values = pick(&storage.values, 1);
-                    let v_clipped =
-                        &mb_values + (&newvalue - &mb_values).clamp(-cfg.clip_coef, cfg.clip_coef);
-                    let v_loss_clipped = (v_clipped - &mb_returns).square();
-                    0.5 * v_loss_unclipped.maximum(&v_loss_clipped).mean(Kind::Float)
-                } else {
-                    0.5 * v_loss_unclipped.mean(Kind::Float)
-                };
-                let entropy_loss = entropy.mean(Kind::Float);
-                let loss: Tensor = &pg_loss - &entropy_loss * cfg.ent_coef + &v_loss * cfg.vf_coef;
-                opt.zero_grad();
-                loss.backward();
-                last.grad_norm = opt.clip_grad_norm(cfg.max_grad_norm);
-                opt.step();
-                last.value = v_loss.double_value(&[]);
-                last.policy = pg_loss.double_value(&[]);
-                last.entropy = entropy_loss.double_value(&[]);
-            }
-            if cfg.target_kl.is_some_and(|kl| last.approx_kl > kl) {
-                break 'epochs;
-            }
-        }
-        run.update += 1;
-        let update_s = update_start.elapsed().as_secs_f64();
-
-        // ---- logging --------------------------------------------------------------------
-        let mut row = Row::new();
-        let mut put = |k: &str, v: f64| {
-            row.insert(k.to_string(), v);
+        let (ppo, imitation) = match &cfg.imitation {
+            Some(il) => (
+                None,
+                Some(imitation_update(
+                    il,
+                    cfg.aux_weight(),
+                    cfg.max_grad_norm,
+                    sizes.minibatch_envs,
+                    &net,
+                    &mut opt,
+                    s,
+                    &returns,
+                )),
+            ),
+            None => (
+                Some(ppo_update(
+                    cfg,
+                    sizes,
+                    &net,
+                    &mut opt,
+                    &rollout,
+                    (&advantages, &returns),
+                    &mut run.minibatch_rng,
+                    schedule,
+                )),
+                None,
+            ),
         };
-        put("update", run.update as f64);
-        put("global_step", run.global_step as f64);
-        put("charts/episodes", finished.len() as f64);
-        if !finished.is_empty() {
-            let m = finished.len() as f64;
-            put(
-                "charts/episodic_return",
-                finished.iter().map(|f| f.ret).sum::<f64>() / m,
-            );
-            put(
-                "charts/episodic_length",
-                finished.iter().map(|f| f.len as f64).sum::<f64>() / m,
-            );
-            put(
-                "charts/success",
-                finished.iter().filter(|f| f.success).count() as f64 / m,
-            );
-            let spl: Vec<f64> = finished.iter().filter_map(|f| f.spl).collect();
-            if !spl.is_empty() {
-                put("charts/spl", spl.iter().sum::<f64>() / spl.len() as f64);
-            }
-            for (k, o) in objectives.iter().enumerate() {
-                let total: f64 = finished
-                    .iter()
-                    .map(|f| f.sub.get(k).copied().unwrap_or(0.0))
-                    .sum();
-                put(&format!("charts/sub_reward/{}", o.name()), total / m);
-            }
-        }
-        put("charts/rollout_steps", sizes.num_steps as f64);
-        put("charts/learning_rate", cfg.learning_rate);
+        run.update += 1;
         let elapsed = start_time.elapsed().as_secs_f64().max(1e-9);
-        put(
-            "charts/SPS",
-            ((run.global_step - start_step) as f64 / elapsed).floor(),
+        let sps = (run.global_step - start_step) as f64 / elapsed;
+        let row = metrics_row(
+            cfg,
+            net_cfg.task,
+            run.update,
+            run.global_step,
+            sps,
+            &UpdateLog {
+                sizes,
+                rollout: &rollout,
+                returns: &returns,
+                rollout_s,
+                update_s: update_start.elapsed().as_secs_f64(),
+                schedule,
+                ppo,
+                imitation,
+            },
         );
-        put("timing/rollout_s", rollout_s);
-        put("timing/update_s", update_s);
-        put("losses/value_loss", last.value);
-        put("losses/policy_loss", last.policy);
-        put("losses/entropy", last.entropy);
-        put("losses/approx_kl", last.approx_kl);
-        put(
-            "losses/clipfrac",
-            clipfracs.iter().sum::<f64>() / clipfracs.len().max(1) as f64,
-        );
-        put(
-            "losses/explained_variance",
-            explained_variance(&storage.values.flatten(0, -1), &returns.flatten(0, -1)),
-        );
-        put("losses/grad_norm", last.grad_norm);
         let flow = hook(&UpdateReport {
             update: run.update,
             num_updates,
@@ -891,4 +841,59 @@ where
         plot,
         stopped,
     })
+}
+
+/// Checks that the envs fit the config and the network (count, task).
+fn check_envs<V: VectorEnv>(
+    venv: &V,
+    cfg: &PpoConfig,
+    net_cfg: &NetConfig,
+) -> Result<(), TrainError> {
+    if venv.num_envs() != cfg.num_envs {
+        return Err(TrainError::Setup(format!(
+            "the vector env has {} envs, num_envs is {}",
+            venv.num_envs(),
+            cfg.num_envs
+        )));
+    }
+    if venv.task() != net_cfg.task {
+        return Err(TrainError::Setup(format!(
+            "the envs run {}, the network is for {}",
+            venv.task().name(),
+            net_cfg.task.name()
+        )));
+    }
+    Ok(())
+}
+
+/// A fresh run (from `init_from`'s parameters when set), or the one `ckpts` holds.
+fn start_or_resume<V, S>(
+    venv: &mut V,
+    source: &mut S,
+    plan: &Plan,
+    (net, opt): (&mut ActorCritic, &mut Adam),
+    ckpts: &CheckpointDir,
+    opts: &TrainOptions,
+) -> Result<Run<V::Episode>, TrainError>
+where
+    V: VectorEnv,
+    V::Episode: DeserializeOwned,
+    S: EpisodeSource<V::Episode>,
+{
+    match (opts.resume, ckpts.latest()?) {
+        (false, Some(_)) => Err(TrainError::ExistingRun(opts.out_dir.clone())),
+        (true, None) => Err(TrainError::Resume {
+            dir: opts.out_dir.clone(),
+            why: "no checkpoint".into(),
+        }),
+        (true, Some((_, path))) => {
+            Run::resume(&path, venv, source, plan, (net, opt), opts.restart_episodes)
+        }
+        (false, None) => {
+            if let Some(from) = &plan.cfg.init_from {
+                net.load_parameters(from)?;
+            }
+            Run::start(venv, source, plan, net)
+        }
+    }
 }

@@ -88,13 +88,24 @@ pub(super) struct EpisodeStats {
     pub(super) ret: f64,
     pub(super) len: u64,
     pub(super) sub: RewardVec,
+    /// End would have succeeded in some state so far (ObjectNav's oracle-stop success).
+    pub(super) goal_reached: bool,
 }
 
 impl EpisodeStats {
+    /// The totals of an episode whose first state has `info`.
+    pub(super) fn starting(info: &Info) -> EpisodeStats {
+        EpisodeStats {
+            goal_reached: info.goal.is_some_and(|g| g.end_succeeds),
+            ..EpisodeStats::default()
+        }
+    }
+
     pub(super) fn add(&mut self, step: &Step) {
         self.ret += step.reward;
         self.len += 1;
         self.sub.add(&step.sub_rewards);
+        self.goal_reached |= step.info.goal.is_some_and(|g| g.end_succeeds);
     }
 }
 
@@ -161,7 +172,7 @@ where
         episode,
         draw: d,
         actions: Vec::new(),
-        stats: EpisodeStats::default(),
+        stats: EpisodeStats::starting(&info),
         obs,
         info,
     })
@@ -420,7 +431,9 @@ fn replay<V: VectorEnv>(
     for t in 0..=longest {
         for i in 0..n {
             if t == offset[i] || t == 0 {
-                obs[i] = Some(reset_env(venv, i, &saved[i].episode, &draws[i])?);
+                let (o, info) = reset_env(venv, i, &saved[i].episode, &draws[i])?;
+                stats[i] = EpisodeStats::starting(&info);
+                obs[i] = Some((o, info));
             }
         }
         if t == longest {
@@ -497,7 +510,7 @@ fn restart<V: VectorEnv>(
                 episode: s.episode,
                 draw,
                 actions: Vec::new(),
-                stats: EpisodeStats::default(),
+                stats: EpisodeStats::starting(&info),
                 obs,
                 info,
             })

@@ -1,0 +1,34 @@
+//! Settings of the map-aware explorer, the ObjectNav expert that imitation learns from
+//! (`crate::agents::ExplorerAgent` plays it; training records these settings so that a run
+//! resumed with another expert is refused).
+
+use serde::{Deserialize, Serialize};
+
+/// The explorer's settings (TOML/JSON; unknown fields are errors).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct ExplorerConfig {
+    /// Range (m) within which lattice points in the field of view count as seen.
+    pub sight_m: f64,
+    /// Radius (m) around the robot within which every lattice point counts as seen.
+    pub near_m: f64,
+    /// Goal pixels (of the env's frame) from which a goal counts as seen.
+    pub min_goal_pixels: u32,
+    /// Steps after which a frontier target that has not been reached is dropped.
+    pub patience: u32,
+    /// Sweeps over the house: once every point is seen without a goal, the map is cleared
+    /// and the next sweep counts points as seen within half the range of the one before.
+    pub sweeps: u32,
+}
+
+impl Default for ExplorerConfig {
+    fn default() -> Self {
+        ExplorerConfig {
+            sight_m: 2.5,
+            near_m: 0.5,
+            min_goal_pixels: 2,
+            patience: 40,
+            sweeps: 2,
+        }
+    }
+}

@@ -1,0 +1,280 @@
+//! The imitation phase and the hand-over to PPO, after AllenAct's ObjectNav DAgger recipe and
+//! PIRLNav (`reference/learning-efficiency.md`).
+//!
+//! * **DAgger.** The env carries an expert whose action in every state reached is its label
+//!   ([`crate::env::Info::expert_action`]). At each step the expert's action is the one
+//!   carried out with the teacher-forcing probability β, else the student's own sample, so the
+//!   student learns on the states it visits itself. β is 1 for
+//!   [`ImitationConfig::teacher_forcing_steps`], then falls linearly to 0 over
+//!   [`ImitationConfig::anneal_steps`]. Each step's coin comes from a stream seeded by (run
+//!   seed, env, episode, step), so a resumed run flips the same coins.
+//! * **Losses.** Cross-entropy of the student's action distribution to the expert's action at
+//!   every labelled step, in the policy's (mirrored) frame; the critic learns too, on the
+//!   rollout's GAE returns ([`ImitationConfig::value_coef`]), so that PPO starts with a useful
+//!   one; and the goal-perception heads ([`aux_loss`]).
+//! * **Goal perception.** Networks with `aux_heads` predict from the GRU state whether a goal
+//!   instance is in view and whether End would succeed, trained with binary cross-entropy from
+//!   the env's segmentation labels ([`crate::env::Info::goal`]) in both phases
+//!   ([`super::PpoConfig::aux_coef`]). The labels are targets only, never inputs.
+//! * **Critic warm-up** ([`CriticWarmup`], PIRLNav): PPO fine-tuning from an imitation
+//!   checkpoint first trains the critic alone (the other parameters frozen), then raises the
+//!   other parameters' learning rate linearly from 0, so that the cloned policy does not
+//!   collapse under a critic that has never seen its returns.
+
+use super::adam::Adam;
+use super::rollout::Storage;
+use crate::policy::{ActorCritic, PolicyInput, PolicyOutput, AUX_LABELS, NUM_ACTIONS};
+use serde::{Deserialize, Serialize};
+use tch::{Kind, Tensor};
+
+/// Settings of the imitation phase (TOML table `[imitation]`; unknown fields are errors).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct ImitationConfig {
+    /// Env steps (all envs, from the run's start) in which the expert acts at every step.
+    pub teacher_forcing_steps: u64,
+    /// Env steps after those over which the teacher-forcing probability falls linearly to 0.
+    pub anneal_steps: u64,
+    /// Passes over each rollout.
+    pub epochs: usize,
+    /// Weight of the critic's loss on the rollout's returns.
+    pub value_coef: f64,
+    /// The expert (the map-aware explorer).
+    pub expert: crate::task::expert::ExplorerConfig,
+}
+
+impl Default for ImitationConfig {
+    fn default() -> Self {
+        ImitationConfig {
+            teacher_forcing_steps: 100_000,
+            anneal_steps: 300_000,
+            epochs: 4,
+            value_coef: 0.5,
+            expert: crate::task::expert::ExplorerConfig::default(),
+        }
+    }
+}
+
+impl ImitationConfig {
+    /// The teacher-forcing probability β of the update that starts at `global_step`.
+    pub fn teacher_forcing(&self, global_step: u64) -> f64 {
+        if global_step < self.teacher_forcing_steps {
+            return 1.0;
+        }
+        if self.anneal_steps == 0 {
+            return 0.0;
+        }
+        let into = (global_step - self.teacher_forcing_steps) as f64;
+        (1.0 - into / self.anneal_steps as f64).max(0.0)
+    }
+}
+
+/// PIRLNav's critic warm-up at the start of PPO (TOML table `[critic_warmup]`).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct CriticWarmup {
+    /// Env steps (from the run's start) in which only the critic learns.
+    pub critic_only_steps: u64,
+    /// Env steps after those over which the other parameters' learning rate rises linearly
+    /// from 0 to the full rate.
+    pub ramp_steps: u64,
+}
+
+impl CriticWarmup {
+    /// The factor on the learning rate of every parameter but the critic's, for the update
+    /// that starts at `global_step`: 0 while the critic learns alone, then rising to 1.
+    pub fn actor_scale(&self, global_step: u64) -> f64 {
+        if global_step < self.critic_only_steps {
+            return 0.0;
+        }
+        if self.ramp_steps == 0 {
+            return 1.0;
+        }
+        let into = (global_step - self.critic_only_steps + 1) as f64;
+        (into / self.ramp_steps as f64).min(1.0)
+    }
+}
+
+/// Whether a `VarStore` variable belongs to the critic head.
+pub(super) fn is_critic(name: &str) -> bool {
+    name.starts_with("critic.")
+}
+
+/// The goal-perception loss: mean binary cross-entropy of the aux logits to the env's labels
+/// over the steps that have labels (`None` without heads or labels).
+pub(super) fn aux_loss(out: &PolicyOutput, labels: &Tensor, mask: &Tensor) -> Option<Tensor> {
+    let logits = out.aux.as_ref()?;
+    let n = f64::from(mask.sum(Kind::Float));
+    if n == 0.0 {
+        return None;
+    }
+    let per =
+        logits.binary_cross_entropy_with_logits::<Tensor>(labels, None, None, tch::Reduction::None);
+    let per_step = per.mean_dim(&[-1i64][..], false, Kind::Float);
+    Some((per_step * mask).sum(Kind::Float) / n)
+}
+
+/// Average precision of `scores` (higher = more likely positive) for `labels`: the mean, over
+/// the positives, of the precision at their rank (ties broken by order). `NaN` without a
+/// positive.
+pub fn average_precision(scored: &[(f32, bool)]) -> f64 {
+    let mut order: Vec<&(f32, bool)> = scored.iter().collect();
+    order.sort_by(|a, b| b.0.total_cmp(&a.0));
+    let (mut hits, mut sum) = (0usize, 0.0);
+    for (rank, (_, positive)) in order.iter().enumerate() {
+        if *positive {
+            hits += 1;
+            sum += hits as f64 / (rank + 1) as f64;
+        }
+    }
+    if hits == 0 {
+        f64::NAN
+    } else {
+        sum / hits as f64
+    }
+}
+
+/// What one imitation update measured (last minibatch).
+#[derive(Debug, Default, Clone, Copy)]
+pub(super) struct ImitationLosses {
+    pub(super) imitation: f64,
+    pub(super) value: f64,
+    pub(super) aux: Option<f64>,
+    pub(super) grad_norm: f64,
+}
+
+/// The imitation epochs over one rollout: cross-entropy to the expert's labels, the critic
+/// on `returns`, and the goal-perception heads; minibatches split the envs as PPO's do.
+#[allow(clippy::too_many_arguments)]
+pub(super) fn imitation_update(
+    il: &ImitationConfig,
+    aux_coef: f64,
+    max_grad_norm: f64,
+    minibatch_envs: usize,
+    net: &ActorCritic,
+    opt: &mut Adam,
+    storage: &Storage,
+    returns: &Tensor,
+) -> ImitationLosses {
+    let n = storage.actions.size()[1];
+    let mut last = ImitationLosses::default();
+    let order: Vec<i64> = (0..n).collect();
+    for _ in 0..il.epochs {
+        for envs in order.chunks(minibatch_envs) {
+            let pick = storage.picker(envs);
+            let input = storage.input(&pick);
+            let out = net.forward(&input.as_input(), &pick(&storage.hidden0, 0));
+            let logp = out.logits.log_softmax(-1, Kind::Float);
+            let expert = pick(&storage.expert, 1);
+            let labelled = expert.ge(0).to_kind(Kind::Float);
+            let count = f64::from(labelled.sum(Kind::Float)).max(1.0);
+            let target = expert.clamp_min(0).unsqueeze(-1);
+            let nll = -logp.gather(2, &target, false).squeeze_dim(-1);
+            let imitation = (nll * &labelled).sum(Kind::Float) / count;
+            let value: Tensor = 0.5 * (&out.values - pick(returns, 1)).square().mean(Kind::Float);
+            let mut loss: Tensor = &imitation + &value * il.value_coef;
+            let aux = aux_loss(&out, &pick(&storage.aux, 1), &pick(&storage.aux_mask, 1));
+            if let Some(a) = &aux {
+                loss += a * aux_coef;
+            }
+            opt.zero_grad();
+            loss.backward();
+            last.grad_norm = opt.clip_grad_norm(max_grad_norm);
+            opt.step();
+            last.imitation = imitation.double_value(&[]);
+            last.value = value.double_value(&[]);
+            last.aux = aux.map(|a| a.double_value(&[]));
+        }
+    }
+    last
+}
+
+/// `[T, B]` expert labels in the policy's frame (−1 where there is none), checked in range.
+pub(super) fn label_index(a: Option<crate::env::Action>, mirror: bool) -> i64 {
+    a.map_or(-1, |a| {
+        let p = if mirror { a.mirrored() } else { a };
+        debug_assert!((p.index() as i64) < NUM_ACTIONS);
+        p.index() as i64
+    })
+}
+
+/// The goal-perception labels of one state in [`AUX_LABELS`] order, `None` where the env
+/// reports no goal sight (FleeNav, synthetic envs).
+pub(super) fn aux_labels(info: &crate::env::Info) -> Option<[f32; AUX_LABELS.len()]> {
+    info.goal.map(|g| {
+        [
+            f32::from(u8::from(g.in_view())),
+            f32::from(u8::from(g.end_succeeds)),
+        ]
+    })
+}
+
+/// Runs `input` through `net` without gradients (rollout steps).
+pub(super) fn act(net: &ActorCritic, input: &PolicyInput, hidden: &Tensor) -> PolicyOutput {
+    tch::no_grad(|| net.forward(input, hidden))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn teacher_forcing_holds_then_anneals_to_zero() {
+        let il = ImitationConfig {
+            teacher_forcing_steps: 100,
+            anneal_steps: 200,
+            ..ImitationConfig::default()
+        };
+        assert_eq!(il.teacher_forcing(0), 1.0);
+        assert_eq!(il.teacher_forcing(99), 1.0);
+        assert_eq!(il.teacher_forcing(100), 1.0);
+        assert!((il.teacher_forcing(200) - 0.5).abs() < 1e-12);
+        assert_eq!(il.teacher_forcing(300), 0.0);
+        assert_eq!(il.teacher_forcing(10_000), 0.0);
+        let abrupt = ImitationConfig {
+            anneal_steps: 0,
+            ..il
+        };
+        assert_eq!(abrupt.teacher_forcing(100), 0.0);
+    }
+
+    #[test]
+    fn the_critic_warms_up_alone_then_hands_over_linearly() {
+        let w = CriticWarmup {
+            critic_only_steps: 50,
+            ramp_steps: 100,
+        };
+        assert_eq!(w.actor_scale(0), 0.0);
+        assert_eq!(w.actor_scale(49), 0.0);
+        assert!((w.actor_scale(50) - 0.01).abs() < 1e-12);
+        assert!((w.actor_scale(99) - 0.5).abs() < 1e-12);
+        assert_eq!(w.actor_scale(149), 1.0);
+        assert_eq!(w.actor_scale(5000), 1.0);
+        assert!(is_critic("critic.weight") && !is_critic("actor.weight"));
+    }
+
+    #[test]
+    fn average_precision_by_hand() {
+        // ranks: 0.9 (+), 0.8 (−), 0.7 (+), 0.1 (−): AP = (1/1 + 2/3) / 2
+        let s = [(0.1, false), (0.7, true), (0.9, true), (0.8, false)];
+        assert!((average_precision(&s) - (1.0 + 2.0 / 3.0) / 2.0).abs() < 1e-12);
+        assert_eq!(average_precision(&[(0.5, true), (0.2, true)]), 1.0);
+        assert!(average_precision(&[(0.5, false)]).is_nan());
+    }
+
+    #[test]
+    fn labels_follow_the_mirror_and_the_goal_sight() {
+        use crate::env::{Action, GoalSight, Info};
+        assert_eq!(label_index(Some(Action::RotateLeft), true), 2);
+        assert_eq!(label_index(Some(Action::RotateLeft), false), 1);
+        assert_eq!(label_index(Some(Action::End), true), 3);
+        assert_eq!(label_index(None, false), -1);
+        let mut info = Info::default();
+        assert_eq!(aux_labels(&info), None);
+        info.goal = Some(GoalSight {
+            pixels: 7,
+            end_succeeds: false,
+        });
+        assert_eq!(aux_labels(&info), Some([1.0, 0.0]));
+    }
+}
