@@ -13,6 +13,7 @@ use std::path::{Path, PathBuf};
 
 use serde::{Deserialize, Serialize};
 
+use crate::task::nav::{FailureMode, Outcome};
 use crate::task::{Action, TaskKind, Weights};
 
 /// Current version of the record format (the `schema_version` field).
@@ -27,6 +28,12 @@ pub type RecordKey = (String, String, String);
 /// `distance_to_goal`; FleeNav records carry `plopl` and `distance_to_furthest`; the other
 /// task's fields are `None` (absent or `null` in JSON). [`EpisodeRecord::validate`] enforces
 /// this and the rest of the contract.
+///
+/// The ObjectNav failure flags (`goal_seen`, `goal_reached`, `stopped_wrong`, `timed_out`, the
+/// env's [`Outcome`]) come all four or not at all: records written before the flags existed
+/// lack them and still read, they simply have no failure breakdown ([`EpisodeRecord::outcome`]
+/// is `None`; the tables show `–` in the oracle-stop and breakdown cells of a row with such a
+/// record). FleeNav records never have them.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct EpisodeRecord {
     /// Format version, [`RECORD_SCHEMA_VERSION`].
@@ -62,6 +69,20 @@ pub struct EpisodeRecord {
     /// FleeNav: distance from the final position to the furthest point, metres.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub distance_to_furthest: Option<f64>,
+    /// ObjectNav: a goal instance had at least one segmentation pixel in some state (any
+    /// distance, the start included). Absent on records written before the flag existed.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub goal_seen: Option<bool>,
+    /// ObjectNav: in some state the success condition held, so End there would have
+    /// succeeded (the "oracle-stop" success).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub goal_reached: Option<bool>,
+    /// ObjectNav: End was called where it did not succeed (End away from the goal).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub stopped_wrong: Option<bool>,
+    /// ObjectNav: the episode was cut without End (the step limit or a simulator warning).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub timed_out: Option<bool>,
     /// Steps taken, End included.
     pub episode_length: u32,
     /// Travelled x–y distance in metres, every move counted (R17).
@@ -113,6 +134,22 @@ fn finite(field: &str, v: f64) -> Result<(), InvalidRecord> {
     }
 }
 
+/// Checks that an optional field of `owner`'s records is absent on another task's record.
+fn only_for<T: std::fmt::Display>(
+    field: &str,
+    value: Option<T>,
+    owner: TaskKind,
+    task: TaskKind,
+) -> Result<(), InvalidRecord> {
+    match value {
+        Some(v) if owner != task => Err(invalid(
+            field,
+            format!("{v} given, but only {} records have it", owner.name()),
+        )),
+        _ => Ok(()),
+    }
+}
+
 /// Checks that an optional metric is present exactly for its own task.
 fn task_metric(
     field: &str,
@@ -120,17 +157,23 @@ fn task_metric(
     owner: TaskKind,
     task: TaskKind,
 ) -> Result<(), InvalidRecord> {
-    match (value, owner == task) {
-        (Some(v), true) => finite(field, v),
-        (None, true) => Err(invalid(
+    only_for(field, value, owner, task)?;
+    match value {
+        Some(v) => finite(field, v),
+        None if owner == task => Err(invalid(
             field,
             format!("missing (required for {})", task.name()),
         )),
-        (Some(v), false) => Err(invalid(
-            field,
-            format!("{v} given, but only {} records have it", owner.name()),
-        )),
-        (None, false) => Ok(()),
+        None => Ok(()),
+    }
+}
+
+/// The record fields of ObjectNav failure flags (`None`: no flags, as for FleeNav), in the
+/// order `[goal_seen, goal_reached, stopped_wrong, timed_out]`.
+pub fn outcome_fields(outcome: Option<Outcome>) -> [Option<bool>; 4] {
+    match outcome {
+        Some(o) => [o.goal_seen, o.goal_reached, o.stopped_wrong, o.timed_out].map(Some),
+        None => [None; 4],
     }
 }
 
@@ -144,6 +187,82 @@ impl EpisodeRecord {
         )
     }
 
+    /// The ObjectNav failure flags, if the record has all four (`None` for FleeNav and for
+    /// records written before the flags existed).
+    pub fn outcome(&self) -> Option<Outcome> {
+        Some(Outcome {
+            goal_seen: self.goal_seen?,
+            goal_reached: self.goal_reached?,
+            stopped_wrong: self.stopped_wrong?,
+            timed_out: self.timed_out?,
+        })
+    }
+
+    /// The episode's failure category ([`FailureMode::of`]), if the record has the flags.
+    pub fn failure_mode(&self) -> Option<FailureMode> {
+        self.outcome()
+            .map(|o| FailureMode::of(self.success == 1.0, &o))
+    }
+
+    /// The failure flags with their field names, in field order.
+    fn failure_flags(&self) -> [(&'static str, Option<bool>); 4] {
+        [
+            ("goal_seen", self.goal_seen),
+            ("goal_reached", self.goal_reached),
+            ("stopped_wrong", self.stopped_wrong),
+            ("timed_out", self.timed_out),
+        ]
+    }
+
+    /// The failure flags' part of the contract: only on ObjectNav records, all four or none,
+    /// and consistent with success and with each other.
+    fn validate_outcome(&self) -> Result<(), InvalidRecord> {
+        let flags = self.failure_flags();
+        for (field, v) in flags {
+            only_for(field, v, TaskKind::ObjectNav, self.task)?;
+        }
+        let Some(o) = self.outcome() else {
+            let given = flags.iter().find(|f| f.1.is_some());
+            let missing = flags.iter().find(|f| f.1.is_none());
+            if let (Some((given, _)), Some((missing, _))) = (given, missing) {
+                return Err(invalid(
+                    *missing,
+                    format!(
+                        "missing while `{given}` is given (the four failure flags come \
+                         together, or none on records written before them)"
+                    ),
+                ));
+            }
+            return Ok(());
+        };
+        if o.stopped_wrong && o.timed_out {
+            return Err(invalid(
+                "timed_out",
+                "true, but `stopped_wrong` is true too (an episode ends with End or is cut, \
+                 not both)",
+            ));
+        }
+        if self.success == 1.0 {
+            let want = [true, true, false, false];
+            if let Some(((field, _), want)) = flags
+                .iter()
+                .zip(want)
+                .find(|((_, v), want)| *v != Some(*want))
+            {
+                return Err(invalid(
+                    *field,
+                    format!("{} on a successful episode (success 1 needs {want})", !want),
+                ));
+            }
+        } else if !o.stopped_wrong && !o.timed_out {
+            return Err(invalid(
+                "stopped_wrong",
+                "false on a failed episode that did not time out (a failed End stops wrong)",
+            ));
+        }
+        Ok(())
+    }
+
     /// The weights as a validated [`Weights`].
     ///
     /// # Errors
@@ -155,6 +274,10 @@ impl EpisodeRecord {
     /// Checks the record contract: schema version, non-empty names, weights on the task's
     /// simplex, exactly the task's sub-rewards, the task's metrics present (and only those),
     /// finite numbers, ObjectNav success 0 or 1, valid action indices and consistent lengths.
+    /// The ObjectNav failure flags may be absent (older records), but come all four or none,
+    /// never on FleeNav records, `stopped_wrong` and `timed_out` not both; success means a goal
+    /// seen and reached, neither stopped wrong nor timed out; a failure either stopped wrong
+    /// or timed out.
     ///
     /// # Errors
     /// The first violation found, naming the field and the value.
@@ -218,6 +341,7 @@ impl EpisodeRecord {
             flee,
             self.task,
         )?;
+        self.validate_outcome()?;
         finite("path_length", self.path_length)?;
         finite("total_reward", self.total_reward)?;
         let steps = self.episode_length as usize;
@@ -461,8 +585,20 @@ pub(crate) mod fixtures {
     use super::*;
     use crate::task::Objective;
 
+    /// The failure flags of a success (`success` 1) or of a timeout that never saw a goal.
+    pub fn outcome_of(success: f64) -> Outcome {
+        let won = success == 1.0;
+        Outcome {
+            goal_seen: won,
+            goal_reached: won,
+            stopped_wrong: false,
+            timed_out: !won,
+        }
+    }
+
     /// A valid ObjectNav record with the given identity, success and sub-rewards in weight
-    /// order `[TE, PE, HE, S, OE]`; SPL is `0.5 · success`, distance to goal `1.0`.
+    /// order `[TE, PE, HE, S, OE]`; SPL is `0.5 · success`, distance to goal `1.0`; failure
+    /// flags [`outcome_of`] the success.
     pub fn objectnav(
         policy: &str,
         config: &str,
@@ -471,6 +607,8 @@ pub(crate) mod fixtures {
         sub: [f64; 5],
     ) -> EpisodeRecord {
         let task = TaskKind::ObjectNav;
+        let [goal_seen, goal_reached, stopped_wrong, timed_out] =
+            outcome_fields(Some(outcome_of(success)));
         EpisodeRecord {
             schema_version: RECORD_SCHEMA_VERSION,
             policy: policy.into(),
@@ -486,6 +624,10 @@ pub(crate) mod fixtures {
             distance_to_goal: Some(1.0),
             plopl: None,
             distance_to_furthest: None,
+            goal_seen,
+            goal_reached,
+            stopped_wrong,
+            timed_out,
             episode_length: 2,
             path_length: 0.25,
             collisions: 0,
@@ -532,6 +674,7 @@ pub(crate) mod fixtures {
                 .collect(),
             ..objectnav(policy, config, episode, success, [0.0; 5])
         }
+        .with_outcome(None)
     }
 
     impl EpisodeRecord {
@@ -540,6 +683,17 @@ pub(crate) mod fixtures {
             self.weights = Weights::prioritized(self.task, o, factor)
                 .as_slice()
                 .to_vec();
+            self
+        }
+
+        /// The same record with these failure flags (`None`: a record from before them).
+        pub fn with_outcome(mut self, o: Option<Outcome>) -> Self {
+            [
+                self.goal_seen,
+                self.goal_reached,
+                self.stopped_wrong,
+                self.timed_out,
+            ] = outcome_fields(o);
             self
         }
     }
@@ -690,6 +844,24 @@ mod tests {
             (|r| r.actions = vec![0], "actions"),
             (|r| r.trajectory.truncate(1), "trajectory"),
             (|r| r.episode_id.clear(), "episode_id"),
+            // the failure flags come all four or none
+            (|r| r.goal_seen = None, "goal_seen"),
+            (|r| r.timed_out = None, "timed_out"),
+            // a success saw and reached a goal, and ended with End
+            (|r| r.goal_seen = Some(false), "goal_seen"),
+            (|r| r.goal_reached = Some(false), "goal_reached"),
+            (|r| r.stopped_wrong = Some(true), "stopped_wrong"),
+            (|r| r.timed_out = Some(true), "timed_out"),
+            // a failure stopped wrong or timed out, not both and not neither
+            (
+                |r| {
+                    r.success = 0.0;
+                    r.stopped_wrong = Some(true);
+                    r.timed_out = Some(true);
+                },
+                "timed_out",
+            ),
+            (|r| r.success = 0.0, "stopped_wrong"),
         ];
         let dir = tempfile::tempdir().unwrap();
         let (mut w, _) = RecordWriter::open(&dir.path().join("r.jsonl")).unwrap();
@@ -707,5 +879,69 @@ mod tests {
             .unwrap()
             .records
             .is_empty());
+    }
+
+    #[test]
+    fn failure_flags_are_objectnav_only_and_follow_how_the_episode_ended() {
+        let o = |goal_seen, goal_reached, stopped_wrong, timed_out| Outcome {
+            goal_seen,
+            goal_reached,
+            stopped_wrong,
+            timed_out,
+        };
+        // every consistent failure is valid, and falls in its category
+        for (outcome, mode) in [
+            (o(false, false, false, true), FailureMode::NeverSaw),
+            (o(true, false, false, true), FailureMode::SawNotReached),
+            (o(true, true, false, true), FailureMode::ReachedNotStopped),
+            (o(false, false, true, false), FailureMode::StoppedWrong),
+            (o(true, true, true, false), FailureMode::StoppedWrong),
+        ] {
+            let r = objectnav("pb", "uniform", "e", 0.0, [0.0; 5]).with_outcome(Some(outcome));
+            assert_eq!(r.validate(), Ok(()), "{outcome:?}");
+            assert_eq!(r.outcome(), Some(outcome));
+            assert_eq!(r.failure_mode(), Some(mode));
+        }
+        assert_eq!(rec("e").failure_mode(), Some(FailureMode::Success));
+        // FleeNav records have no flags
+        let mut f = super::fixtures::fleenav("pb", "uniform", "e", 0.5, [0.0; 4]);
+        assert_eq!((f.validate(), f.outcome()), (Ok(()), None));
+        f.stopped_wrong = Some(false);
+        let e = f.validate().unwrap_err();
+        assert_eq!(e.field, "stopped_wrong", "{e}");
+        assert!(e.reason.contains("only objectnav records"), "{e}");
+        // a half-given set names the first missing flag and the given one
+        let mut r = rec("e");
+        (r.goal_reached, r.stopped_wrong) = (None, None);
+        let e = r.validate().unwrap_err();
+        assert_eq!(e.field, "goal_reached", "{e}");
+        assert!(e.reason.contains("`goal_seen` is given"), "{e}");
+    }
+
+    #[test]
+    fn records_from_before_the_failure_flags_still_read() {
+        let dir = tempfile::tempdir().unwrap();
+        let p = dir.path().join("r.jsonl");
+        let new = serde_json::to_string(&rec("e0")).unwrap();
+        for key in ["goal_seen", "goal_reached", "stopped_wrong", "timed_out"] {
+            assert!(new.contains(&format!("\"{key}\":")), "{new}");
+        }
+        let mut old: serde_json::Value = serde_json::from_str(&new).unwrap();
+        for key in ["goal_seen", "goal_reached", "stopped_wrong", "timed_out"] {
+            old.as_object_mut().unwrap().remove(key);
+        }
+        old["episode_id"] = "e1".into();
+        std::fs::write(&p, format!("{new}\n{old}\n")).unwrap();
+        let file = read_records(&p).unwrap();
+        assert_eq!(file.records.len(), 2);
+        assert_eq!(file.records[1], rec("e1").with_outcome(None));
+        assert_eq!(file.records[1].outcome(), None);
+        assert_eq!(file.records[1].failure_mode(), None);
+        // and are written back without the flags
+        let back = serde_json::to_string(&file.records[1]).unwrap();
+        assert!(
+            !back.contains("goal_seen") && !back.contains("timed_out"),
+            "{back}"
+        );
     }
 }

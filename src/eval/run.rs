@@ -8,7 +8,9 @@
 //! configuration meets the same randomness on the same episode (common random numbers).
 
 use super::configs::WeightConfig;
-use super::record::{EpisodeRecord, RecordError, RecordKey, RecordWriter, RECORD_SCHEMA_VERSION};
+use super::record::{
+    outcome_fields, EpisodeRecord, RecordError, RecordKey, RecordWriter, RECORD_SCHEMA_VERSION,
+};
 use crate::agents::Agent;
 use crate::env::bank::HouseBank;
 use crate::env::nav::{EnvConfig, NavEnv};
@@ -118,6 +120,7 @@ pub fn rollout(
         })
         .collect();
     let objectnav = task == TaskKind::ObjectNav;
+    let [goal_seen, goal_reached, stopped_wrong, timed_out] = outcome_fields(m.outcome);
     Ok(EpisodeRecord {
         schema_version: RECORD_SCHEMA_VERSION,
         policy: policy.to_string(),
@@ -133,6 +136,10 @@ pub fn rollout(
         distance_to_goal: objectnav.then_some(m.distance_to_goal),
         plopl: (!objectnav).then_some(m.spl),
         distance_to_furthest: (!objectnav).then_some(m.distance_to_goal),
+        goal_seen,
+        goal_reached,
+        stopped_wrong,
+        timed_out,
         episode_length: m.episode_length,
         path_length: m.path_length,
         collisions: m.collisions,

@@ -869,7 +869,7 @@ impl Summary {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::eval::record::fixtures::{fleenav, objectnav};
+    use crate::eval::record::fixtures::{fleenav, objectnav, outcome_of};
     use Objective::*;
 
     /// Success values 1, 0, 1, 1 (mean 0.75); TE −0.1, −0.2, −0.3, −0.4 (mean −0.25); PE 1.0
@@ -1151,6 +1151,7 @@ mod tests {
                 ..r
             }
             .prioritized(HouseExploration, 10.0)
+            .with_outcome(Some(outcome_of(s)))
         }));
         let s = aggregate(&recs, &MethodMap::new(), &TableOptions::default())
             .unwrap()
