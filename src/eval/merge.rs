@@ -334,8 +334,9 @@ pub fn merge_shards(dirs: &[PathBuf]) -> Result<Merged, MergeError> {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::eval::record::fixtures::objectnav;
+    use crate::eval::record::fixtures::{self, objectnav};
     use crate::eval::record::RecordWriter;
+    use crate::task::nav::{FailureMode, Outcome};
     use crate::task::Objective;
 
     #[test]
@@ -367,7 +368,9 @@ mod tests {
         ));
     }
 
-    /// A run: two policies × two configurations × five episodes.
+    /// A run: two policies × two configurations × five episodes; the failures (odd
+    /// episodes) time out after reaching the goal (episode 1) or stop wrong without reaching
+    /// it (episode 3).
     fn run() -> (ShardMeta, Vec<EpisodeRecord>) {
         let episodes: Vec<String> = (0..5).map(|i| format!("ep{i}")).collect();
         let mut recs = Vec::new();
@@ -375,13 +378,19 @@ mod tests {
             for (config, factor) in [("uniform", None), ("S x10", Some(10.0))] {
                 for (i, ep) in episodes.iter().enumerate() {
                     let x = i as f64;
-                    let r = objectnav(
-                        policy,
-                        config,
-                        ep,
-                        (i % 2) as f64,
-                        [-0.1 * x, 1.0, x, -x * x, 0.5],
-                    );
+                    let success = ((i + 1) % 2) as f64;
+                    let outcome = Outcome {
+                        goal_reached: i != 3,
+                        stopped_wrong: i == 3,
+                        timed_out: i == 1,
+                        ..fixtures::outcome_of(1.0)
+                    };
+                    let r = objectnav(policy, config, ep, success, [-0.1 * x, 1.0, x, -x * x, 0.5])
+                        .with_outcome(Some(if success == 1.0 {
+                            fixtures::outcome_of(1.0)
+                        } else {
+                            outcome
+                        }));
                     recs.push(match factor {
                         Some(f) => r.prioritized(Objective::Safety, f),
                         None => r,
@@ -435,6 +444,16 @@ mod tests {
         let opts = TableOptions::default();
         let whole = aggregate(&recs, &methods, &opts).unwrap();
         let parts = merged.table(&methods, &opts).unwrap();
+        // the failure breakdown is part of what must agree: every row has one, not trivial
+        for row in &parts.rows {
+            let f = row.failures.as_ref().expect("a failure breakdown");
+            assert_eq!(
+                f.share(FailureMode::StoppedWrong).map(|e| e.mean),
+                Some(0.2)
+            );
+            assert_eq!(f.oracle_stop_success.mean, 0.8);
+        }
+        assert_eq!(whole, parts);
         assert_eq!(whole.to_json(), parts.to_json());
         assert_eq!(whole.to_markdown(), parts.to_markdown());
         assert_eq!(whole.to_csv(), parts.to_csv());

@@ -16,6 +16,15 @@
 //! one mean maps to 1), with the min and max stated under the table; the best (highest)
 //! mean of every sub-reward column is marked, all of them on ties.
 //!
+//! ObjectNav tables also break every row down by how its episodes ended ([`Failures`]): the
+//! oracle-stop success (the share of episodes in which the success condition held at some
+//! state, so End there would have succeeded; a column of the main table) and the share of
+//! episodes in each [`FailureMode`] (a section of its own; the shares sum to 1, and the
+//! stopped-wrong share is the share that called End away from the goal), with intervals from
+//! the same resamples as the row's other columns. Rows with a record written before the
+//! failure flags existed have no breakdown: their cells show `–` in Markdown, stay empty in
+//! CSV and are `null` in JSON.
+//!
 //! Output is Markdown, CSV and JSON, byte-identical for the same records and options.
 
 use std::collections::BTreeMap;
@@ -27,6 +36,7 @@ use serde::{Serialize, Serializer};
 use super::configs::{priority_of, table_objectives};
 use super::record::{first_duplicate, EpisodeRecord, InvalidRecord, RecordKey};
 use super::text::{csv_line, fixed, json_text, markdown_table, write_files};
+use crate::task::nav::FailureMode;
 use crate::task::{Objective, TaskKind};
 
 /// Maps policy names to method names. Unmapped policies are methods of their own name.
@@ -245,6 +255,119 @@ pub struct Row {
     pub episodes: usize,
     /// One cell per table column.
     pub cells: Vec<Cell>,
+    /// ObjectNav: the failure breakdown, when every record of the row has the failure flags
+    /// (`None` for FleeNav and for rows with records written before the flags existed).
+    pub failures: Option<Failures>,
+}
+
+/// One failure category's share of a row's episodes.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct Share {
+    /// The category.
+    pub mode: FailureMode,
+    /// Share of the row's episodes in it, with its interval.
+    #[serde(flatten)]
+    pub share: Estimate,
+}
+
+/// How an ObjectNav row's episodes ended, beyond success.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct Failures {
+    /// Share of episodes in which the success condition held at some state (`goal_reached`):
+    /// the success of the same paths with a perfect stop decision.
+    pub oracle_stop_success: Estimate,
+    /// Share of episodes in each category of [`FailureMode::ALL`], in that order; the means
+    /// sum to 1.
+    pub shares: Vec<Share>,
+}
+
+impl Failures {
+    /// The per-episode values behind the breakdown: `goal_reached`, then one indicator per
+    /// category of [`FailureMode::ALL`]; `None` if a record lacks the flags.
+    fn values(recs: &[&EpisodeRecord]) -> Option<Vec<Vec<f64>>> {
+        let flags: Vec<(bool, FailureMode)> = recs
+            .iter()
+            .map(|r| Some((r.outcome()?.goal_reached, r.failure_mode()?)))
+            .collect::<Option<_>>()?;
+        let mut values = vec![flags.iter().map(|&(g, _)| f64::from(g)).collect()];
+        values.extend(
+            FailureMode::ALL
+                .iter()
+                .map(|&m| flags.iter().map(|&(_, f)| f64::from(f == m)).collect()),
+        );
+        Some(values)
+    }
+
+    /// The breakdown from the estimates of [`Failures::values`], in that order.
+    fn from_estimates(estimates: &[Estimate]) -> Failures {
+        Failures {
+            oracle_stop_success: estimates[0],
+            shares: FailureMode::ALL
+                .iter()
+                .zip(&estimates[1..])
+                .map(|(&mode, &share)| Share { mode, share })
+                .collect(),
+        }
+    }
+
+    /// The share of `mode`.
+    pub fn share(&self, mode: FailureMode) -> Option<Estimate> {
+        self.shares.iter().find(|s| s.mode == mode).map(|s| s.share)
+    }
+}
+
+/// Machine name of a failure category in CSV (its JSON name).
+fn mode_key(mode: FailureMode) -> &'static str {
+    match mode {
+        FailureMode::Success => "success",
+        FailureMode::NeverSaw => "never_saw",
+        FailureMode::SawNotReached => "saw_not_reached",
+        FailureMode::ReachedNotStopped => "reached_not_stopped",
+        FailureMode::StoppedWrong => "stopped_wrong",
+    }
+}
+
+/// Header of a failure category in Markdown: its label, capitalised.
+fn mode_header(mode: FailureMode) -> String {
+    let mut chars = mode.label().chars();
+    chars
+        .next()
+        .map(|c| c.to_uppercase().chain(chars).collect())
+        .unwrap_or_default()
+}
+
+/// Whether the task's tables have the failure breakdown (ObjectNav).
+fn has_failures(task: TaskKind) -> bool {
+    task == TaskKind::ObjectNav
+}
+
+/// Markdown header of the oracle-stop success.
+const ORACLE_HEADER: &str = "Oracle-stop Success";
+/// Machine name (CSV, JSON) of the oracle-stop success.
+const ORACLE_KEY: &str = "oracle_stop_success";
+
+/// `mean [low, high]` with `d` decimals, `–` for none.
+fn interval_text(e: Option<Estimate>, d: usize) -> String {
+    e.map_or("–".into(), |e| {
+        format!(
+            "{} [{}, {}]",
+            fixed(e.mean, d),
+            fixed(e.ci_low, d),
+            fixed(e.ci_high, d)
+        )
+    })
+}
+
+/// CSV header fields `<key>_mean`, `<key>_ci_low`, `<key>_ci_high`.
+fn estimate_header(key: &str) -> [String; 3] {
+    ["mean", "ci_low", "ci_high"].map(|s| format!("{key}_{s}"))
+}
+
+/// CSV fields of an estimate (shortest round-trip numbers), empty for none.
+fn estimate_fields(e: Option<Estimate>) -> [String; 3] {
+    e.map_or([(); 3].map(|_| String::new()), |e| {
+        [e.mean, e.ci_low, e.ci_high].map(|v| v.to_string())
+    })
 }
 
 impl Row {
@@ -469,13 +592,20 @@ pub fn aggregate(
         if !recs.iter().all(same_weights) {
             return Err(TableError::MixedWeights { method, config });
         }
-        let values: Vec<Vec<f64>> = columns
+        let mut values: Vec<Vec<f64>> = columns
             .iter()
             .map(|&c| recs.iter().filter_map(|r| c.value(r)).collect())
             .collect();
+        // the breakdown's values ride on the same resamples (the resampled episodes do not
+        // depend on the number of columns, so the other cells are unchanged by them)
+        let failure_values = Failures::values(&recs);
+        let with_failures = failure_values.is_some();
+        values.extend(failure_values.into_iter().flatten());
         let mut rng =
             crate::seeding::rng(opts.seed, &format!("eval/bootstrap/{method}/{config}"), 0);
-        let estimates = bootstrap(&values, opts, &mut rng);
+        let mut estimates = bootstrap(&values, opts, &mut rng);
+        let failures =
+            with_failures.then(|| Failures::from_estimates(&estimates.split_off(columns.len())));
         let priority = first
             .weights()
             .map_err(|error| TableError::Invalid {
@@ -499,6 +629,7 @@ pub fn aggregate(
                     best: None,
                 })
                 .collect(),
+            failures,
             method,
             config,
         });
@@ -562,18 +693,35 @@ fn prioritized_label(row: &Row) -> String {
     }
 }
 
+/// The Markdown headers of a row's identity.
+const LEAD: [&str; 4] = ["Method", "Configuration", "Prioritized", "Episodes"];
+
+/// A row's identity cells, under [`LEAD`].
+fn lead_cells(row: &Row) -> Vec<String> {
+    vec![
+        row.method.clone(),
+        row.config.clone(),
+        prioritized_label(row),
+        row.episodes.to_string(),
+    ]
+}
+
 impl Table {
     /// The Markdown report: the raw table (mean and interval per cell), then the paper's view
     /// (metric means raw, sub-reward means normalised), each with best sub-rewards in bold, and
-    /// the normalisation ranges under it.
+    /// the normalisation ranges under it; ObjectNav tables have the oracle-stop success after
+    /// Success and end with the failure breakdown.
     pub fn to_markdown(&self) -> String {
         let pct = fixed(self.bootstrap.confidence * 100.0, 0);
-        let mut header: Vec<String> = ["Method", "Configuration", "Prioritized", "Episodes"]
-            .map(String::from)
-            .to_vec();
+        let failures = has_failures(self.task);
+        let mut header: Vec<String> = LEAD.map(String::from).to_vec();
         header.extend(self.columns.iter().map(|c| c.header().to_string()));
-        let mut right = vec![false, false, false, true];
-        right.extend(self.columns.iter().map(|_| true));
+        // the oracle-stop success goes right after Success (the first column)
+        let oracle_at = LEAD.len() + 1;
+        if failures {
+            header.insert(oracle_at, ORACLE_HEADER.into());
+        }
+        let right: Vec<bool> = (0..header.len()).map(|i| i >= 3).collect();
         let bold = |cell: &Cell, text: String| {
             if cell.best == Some(true) {
                 format!("**{text}**")
@@ -581,49 +729,45 @@ impl Table {
                 text
             }
         };
-        let lead = |r: &Row| {
-            vec![
-                r.method.clone(),
-                r.config.clone(),
-                prioritized_label(r),
-                r.episodes.to_string(),
-            ]
+        let oracle = |r: &Row| r.failures.as_ref().map(|f| f.oracle_stop_success);
+        let view = |cell: &dyn Fn(&Cell) -> String, oracle_text: &dyn Fn(&Row) -> String| {
+            self.rows
+                .iter()
+                .map(|r| {
+                    let mut cells = lead_cells(r);
+                    cells.extend(r.cells.iter().map(|c| bold(c, cell(c))));
+                    if failures {
+                        cells.insert(oracle_at, oracle_text(r));
+                    }
+                    cells
+                })
+                .collect::<Vec<_>>()
         };
-        let raw_rows: Vec<Vec<String>> = self
-            .rows
-            .iter()
-            .map(|r| {
-                let mut cells = lead(r);
-                cells.extend(r.cells.iter().map(|c| {
-                    let d = c.column.decimals();
-                    let e = c.raw;
-                    let text = format!(
-                        "{} [{}, {}]",
-                        fixed(e.mean, d),
-                        fixed(e.ci_low, d),
-                        fixed(e.ci_high, d)
-                    );
-                    bold(c, text)
-                }));
-                cells
-            })
-            .collect();
-        let norm_rows: Vec<Vec<String>> = self
-            .rows
-            .iter()
-            .map(|r| {
-                let mut cells = lead(r);
-                cells.extend(r.cells.iter().map(|c| {
-                    let v = c.normalised.map_or(c.raw.mean, |n| n.mean);
-                    bold(c, fixed(v, c.column.decimals()))
-                }));
-                cells
-            })
-            .collect();
+        let raw_rows = view(&|c| interval_text(Some(c.raw), c.column.decimals()), &|r| {
+            interval_text(oracle(r), 3)
+        });
+        let norm_rows = view(
+            &|c| {
+                fixed(
+                    c.normalised.map_or(c.raw.mean, |n| n.mean),
+                    c.column.decimals(),
+                )
+            },
+            &|r| oracle(r).map_or("–".into(), |e| fixed(e.mean, 3)),
+        );
+        let oracle_note = if failures {
+            format!(
+                " {ORACLE_HEADER}: the share of episodes in which the success condition held \
+                 at some state (End there would have succeeded; – where the records lack the \
+                 failure flags)."
+            )
+        } else {
+            String::new()
+        };
         let mut out = format!(
             "# {} evaluation\n\n## Raw values\n\nMean over episodes [{pct} % percentile-bootstrap \
              interval, B = {}, seed {}]. Sub-rewards ({}) are per-episode sums of the unweighted \
-             terms; the best mean of each is in bold.\n\n",
+             terms; the best mean of each is in bold.{oracle_note}\n\n",
             task_title(self.task),
             self.bootstrap.resamples,
             self.bootstrap.seed,
@@ -643,7 +787,39 @@ impl Table {
                 fixed(r.max, 3)
             );
         }
+        if failures {
+            out += &self.failures_markdown(&pct);
+        }
         out
+    }
+
+    /// The failure-breakdown section of the Markdown report.
+    fn failures_markdown(&self, pct: &str) -> String {
+        let mut header: Vec<String> = LEAD.map(String::from).to_vec();
+        header.extend(FailureMode::ALL.iter().map(|&m| mode_header(m)));
+        let right: Vec<bool> = (0..header.len()).map(|i| i >= 3).collect();
+        let rows: Vec<Vec<String>> = self
+            .rows
+            .iter()
+            .map(|r| {
+                let mut cells = lead_cells(r);
+                cells.extend(
+                    FailureMode::ALL
+                        .iter()
+                        .map(|&m| interval_text(r.failures.as_ref().and_then(|f| f.share(m)), 3)),
+                );
+                cells
+            })
+            .collect();
+        format!(
+            "\n## Failure breakdown\n\nShare of each row's episodes in each category [{pct} % \
+             interval, from the resamples above]; the five shares sum to 1. Success: End with \
+             the success condition holding. Never saw a goal / Saw, never reached / Reached, \
+             did not stop: cut without End (step limit or simulator warning) with no goal pixel \
+             ever in view / a goal seen but the success condition never holding / the success \
+             condition holding at some state. Stopped wrong: End away from the goal. Rows \
+             whose records predate the failure flags show –.\n\n"
+        ) + &markdown_table(&header, &right, &rows)
     }
 
     fn sub_reward_headers(&self) -> Vec<&'static str> {
@@ -656,9 +832,13 @@ impl Table {
 
     /// The CSV: one line per row; for each column `<key>_mean`, `<key>_ci_low`,
     /// `<key>_ci_high`, and for sub-rewards also `<key>_norm`, `<key>_norm_ci_low`,
-    /// `<key>_norm_ci_high` and `<key>_best` (`true`/`false`). Numbers in shortest round-trip
-    /// form.
+    /// `<key>_norm_ci_high` and `<key>_best` (`true`/`false`). ObjectNav tables then have
+    /// the same three fields for `oracle_stop_success` and for each category's share
+    /// `share_<category>` (`share_success`, `share_never_saw`, `share_saw_not_reached`,
+    /// `share_reached_not_stopped`, `share_stopped_wrong`), empty where the records lack the
+    /// failure flags. Numbers in shortest round-trip form.
     pub fn to_csv(&self) -> String {
+        let failures = has_failures(self.task);
         let mut header: Vec<String> = [
             "method",
             "policy",
@@ -671,11 +851,17 @@ impl Table {
         .to_vec();
         for c in &self.columns {
             let k = c.key();
-            header.extend(["mean", "ci_low", "ci_high"].map(|s| format!("{k}_{s}")));
+            header.extend(estimate_header(k));
             if c.is_sub_reward() {
                 header.extend(
                     ["norm", "norm_ci_low", "norm_ci_high", "best"].map(|s| format!("{k}_{s}")),
                 );
+            }
+        }
+        if failures {
+            header.extend(estimate_header(ORACLE_KEY));
+            for &m in &FailureMode::ALL {
+                header.extend(estimate_header(&format!("share_{}", mode_key(m))));
             }
         }
         let mut out = csv_line(&header);
@@ -690,11 +876,17 @@ impl Table {
                 r.episodes.to_string(),
             ];
             for c in &r.cells {
-                let e = c.raw;
-                f.extend([e.mean, e.ci_low, e.ci_high].map(|v| v.to_string()));
+                f.extend(estimate_fields(Some(c.raw)));
                 if let (Some(n), Some(best)) = (c.normalised, c.best) {
-                    f.extend([n.mean, n.ci_low, n.ci_high].map(|v| v.to_string()));
+                    f.extend(estimate_fields(Some(n)));
                     f.push(best.to_string());
+                }
+            }
+            if failures {
+                let fl = r.failures.as_ref();
+                f.extend(estimate_fields(fl.map(|x| x.oracle_stop_success)));
+                for &m in &FailureMode::ALL {
+                    f.extend(estimate_fields(fl.and_then(|x| x.share(m))));
                 }
             }
             out += &csv_line(&f);
@@ -738,12 +930,14 @@ impl Table {
                 .iter()
                 .filter_map(|r| r.cell(col).map(|c| c.raw.mean))
                 .collect();
-            let m = mean(v.iter().copied());
-            let var = mean(v.iter().map(|x| (x - m) * (x - m)));
-            MeanStd {
-                mean: m,
-                std: var.sqrt(),
-            }
+            MeanStd::of(&v)
+        };
+        // over the method's configurations, if every one has the breakdown
+        let failure_stat = |rows: &[&Row], pick: &dyn Fn(&Failures) -> Option<Estimate>| {
+            rows.iter()
+                .map(|r| r.failures.as_ref().and_then(pick).map(|e| e.mean))
+                .collect::<Option<Vec<f64>>>()
+                .map(|v| MeanStd::of(&v))
         };
         Summary {
             schema_version: 1,
@@ -756,6 +950,8 @@ impl Table {
                     configs: rows.len(),
                     success: stat(&rows, Column::Success),
                     second: stat(&rows, second),
+                    oracle_stop_success: failure_stat(&rows, &|f| Some(f.oracle_stop_success)),
+                    stopped_wrong: failure_stat(&rows, &|f| f.share(FailureMode::StoppedWrong)),
                 })
                 .collect(),
         }
@@ -771,6 +967,18 @@ pub struct MeanStd {
     pub std: f64,
 }
 
+impl MeanStd {
+    /// The mean and population standard deviation of `values`.
+    fn of(values: &[f64]) -> MeanStd {
+        let m = mean(values.iter().copied());
+        let var = mean(values.iter().map(|x| (x - m) * (x - m)));
+        MeanStd {
+            mean: m,
+            std: var.sqrt(),
+        }
+    }
+}
+
 /// One method of the summary.
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct SummaryRow {
@@ -782,10 +990,17 @@ pub struct SummaryRow {
     pub success: MeanStd,
     /// SPL (ObjectNav) or PLOPL (FleeNav) over configurations.
     pub second: MeanStd,
+    /// ObjectNav: the oracle-stop success over configurations (`None` for FleeNav, and when
+    /// a configuration's records lack the failure flags).
+    pub oracle_stop_success: Option<MeanStd>,
+    /// ObjectNav: the share of episodes that stopped wrong (End away from the goal) over
+    /// configurations (`None` as for `oracle_stop_success`).
+    pub stopped_wrong: Option<MeanStd>,
 }
 
 /// The Table-4-style summary (encoder ablation): per method, mean ± std over its
-/// configurations of the per-configuration mean Success and SPL (FleeNav: PLOPL).
+/// configurations of the per-configuration mean Success and SPL (FleeNav: PLOPL); ObjectNav
+/// also the oracle-stop success and the stopped-wrong share.
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct Summary {
     /// Version of the JSON layout.
@@ -799,52 +1014,81 @@ pub struct Summary {
 }
 
 impl Summary {
-    /// Markdown: `| Method | Configurations | Success | SPL |` with `mean ± std`.
+    /// Markdown: `| Method | Configurations | Success | SPL |` with `mean ± std`; ObjectNav
+    /// adds `| Oracle-stop Success | Stopped wrong |` (`–` where the records lack the failure
+    /// flags).
     pub fn to_markdown(&self) -> String {
-        let header = [
+        let failures = has_failures(self.task);
+        let mut header = vec![
             "Method".to_string(),
             "Configurations".to_string(),
             "Success".to_string(),
             self.second.header().to_string(),
         ];
-        let pm = |m: MeanStd| format!("{} ± {}", fixed(m.mean, 3), fixed(m.std, 3));
+        if failures {
+            header.extend([
+                ORACLE_HEADER.to_string(),
+                mode_header(FailureMode::StoppedWrong),
+            ]);
+        }
+        let pm = |m: Option<MeanStd>| {
+            m.map_or("–".into(), |m| {
+                format!("{} ± {}", fixed(m.mean, 3), fixed(m.std, 3))
+            })
+        };
         let rows: Vec<Vec<String>> = self
             .rows
             .iter()
             .map(|r| {
-                vec![
+                let mut cells = vec![
                     r.method.clone(),
                     r.configs.to_string(),
-                    pm(r.success),
-                    pm(r.second),
-                ]
+                    pm(Some(r.success)),
+                    pm(Some(r.second)),
+                ];
+                if failures {
+                    cells.extend([pm(r.oracle_stop_success), pm(r.stopped_wrong)]);
+                }
+                cells
             })
             .collect();
+        let right: Vec<bool> = (0..header.len()).map(|i| i >= 1).collect();
         format!(
             "# {} summary\n\nMean ± population std over configurations of the \
              per-configuration means.\n\n",
             task_title(self.task)
-        ) + &markdown_table(&header, &[false, true, true, true], &rows)
+        ) + &markdown_table(&header, &right, &rows)
     }
 
-    /// CSV: `method,configs,success_mean,success_std,<spl|plopl>_mean,<spl|plopl>_std`.
+    /// CSV: `method,configs,success_mean,success_std,<spl|plopl>_mean,<spl|plopl>_std`;
+    /// ObjectNav adds `oracle_stop_success_mean,oracle_stop_success_std,stopped_wrong_mean,
+    /// stopped_wrong_std` (empty where the records lack the failure flags).
     pub fn to_csv(&self) -> String {
-        let k = self.second.key();
-        let header = ["method", "configs", "success_mean", "success_std"]
-            .map(String::from)
-            .into_iter()
-            .chain([format!("{k}_mean"), format!("{k}_std")])
-            .collect::<Vec<_>>();
+        let failures = has_failures(self.task);
+        let mut keys = vec!["success", self.second.key()];
+        if failures {
+            keys.extend([ORACLE_KEY, mode_key(FailureMode::StoppedWrong)]);
+        }
+        let mut header = vec!["method".to_string(), "configs".to_string()];
+        header.extend(
+            keys.iter()
+                .flat_map(|k| [format!("{k}_mean"), format!("{k}_std")]),
+        );
         let mut out = csv_line(&header);
+        let fields = |m: Option<MeanStd>| {
+            m.map_or([String::new(), String::new()], |m| {
+                [m.mean.to_string(), m.std.to_string()]
+            })
+        };
         for r in &self.rows {
-            out += &csv_line(&[
-                r.method.clone(),
-                r.configs.to_string(),
-                r.success.mean.to_string(),
-                r.success.std.to_string(),
-                r.second.mean.to_string(),
-                r.second.std.to_string(),
-            ]);
+            let mut f = vec![r.method.clone(), r.configs.to_string()];
+            f.extend(fields(Some(r.success)));
+            f.extend(fields(Some(r.second)));
+            if failures {
+                f.extend(fields(r.oracle_stop_success));
+                f.extend(fields(r.stopped_wrong));
+            }
+            out += &csv_line(&f);
         }
         out
     }
@@ -870,6 +1114,7 @@ impl Summary {
 mod tests {
     use super::*;
     use crate::eval::record::fixtures::{fleenav, objectnav, outcome_of};
+    use crate::task::nav::Outcome;
     use Objective::*;
 
     /// Success values 1, 0, 1, 1 (mean 0.75); TE −0.1, −0.2, −0.3, −0.4 (mean −0.25); PE 1.0
@@ -1086,6 +1331,21 @@ mod tests {
         );
         assert!((cell(&t, 0, Column::Plopl).raw.mean - 0.9).abs() < 1e-12);
         assert_eq!(t.summary().second, Column::Plopl);
+        // no failure breakdown: FleeNav records have no flags
+        assert_eq!(t.rows[0].failures, None);
+        let md = t.to_markdown();
+        assert!(
+            !md.contains("Oracle") && !md.contains("Failure breakdown"),
+            "{md}"
+        );
+        assert!(!t.to_csv().contains("oracle") && !t.to_csv().contains("share_"));
+        let s = t.summary();
+        assert_eq!(s.rows[0].oracle_stop_success, None);
+        assert!(!s.to_markdown().contains("Oracle"));
+        assert_eq!(
+            s.to_csv().lines().next().unwrap(),
+            "method,configs,success_mean,success_std,plopl_mean,plopl_std"
+        );
     }
 
     #[test]
@@ -1139,10 +1399,18 @@ mod tests {
 
     #[test]
     fn summary_is_mean_and_population_std_over_configurations() {
-        // success means per configuration: 0.75 (uniform) and 0.25 (HE x10)
+        // success means per configuration: 0.75 (uniform) and 0.25 (HE x10); oracle-stop
+        // success the same (uniform's failures time out never seeing a goal, HE x10's stop
+        // wrong without reaching one), stopped wrong 0 and 0.75
         let mut recs = four("pb", "uniform");
         recs.extend(four("pb", "x").into_iter().map(|r| {
             let s = 1.0 - r.success;
+            let wrong = Outcome {
+                goal_seen: true,
+                goal_reached: false,
+                stopped_wrong: true,
+                timed_out: false,
+            };
             EpisodeRecord {
                 config: "HE x10".into(),
                 success: s,
@@ -1151,7 +1419,7 @@ mod tests {
                 ..r
             }
             .prioritized(HouseExploration, 10.0)
-            .with_outcome(Some(outcome_of(s)))
+            .with_outcome(Some(if s == 1.0 { outcome_of(s) } else { wrong }))
         }));
         let s = aggregate(&recs, &MethodMap::new(), &TableOptions::default())
             .unwrap()
@@ -1161,15 +1429,255 @@ mod tests {
         assert_eq!(r.configs, 2);
         assert!((r.success.mean - 0.5).abs() < 1e-12 && (r.success.std - 0.25).abs() < 1e-12);
         assert!((r.second.mean - 0.25).abs() < 1e-12 && (r.second.std - 0.125).abs() < 1e-12);
+        let (o, w) = (r.oracle_stop_success.unwrap(), r.stopped_wrong.unwrap());
+        assert!((o.mean - 0.5).abs() < 1e-12 && (o.std - 0.25).abs() < 1e-12);
+        assert!((w.mean - 0.375).abs() < 1e-12 && (w.std - 0.375).abs() < 1e-12);
+        let md = s.to_markdown();
+        assert!(
+            md.contains(
+                "| Method | Configurations | Success | SPL | Oracle-stop Success | Stopped wrong |"
+            ),
+            "{md}"
+        );
+        assert!(
+            md.contains(
+                "| pb | 2 | 0.500 ± 0.250 | 0.250 ± 0.125 | 0.500 ± 0.250 | 0.375 ± 0.375 |"
+            ),
+            "{md}"
+        );
+        let csv = s.to_csv();
+        assert_eq!(
+            csv.lines().next().unwrap(),
+            "method,configs,success_mean,success_std,spl_mean,spl_std,oracle_stop_success_mean,\
+             oracle_stop_success_std,stopped_wrong_mean,stopped_wrong_std"
+        );
+        assert_eq!(
+            csv.lines().nth(1).unwrap(),
+            "pb,2,0.5,0.25,0.25,0.125,0.5,0.25,0.375,0.375"
+        );
+        // a configuration of records from before the failure flags: no failure summary
+        let old: Vec<EpisodeRecord> = recs
+            .into_iter()
+            .map(|r| {
+                if r.config == "uniform" {
+                    r.with_outcome(None)
+                } else {
+                    r
+                }
+            })
+            .collect();
+        let s = aggregate(&old, &MethodMap::new(), &TableOptions::default())
+            .unwrap()
+            .summary();
+        assert_eq!(
+            (s.rows[0].oracle_stop_success, s.rows[0].stopped_wrong),
+            (None, None)
+        );
         assert!(
             s.to_markdown()
-                .contains("| pb | 2 | 0.500 ± 0.250 | 0.250 ± 0.125 |"),
+                .contains("| pb | 2 | 0.500 ± 0.250 | 0.250 ± 0.125 | – | – |"),
             "{}",
             s.to_markdown()
         );
         assert_eq!(
             s.to_csv().lines().nth(1).unwrap(),
-            "pb,2,0.5,0.25,0.25,0.125"
+            "pb,2,0.5,0.25,0.25,0.125,,,,"
+        );
+    }
+
+    /// Four episodes with known flags: a success; a timeout after reaching the goal; an End
+    /// away from the goal after reaching it; a timeout that never saw a goal.
+    fn four_outcomes() -> Vec<EpisodeRecord> {
+        let o = |goal_seen, goal_reached, stopped_wrong, timed_out| Outcome {
+            goal_seen,
+            goal_reached,
+            stopped_wrong,
+            timed_out,
+        };
+        let flags = [
+            (1.0, o(true, true, false, false)),
+            (0.0, o(true, true, false, true)),
+            (0.0, o(true, true, true, false)),
+            (0.0, o(false, false, false, true)),
+        ];
+        flags
+            .into_iter()
+            .enumerate()
+            .map(|(i, (s, f))| {
+                objectnav(
+                    "pb",
+                    "uniform",
+                    &format!("ep{i}"),
+                    s,
+                    [-0.1 * i as f64, 1.0, i as f64, -1.0, 0.0],
+                )
+                .with_outcome(Some(f))
+            })
+            .collect()
+    }
+
+    #[test]
+    fn failure_breakdown_and_oracle_stop_success_are_exact() {
+        let opts = TableOptions::default();
+        let t = aggregate(&four_outcomes(), &MethodMap::new(), &opts).unwrap();
+        let f = t.rows[0].failures.as_ref().unwrap();
+        // goal_reached in three episodes of four
+        assert_eq!(f.oracle_stop_success.mean, 0.75);
+        let shares: Vec<(FailureMode, f64)> =
+            f.shares.iter().map(|s| (s.mode, s.share.mean)).collect();
+        assert_eq!(
+            shares,
+            [
+                (FailureMode::Success, 0.25),
+                (FailureMode::NeverSaw, 0.25),
+                (FailureMode::SawNotReached, 0.0),
+                (FailureMode::ReachedNotStopped, 0.25),
+                (FailureMode::StoppedWrong, 0.25),
+            ]
+        );
+        assert_eq!(shares.iter().map(|s| s.1).sum::<f64>(), 1.0);
+        // the success share is the Success column, interval included (the same resamples)
+        assert_eq!(
+            f.share(FailureMode::Success),
+            Some(cell(&t, 0, Column::Success).raw)
+        );
+        // an empty category has a zero-width interval; the others lie in [0, 1] around the mean
+        assert_eq!(
+            f.share(FailureMode::SawNotReached)
+                .map(|e| (e.ci_low, e.ci_high)),
+            Some((0.0, 0.0))
+        );
+        for e in f
+            .shares
+            .iter()
+            .map(|s| s.share)
+            .chain([f.oracle_stop_success])
+        {
+            assert!(
+                0.0 <= e.ci_low && e.ci_low <= e.mean && e.mean <= e.ci_high && e.ci_high <= 1.0,
+                "{e:?}"
+            );
+        }
+        // the breakdown leaves the other cells as they were without it
+        let old: Vec<EpisodeRecord> = four_outcomes()
+            .into_iter()
+            .map(|r| r.with_outcome(None))
+            .collect();
+        let without = aggregate(&old, &MethodMap::new(), &opts).unwrap();
+        assert_eq!(without.rows[0].failures, None);
+        assert_eq!(without.rows[0].cells, t.rows[0].cells);
+        // Markdown: the oracle column after Success, and a breakdown section
+        let md = t.to_markdown();
+        assert!(
+            md.contains("| Episodes | Success | Oracle-stop Success | SPL |"),
+            "{md}"
+        );
+        let oracle = interval_text(Some(f.oracle_stop_success), 3);
+        assert!(
+            md.contains(&format!(
+                "| 4 | 0.250 [{}",
+                fixed(cell(&t, 0, Column::Success).raw.ci_low, 3)
+            )),
+            "{md}"
+        );
+        assert!(md.contains(&format!("] | {oracle} | 0.125 [")), "{md}");
+        assert!(md.contains("| 4 | 0.250 | 0.750 | 0.125 |"), "{md}");
+        let section = md
+            .split("## Failure breakdown")
+            .nth(1)
+            .expect("a breakdown section");
+        assert!(
+            section.contains("| Method | Configuration | Prioritized | Episodes | Success | Never saw a goal | Saw, never reached | Reached, did not stop | Stopped wrong |"),
+            "{section}"
+        );
+        assert!(
+            section.contains("| 0.000 [0.000, 0.000] | 0.250 ["),
+            "{section}"
+        );
+        // CSV: the oracle and share fields at the end of the line
+        let csv = t.to_csv();
+        let (head, line) = (csv.lines().next().unwrap(), csv.lines().nth(1).unwrap());
+        let fields: BTreeMap<&str, &str> = head.split(',').zip(line.split(',')).collect();
+        assert_eq!(fields["oracle_stop_success_mean"], "0.75");
+        assert_eq!(fields["share_never_saw_mean"], "0.25");
+        assert_eq!(fields["share_saw_not_reached_ci_high"], "0");
+        assert_eq!(fields["share_success_ci_low"], fields["success_ci_low"]);
+        assert!(
+            head.ends_with(
+                ",share_stopped_wrong_mean,share_stopped_wrong_ci_low,share_stopped_wrong_ci_high"
+            ),
+            "{head}"
+        );
+        // JSON: the breakdown per row, categories by their names
+        let json: serde_json::Value = serde_json::from_str(&t.to_json()).unwrap();
+        let fj = &json["rows"][0]["failures"];
+        assert_eq!(fj["oracle_stop_success"]["mean"], 0.75);
+        assert_eq!(fj["shares"][4]["mode"], "stopped_wrong");
+        assert_eq!(fj["shares"][3]["mean"], 0.25);
+    }
+
+    #[test]
+    fn rows_of_records_without_failure_flags_show_dashes() {
+        // HE x10: records from before the flags; TE x10: one such record among new ones
+        let mut recs = four_outcomes();
+        recs.extend(four_outcomes().into_iter().map(|r| {
+            EpisodeRecord {
+                config: "HE x10".into(),
+                ..r
+            }
+            .prioritized(HouseExploration, 10.0)
+            .with_outcome(None)
+        }));
+        recs.extend(four_outcomes().into_iter().enumerate().map(|(i, r)| {
+            let r = EpisodeRecord {
+                config: "TE x10".into(),
+                ..r
+            }
+            .prioritized(TimeEfficiency, 10.0);
+            if i == 2 {
+                r.with_outcome(None)
+            } else {
+                r
+            }
+        }));
+        let t = aggregate(&recs, &MethodMap::new(), &TableOptions::default()).unwrap();
+        let configs: Vec<(&str, bool)> = t
+            .rows
+            .iter()
+            .map(|r| (r.config.as_str(), r.failures.is_some()))
+            .collect();
+        assert_eq!(
+            configs,
+            [("uniform", true), ("TE x10", false), ("HE x10", false)]
+        );
+        let md = t.to_markdown();
+        assert!(
+            md.contains("| pb | HE x10 | HE ×10 | 4 | 0.250 | – | 0.125 |"),
+            "{md}"
+        );
+        let section = md.split("## Failure breakdown").nth(1).unwrap();
+        assert!(
+            section.contains("| pb | TE x10 | TE ×10 | 4 | – | – | – | – | – |"),
+            "{section}"
+        );
+        let csv = t.to_csv();
+        assert!(
+            csv.lines().nth(2).unwrap().ends_with(&",".repeat(18)),
+            "{csv}"
+        );
+        let json: serde_json::Value = serde_json::from_str(&t.to_json()).unwrap();
+        assert!(json["rows"][2]["failures"].is_null());
+        assert!(json["rows"][0]["failures"].is_object());
+    }
+
+    #[test]
+    fn failure_categories_are_named_as_in_json() {
+        for m in FailureMode::ALL {
+            assert_eq!(serde_json::to_value(m).unwrap(), mode_key(m));
+        }
+        assert_eq!(
+            mode_header(FailureMode::ReachedNotStopped),
+            "Reached, did not stop"
         );
     }
 
