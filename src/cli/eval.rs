@@ -345,7 +345,8 @@ fn parse_shard(s: &str) -> anyhow::Result<(usize, usize)> {
 }
 
 /// Writes the tables, the MORL report and the Pareto plots of `records` into `out`, and
-/// returns the table.
+/// returns the table, whose Markdown `eval` and `merge` print as the run's comparison (for
+/// ObjectNav with the oracle-stop success beside Success and the failure breakdown section).
 pub fn report(records: &[EpisodeRecord], methods: &MethodMap, out: &Path) -> anyhow::Result<Table> {
     let table = aggregate(records, methods, &TableOptions::default())?;
     table.write(out, "table")?;

@@ -1,11 +1,13 @@
 //! `promptnav eval`, `merge` and `rollout` end to end on a hand-made house: the oracle
-//! succeeds and the random agent does not in the produced tables; shard + merge equals the
+//! succeeds and the random agent does not in the produced tables, and the records carry the
+//! failure flags behind the breakdown (the oracle reaches every goal); shard + merge equals the
 //! unsharded run; an interrupted run resumes to the same records; bad input is refused.
 
 use super::run;
 use promptnav::eval::record::read_records;
 use promptnav::house::{fixture, io::to_json, Pose};
 use promptnav::task::episode::{episodes_jsonl, Episode, EPISODE_SCHEMA_VERSION};
+use promptnav::task::nav::FailureMode;
 use promptnav::task::TaskKind;
 use std::path::Path;
 
@@ -94,6 +96,47 @@ fn eval_tables_show_the_oracle_succeeding_and_random_failing() {
     assert!(rate("oracle") >= 0.99, "oracle success {}", rate("oracle"));
     assert!(rate("random") <= 0.2, "random success {}", rate("random"));
     assert!(text.contains("uniform"));
+    // every ObjectNav record carries the four failure flags; the oracle reaches the goal in
+    // every episode, and its breakdown is all success
+    for r in &recs {
+        let o = r
+            .outcome()
+            .unwrap_or_else(|| panic!("no failure flags: {r:?}"));
+        if r.policy == "oracle" {
+            assert!(o.goal_seen && o.goal_reached, "{r:?}");
+            assert_eq!(r.failure_mode(), Some(FailureMode::Success), "{r:?}");
+        }
+    }
+    let rows = table["rows"].as_array().unwrap();
+    assert_eq!(rows.len(), 2 * 6);
+    for row in rows {
+        let f = &row["failures"];
+        let shares: Vec<(&str, f64)> = f["shares"]
+            .as_array()
+            .unwrap_or_else(|| panic!("no breakdown: {row}"))
+            .iter()
+            .map(|s| (s["mode"].as_str().unwrap(), s["mean"].as_f64().unwrap()))
+            .collect();
+        assert_eq!(shares.len(), FailureMode::ALL.len());
+        assert!(
+            (shares.iter().map(|s| s.1).sum::<f64>() - 1.0).abs() < 1e-9,
+            "{row}"
+        );
+        if row["policy"] == "oracle" {
+            assert_eq!(f["oracle_stop_success"]["mean"], 1.0, "{row}");
+            assert_eq!(shares[0], ("success", 1.0), "{row}");
+        }
+    }
+    // the printed comparison shows the oracle-stop success and the breakdown
+    assert!(
+        out.contains("Oracle-stop Success") && out.contains("## Failure breakdown"),
+        "{out}"
+    );
+    let summary = std::fs::read_to_string(dir.path().join("run/summary.md")).unwrap();
+    assert!(
+        summary.contains("| Oracle-stop Success | Stopped wrong |"),
+        "{summary}"
+    );
     for f in ["table.md", "table.csv", "summary.md", "morl.md"] {
         assert!(dir.path().join("run").join(f).exists(), "{f} missing");
     }
