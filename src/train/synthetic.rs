@@ -14,6 +14,11 @@
 //! An episode lasts `horizon` steps and then terminates (or, built with
 //! [`WeightBandit::truncating`], is truncated: a time limit, which PPO bootstraps);
 //! `success` means every action taken was optimal.
+//!
+//! Built [`WeightBandit::with_labels`], it also reports what the navigation envs report for
+//! imitation: the optimal action as the expert's ([`Info::expert_action`]), and a goal sight
+//! ([`Info::goal`]) that the weights decide (in view when objective 0 or 1 has the largest
+//! weight; End would succeed when objective 2 has), for the goal-perception heads to learn.
 
 use crate::env::{scalarize, Action, Env, EnvError, Info, Obs, RewardVec, Step};
 use crate::task::{TaskKind, Weights};
@@ -32,6 +37,7 @@ pub struct WeightBandit {
     size: usize,
     horizon: usize,
     truncate: bool,
+    labels: bool,
     weights: Weights,
     goal: usize,
     t: usize,
@@ -50,6 +56,7 @@ impl WeightBandit {
             size,
             horizon,
             truncate: false,
+            labels: false,
             weights: Weights::uniform(TaskKind::ObjectNav),
             goal: 0,
             t: 0,
@@ -63,6 +70,26 @@ impl WeightBandit {
         WeightBandit {
             truncate: true,
             ..self
+        }
+    }
+
+    /// The same bandit, reporting an expert's action and a goal sight (see the module doc).
+    pub fn with_labels(self) -> WeightBandit {
+        WeightBandit {
+            labels: true,
+            ..self
+        }
+    }
+
+    /// The labels of the current state into `info` (when built with them).
+    fn label(&self, info: &mut Info) {
+        if self.labels {
+            let best = self.weights.argmax();
+            info.expert_action = self.running.then(|| WeightBandit::optimal(&self.weights));
+            info.goal = Some(crate::env::GoalSight {
+                pixels: u32::from(best <= 1),
+                end_succeeds: best == 2,
+            });
         }
     }
 
@@ -128,13 +155,12 @@ impl Env for WeightBandit {
         self.t = 0;
         self.all_optimal = true;
         self.running = true;
-        Ok((
-            self.frame(),
-            Info {
-                weights: self.weights.as_slice().to_vec(),
-                ..Info::default()
-            },
-        ))
+        let mut info = Info {
+            weights: self.weights.as_slice().to_vec(),
+            ..Info::default()
+        };
+        self.label(&mut info);
+        Ok((self.frame(), info))
     }
 
     fn step(&mut self, action: Action) -> Result<Step, EnvError> {
@@ -157,6 +183,7 @@ impl Env for WeightBandit {
             info.terms.insert(o.name().to_string(), *r);
         }
         info.terms.insert("reward".into(), reward);
+        self.label(&mut info);
         Ok(Step {
             obs: self.frame(),
             sub_rewards,

@@ -16,6 +16,7 @@ use crate::policy::{
     TrunkConfig, CLIP_NORMALISATION,
 };
 use crate::task::{TaskKind, Weights};
+use crate::train::imitation::{CriticWarmup, ImitationConfig};
 use std::path::Path;
 use tch::{Device, Kind, Tensor};
 
@@ -661,4 +662,230 @@ fn a_frozen_pretrained_trunk_is_not_changed_by_ppo_updates() {
     let diff = (&after - &expected).abs().max().double_value(&[]);
     assert!(diff < 1e-6, "the trunk's features moved by {diff}");
     assert_eq!(std::fs::read(&path).unwrap(), bytes, "trunk file untouched");
+}
+
+/// Bandits that report the optimal action as the expert's and a weight-decided goal sight.
+fn labelled_bandits(n: usize, horizon: usize) -> Vec<WeightBandit> {
+    (0..n)
+        .map(|_| WeightBandit::new(8, horizon).with_labels())
+        .collect()
+}
+
+/// A quick imitation config: β = 1 for `forced` steps, then annealed to 0 over `anneal`.
+fn quick_imitation(total_steps: u64, forced: u64, anneal: u64) -> PpoConfig {
+    PpoConfig {
+        imitation: Some(ImitationConfig {
+            teacher_forcing_steps: forced,
+            anneal_steps: anneal,
+            ..ImitationConfig::default()
+        }),
+        ..quick(total_steps, 1e-2)
+    }
+}
+
+/// Every metrics row of a run.
+fn rows(dir: &Path) -> Vec<metrics::Row> {
+    metrics::read_rows(dir).unwrap()
+}
+
+#[test]
+fn imitation_learns_the_experts_weight_dependent_choice_and_the_goal_heads() {
+    let dir = tempfile::tempdir().unwrap();
+    let mut net_cfg = tiny_net(EncoderKind::Codebook);
+    net_cfg.aux_heads = true;
+    let cfg = PpoConfig {
+        mirror: false,
+        ..quick_imitation(5_120, 1_024, 2_048)
+    };
+    let out = dir.path().join("il");
+    let s = train_bandits(
+        &cfg,
+        &net_cfg,
+        &out,
+        labelled_bandits(16, 2),
+        Resume::No,
+        None,
+    )
+    .unwrap();
+    let net = ActorCritic::load(&s.checkpoint, Device::Cpu).unwrap();
+    let p = [0, 2, 4].map(|k| p_optimal(&net, &peaked(k), false));
+    assert!(p.iter().all(|&x| x > 0.9), "imitation: {p:?}");
+    let r = rows(&out);
+    // teacher forcing: every labelled step is the expert's at first, none at the end
+    let (first, last) = (&r[0], &r[r.len() - 1]);
+    assert_eq!(first["imitation/teacher_forcing"], 1.0);
+    assert_eq!(first["imitation/expert_share"], 1.0);
+    assert_eq!(first["charts/success"], 1.0, "the expert is optimal");
+    assert_eq!(last["imitation/teacher_forcing"], 0.0);
+    assert_eq!(last["imitation/expert_share"], 0.0);
+    // so the late successes are the student's own
+    assert!(last["charts/success"] > 0.7, "{last:?}");
+    assert!(last["imitation/accuracy"] > 0.85, "{last:?}");
+    // the goal-perception heads learned the weight-decided labels
+    assert!(last["aux/ap_goal_in_view"] > 0.9, "{last:?}");
+    assert!(last["aux/ap_end_succeeds"] > 0.9, "{last:?}");
+}
+
+#[test]
+fn imitation_needs_an_expert_and_resumes_exactly() {
+    let dir = tempfile::tempdir().unwrap();
+    let net_cfg = tiny_net(EncoderKind::Codebook);
+    let cfg = PpoConfig {
+        num_envs: 4,
+        checkpoint_interval: 2,
+        ..quick_imitation(160, 40, 80)
+    };
+    // no labels: a clear error, not a silent run
+    let e = train_bandits(
+        &cfg,
+        &net_cfg,
+        &dir.path().join("x"),
+        bandits(4, 3),
+        Resume::No,
+        None,
+    )
+    .unwrap_err()
+    .to_string();
+    assert!(e.contains("expert"), "{e}");
+    // horizons 2, 3, 4: envs mid-episode at the update boundaries; the teacher's coins and the
+    // expert's labels must come back on resume
+    let envs = || {
+        (0..4)
+            .map(|i| WeightBandit::new(8, 2 + i % 3).with_labels())
+            .collect::<Vec<_>>()
+    };
+    let (a, b) = (dir.path().join("a"), dir.path().join("b"));
+    let whole = train_bandits(&cfg, &net_cfg, &a, envs(), Resume::No, None).unwrap();
+    let part = train_bandits(&cfg, &net_cfg, &b, envs(), Resume::No, Some(3)).unwrap();
+    std::fs::remove_dir_all(&part.checkpoint).unwrap();
+    let rest = train_bandits(&cfg, &net_cfg, &b, envs(), Resume::Replay, None).unwrap();
+    assert_eq!(rest.global_step, whole.global_step);
+    assert_same_parameters(&whole.checkpoint, &rest.checkpoint);
+    assert_eq!(metrics_without_sps(&a), metrics_without_sps(&b));
+}
+
+#[test]
+fn a_run_resumed_with_another_phase_expert_or_head_weight_is_refused() {
+    let dir = tempfile::tempdir().unwrap();
+    let net_cfg = tiny_net(EncoderKind::Codebook);
+    let cfg = PpoConfig {
+        num_envs: 4,
+        ..quick_imitation(64, 16, 16)
+    };
+    train_bandits(
+        &cfg,
+        &net_cfg,
+        dir.path(),
+        labelled_bandits(4, 2),
+        Resume::No,
+        None,
+    )
+    .unwrap();
+    let more = |c: PpoConfig| PpoConfig {
+        total_steps: 128,
+        ..c
+    };
+    let refused = |c: PpoConfig, field: &str| {
+        let e = train_bandits(
+            &more(c),
+            &net_cfg,
+            dir.path(),
+            labelled_bandits(4, 2),
+            Resume::Replay,
+            None,
+        )
+        .unwrap_err()
+        .to_string();
+        assert!(
+            e.contains("config differs") && e.contains(field),
+            "{field}: {e}"
+        );
+    };
+    // the PPO phase on an imitation checkpoint
+    refused(
+        PpoConfig {
+            imitation: None,
+            ..cfg.clone()
+        },
+        "imitation",
+    );
+    let mut other_expert = cfg.clone();
+    if let Some(il) = &mut other_expert.imitation {
+        il.expert.sight_m = 1.0;
+    }
+    refused(other_expert, "sight_m");
+    refused(
+        PpoConfig {
+            aux_coef: Some(0.5),
+            ..cfg.clone()
+        },
+        "aux_coef",
+    );
+    // and the same config resumes
+    let s = train_bandits(
+        &more(cfg),
+        &net_cfg,
+        dir.path(),
+        labelled_bandits(4, 2),
+        Resume::Replay,
+        None,
+    )
+    .unwrap();
+    assert_eq!(s.global_step, 128);
+}
+
+#[test]
+fn the_critic_warms_up_alone_before_the_actor_learns() {
+    let dir = tempfile::tempdir().unwrap();
+    let net_cfg = tiny_net(EncoderKind::Codebook);
+    // a starting point: a short imitation run
+    let il = train_bandits(
+        &PpoConfig {
+            num_envs: 4,
+            ..quick_imitation(64, 64, 0)
+        },
+        &net_cfg,
+        &dir.path().join("il"),
+        labelled_bandits(4, 2),
+        Resume::No,
+        None,
+    )
+    .unwrap();
+    let warm = PpoConfig {
+        num_envs: 4,
+        init_from: Some(il.checkpoint.clone()),
+        critic_warmup: Some(CriticWarmup {
+            critic_only_steps: 64,
+            ramp_steps: 64,
+        }),
+        checkpoint_interval: 1,
+        ..quick(64, 1e-2)
+    };
+    let out = dir.path().join("ppo");
+    let s = train_bandits(&warm, &net_cfg, &out, bandits(4, 2), Resume::No, None).unwrap();
+    let (a, b) = (
+        ActorCritic::load(&il.checkpoint, Device::Cpu).unwrap(),
+        ActorCritic::load(&s.checkpoint, Device::Cpu).unwrap(),
+    );
+    let (va, vb) = (a.var_store().variables(), b.var_store().variables());
+    for (name, t) in &va {
+        let same = t.equal(&vb[name]);
+        if name.starts_with("critic.") {
+            assert!(!same, "{name} should have learned");
+        } else {
+            assert!(same, "{name} moved during the critic-only steps");
+        }
+    }
+    let r = rows(&out);
+    assert!(r.iter().all(|x| x["charts/actor_lr_scale"] == 0.0));
+    // after the critic-only steps the actor's rate rises: 1/64 of the way after one update
+    let ramp = PpoConfig {
+        total_steps: 128,
+        ..warm
+    };
+    train_bandits(&ramp, &net_cfg, &out, bandits(4, 2), Resume::Replay, None).unwrap();
+    let r = rows(&out);
+    let scales: Vec<f64> = r.iter().map(|x| x["charts/actor_lr_scale"]).collect();
+    assert_eq!(scales[2], 1.0 / 64.0);
+    assert!(scales.windows(2).all(|w| w[0] <= w[1]), "{scales:?}");
 }
