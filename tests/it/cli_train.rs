@@ -1,6 +1,7 @@
 //! `promptnav train` end to end on the fixture house: a short run writes a checkpoint that
 //! `eval --policy` plays into a table, `--resume` on a finished run does not retrain, a
-//! fixed-weight run is usable as a `baseline:DIR` and can be fine-tuned from, and bad input
+//! fixed-weight run is usable as a `baseline:DIR` and can be fine-tuned from, the imitation
+//! phase learns from the explorer and hands over to PPO with a critic warm-up, and bad input
 //! exits 2.
 
 use super::cli_eval::setup;
@@ -151,11 +152,89 @@ fn a_fixed_weight_run_is_a_baseline_checkpoint() {
 }
 
 #[test]
+fn imitation_then_ppo_with_goal_heads_and_a_critic_warmup() {
+    let dir = tempfile::tempdir().unwrap();
+    setup(dir.path());
+    let mut il = TRAIN.to_vec();
+    il.extend([
+        "--imitation",
+        "--aux-heads",
+        "--set",
+        "imitation.teacher_forcing_steps=32",
+        "--set",
+        "imitation.anneal_steps=32",
+        "--set",
+        "rollout_lengths=[16]",
+        "--set",
+        "stage_boundaries=[]",
+        "--out",
+        "il",
+    ]);
+    let (code, _, err) = run(&il, dir.path());
+    assert_eq!(code, 0, "{err}");
+    let config = std::fs::read_to_string(dir.path().join("il/config.toml")).unwrap();
+    assert!(
+        config.contains("[imitation]") && config.contains("teacher_forcing_steps = 32"),
+        "{config}"
+    );
+    assert!(config.contains("[imitation.expert]"), "{config}");
+    let net = std::fs::read_to_string(dir.path().join("il/network.json")).unwrap();
+    assert!(net.contains("\"aux_heads\": true"), "{net}");
+    // the explorer labelled every step of the real env; the heads were scored on its labels
+    let rows = promptnav::train::metrics::read_rows(&dir.path().join("il")).unwrap();
+    assert_eq!(rows.len(), 2);
+    assert_eq!(rows[0]["imitation/teacher_forcing"], 1.0);
+    assert_eq!(rows[0]["imitation/expert_share"], 1.0);
+    assert_eq!(rows[1]["imitation/teacher_forcing"], 1.0);
+    assert!(
+        rows[0].contains_key("losses/imitation") && rows[0].contains_key("aux/ap_goal_in_view")
+    );
+    // resumed with another expert: refused, naming the field
+    let mut other = il.clone();
+    other.extend(["--resume", "--set", "imitation.expert.sight_m=1.0"]);
+    let (code, _, err) = run(&other, dir.path());
+    assert_eq!(code, 2, "{err}");
+    assert!(err.contains("sight_m"), "{err}");
+    // PPO from the imitation checkpoint, its critic first
+    let mut ppo = TRAIN.to_vec();
+    ppo.extend([
+        "--aux-heads",
+        "--init-from",
+        "il",
+        "--set",
+        "critic_warmup.critic_only_steps=32",
+        "--set",
+        "critic_warmup.ramp_steps=64",
+        "--out",
+        "ppo",
+    ]);
+    let (code, _, err) = run(&ppo, dir.path());
+    assert_eq!(code, 0, "{err}");
+    let rows = promptnav::train::metrics::read_rows(&dir.path().join("ppo")).unwrap();
+    assert_eq!(rows[0]["charts/actor_lr_scale"], 0.0);
+    assert!(rows[0].contains_key("losses/aux"));
+    // a fine-tune without the heads does not fit the imitation network
+    let mut blind = TRAIN.to_vec();
+    blind.extend(["--init-from", "il", "--out", "blind"]);
+    let (code, _, err) = run(&blind, dir.path());
+    assert_ne!(code, 0);
+    assert!(err.contains("aux_heads"), "{err}");
+}
+
+#[test]
 fn train_refuses_bad_input() {
     let dir = tempfile::tempdir().unwrap();
     setup(dir.path());
-    let cases: [(&[&str], &str); 5] = [
+    let cases: [(&[&str], &str); 7] = [
         (&["--init-from", "nowhere"], "init-from nowhere"),
+        (
+            &["--imitation", "--set", "imitation.epochs=0"],
+            "imitation.epochs",
+        ),
+        (
+            &["--imitation", "--set", "imitation.expert.sight_m=-1"],
+            "imitation.expert.sight_m",
+        ),
         (&["--encoder", "bogus"], "bogus"),
         (&["--fixed-weights", "1,2"], "fixed-weights"),
         (&["--fixed-weights", "1,1,nan,1,1"], "fixed-weights"),
