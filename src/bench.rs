@@ -287,10 +287,12 @@ fn bench_episodes(houses: &[HouseSpec]) -> Vec<crate::task::episode::Episode> {
         .collect()
 }
 
-/// PPO training throughput of the `cpu` preset (16 threaded envs, the official PPO settings)
-/// on typical houses, with the shipped pretrained trunk (`train_frames_per_s`) and with the
-/// trunk trained from scratch (`train_frames_per_s_scratch`): env frames per second end to
-/// end after a warm-up update, and the rollout / update split.
+/// Training throughput of the `cpu` preset (16 threaded envs, the official PPO settings) on
+/// typical houses: PPO with the shipped pretrained trunk (`train_frames_per_s`) and with the
+/// trunk trained from scratch (`train_frames_per_s_scratch`), and the imitation phase with the
+/// pretrained trunk, goal-perception heads and the explorer labelling every step
+/// (`imitation_frames_per_s`): env frames per second end to end after a warm-up update, and
+/// the rollout / update split.
 #[cfg(feature = "tch")]
 fn train_throughput(
     opts: &BenchOptions,
@@ -309,19 +311,25 @@ fn train_throughput(
     let episodes = bench_episodes(houses);
     let n = 16;
     let updates = (opts.train_steps / (n as u64 * 32)).max(2);
-    for (suffix, pretrained) in [("", true), ("_scratch", false)] {
+    let cases = [
+        ("train_", "", true, false),
+        ("train_", "_scratch", false, false),
+        ("imitation_", "", true, true),
+    ];
+    for (phase, suffix, pretrained, imitation) in cases {
         let trunk = pretrained.then(crate::pretrain::shipped_encoder);
-        let net = match crate::pretrain::cpu_net(
+        let mut net = match crate::pretrain::cpu_net(
             TaskKind::ObjectNav,
             EncoderKind::Codebook,
             trunk.as_deref(),
         ) {
             Ok(net) => net,
             Err(e) => {
-                log(&format!("train_frames_per_s{suffix}: skipped ({e})"));
+                log(&format!("{phase}frames_per_s{suffix}: skipped ({e})"));
                 continue;
             }
         };
+        net.aux_heads = imitation;
         let side = net.image_size as u32;
         let bank =
             HouseBank::from_specs(houses.to_vec(), robot.clone()).expect("typical houses compile");
@@ -330,17 +338,28 @@ fn train_throughput(
             height: side,
             ..EnvConfig::default()
         };
-        let mut venv = ThreadedVecEnv::new(n, bank, TaskKind::ObjectNav, env_cfg);
+        let il = imitation.then(crate::train::ImitationConfig::default);
+        let mut venv = match &il {
+            Some(il) => {
+                let expert = il.expert;
+                let make: crate::env::threaded::ExpertFactory = std::sync::Arc::new(move || {
+                    Box::new(crate::agents::ExplorerAgent::new(expert))
+                });
+                ThreadedVecEnv::with_expert(n, bank, TaskKind::ObjectNav, env_cfg, make)
+            }
+            None => ThreadedVecEnv::new(n, bank, TaskKind::ObjectNav, env_cfg),
+        };
         let cfg = PpoConfig {
             num_envs: n,
             total_steps: updates * n as u64 * 32,
             rollout_lengths: vec![32],
             stage_boundaries: vec![],
             checkpoint_interval: 1_000_000,
+            imitation: il,
             ..PpoConfig::default()
         };
         let dir = std::env::temp_dir().join(format!(
-            "promptnav-bench-train-{}{suffix}",
+            "promptnav-bench-{phase}{}{suffix}",
             std::process::id()
         ));
         let _ = std::fs::remove_dir_all(&dir);
@@ -370,7 +389,7 @@ fn train_throughput(
         let result = train(&cfg, &net, &mut venv, &mut pool, &opts_train, &mut hook);
         let _ = std::fs::remove_dir_all(&dir);
         if let Err(e) = result {
-            log(&format!("train_frames_per_s{suffix}: failed ({e})"));
+            log(&format!("{phase}frames_per_s{suffix}: failed ({e})"));
             continue;
         }
         // the first update warms up (allocations, EGL contexts, oneDNN kernels)
@@ -379,17 +398,17 @@ fn train_throughput(
             .skip(1)
             .fold((0.0, 0.0, 0.0), |a, r| (a.0 + r.0, a.1 + r.1, a.2 + r.2));
         let fps = frames / (roll + upd).max(1e-9);
-        out.insert(format!("train_frames_per_s{suffix}"), round(fps));
+        out.insert(format!("{phase}frames_per_s{suffix}"), round(fps));
         out.insert(
-            format!("train_rollout_share{suffix}"),
+            format!("{phase}rollout_share{suffix}"),
             json!(((roll / (roll + upd).max(1e-9)) * 1000.0).round() / 1000.0),
         );
         out.insert(
-            format!("train_update_ms_per_frame{suffix}"),
+            format!("{phase}update_ms_per_frame{suffix}"),
             json!((upd / frames.max(1.0) * 1e5).round() / 100.0),
         );
         log(&format!(
-            "train_frames_per_s{suffix} = {fps:.1} ({n} envs, {side}x{side}, rollout {:.0} % of the time, update {:.2} ms per frame)",
+            "{phase}frames_per_s{suffix} = {fps:.1} ({n} envs, {side}x{side}, rollout {:.0} % of the time, update {:.2} ms per frame)",
             100.0 * roll / (roll + upd).max(1e-9),
             upd / frames.max(1.0) * 1e3
         ));

@@ -83,6 +83,9 @@ pub struct EpisodeRecord {
     /// ObjectNav: the episode was cut without End (the step limit or a simulator warning).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub timed_out: Option<bool>,
+    /// Why the agent ended the episode on its own (an expert that found no way on), if it did.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub gave_up: Option<String>,
     /// Steps taken, End included.
     pub episode_length: u32,
     /// Travelled x–y distance in metres, every move counted (R17).
@@ -628,6 +631,7 @@ pub(crate) mod fixtures {
             goal_reached,
             stopped_wrong,
             timed_out,
+            gave_up: None,
             episode_length: 2,
             path_length: 0.25,
             collisions: 0,

@@ -140,6 +140,7 @@ pub fn rollout(
         goal_reached,
         stopped_wrong,
         timed_out,
+        gave_up: agent.gave_up(),
         episode_length: m.episode_length,
         path_length: m.path_length,
         collisions: m.collisions,

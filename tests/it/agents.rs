@@ -33,23 +33,10 @@ fn bank_with_vase_at(x: f64, y: f64) -> HouseBank {
     HouseBank::from_specs(vec![h], Robot::builtin()).unwrap()
 }
 
-/// Plays `agent` in `bank`'s house from the usual start; returns the metrics and, per step,
-/// the action taken and the goal pixels of the state it was taken in.
-fn play(
-    bank: HouseBank,
-    agent: &mut dyn Agent,
-    task: TaskKind,
-) -> (promptnav::task::nav::EpisodeMetrics, Vec<(Action, u32)>) {
-    let mut env = NavEnv::new(
-        bank,
-        task,
-        EnvConfig {
-            width: 64,
-            height: 64,
-            ..EnvConfig::default()
-        },
-    );
-    let ep = Episode {
+/// The episode every test plays: from (1.0, 0.6) in room 1, looking along +y; ObjectNav's
+/// target is the vase.
+fn episode(task: TaskKind) -> Episode {
+    Episode {
         schema_version: EPISODE_SCHEMA_VERSION,
         id: "ep".into(),
         task,
@@ -68,8 +55,26 @@ fn play(
         },
         shortest_path_l2: 0.0,
         shortest_path_geodesic: None,
-    };
-    let (mut obs, _) = env.reset(&ep, 3).unwrap();
+    }
+}
+
+/// Plays `agent` in `bank`'s house from the usual start; returns the metrics and, per step,
+/// the action taken and the goal pixels of the state it was taken in.
+fn play(
+    bank: HouseBank,
+    agent: &mut dyn Agent,
+    task: TaskKind,
+) -> (promptnav::task::nav::EpisodeMetrics, Vec<(Action, u32)>) {
+    let mut env = NavEnv::new(
+        bank,
+        task,
+        EnvConfig {
+            width: 64,
+            height: 64,
+            ..EnvConfig::default()
+        },
+    );
+    let (mut obs, _) = env.reset(&episode(task), 3).unwrap();
     agent.reset(3);
     let mut steps = Vec::new();
     loop {
@@ -139,6 +144,39 @@ fn explorer_gives_up_with_a_reason_on_a_goal_it_can_never_see() {
     let why = explorer.gave_up().expect("a recorded reason");
     assert!(why.contains("without seeing a goal"), "{why}");
     assert_eq!(m.success, 0.0);
+    // an evaluation record keeps the reason; an episode it did not give up on has none
+    let record = |x: f64, y: f64| {
+        let mut env = NavEnv::new(
+            bank_with_vase_at(x, y),
+            TaskKind::ObjectNav,
+            EnvConfig {
+                width: 64,
+                height: 64,
+                ..EnvConfig::default()
+            },
+        );
+        let config = promptnav::eval::configs::WeightConfig::new(
+            "uniform",
+            promptnav::task::Weights::uniform(TaskKind::ObjectNav),
+        );
+        promptnav::eval::run::rollout(
+            &mut env,
+            &mut ExplorerAgent::default(),
+            "explorer",
+            &config,
+            &episode(TaskKind::ObjectNav),
+            3,
+        )
+        .unwrap()
+    };
+    let lost = record(9.5, 1.5);
+    assert!(lost
+        .gave_up
+        .as_deref()
+        .is_some_and(|w| w.contains("without seeing a goal")));
+    assert_eq!(lost.stopped_wrong, Some(true));
+    let found = record(6.8, 2.4);
+    assert_eq!((found.gave_up, found.success), (None, 1.0));
 }
 
 #[test]
