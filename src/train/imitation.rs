@@ -114,26 +114,6 @@ pub(super) fn aux_loss(out: &PolicyOutput, labels: &Tensor, mask: &Tensor) -> Op
     Some((per_step * mask).sum(Kind::Float) / n)
 }
 
-/// Average precision of `scores` (higher = more likely positive) for `labels`: the mean, over
-/// the positives, of the precision at their rank (ties broken by order). `NaN` without a
-/// positive.
-pub fn average_precision(scored: &[(f32, bool)]) -> f64 {
-    let mut order: Vec<&(f32, bool)> = scored.iter().collect();
-    order.sort_by(|a, b| b.0.total_cmp(&a.0));
-    let (mut hits, mut sum) = (0usize, 0.0);
-    for (rank, (_, positive)) in order.iter().enumerate() {
-        if *positive {
-            hits += 1;
-            sum += hits as f64 / (rank + 1) as f64;
-        }
-    }
-    if hits == 0 {
-        f64::NAN
-    } else {
-        sum / hits as f64
-    }
-}
-
 /// What one imitation update measured (last minibatch).
 #[derive(Debug, Default, Clone, Copy)]
 pub(super) struct ImitationLosses {
@@ -251,15 +231,6 @@ mod tests {
         assert_eq!(w.actor_scale(149), 1.0);
         assert_eq!(w.actor_scale(5000), 1.0);
         assert!(is_critic("critic.weight") && !is_critic("actor.weight"));
-    }
-
-    #[test]
-    fn average_precision_by_hand() {
-        // ranks: 0.9 (+), 0.8 (−), 0.7 (+), 0.1 (−): AP = (1/1 + 2/3) / 2
-        let s = [(0.1, false), (0.7, true), (0.9, true), (0.8, false)];
-        assert!((average_precision(&s) - (1.0 + 2.0 / 3.0) / 2.0).abs() < 1e-12);
-        assert_eq!(average_precision(&[(0.5, true), (0.2, true)]), 1.0);
-        assert!(average_precision(&[(0.5, false)]).is_nan());
     }
 
     #[test]

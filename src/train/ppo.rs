@@ -27,8 +27,7 @@ use super::adam::{Adam, AdamConfig};
 use super::checkpoint::CheckpointDir;
 use super::config::ConfigError;
 use super::imitation::{
-    aux_loss, average_precision, imitation_update, is_critic, CriticWarmup, ImitationConfig,
-    ImitationLosses,
+    aux_loss, imitation_update, is_critic, CriticWarmup, ImitationConfig, ImitationLosses,
 };
 use super::metrics::{columns, MetricsLog, Row};
 use super::plot::training_curves;
@@ -615,9 +614,10 @@ fn metrics_row(
         explained_variance(&storage.values.flatten(0, -1), &u.returns.flatten(0, -1)),
     );
     let stats = &u.rollout.stats;
-    for (name, scores) in AUX_LABELS.iter().zip(&stats.aux_scores) {
+    for (name, (scores, truth)) in AUX_LABELS.iter().zip(&stats.aux_scores) {
         if !scores.is_empty() {
-            put(&format!("aux/ap_{name}"), average_precision(scores));
+            let ap = crate::pretrain::average_precision(scores, truth);
+            put(&format!("aux/ap_{name}"), ap.unwrap_or(f64::NAN));
         }
     }
     if let Some(l) = &u.ppo {

@@ -192,8 +192,8 @@ pub(super) struct RolloutStats {
     pub(super) labelled: usize,
     pub(super) expert_steps: usize,
     pub(super) agree: usize,
-    /// Per goal-perception head: (the head's logit, the label) of every labelled step.
-    pub(super) aux_scores: [Vec<(f32, bool)>; AUX_LABELS.len()],
+    /// Per goal-perception head: the head's logits and the labels of every labelled step.
+    pub(super) aux_scores: [(Vec<f64>, Vec<bool>); AUX_LABELS.len()],
 }
 
 /// A finished rollout.
@@ -284,8 +284,9 @@ where
                 labels[i * l.len()..(i + 1) * l.len()].copy_from_slice(&l);
                 mask[i] = 1.0;
                 if let Some(a) = &aux {
-                    for (h, scores) in stats.aux_scores.iter_mut().enumerate() {
-                        scores.push((a[i * l.len() + h], l[h] > 0.5));
+                    for (h, (scores, truth)) in stats.aux_scores.iter_mut().enumerate() {
+                        scores.push(f64::from(a[i * l.len() + h]));
+                        truth.push(l[h] > 0.5);
                     }
                 }
             }
