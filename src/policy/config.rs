@@ -137,7 +137,29 @@ pub enum TrunkConfig {
         /// checkpoint refuses a different file at the same path.
         #[serde(default)]
         file_fnv1a: Option<String>,
+        /// The pretrained heads on the trunk's features (a goal detector), when the encoder
+        /// folder has them.
+        #[serde(default, skip_serializing_if = "Option::is_none")]
+        detector: Option<DetectorConfig>,
     },
+}
+
+/// The frozen heads a pretrained encoder was trained with, as a TorchScript module mapping
+/// the trunk's `[B, C, g, g]` features to `[B, 2·N + M·g·g]`: per category the logits of
+/// "visible within 1 m" (N), of "in view" (N), then the cell-class logit maps (M classes, the
+/// categories first, each g × g).
+#[derive(Debug, Clone, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct DetectorConfig {
+    /// The TorchScript file.
+    pub path: std::path::PathBuf,
+    /// Category names in the heads' order (N of them).
+    pub categories: Vec<String>,
+    /// Cell classes M (the categories, then floor, wall, …).
+    pub classes: i64,
+    /// FNV-1a hash (hex) of the file's bytes (filled in when the network is built).
+    #[serde(default)]
+    pub file_fnv1a: Option<String>,
 }
 
 impl TrunkConfig {
@@ -212,6 +234,12 @@ pub struct NetConfig {
     /// They never feed the actor: at evaluation the policy sees only its observations.
     #[serde(default, skip_serializing_if = "std::ops::Not::not")]
     pub aux_heads: bool,
+    /// Feed the frozen detector's outputs for the episode's target to the GRU (ObjectNav, a
+    /// pretrained trunk with a `detector`): its "within 1 m" and "in view" logits and its g × g
+    /// cell-logit map, 2 + g² numbers computed from the frame alone (explicit goal detection,
+    /// `reference/learning-efficiency.md`).
+    #[serde(default, skip_serializing_if = "std::ops::Not::not")]
+    pub goal_detector: bool,
 }
 
 /// The goal-perception labels the auxiliary heads predict, in output order.
@@ -271,6 +299,7 @@ impl NetConfig {
             },
             prev_action_embedding: false,
             aux_heads: false,
+            goal_detector: false,
         }
     }
 
@@ -330,9 +359,19 @@ impl NetConfig {
         }
     }
 
-    /// GRU input width: visual + weight embedding + previous action.
+    /// Width of the goal detector's input: 2 + g² with `goal_detector`, else 0.
+    pub fn detector_width(&self) -> i64 {
+        let (_, g) = self.feature_map();
+        if self.goal_detector {
+            2 + g * g
+        } else {
+            0
+        }
+    }
+
+    /// GRU input width: visual + weight embedding + previous action + goal detector.
     pub fn gru_input(&self) -> i64 {
-        self.visual_width() + self.weight_width() + self.prev_action_width()
+        self.visual_width() + self.weight_width() + self.prev_action_width() + self.detector_width()
     }
 
     /// Checks every size.
@@ -418,6 +457,22 @@ impl NetConfig {
                 self.image_size.to_string(),
                 "too small for the trunk (feature map would be empty)",
             );
+        }
+        if self.goal_detector {
+            let has = matches!(
+                &self.trunk,
+                TrunkConfig::Pretrained {
+                    detector: Some(_),
+                    ..
+                }
+            );
+            if !has || !self.has_goal() {
+                return bad(
+                    "goal_detector",
+                    "true".into(),
+                    "needs an ObjectNav network whose pretrained trunk has a detector (an encoder folder with heads.pt)",
+                );
+            }
         }
         Ok(())
     }

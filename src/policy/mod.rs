@@ -23,8 +23,8 @@ pub(crate) mod trunk;
 
 pub(crate) use config::json_differences;
 pub use config::{
-    CodebookConfig, ConvLayer, EncoderKind, LookupConfig, NetConfig, Normalisation, Preset,
-    TrunkConfig, AUX_LABELS, CLIP_NORMALISATION, NUM_ACTIONS, NUM_TARGETS,
+    CodebookConfig, ConvLayer, DetectorConfig, EncoderKind, LookupConfig, NetConfig, Normalisation,
+    Preset, TrunkConfig, AUX_LABELS, CLIP_NORMALISATION, NUM_ACTIONS, NUM_TARGETS,
 };
 pub use encoders::weight_input;
 #[cfg(any(test, feature = "mujoco"))]

@@ -311,7 +311,8 @@ impl ActorCritic {
         }
     }
 
-    /// `[T, B, gru_input]`: visual(-goal) embedding ⊕ weight embedding ⊕ previous action.
+    /// `[T, B, gru_input]`: visual(-goal) embedding ⊕ weight embedding ⊕ previous action ⊕
+    /// the goal detector's reading.
     fn step_features(&self, input: &PolicyInput) -> Tensor {
         let vs = input.visual.size();
         let (t, b) = (vs[0], vs[1]);
@@ -319,6 +320,11 @@ impl ActorCritic {
         let map = self.trunk.forward(&flat(input.visual));
         let [c1, c2] = &self.compressor;
         let mut x = c2.forward(&c1.forward(&map).relu()).relu();
+        // the frozen detector's reading of the target, from the trunk's features alone
+        let detected = match (self.cfg.goal_detector, self.trunk.detector(), input.goal) {
+            (true, Some(d), Some(goal)) => Some(d.read(&map, &flat(goal))),
+            _ => None,
+        };
         if let Some((embedding, [m1, m2])) = &self.goal {
             let goal = input.goal.expect("ObjectNav input needs goals");
             let (g, side) = (self.cfg.goal_embedding, x.size()[2]);
@@ -333,6 +339,7 @@ impl ActorCritic {
         if let Some(embedding) = &self.prev_action {
             parts.push(embedding.forward(&flat(input.prev_action)));
         }
+        parts.extend(detected);
         Tensor::cat(&parts, 1).view([t, b, -1])
     }
 
@@ -595,6 +602,7 @@ mod tests {
             grid: 4,
             normalisation: CLIP_NORMALISATION,
             file_fnv1a: None,
+            detector: None,
         };
         let net = ActorCritic::new(&cfg, Device::Cpu, 0).unwrap();
         assert!(net.vs.variables().keys().all(|n| !n.starts_with("trunk")));
@@ -626,5 +634,91 @@ mod tests {
             .unwrap_err()
             .to_string();
         assert!(e.contains("file_fnv1a"), "{e}");
+    }
+
+    #[test]
+    fn the_goal_detector_reads_the_targets_logits_and_cell_map() {
+        use crate::house::TARGET_CATEGORIES;
+        use crate::policy::DetectorConfig;
+        tch::set_num_threads(1);
+        let dir = tempfile::tempdir().unwrap();
+        // the trunk: 16×16 RGB → 2 × 4 × 4 (average pool and a channel mix)
+        let mix = Tensor::of_slice(&[0.5f32, -1.0, 2.0, 1.0, 1.0, 1.0]).view([2, 3, 1, 1]);
+        let example = Tensor::zeros(&[1, 3, 16, 16], (Kind::Float, Device::Cpu));
+        let trunk = tch::CModule::create_by_tracing("Trunk", "forward", &[example], &mut |x| {
+            vec![x[0]
+                .avg_pool2d(&[4, 4], &[4, 4], &[0, 0], false, true, None)
+                .conv2d(&mix, None::<Tensor>, &[1, 1], &[0, 0], &[1, 1], 1)]
+        })
+        .unwrap();
+        trunk.save(dir.path().join("trunk.pt")).unwrap();
+        // the heads: output j is j + 1000 · mean(features), so every entry says where it is;
+        // the categories are the 16 targets in reverse, then one more; 18 cell classes
+        let categories: Vec<String> = TARGET_CATEGORIES
+            .iter()
+            .rev()
+            .map(|c| c.to_string())
+            .chain(["Sink".to_string()])
+            .collect();
+        let (n, m) = (17i64, 18i64);
+        let width = 2 * n + m * 16;
+        let feats = Tensor::zeros(&[1, 2, 4, 4], (Kind::Float, Device::Cpu));
+        let heads = tch::CModule::create_by_tracing("Heads", "forward", &[feats], &mut |x| {
+            let mean = x[0]
+                .mean_dim(&[1, 2, 3][..], true, Kind::Float)
+                .view([-1, 1]);
+            let j = Tensor::arange(width, (Kind::Float, Device::Cpu)).view([1, -1]);
+            vec![j + mean * 1000.0]
+        })
+        .unwrap();
+        heads.save(dir.path().join("heads.pt")).unwrap();
+        let mut cfg = NetConfig::preset(Preset::Custom, TaskKind::ObjectNav, EncoderKind::Codebook);
+        cfg.image_size = 16;
+        cfg.goal_detector = true;
+        let pretrained = |detector| TrunkConfig::Pretrained {
+            path: dir.path().join("trunk.pt"),
+            channels: 2,
+            grid: 4,
+            normalisation: CLIP_NORMALISATION,
+            file_fnv1a: None,
+            detector,
+        };
+        // no detector: refused, naming the field
+        cfg.trunk = pretrained(None);
+        let e = ActorCritic::new(&cfg, Device::Cpu, 0)
+            .unwrap_err()
+            .to_string();
+        assert!(e.contains("goal_detector"), "{e}");
+        cfg.trunk = pretrained(Some(DetectorConfig {
+            path: dir.path().join("heads.pt"),
+            categories,
+            classes: m,
+            file_fnv1a: None,
+        }));
+        let net = ActorCritic::new(&cfg, Device::Cpu, 0).unwrap();
+        assert_eq!(cfg.detector_width(), 18);
+        assert_eq!(cfg.gru_input(), cfg.visual_width() + cfg.weight_width() + 18);
+        // target 1 (Apple) is category 14 in the reversed order
+        let frame = obs(16, Some(1), 40);
+        let o = net.observe(&[&frame], &[false]).unwrap();
+        let offset = 1000.0 * f64::from(o.visual.mean(Kind::Float));
+        let read = net
+            .trunk
+            .detector()
+            .unwrap()
+            .read(&o.visual, o.goal.as_ref().unwrap());
+        let got: Vec<f64> = Vec::<f32>::from(&read).into_iter().map(f64::from).collect();
+        let mut want = vec![14.0, 17.0 + 14.0];
+        want.extend((0..16).map(|c| (2 * 17 + 14 * 16 + c) as f64));
+        assert_eq!(got.len(), want.len());
+        for (g, w) in got.iter().zip(&want) {
+            assert!(
+                (g - (w + offset)).abs() < 1e-2,
+                "{got:?} vs {want:?} + {offset}"
+            );
+        }
+        // and the network runs with it
+        let out = run_once(&net, &[frame], &[1.0]);
+        assert_eq!(out.logits.size(), vec![1, 1, 6]);
     }
 }

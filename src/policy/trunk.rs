@@ -127,7 +127,123 @@ pub(crate) enum Trunk {
         norm: Normalisation,
         /// Expected output `[channels, grid, grid]`.
         shape: [i64; 3],
+        /// Its frozen heads, if the encoder folder has them.
+        detector: Option<Detector>,
     },
+}
+
+/// Reads a TorchScript file, checks it against the hash a config recorded (`field` names that
+/// record in the error; a config without one gets it filled in), and loads it in eval mode.
+fn load_frozen(
+    path: &std::path::Path,
+    recorded: &mut Option<String>,
+    field: &str,
+    device: Device,
+) -> Result<tch::CModule, PolicyError> {
+    let bytes =
+        std::fs::read(crate::io::resolve_in_repo(path)).map_err(|error| crate::io::IoError {
+            path: path.to_path_buf(),
+            error,
+        })?;
+    let hash = format!("{:016x}", crate::render::topdown::fnv1a(&bytes));
+    if let Some(r) = recorded {
+        if *r != hash {
+            return Err(PolicyError::BadConfig {
+                field: field.into(),
+                value: r.clone(),
+                why: format!("{} now hashes to {hash}: a different file", path.display()),
+            });
+        }
+    }
+    *recorded = Some(hash);
+    let mut module = tch::CModule::load_data_on_device(&mut bytes.as_slice(), device)
+        .map_err(PolicyError::torch(format!("loading {}", path.display())))?;
+    module.set_eval();
+    Ok(module)
+}
+
+/// A pretrained encoder's frozen heads, read for the episode's target (see
+/// [`super::DetectorConfig`]).
+#[derive(Debug)]
+pub(crate) struct Detector {
+    module: tch::CModule,
+    /// Category index in the heads' order of each ObjectNav target (official order).
+    index: Tensor,
+    /// Categories N, cell classes M, grid side g.
+    n: i64,
+    m: i64,
+    g: i64,
+}
+
+impl Detector {
+    /// Loads the heads of `d` and checks them on `features` (the trunk's output on a probe).
+    fn load(
+        d: &mut super::DetectorConfig,
+        features: &Tensor,
+        device: Device,
+    ) -> Result<Detector, PolicyError> {
+        let module = load_frozen(
+            &d.path,
+            &mut d.file_fnv1a,
+            "trunk.detector.file_fnv1a",
+            device,
+        )?;
+        let (n, m, g) = (d.categories.len() as i64, d.classes, features.size()[2]);
+        let mut index = Vec::with_capacity(crate::house::TARGET_CATEGORIES.len());
+        for t in crate::house::TARGET_CATEGORIES {
+            match d.categories.iter().position(|c| c == t) {
+                Some(k) if (k as i64) < m => index.push(k as i64),
+                _ => {
+                    return Err(PolicyError::BadConfig {
+                        field: "trunk.detector.categories".into(),
+                        value: format!("{} categories", d.categories.len()),
+                        why: format!("the ObjectNav target {t} is not among the first {m} classes"),
+                    })
+                }
+            }
+        }
+        let out = tch::no_grad(|| module.forward_ts(&[features]))
+            .map_err(PolicyError::torch("running the detector"))?;
+        if out.size()[1..] != [2 * n + m * g * g] {
+            return Err(PolicyError::BadConfig {
+                field: "trunk.detector".into(),
+                value: format!("{n} categories, {m} classes"),
+                why: format!(
+                    "{} gives {:?} for a {g}x{g} feature map",
+                    d.path.display(),
+                    out.size()
+                ),
+            });
+        }
+        Ok(Detector {
+            module,
+            index: Tensor::of_slice(&index).to_device(device),
+            n,
+            m,
+            g,
+        })
+    }
+
+    /// `[B, C, g, g]` features and `[B]` ObjectNav targets → `[B, 2 + g²]`: the target's
+    /// "within 1 m" and "in view" logits and its cell-logit map, without gradients.
+    pub(crate) fn read(&self, features: &Tensor, targets: &Tensor) -> Tensor {
+        tch::no_grad(|| {
+            let out = self
+                .module
+                .forward_ts(&[features])
+                .expect("the detector ran on a probe of this shape");
+            let k = self.index.index_select(0, targets).unsqueeze(1);
+            let near = out.gather(1, &k, false);
+            let in_view = out.gather(1, &(&k + self.n), false);
+            let gg = self.g * self.g;
+            let cells = out
+                .narrow(1, 2 * self.n, self.m * gg)
+                .view([-1, self.m, gg])
+                .gather(1, &k.unsqueeze(2).expand(&[-1, 1, gg], false), false)
+                .squeeze_dim(1);
+            Tensor::cat(&[near, in_view, cells], 1)
+        })
+    }
 }
 
 impl Trunk {
@@ -153,31 +269,9 @@ impl Trunk {
                 grid,
                 normalisation,
                 file_fnv1a,
+                detector,
             } => {
-                let bytes = std::fs::read(crate::io::resolve_in_repo(path)).map_err(|error| {
-                    crate::io::IoError {
-                        path: path.clone(),
-                        error,
-                    }
-                })?;
-                let hash = format!("{:016x}", crate::render::topdown::fnv1a(&bytes));
-                if let Some(recorded) = file_fnv1a {
-                    if *recorded != hash {
-                        return Err(PolicyError::BadConfig {
-                            field: "trunk.file_fnv1a".into(),
-                            value: recorded.clone(),
-                            why: format!(
-                                "{} now hashes to {hash}: a different file",
-                                path.display()
-                            ),
-                        });
-                    }
-                }
-                *file_fnv1a = Some(hash);
-                let mut module =
-                    tch::CModule::load_data_on_device(&mut bytes.as_slice(), p.device())
-                        .map_err(PolicyError::torch(format!("loading {}", path.display())))?;
-                module.set_eval();
+                let module = load_frozen(path, file_fnv1a, "trunk.file_fnv1a", p.device())?;
                 let probe =
                     Tensor::zeros(&[1, 3, image_size, image_size], (Kind::Uint8, p.device()));
                 let got = run_frozen(&module, normalisation, &probe)?;
@@ -192,12 +286,25 @@ impl Trunk {
                         ),
                     });
                 }
+                let detector = match detector {
+                    Some(d) => Some(Detector::load(d, &got, p.device())?),
+                    None => None,
+                };
                 Ok(Trunk::Pretrained {
                     module,
                     norm: *normalisation,
                     shape: [*channels, *grid, *grid],
+                    detector,
                 })
             }
+        }
+    }
+
+    /// The frozen detector, for a pretrained trunk that has one.
+    pub(crate) fn detector(&self) -> Option<&Detector> {
+        match self {
+            Trunk::Pretrained { detector, .. } => detector.as_ref(),
+            Trunk::Cnn { .. } => None,
         }
     }
 

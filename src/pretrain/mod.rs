@@ -638,6 +638,7 @@ pub fn use_trunk(net: &mut NetConfig, dir: &Path) -> Result<(), PretrainError> {
         grid: meta.grid,
         normalisation: meta.normalisation,
         file_fnv1a: Some(meta.trunk_fnv1a),
+        detector: None,
     };
     Ok(())
 }

@@ -634,6 +634,7 @@ fn a_frozen_pretrained_trunk_is_not_changed_by_ppo_updates() {
         grid: 4,
         normalisation: CLIP_NORMALISATION,
         file_fnv1a: None,
+        detector: None,
     };
     let frame: Obs = WeightBandit::new(8, 1)
         .reset(&BanditEpisode { goal: 3 }, 0)
