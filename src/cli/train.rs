@@ -71,6 +71,10 @@ pub struct Args {
     /// `--init-from` run's.
     #[arg(long)]
     aux_heads: bool,
+    /// Feed the pretrained trunk's frozen detector reading of the target (its heads: within
+    /// 1 m, in view, the cell map) to the GRU; the `--trunk` folder must have `heads.pt`.
+    #[arg(long)]
+    goal_detector: bool,
     /// Continue from the newest checkpoint in --out (a finished run stays as it is).
     #[arg(long)]
     resume: bool,
@@ -178,10 +182,13 @@ pub fn run(a: Args) -> anyhow::Result<()> {
     }
     let mut net = NetConfig::preset(Preset::Cpu, task, encoder);
     net.aux_heads = a.aux_heads;
+    net.goal_detector = a.goal_detector;
     if a.trunk != "scratch" {
         crate::pretrain::use_trunk(&mut net, std::path::Path::new(&a.trunk))
             .map_err(|e| bad(format!("--trunk: {e}")))?;
     }
+    net.validate()
+        .map_err(|e| bad(format!("--goal-detector with --trunk {}: {e}", a.trunk)))?;
     let (episodes, houses) =
         episodes_and_houses(&a.episodes, &a.houses, task, &a.out.join("splits"))?;
     if episodes.is_empty() {

@@ -697,7 +697,10 @@ mod tests {
         }));
         let net = ActorCritic::new(&cfg, Device::Cpu, 0).unwrap();
         assert_eq!(cfg.detector_width(), 18);
-        assert_eq!(cfg.gru_input(), cfg.visual_width() + cfg.weight_width() + 18);
+        assert_eq!(
+            cfg.gru_input(),
+            cfg.visual_width() + cfg.weight_width() + 18
+        );
         // target 1 (Apple) is category 14 in the reversed order
         let frame = obs(16, Some(1), 40);
         let o = net.observe(&[&frame], &[false]).unwrap();

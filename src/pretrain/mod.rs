@@ -55,6 +55,9 @@ use tch::{Device, Kind, Reduction, Tensor};
 pub const ENCODER_FILE: &str = "encoder.json";
 /// The encoder folder's TorchScript trunk.
 pub const TRUNK_FILE: &str = "trunk.pt";
+/// The encoder folder's TorchScript heads (the goal detector, see
+/// [`crate::policy::DetectorConfig`]).
+pub const HEADS_FILE: &str = "heads.pt";
 /// Version of [`EncoderMeta`]'s layout.
 pub const ENCODER_SCHEMA_VERSION: u32 = 1;
 
@@ -503,6 +506,38 @@ impl EncoderNet {
     }
 }
 
+impl EncoderNet {
+    /// The presence and cell heads as TorchScript (the goal detector): the trunk's
+    /// `[B, C, g, g]` features → `[B, 2·N + M·g·g]` (N "within 1 m" logits, N "in view"
+    /// logits, then the M cell-class logit maps flattened class by class), weights baked in.
+    ///
+    /// # Errors
+    /// libtorch fails to trace.
+    pub fn trace_heads(&self, grid: i64) -> Result<tch::CModule, PretrainError> {
+        let c = self.layers.last().map_or(3, |l| l.out_channels);
+        let copy = |t: &Tensor| t.detach().copy();
+        let (pw, pb) = (copy(&self.presence.ws), self.presence.bs.as_ref().map(copy));
+        let (cw, cb) = (copy(&self.cells.ws), self.cells.bs.as_ref().map(copy));
+        let example = Tensor::zeros(&[1, c, grid, grid], (Kind::Float, Device::Cpu));
+        let module = tch::no_grad(|| {
+            tch::CModule::create_by_tracing("Heads", "forward", &[example], &mut |x| {
+                let f = &x[0];
+                let pooled = Tensor::cat(
+                    &[
+                        f.mean_dim(&[2, 3][..], false, Kind::Float),
+                        f.amax(&[2, 3], false),
+                    ],
+                    1,
+                );
+                let presence = pooled.linear(&pw, pb.as_ref());
+                let cells = f.conv2d(&cw, cb.as_ref(), &[1, 1], &[0, 0], &[1, 1], 1);
+                vec![Tensor::cat(&[presence, cells.flatten(1, -1)], 1)]
+            })
+        })?;
+        Ok(module)
+    }
+}
+
 /// One epoch's mean training losses and the held-out loss.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct EpochRow {
@@ -560,6 +595,9 @@ pub struct EncoderMeta {
     pub labels: LabelSet,
     /// FNV-1a hash (hex) of `trunk.pt`.
     pub trunk_fnv1a: String,
+    /// FNV-1a hash (hex) of `heads.pt`, for encoders saved with their heads.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub heads_fnv1a: Option<String>,
     /// The run's settings (layers included).
     pub config: PretrainConfig,
     /// Training frames.
@@ -595,6 +633,22 @@ impl EncoderMeta {
         }
         Ok(meta)
     }
+}
+
+/// Saves `module` as `out/name` (through a temporary file) and returns its FNV-1a hash.
+fn save_module(module: &tch::CModule, out: &Path, name: &str) -> Result<String, PretrainError> {
+    let path = out.join(name);
+    let tmp = out.join(format!(".{name}.{}.tmp", std::process::id()));
+    module.save(&tmp)?;
+    let bytes = std::fs::read(&tmp).map_err(|error| IoError {
+        path: tmp.clone(),
+        error,
+    })?;
+    std::fs::rename(&tmp, &path).map_err(|error| IoError {
+        path: path.clone(),
+        error,
+    })?;
+    Ok(format!("{:016x}", crate::render::topdown::fnv1a(&bytes)))
 }
 
 /// The shipped encoder folder (`models/encoder-cpu` in this repository).
@@ -638,7 +692,12 @@ pub fn use_trunk(net: &mut NetConfig, dir: &Path) -> Result<(), PretrainError> {
         grid: meta.grid,
         normalisation: meta.normalisation,
         file_fnv1a: Some(meta.trunk_fnv1a),
-        detector: None,
+        detector: meta.heads_fnv1a.map(|hash| crate::policy::DetectorConfig {
+            path: dir.join(HEADS_FILE),
+            categories: meta.labels.categories.clone(),
+            classes: (meta.labels.categories.len() + meta.labels.structure.len()) as i64,
+            file_fnv1a: Some(hash),
+        }),
     };
     Ok(())
 }
@@ -720,6 +779,7 @@ pub fn pretrain(
         normalisation: net.norm,
         labels,
         trunk_fnv1a: String::new(),
+        heads_fnv1a: None,
         config: cfg.clone(),
         train_frames: FramesSource::of(train, n),
         val_frames: val
@@ -803,19 +863,10 @@ pub fn save(p: &mut Pretrained, out: &Path) -> Result<(), PretrainError> {
         path: out.to_path_buf(),
         error,
     })?;
-    let module = p.net.trace_trunk(p.meta.image_size)?;
-    let trunk = out.join(TRUNK_FILE);
-    let tmp = out.join(format!(".{TRUNK_FILE}.{}.tmp", std::process::id()));
-    module.save(&tmp)?;
-    let bytes = std::fs::read(&tmp).map_err(|error| IoError {
-        path: tmp.clone(),
-        error,
-    })?;
-    std::fs::rename(&tmp, &trunk).map_err(|error| IoError {
-        path: trunk.clone(),
-        error,
-    })?;
-    p.meta.trunk_fnv1a = format!("{:016x}", crate::render::topdown::fnv1a(&bytes));
+    let trunk = p.net.trace_trunk(p.meta.image_size)?;
+    p.meta.trunk_fnv1a = save_module(&trunk, out, TRUNK_FILE)?;
+    let heads = p.net.trace_heads(p.meta.grid)?;
+    p.meta.heads_fnv1a = Some(save_module(&heads, out, HEADS_FILE)?);
     let json = serde_json::to_vec_pretty(&p.meta).expect("encoder metadata serialises");
     write_atomic(
         &out.join("report.md"),

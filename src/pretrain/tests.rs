@@ -194,3 +194,27 @@ fn the_traced_trunk_computes_what_the_trained_trunk_does() {
     let diff = (&got - &want).abs().max().double_value(&[]);
     assert!(diff < 1e-5, "traced and trained trunks differ by {diff}");
 }
+
+#[test]
+fn the_traced_heads_compute_what_the_trained_heads_do() {
+    tch::set_num_threads(1);
+    let cfg = tiny_config();
+    let net = EncoderNet::new(&cfg, 2, 3);
+    let images = squares(4).images;
+    let (features, want) = tch::no_grad(|| {
+        let f = net.features(&images);
+        let h = net.heads(&f);
+        let want = Tensor::cat(&[h.near, h.in_view, h.cells.flatten(1, -1)], 1);
+        (f, want)
+    });
+    let dir = tempfile::tempdir().unwrap();
+    let path = dir.path().join(HEADS_FILE);
+    net.trace_heads(2).unwrap().save(&path).unwrap();
+    let module = tch::CModule::load(&path).unwrap();
+    assert!(module.named_parameters().unwrap().is_empty());
+    let got = module.forward_ts(&[&features]).unwrap();
+    // 2 near + 2 in view + 3 classes × 2 × 2 cells
+    assert_eq!(got.size(), vec![4, 2 + 2 + 3 * 4]);
+    let diff = (&got - &want).abs().max().double_value(&[]);
+    assert!(diff < 1e-5, "traced and trained heads differ by {diff}");
+}

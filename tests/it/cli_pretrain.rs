@@ -125,6 +125,41 @@ fn pretrain_writes_a_frozen_trunk_that_train_uses_and_refuses_bad_input() {
         "{net}"
     );
     assert_eq!(std::fs::read(d.join("enc/trunk.pt")).unwrap(), trunk);
+    // the encoder's heads are saved too, and a policy can read the target off them
+    assert!(meta.heads_fnv1a.is_some());
+    let detect = |trunk: &str, out: &str| {
+        run(
+            &[
+                "train",
+                "--task",
+                "objectnav",
+                "--episodes",
+                "episodes.jsonl",
+                "--steps",
+                "64",
+                "--envs",
+                "2",
+                "--trunk",
+                trunk,
+                "--goal-detector",
+                "--out",
+                out,
+                "--quiet",
+            ],
+            d,
+        )
+    };
+    let (code, _, err) = detect("enc", "run-detector");
+    assert_eq!(code, 0, "{err}");
+    let net = std::fs::read_to_string(d.join("run-detector/network.json")).unwrap();
+    assert!(
+        net.contains("\"goal_detector\": true") && net.contains("heads.pt"),
+        "{net}"
+    );
+    // a trunk without heads (here: from scratch) cannot detect: a clear error
+    let (code, _, err) = detect("scratch", "run-no-detector");
+    assert_eq!(code, 2, "{err}");
+    assert!(err.contains("goal_detector"), "{err}");
 
     // an existing encoder is not overwritten
     let (code, _, err) = pretrain(d, "frames", "val", "enc");
