@@ -1,0 +1,45 @@
+#!/usr/bin/env bash
+# The training recipe of issue 13: imitation of the map-aware explorer (DAgger with annealed
+# teacher forcing, goal-perception heads, the pretrained encoder's goal detector), then PPO
+# fine-tuning from its checkpoint with PIRLNav's critic warm-up. Two runs: RUN_DIR/imitation and
+# RUN_DIR/ppo; the total env-step budget is IL_STEPS + PPO_STEPS. Rerunning resumes an
+# interrupted phase and skips a finished one, so a committed RUN_DIR continues in the next
+# session.
+#
+# Usage: scripts/train-recipe.sh RUN_DIR IL_STEPS PPO_STEPS [extra `train` arguments…]
+#   e.g. --fixed-weights 1,1,1,1,1 for the uniform Prioritized EmbCLIP baseline (both phases
+#   then train a network without a weight encoder on those weights).
+# Environment: TRUNK (default models/encoder-cpu-v2), ENVS (16), THREADS (2), FORCED (teacher
+# forcing steps, default IL_STEPS / 5), ANNEAL (default IL_STEPS * 2 / 5), WARM (critic-only
+# steps, default 50000), RAMP (default 100000), KEEP (checkpoints kept, default 2).
+set -euo pipefail
+run=${1:?usage: train-recipe.sh RUN_DIR IL_STEPS PPO_STEPS [train args…]}
+il_steps=${2:?IL_STEPS}
+ppo_steps=${3:?PPO_STEPS}
+shift 3
+cd "$(dirname "$0")/.."
+bin=target/release/promptnav
+trunk=${TRUNK:-models/encoder-cpu-v2}
+envs=${ENVS:-16}
+threads=${THREADS:-2}
+forced=${FORCED:-$((il_steps / 5))}
+anneal=${ANNEAL:-$((il_steps * 2 / 5))}
+warm=${WARM:-50000}
+ramp=${RAMP:-100000}
+keep=${KEEP:-2}
+common=(--task objectnav --trunk "$trunk" --aux-heads --goal-detector --envs "$envs"
+  --set "threads=$threads" --set checkpoint_interval=25 --set "checkpoint_keep=$keep"
+  --episodes train-easy "$@")
+resume() { if [ -d "$1/checkpoints" ]; then echo --resume; fi; }
+
+echo "== imitation ($il_steps steps) into $run/imitation"
+# shellcheck disable=SC2046
+"$bin" train "${common[@]}" --imitation --steps "$il_steps" \
+  --set "imitation.teacher_forcing_steps=$forced" --set "imitation.anneal_steps=$anneal" \
+  --out "$run/imitation" $(resume "$run/imitation")
+
+echo "== PPO ($ppo_steps steps) from the imitation run into $run/ppo"
+# shellcheck disable=SC2046
+"$bin" train "${common[@]}" --init-from "$run/imitation" --steps "$ppo_steps" \
+  --set "critic_warmup.critic_only_steps=$warm" --set "critic_warmup.ramp_steps=$ramp" \
+  --out "$run/ppo" $(resume "$run/ppo")
