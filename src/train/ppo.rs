@@ -436,6 +436,7 @@ struct LossStats {
 /// PPO's epochs over one rollout. `actor_scale` is the critic warm-up's factor on the
 /// learning rate of every parameter but the critic's (1 without a warm-up, 0 while the critic
 /// learns alone, when only the value loss is optimised).
+#[allow(clippy::too_many_arguments)]
 fn ppo_update(
     cfg: &PpoConfig,
     sizes: Sizes,
