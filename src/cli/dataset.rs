@@ -55,6 +55,11 @@ struct FramesArgs {
     /// Fraction of frames posed along oracle trajectories (the rest: random reachable poses).
     #[arg(long, default_value_t = 0.5)]
     oracle_fraction: f64,
+    /// Take oracle frames only from the last N distinct poses of each trajectory (the approach
+    /// to the goal: more frames with the target within reach, one oracle episode per N
+    /// frames); 0: poses spread over whole trajectories.
+    #[arg(long, default_value_t = 0)]
+    oracle_tail: u32,
     /// Asset library the houses were generated with; it defines the label set (default: the
     /// built-in library).
     #[arg(long)]
@@ -93,6 +98,7 @@ fn frames(a: FramesArgs) -> anyhow::Result<()> {
         shard_size: a.shard_size,
         seed: a.seed,
         oracle_fraction: a.oracle_fraction,
+        oracle_tail: a.oracle_tail,
     };
     config.validate().map_err(classify)?;
     let labels = match &a.assets {

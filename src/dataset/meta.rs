@@ -18,7 +18,8 @@ pub const DATASET_FILE: &str = "dataset.json";
 pub const MAX_GRID: u32 = 64;
 
 /// What to render, as given on the command line. Defaults: 224 × 224, a 7 × 7 grid, shards of
-/// 256 frames, half the frames from oracle trajectories, seed 0.
+/// 256 frames, half the frames from oracle trajectories (poses spread over whole trajectories),
+/// seed 0.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct FramesConfig {
@@ -37,6 +38,16 @@ pub struct FramesConfig {
     /// Fraction of frames posed along oracle trajectories, in [0, 1]; the rest are uniformly
     /// random reachable lattice poses.
     pub oracle_fraction: f64,
+    /// When positive, oracle frames come only from the last `oracle_tail` distinct poses of
+    /// each trajectory (the approach to the goal, where the target is within reach), so more
+    /// episodes are rolled out per frame; 0 (the default, and what a `dataset.json` without
+    /// the field means): poses spread over whole trajectories.
+    #[serde(default, skip_serializing_if = "is_zero")]
+    pub oracle_tail: u32,
+}
+
+fn is_zero(x: &u32) -> bool {
+    *x == 0
 }
 
 impl Default for FramesConfig {
@@ -49,6 +60,7 @@ impl Default for FramesConfig {
             shard_size: 256,
             seed: 0,
             oracle_fraction: 0.5,
+            oracle_tail: 0,
         }
     }
 }
@@ -242,6 +254,11 @@ impl DatasetMeta {
                 b.oracle_fraction.to_string(),
             ),
             (
+                "oracle tail",
+                a.oracle_tail.to_string(),
+                b.oracle_tail.to_string(),
+            ),
+            (
                 "near distance",
                 self.near_distance_m.to_string(),
                 run.near_distance_m.to_string(),
@@ -364,6 +381,12 @@ mod tests {
             Some(("oracle fraction", "0.5".into(), "0.25".into()))
         );
         let mut b = a.clone();
+        b.config.oracle_tail = 4;
+        assert_eq!(
+            a.first_difference(&b),
+            Some(("oracle tail", "0".into(), "4".into()))
+        );
+        let mut b = a.clone();
         b.houses[0].split = Split::Val;
         let (field, x, y) = a.first_difference(&b).unwrap();
         assert_eq!(field, "house list");
@@ -376,6 +399,13 @@ mod tests {
         let a = meta();
         std::fs::write(dir.path().join(DATASET_FILE), a.to_json()).unwrap();
         assert_eq!(DatasetMeta::read(dir.path()).unwrap(), a);
+        // datasets made before `oracle_tail` existed have no such field: they read as 0
+        assert!(!a.to_json().contains("oracle_tail"));
+        let mut tail = a.clone();
+        tail.config.oracle_tail = 6;
+        std::fs::write(dir.path().join(DATASET_FILE), tail.to_json()).unwrap();
+        assert_eq!(DatasetMeta::read(dir.path()).unwrap().config.oracle_tail, 6);
+        std::fs::write(dir.path().join(DATASET_FILE), a.to_json()).unwrap();
         let mut b = a.clone();
         b.config.grid = 9;
         let e = a.require(dir.path(), &b).unwrap_err().to_string();

@@ -18,7 +18,8 @@
 //!
 //! Frame i belongs to shard ⌊i / shard_size⌋ and comes from house ⌊i · H / N⌋ of the sorted
 //! house list; it is posed along an oracle trajectory when ⌊(i + 1)·f⌋ > ⌊i·f⌋ (exactly a
-//! fraction f of the frames), else at a uniformly random reachable lattice point (yaw a
+//! fraction f of the frames; with `--oracle-tail K` only the last K poses of each trajectory,
+//! the approach to the goal), else at a uniformly random reachable lattice point (yaw a
 //! multiple of 30°, pitch in {−30, 0, 30, 60}°, positive looking down). Each shard depends only
 //! on the arguments and its own seeds, so any thread count gives the same bytes, and a rerun
 //! skips the shards already there.

@@ -66,14 +66,18 @@ pub fn random_pose<R: Rng>(lattice: &[[f64; 2]], rng: &mut R) -> Option<Pose> {
 }
 
 /// Up to `n` poses of a trajectory (`[x, y, yaw_deg, pitch_deg]` per step): its distinct
-/// consecutive poses, all of them when there are at most `n`, else `n` spread evenly over it
-/// with the last (where the oracle sees its goal) always included.
-pub fn along_trajectory(trajectory: &[[f64; 4]], n: usize) -> Vec<Pose> {
+/// consecutive poses — only the last `tail` of them when `tail` is positive (the approach to
+/// the goal) — all of them when there are at most `n`, else `n` spread evenly over them with
+/// the last (where the oracle sees its goal) always included.
+pub fn along_trajectory(trajectory: &[[f64; 4]], n: usize, tail: usize) -> Vec<Pose> {
     let mut distinct: Vec<[f64; 4]> = Vec::with_capacity(trajectory.len());
     for p in trajectory {
         if distinct.last() != Some(p) {
             distinct.push(*p);
         }
+    }
+    if tail > 0 && distinct.len() > tail {
+        distinct.drain(..distinct.len() - tail);
     }
     let len = distinct.len();
     let picks: Vec<usize> = if n >= len {
@@ -163,14 +167,23 @@ mod tests {
     }
 
     #[test]
-    fn trajectory_poses_skip_repeats_and_keep_the_last() {
+    fn trajectory_poses_skip_repeats_keep_the_last_and_can_keep_only_the_tail() {
         let t: Vec<[f64; 4]> = (0..10).map(|i| [i as f64, 0.0, 0.0, 30.0]).collect();
         let xs = |v: Vec<Pose>| v.iter().map(|p| p.x).collect::<Vec<_>>();
-        assert_eq!(xs(along_trajectory(&t, 3)), vec![3.0, 6.0, 9.0]);
-        assert_eq!(xs(along_trajectory(&t, 1)), vec![9.0]);
-        assert_eq!(along_trajectory(&t, 20).len(), 10);
+        assert_eq!(xs(along_trajectory(&t, 3, 0)), vec![3.0, 6.0, 9.0]);
+        assert_eq!(xs(along_trajectory(&t, 1, 0)), vec![9.0]);
+        assert_eq!(along_trajectory(&t, 20, 0).len(), 10);
+        // a tail keeps only the approach to the goal, spread over it when n is smaller
+        assert_eq!(xs(along_trajectory(&t, 20, 4)), vec![6.0, 7.0, 8.0, 9.0]);
+        assert_eq!(xs(along_trajectory(&t, 2, 4)), vec![7.0, 9.0]);
+        assert_eq!(
+            along_trajectory(&t, 20, 30).len(),
+            10,
+            "a tail longer than the path"
+        );
         // a failed move repeats the pose: it is taken once
         let t = [[0.0; 4], [0.0; 4], [1.0, 0.0, 0.0, 0.0]];
-        assert_eq!(xs(along_trajectory(&t, 5)), vec![0.0, 1.0]);
+        assert_eq!(xs(along_trajectory(&t, 5, 0)), vec![0.0, 1.0]);
+        assert_eq!(xs(along_trajectory(&t, 5, 1)), vec![1.0]);
     }
 }

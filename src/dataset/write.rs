@@ -8,7 +8,7 @@
 //! shard is the same whichever thread renders it and whether or not a run was interrupted.
 
 use super::camera::FrameCamera;
-use super::meta::{DatasetMeta, DATASET_FILE};
+use super::meta::{DatasetMeta, FramesConfig, DATASET_FILE};
 use super::poses::{along_trajectory, blocks, random_pose, wants_oracle, Block, PoseSource};
 use super::shard::{is_temporary, shard_complete, write_shard, FrameRecord};
 use super::DatasetError;
@@ -182,7 +182,7 @@ fn block_poses(
         .clone()
         .filter(|&i| wants_oracle(i, cfg.oracle_fraction))
         .count();
-    let mut oracle = oracle_poses(house, env, cfg.seed, block.frames.start, wanted)?.into_iter();
+    let mut oracle = oracle_poses(house, env, cfg, block.frames.start, wanted)?.into_iter();
     let lattice = house.ctx.nav.lattice();
     block
         .frames
@@ -200,15 +200,17 @@ fn block_poses(
         .collect()
 }
 
-/// Up to `wanted` poses along oracle ObjectNav trajectories in `house`, with each one's target
-/// category, from the episodes seeded by (seed, `first`).
+/// Up to `wanted` poses along oracle ObjectNav trajectories in `house` (the last
+/// `cfg.oracle_tail` poses of each when that is positive), with each one's target category,
+/// from the episodes seeded by (seed, `first`).
 fn oracle_poses(
     house: &Arc<LoadedHouse>,
     env: &mut NavEnv,
-    seed: u64,
+    cfg: &FramesConfig,
     first: u64,
     wanted: usize,
 ) -> Result<Vec<(Pose, String)>, DatasetError> {
+    let seed = cfg.seed;
     let mut draws = rng(seed, "frames-oracle", first);
     let config = &uniform_only(TaskKind::ObjectNav)[0];
     let mut counts = [0; 16];
@@ -237,7 +239,11 @@ fn oracle_poses(
                 error,
             },
         )?;
-        for pose in along_trajectory(&record.trajectory, wanted - out.len()) {
+        for pose in along_trajectory(
+            &record.trajectory,
+            wanted - out.len(),
+            cfg.oracle_tail as usize,
+        ) {
             out.push((pose, target.clone()));
         }
     }
