@@ -3,7 +3,7 @@
 
 use super::{bad, progress};
 use crate::dataset::Dataset;
-use crate::pretrain::{parse_layers, pretrain, save, PretrainConfig, PretrainError};
+use crate::pretrain::{parse_layers, pretrain, save, Augment, PretrainConfig, PretrainError};
 use std::path::PathBuf;
 
 /// Arguments of `pretrain`.
@@ -15,6 +15,19 @@ pub struct Args {
     /// Held-out frames (validation houses) for the report; same size, grid and label set.
     #[arg(long)]
     val: Option<PathBuf>,
+    /// Early-stop frames (other houses than --val's): the epoch with the lowest loss on them
+    /// is kept. Same size, grid and label set.
+    #[arg(long, value_name = "DIR")]
+    early_stop: Option<PathBuf>,
+    /// With --early-stop, stop after this many epochs without a new lowest early-stop loss
+    /// (0: run every epoch).
+    #[arg(long, default_value_t = 0, requires = "early_stop")]
+    patience: usize,
+    /// Training-frame augmentation: none, or colour[=X] and/or shift[=X] (colour jitter
+    /// strength, default 0.3; largest shift as a fraction of the side, default 0.0625, at
+    /// most 0.125), e.g. --augment colour,shift. Held-out frames are never augmented.
+    #[arg(long, default_value = "none")]
+    augment: String,
     /// Output folder (trunk.pt, encoder.json, report.md); must not hold an encoder yet.
     #[arg(long)]
     out: PathBuf,
@@ -61,6 +74,8 @@ pub fn run(a: Args) -> anyhow::Result<()> {
             None => d.layers.clone(),
         },
         threads: a.threads.unwrap_or(d.threads),
+        augment: Augment::parse(&a.augment).map_err(input)?,
+        patience: a.patience,
         ..d
     };
     cfg.validate().map_err(input)?;
@@ -71,19 +86,22 @@ pub fn run(a: Args) -> anyhow::Result<()> {
         )));
     }
     let train = Dataset::open(&a.frames).map_err(|e| bad(e.to_string()))?;
-    let val = a
-        .val
-        .as_deref()
-        .map(Dataset::open)
-        .transpose()
-        .map_err(|e| bad(e.to_string()))?;
+    let open = |p: &Option<PathBuf>| {
+        p.as_deref()
+            .map(Dataset::open)
+            .transpose()
+            .map_err(|e| bad(e.to_string()))
+    };
+    let val = open(&a.val)?;
+    let early_stop = open(&a.early_stop)?;
     let pb = progress(1, a.quiet, "batches");
     let mut hook = |done: usize, all: usize, loss: f64| {
         pb.set_length(all as u64);
         pb.set_position(done as u64);
         pb.set_message(format!("loss {loss:.3}"));
     };
-    let mut result = pretrain(&cfg, &train, val.as_ref(), &mut hook).map_err(input)?;
+    let mut result =
+        pretrain(&cfg, &train, val.as_ref(), early_stop.as_ref(), &mut hook).map_err(input)?;
     pb.finish_and_clear();
     save(&mut result, &a.out).map_err(input)?;
     let m = &result.meta;
@@ -97,11 +115,21 @@ pub fn run(a: Args) -> anyhow::Result<()> {
         m.wall_s,
         a.out.display()
     );
+    let loss = |x: Option<f64>| x.map_or("-".into(), |v| format!("{v:.4}"));
     for r in &m.history {
-        let v = r.val_loss.map_or("-".into(), |v| format!("{v:.4}"));
         println!(
-            "epoch {:>3}: train loss {:.4}, held-out loss {v}, {:.0} frames/s",
-            r.epoch, r.train_loss, r.frames_per_s
+            "epoch {:>3}: train loss {:.4}, held-out loss {}, early-stop loss {}, {:.0} \
+             frames/s{}",
+            r.epoch,
+            r.train_loss,
+            loss(r.val_loss),
+            loss(r.early_stop_loss),
+            r.frames_per_s,
+            if m.chosen_epoch == Some(r.epoch) {
+                " (kept)"
+            } else {
+                ""
+            }
         );
     }
     if let Some(r) = &m.report {

@@ -201,7 +201,7 @@ pub(super) fn report_markdown(meta: &EncoderMeta) -> String {
     let _ = writeln!(s, "# Pretrained trunk\n");
     let _ = writeln!(
         s,
-        "{0}x{0} RGB → {1} × {2} × {2}; layers {3}; seed {4}, {5} epochs, batch {6}, lr {7}; \
+        "{0}x{0} RGB → {1} × {2} × {2}; layers {3}; seed {4}, up to {5} epochs, batch {6}, lr {7}; \
          {8} training frames from {9} houses (dataset seed {10}); {11:.0} s.\n",
         meta.image_size,
         meta.channels,
@@ -216,16 +216,49 @@ pub(super) fn report_markdown(meta: &EncoderMeta) -> String {
         meta.train_frames.seed,
         meta.wall_s
     );
+    let a = &meta.config.augment;
+    let augment = match (a.colour > 0.0, a.shift > 0.0) {
+        (false, false) => "none".to_string(),
+        (true, false) => format!("colour {}", a.colour),
+        (false, true) => format!("shift {}", a.shift),
+        (true, true) => format!("colour {}, shift {}", a.colour, a.shift),
+    };
     let _ = writeln!(
         s,
-        "| epoch | train loss | held-out loss | frames/s |\n|---|---|---|---|"
+        "Mirroring: {}; augmentation: {augment}.\n",
+        if meta.config.flip { "on" } else { "off" }
     );
-    for r in &meta.history {
-        let v = r.val_loss.map_or("-".into(), |v| format!("{v:.4}"));
+    if let (Some(e), Some(epoch)) = (&meta.early_stop_frames, meta.chosen_epoch) {
         let _ = writeln!(
             s,
-            "| {} | {:.4} | {v} | {:.0} |",
-            r.epoch, r.train_loss, r.frames_per_s
+            "Kept epoch {epoch} of {}: the lowest loss on the early-stop frames ({} frames from \
+             {} other houses, dataset seed {}; the report's own frames were not used to \
+             choose).\n",
+            meta.history.len(),
+            e.frames,
+            e.houses,
+            e.seed
+        );
+    }
+    let _ = writeln!(
+        s,
+        "| epoch | train loss | held-out loss | early-stop loss | frames/s |\n|---|---|---|---|---|"
+    );
+    let loss = |x: Option<f64>| x.map_or("-".into(), |v| format!("{v:.4}"));
+    for r in &meta.history {
+        let kept = if meta.chosen_epoch == Some(r.epoch) {
+            " (kept)"
+        } else {
+            ""
+        };
+        let _ = writeln!(
+            s,
+            "| {}{kept} | {:.4} | {} | {} | {:.0} |",
+            r.epoch,
+            r.train_loss,
+            loss(r.val_loss),
+            loss(r.early_stop_loss),
+            r.frames_per_s
         );
     }
     let Some(r) = &meta.report else {

@@ -15,10 +15,17 @@
 //!   whose pixels are mostly valid).
 //!
 //! Frames are mirrored left–right with probability ½ per frame (labels mirrored with them), as
-//! the policy's mirroring augmentation will show them. Held-out evaluation runs on frames from
-//! validation houses (unseen asset variants): average precision per category for both presence
-//! labels, their means (mAP, also over the 16 ObjectNav targets alone), cell accuracy and depth
-//! error.
+//! the policy's mirroring augmentation will show them, and optionally colour-jittered and
+//! shifted by a few pixels ([`augment`]; training frames only). Held-out evaluation runs on
+//! frames from validation houses (unseen asset variants): average precision per category for
+//! both presence labels, their means (mAP, also over the 16 ObjectNav targets alone), cell
+//! accuracy and depth error.
+//!
+//! **Early stopping**: given a third frames set from other houses (`--early-stop`, e.g. other
+//! validation houses; never the report's own, which would leak into the report), its loss is
+//! taken after every epoch, the parameters of the epoch with the lowest one are kept (and
+//! restored at the end, `chosen_epoch` in `encoder.json`), and with a `patience` the run stops
+//! once that many epochs have passed without a new lowest.
 //!
 //! The result is a folder ([`save`]):
 //!
@@ -34,10 +41,12 @@
 //! [`use_trunk`] points a [`NetConfig`] at such a folder; the policy then runs the trunk once
 //! per environment step without gradients and the PPO update never back-propagates through it.
 
+pub mod augment;
 mod metrics;
 #[cfg(test)]
 mod tests;
 
+pub use augment::{Augment, Jitter};
 pub use metrics::{average_precision, CategoryAp, EvalReport};
 
 use crate::dataset::{Dataset, DatasetError, LabelSet, Shard};
@@ -129,6 +138,14 @@ pub struct PretrainConfig {
     pub layers: Vec<ConvLayer>,
     /// Mirror each training frame (and its labels) left–right with probability ½.
     pub flip: bool,
+    /// Colour jitter and shifts of training frames (absent in files made before it existed:
+    /// none).
+    #[serde(default)]
+    pub augment: Augment,
+    /// With early-stop frames, stop after this many epochs without a new lowest early-stop
+    /// loss (0: run every epoch; absent in older files: 0).
+    #[serde(default)]
+    pub patience: usize,
     /// libtorch threads (0: all cores).
     pub threads: usize,
     /// The heads' loss weights.
@@ -136,9 +153,9 @@ pub struct PretrainConfig {
 }
 
 impl Default for PretrainConfig {
-    /// The trunk shipped in `models/encoder-cpu`: four stride-2 convolutions
+    /// The recipe of the trunk shipped in `models/encoder-cpu`: four stride-2 convolutions
     /// (32 k5, 64 k3, 128 k3, 128 k3), a 64×64 frame → 128 × 4 × 4, the map the `cpu` policy
-    /// preset's compressor expects.
+    /// preset's compressor expects; mirroring only, no early stopping.
     fn default() -> Self {
         let layer = |out_channels, kernel| ConvLayer {
             out_channels,
@@ -152,6 +169,8 @@ impl Default for PretrainConfig {
             learning_rate: 1e-3,
             layers: vec![layer(32, 5), layer(64, 3), layer(128, 3), layer(128, 3)],
             flip: true,
+            augment: Augment::default(),
+            patience: 0,
             threads: 0,
             loss_weights: LossWeights {
                 near: 1.0,
@@ -212,7 +231,7 @@ impl PretrainConfig {
         {
             return bad("loss_weights", format!("{w:?}"), "must be finite and ≥ 0");
         }
-        Ok(())
+        self.augment.validate()
     }
 
     /// Output `(channels, grid)` of the trunk on a square `side × side` frame.
@@ -514,6 +533,9 @@ pub struct EpochRow {
     pub train_parts: [f64; 4],
     /// Held-out weighted loss (when there are held-out frames).
     pub val_loss: Option<f64>,
+    /// Weighted loss on the early-stop frames (when there are some).
+    #[serde(default)]
+    pub early_stop_loss: Option<f64>,
     /// Frames per second of the epoch's training steps.
     pub frames_per_s: f64,
 }
@@ -566,9 +588,16 @@ pub struct EncoderMeta {
     pub train_frames: FramesSource,
     /// Held-out frames.
     pub val_frames: Option<FramesSource>,
+    /// Early-stop frames (absent: none).
+    #[serde(default)]
+    pub early_stop_frames: Option<FramesSource>,
     /// Per-epoch losses.
     pub history: Vec<EpochRow>,
-    /// The held-out report of the final parameters.
+    /// The epoch whose parameters were kept: the lowest early-stop loss (absent: no early
+    /// stopping, the last epoch's).
+    #[serde(default)]
+    pub chosen_epoch: Option<usize>,
+    /// The held-out report of the kept parameters.
     pub report: Option<EvalReport>,
     /// Wall time of the run (s).
     pub wall_s: f64,
@@ -678,24 +707,55 @@ pub struct Pretrained {
     pub meta: EncoderMeta,
 }
 
-/// Trains an encoder on `train` and evaluates it on `val` after every epoch; `progress` is
-/// called with (batches done, batches in all, running loss).
+/// Refuses early-stop frames that share a house with the held-out report's frames (the
+/// choice of epoch would then see the report's houses).
+fn check_disjoint(val: &Dataset, early_stop: &Dataset) -> Result<(), PretrainError> {
+    let report: std::collections::HashSet<&str> =
+        val.meta.houses.iter().map(|h| h.hash.as_str()).collect();
+    match early_stop
+        .meta
+        .houses
+        .iter()
+        .find(|h| report.contains(h.hash.as_str()))
+    {
+        Some(h) => Err(PretrainError::Config {
+            field: "early_stop",
+            value: early_stop.dir.display().to_string(),
+            why: format!(
+                "house {} is also in the held-out report's frames ({}); early-stop frames must \
+                 come from other houses",
+                h.id,
+                val.dir.display()
+            ),
+        }),
+        None => Ok(()),
+    }
+}
+
+/// Trains an encoder on `train`, evaluating it on `val` (the report's frames) and on
+/// `early_stop` (the frames that choose the epoch) after every epoch; `progress` is called with
+/// (batches done, batches in all, running loss).
 ///
 /// # Errors
-/// A bad config; datasets that do not fit the trunk or each other (size, grid, label set).
+/// A bad config; datasets that do not fit the trunk or each other (size, grid, label set);
+/// early-stop frames sharing a house with `val`.
 pub fn pretrain(
     cfg: &PretrainConfig,
     train: &Dataset,
     val: Option<&Dataset>,
+    early_stop: Option<&Dataset>,
     progress: &mut dyn FnMut(usize, usize, f64),
 ) -> Result<Pretrained, PretrainError> {
     cfg.validate()?;
     let started = std::time::Instant::now();
     let side = check_fit(train, cfg)?;
     let labels = train.meta.labels.clone();
-    if let Some(v) = val {
+    for v in val.iter().chain(&early_stop) {
         let c = &train.meta.config;
         v.check_shape(c.width, c.height, c.grid, &labels)?;
+    }
+    if let (Some(v), Some(e)) = (val, early_stop) {
+        check_disjoint(v, e)?;
     }
     let threads = match cfg.threads {
         0 => std::thread::available_parallelism().map_or(1, |n| n.get()),
@@ -704,8 +764,16 @@ pub fn pretrain(
     tch::set_num_threads(threads as i32);
     let data = FrameTensors::load(train)?;
     let held_out = val.map(FrameTensors::load).transpose()?;
+    let stop_frames = early_stop.map(FrameTensors::load).transpose()?;
     let net = EncoderNet::new(cfg, labels.num_categories(), labels.num_classes());
-    let history = fit(&net, cfg, &data, held_out.as_ref(), progress)?;
+    let sets = HeldOut {
+        report: held_out.as_ref(),
+        early_stop: stop_frames.as_ref(),
+    };
+    let Fitted {
+        history,
+        chosen_epoch,
+    } = fit(&net, cfg, &data, sets, progress)?;
     let n = data.len();
     let report = held_out
         .as_ref()
@@ -724,15 +792,71 @@ pub fn pretrain(
         val_frames: val
             .zip(held_out.as_ref())
             .map(|(d, t)| FramesSource::of(d, t.len())),
+        early_stop_frames: early_stop
+            .zip(stop_frames.as_ref())
+            .map(|(d, t)| FramesSource::of(d, t.len())),
         history,
+        chosen_epoch,
         report,
         wall_s: started.elapsed().as_secs_f64(),
     };
     Ok(Pretrained { net, meta })
 }
 
-/// Trains `net` on `data` for `cfg.epochs` epochs (Adam, shuffled batches, per-frame
-/// mirroring), evaluating the held-out loss after each.
+/// The frames evaluated after every epoch (neither is ever augmented).
+#[derive(Debug, Clone, Copy, Default)]
+struct HeldOut<'a> {
+    /// The report's frames: their loss is recorded, never used to choose.
+    report: Option<&'a FrameTensors>,
+    /// The frames whose loss chooses the epoch kept.
+    early_stop: Option<&'a FrameTensors>,
+}
+
+/// What [`fit`] hands back.
+#[derive(Debug)]
+struct Fitted {
+    history: Vec<EpochRow>,
+    /// The epoch whose parameters `net` holds at the end (with early-stop frames).
+    chosen_epoch: Option<usize>,
+}
+
+/// The epoch with the lowest early-stop loss so far, with a detached copy of its parameters.
+struct Best {
+    loss: f64,
+    epoch: usize,
+    params: Vec<(String, Tensor)>,
+}
+
+impl Best {
+    fn of(vs: &nn::VarStore, loss: f64, epoch: usize) -> Best {
+        let params = vs
+            .variables()
+            .into_iter()
+            .map(|(k, v)| (k, v.detach().copy()))
+            .collect();
+        Best {
+            loss,
+            epoch,
+            params,
+        }
+    }
+
+    /// Puts the saved parameters back into `vs`; returns the epoch.
+    fn restore(self, vs: &nn::VarStore) -> usize {
+        let now = vs.variables();
+        tch::no_grad(|| {
+            for (name, value) in &self.params {
+                now[name].shallow_clone().copy_(value);
+            }
+        });
+        self.epoch
+    }
+}
+
+/// Trains `net` on `data` for up to `cfg.epochs` epochs (Adam, shuffled batches, per-frame
+/// mirroring and [`augment`]ation), taking the held-out losses after each; with early-stop
+/// frames, keeps the parameters of the epoch with the lowest early-stop loss (the earlier one
+/// on a tie) and stops after `cfg.patience` epochs without a new lowest.
 ///
 /// # Errors
 /// libtorch cannot build the optimiser.
@@ -740,26 +864,23 @@ fn fit(
     net: &EncoderNet,
     cfg: &PretrainConfig,
     data: &FrameTensors,
-    held_out: Option<&FrameTensors>,
+    held_out: HeldOut<'_>,
     progress: &mut dyn FnMut(usize, usize, f64),
-) -> Result<Vec<EpochRow>, PretrainError> {
+) -> Result<Fitted, PretrainError> {
     let mut opt = nn::Adam::default().build(&net.vs, cfg.learning_rate)?;
     let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(cfg.seed ^ 0x5052_4554_5241_494e);
     let n = data.len();
+    let side = data.images.size()[3];
     let per_epoch = n.div_ceil(cfg.batch_size);
     let mut history = Vec::with_capacity(cfg.epochs);
+    let mut best: Option<Best> = None;
     for epoch in 1..=cfg.epochs {
         let t0 = std::time::Instant::now();
         let mut order: Vec<i64> = (0..n as i64).collect();
         order.shuffle(&mut rng);
         let (mut sum, mut parts) = (0.0, [0.0; 4]);
         for (b, chunk) in order.chunks(cfg.batch_size).enumerate() {
-            let flips: Vec<bool> = chunk
-                .iter()
-                .map(|_| cfg.flip && rng.random_bool(0.5))
-                .collect();
-            let flip = Tensor::of_slice(&flips);
-            let batch = data.batch(&Tensor::of_slice(chunk), Some(&flip));
+            let batch = train_batch(data, chunk, cfg, side, &mut rng);
             let l = net.losses(&batch, &cfg.loss_weights);
             opt.backward_step(&l.total);
             sum += l.total.double_value(&[]);
@@ -773,16 +894,57 @@ fn fit(
             );
         }
         let secs = t0.elapsed().as_secs_f64();
-        let val_loss = held_out.map(|v| metrics::mean_loss(net, v, &cfg.loss_weights));
+        let loss = |v: &FrameTensors| metrics::mean_loss(net, v, &cfg.loss_weights);
+        let val_loss = held_out.report.map(loss);
+        let early_stop_loss = held_out.early_stop.map(loss);
         history.push(EpochRow {
             epoch,
             train_loss: sum / per_epoch as f64,
             train_parts: parts.map(|p| p / per_epoch as f64),
             val_loss,
+            early_stop_loss,
             frames_per_s: n as f64 / secs.max(1e-9),
         });
+        let Some(l) = early_stop_loss else { continue };
+        if best.as_ref().is_none_or(|b| l < b.loss) {
+            best = Some(Best::of(&net.vs, l, epoch));
+        }
+        let since = epoch - best.as_ref().map_or(epoch, |b| b.epoch);
+        if cfg.patience > 0 && since >= cfg.patience {
+            break;
+        }
     }
-    Ok(history)
+    let chosen_epoch = best.map(|b| b.restore(&net.vs));
+    Ok(Fitted {
+        history,
+        chosen_epoch,
+    })
+}
+
+/// The training batch of the frames `chunk`: mirrored with probability ½ each (when
+/// `cfg.flip`), then augmented (when `cfg.augment` is on); the draws come from `rng` in that
+/// order, nothing drawn for what is off.
+fn train_batch<R: Rng>(
+    data: &FrameTensors,
+    chunk: &[i64],
+    cfg: &PretrainConfig,
+    side: i64,
+    rng: &mut R,
+) -> FrameTensors {
+    let flips: Vec<bool> = chunk
+        .iter()
+        .map(|_| cfg.flip && rng.random_bool(0.5))
+        .collect();
+    let flip = Tensor::of_slice(&flips);
+    let batch = data.batch(&Tensor::of_slice(chunk), Some(&flip));
+    if cfg.augment.is_off() {
+        return batch;
+    }
+    let jitters: Vec<Jitter> = chunk.iter().map(|_| cfg.augment.draw(side, rng)).collect();
+    FrameTensors {
+        images: augment::apply(&batch.images, &jitters),
+        ..batch
+    }
 }
 
 /// Writes `trunk.pt`, `encoder.json` and `report.md` into `out` (created if needed); each

@@ -1,6 +1,8 @@
 //! Pretraining on hand-made tensors: average precision by hand, mirroring moves the labels
-//! with the pixels, a tiny run lowers its loss and learns a presence label, and the traced
-//! trunk computes exactly what the trained trunk does.
+//! with the pixels, augmentation is seeded, moves/recolours pixels but no label and never
+//! reaches held-out frames, early stopping keeps the lowest-loss epoch, a tiny run lowers its
+//! loss and learns a presence label, the traced trunk computes exactly what the trained trunk
+//! does, and the shipped `encoder.json` (made before augmentation) still reads.
 
 use super::*;
 
@@ -151,7 +153,16 @@ fn a_tiny_run_lowers_its_loss_and_learns_presence() {
     let (data, held_out) = (squares(64), squares(16));
     let net = EncoderNet::new(&cfg, 2, 3);
     let before = metrics::mean_loss(&net, &held_out, &cfg.loss_weights);
-    let history = fit(&net, &cfg, &data, Some(&held_out), &mut |_, _, _| {}).unwrap();
+    let report = HeldOut {
+        report: Some(&held_out),
+        early_stop: None,
+    };
+    let fitted = fit(&net, &cfg, &data, report, &mut |_, _, _| {}).unwrap();
+    assert_eq!(
+        fitted.chosen_epoch, None,
+        "no early-stop frames, nothing chosen"
+    );
+    let history = fitted.history;
     let after = history.last().unwrap().val_loss.unwrap();
     assert!(after < 0.3 * before, "held-out loss {before} → {after}");
     assert!(history.last().unwrap().train_loss < history[0].train_loss);
@@ -165,7 +176,9 @@ fn a_tiny_run_lowers_its_loss_and_learns_presence() {
     assert!(r.depth_mae_m < 0.3, "{r:?}");
     // the same seed trains the same parameters
     let again = EncoderNet::new(&cfg, 2, 3);
-    let history2 = fit(&again, &cfg, &data, Some(&held_out), &mut |_, _, _| {}).unwrap();
+    let history2 = fit(&again, &cfg, &data, report, &mut |_, _, _| {})
+        .unwrap()
+        .history;
     assert_eq!(
         history.last().unwrap().train_loss,
         history2.last().unwrap().train_loss
@@ -193,4 +206,282 @@ fn the_traced_trunk_computes_what_the_trained_trunk_does() {
     assert_eq!(got.size(), vec![4, 16, 2, 2]);
     let diff = (&got - &want).abs().max().double_value(&[]);
     assert!(diff < 1e-5, "traced and trained trunks differ by {diff}");
+}
+
+fn same(a: &FrameTensors, b: &FrameTensors) -> bool {
+    a.images.equal(&b.images)
+        && a.near.equal(&b.near)
+        && a.in_view.equal(&b.in_view)
+        && a.cells.equal(&b.cells)
+        && a.depth.equal(&b.depth)
+        && a.depth_mask.equal(&b.depth_mask)
+}
+
+fn copy(a: &FrameTensors) -> FrameTensors {
+    FrameTensors {
+        images: a.images.copy(),
+        near: a.near.copy(),
+        in_view: a.in_view.copy(),
+        cells: a.cells.copy(),
+        depth: a.depth.copy(),
+        depth_mask: a.depth_mask.copy(),
+    }
+}
+
+fn chacha(seed: u64) -> rand_chacha::ChaCha8Rng {
+    rand_chacha::ChaCha8Rng::seed_from_u64(seed)
+}
+
+#[test]
+fn augment_flags_parse_and_bad_strengths_are_refused() {
+    assert_eq!(Augment::parse("none").unwrap(), Augment::default());
+    assert!(Augment::parse("none").unwrap().is_off());
+    let a = Augment::parse("colour, shift").unwrap();
+    assert_eq!(
+        (a.colour, a.shift),
+        (augment::DEFAULT_COLOUR, augment::DEFAULT_SHIFT)
+    );
+    assert_eq!(
+        a.max_shift_px(64),
+        4,
+        "the recipe moves a 64-px frame ≤ 4 px"
+    );
+    let a = Augment::parse("shift=0.125,color=0.1").unwrap();
+    assert_eq!((a.colour, a.shift), (0.1, 0.125));
+    for bad in ["blur", "shift=0.2", "colour=1", "colour=x", "none=1", ""] {
+        let e = Augment::parse(bad).unwrap_err().to_string();
+        assert!(e.contains("augment"), "{bad}: {e}");
+    }
+    let cfg = PretrainConfig {
+        augment: Augment {
+            colour: -0.1,
+            shift: 0.0,
+        },
+        ..PretrainConfig::default()
+    };
+    assert!(cfg.validate().unwrap_err().to_string().contains("augment"));
+}
+
+#[test]
+fn augmentation_is_seeded_changes_pixels_and_no_label() {
+    let data = squares(16);
+    let chunk: Vec<i64> = (0..16).collect();
+    let cfg = PretrainConfig {
+        flip: false,
+        augment: Augment {
+            colour: 0.3,
+            shift: 0.125,
+        },
+        ..tiny_config()
+    };
+    let before = copy(&data);
+    let plain = data.batch(&Tensor::of_slice(&chunk), None);
+    let a = train_batch(&data, &chunk, &cfg, 16, &mut chacha(7));
+    let b = train_batch(&data, &chunk, &cfg, 16, &mut chacha(7));
+    let c = train_batch(&data, &chunk, &cfg, 16, &mut chacha(8));
+    assert!(same(&a, &b), "the same seed draws the same augmentation");
+    assert!(!a.images.equal(&c.images), "another seed draws another one");
+    assert!(!a.images.equal(&plain.images), "pixels change");
+    assert_eq!(a.images.kind(), Kind::Uint8);
+    let labels_kept = FrameTensors {
+        images: plain.images.shallow_clone(),
+        ..a
+    };
+    assert!(same(&labels_kept, &plain), "no label moves");
+    assert!(same(&data, &before), "the source frames are not changed");
+
+    // colour alone keeps every pixel's place: frames stay bright where they were bright
+    // (at strength 0.2 the red square stays above 100 and the dark background below)
+    let colour = PretrainConfig {
+        augment: Augment {
+            colour: 0.2,
+            shift: 0.0,
+        },
+        ..cfg.clone()
+    };
+    let j = train_batch(&data, &chunk, &colour, 16, &mut chacha(7));
+    let red = |t: &Tensor| t.get(0).get(0).ge(100);
+    assert!(
+        red(&j.images).equal(&red(&plain.images)),
+        "the square stays put"
+    );
+    assert!(!j.images.equal(&plain.images));
+
+    // a shift moves the picture by whole pixels and repeats the edge into the gap
+    let mut shifted = Jitter::NONE;
+    (shifted.dx, shifted.dy) = (2, -1);
+    let img = plain.images.narrow(0, 0, 2);
+    let out = augment::apply(&img, &[shifted, Jitter::NONE]);
+    assert!(
+        out.get(1).equal(&img.get(1)),
+        "Jitter::NONE changes nothing"
+    );
+    let at = |t: &Tensor, y: i64, x: i64| Vec::<u8>::from(t.get(0).select(1, y).select(1, x));
+    for (y, x) in [(0, 0), (5, 7), (14, 15), (15, 2)] {
+        let (sy, sx) = ((y + 1).min(15), (x - 2).max(0));
+        assert_eq!(at(&out, y, x), at(&img, sy, sx), "pixel ({y}, {x})");
+    }
+}
+
+#[test]
+fn without_augmentation_a_batch_and_the_draws_are_as_before() {
+    let data = squares(8);
+    let chunk = [3i64, 0, 5, 6];
+    let cfg = tiny_config();
+    assert!(cfg.augment.is_off());
+    let mut rng = chacha(3);
+    let b = train_batch(&data, &chunk, &cfg, 16, &mut rng);
+    // the draws of the mirroring-only recipe: one coin per frame, nothing else
+    let mut legacy = chacha(3);
+    let flips: Vec<bool> = chunk.iter().map(|_| legacy.random_bool(0.5)).collect();
+    let want = data.batch(&Tensor::of_slice(&chunk), Some(&Tensor::of_slice(&flips)));
+    assert!(same(&b, &want));
+    assert_eq!(rng.random::<u64>(), legacy.random::<u64>());
+}
+
+#[test]
+fn mirroring_still_mirrors_the_cells_of_augmented_frames() {
+    let data = squares(32);
+    let chunk: Vec<i64> = (0..32).collect();
+    let cfg = PretrainConfig {
+        augment: Augment {
+            colour: 0.2,
+            shift: 0.0,
+        },
+        ..tiny_config()
+    };
+    let b = train_batch(&data, &chunk, &cfg, 16, &mut chacha(11));
+    let mut mirrored = 0;
+    for i in 0..32 {
+        let (cells, original) = (b.cells.get(i), data.cells.get(i));
+        let red = |t: &Tensor| t.get(i).get(0).ge(100).to_kind(Kind::Int64);
+        let (now, was) = (red(&b.images), red(&data.images));
+        if cells.equal(&original) {
+            assert!(now.equal(&was), "frame {i}: cells kept, pixels moved");
+        } else {
+            assert!(cells.equal(&original.flip(&[1])), "frame {i}");
+            assert!(now.equal(&was.flip(&[1])), "frame {i}: pixels mirrored too");
+            mirrored += 1;
+        }
+    }
+    assert!((8..=24).contains(&mirrored), "{mirrored} of 32 mirrored");
+}
+
+#[test]
+fn held_out_frames_are_never_augmented() {
+    tch::set_num_threads(1);
+    let cfg = PretrainConfig {
+        epochs: 2,
+        augment: Augment {
+            colour: 0.5,
+            shift: 0.125,
+        },
+        ..tiny_config()
+    };
+    let (data, held_out, stop) = (squares(32), squares(16), squares(8));
+    let (held_before, stop_before) = (copy(&held_out), copy(&stop));
+    let net = EncoderNet::new(&cfg, 2, 3);
+    let sets = HeldOut {
+        report: Some(&held_out),
+        early_stop: Some(&stop),
+    };
+    let fitted = fit(&net, &cfg, &data, sets, &mut |_, _, _| {}).unwrap();
+    assert!(same(&held_out, &held_before) && same(&stop, &stop_before));
+    // the losses recorded are those of the frames as they are, with the kept parameters
+    let kept = fitted.chosen_epoch.unwrap();
+    let row = &fitted.history[kept - 1];
+    let w = &cfg.loss_weights;
+    assert_eq!(
+        row.early_stop_loss.unwrap(),
+        metrics::mean_loss(&net, &stop, w)
+    );
+    assert_eq!(
+        row.val_loss.unwrap(),
+        metrics::mean_loss(&net, &held_out, w)
+    );
+}
+
+/// `squares(n)` with the presence labels of the two categories swapped: the better a trunk
+/// learns `squares`, the worse it does here.
+fn swapped(n: i64) -> FrameTensors {
+    let s = squares(n);
+    FrameTensors {
+        near: s.near.flip(&[1]),
+        in_view: s.in_view.flip(&[1]),
+        ..s
+    }
+}
+
+#[test]
+fn early_stopping_keeps_the_epoch_with_the_lowest_early_stop_loss() {
+    tch::set_num_threads(1);
+    let cfg = PretrainConfig {
+        epochs: 12,
+        patience: 3,
+        ..tiny_config()
+    };
+    let (data, held_out, stop) = (squares(64), squares(16), swapped(16));
+    let net = EncoderNet::new(&cfg, 2, 3);
+    let sets = HeldOut {
+        report: Some(&held_out),
+        early_stop: Some(&stop),
+    };
+    let fitted = fit(&net, &cfg, &data, sets, &mut |_, _, _| {}).unwrap();
+    let losses: Vec<f64> = fitted
+        .history
+        .iter()
+        .map(|r| r.early_stop_loss.unwrap())
+        .collect();
+    let lowest = losses.iter().copied().fold(f64::INFINITY, f64::min);
+    let kept = fitted.chosen_epoch.unwrap();
+    assert_eq!(losses[kept - 1], lowest, "{losses:?}");
+    assert!(
+        losses[..kept - 1].iter().all(|&l| l > lowest),
+        "the first lowest"
+    );
+    // the early-stop loss rises once the squares are learnt: the run stops `patience` epochs
+    // after the kept one, well before its 12 epochs, and the report's loss kept falling
+    assert_eq!(fitted.history.len(), kept + 3, "{losses:?}");
+    assert!(fitted.history.len() < 12, "{losses:?}");
+    // the parameters are the kept epoch's, not the last one's
+    let now = metrics::mean_loss(&net, &stop, &cfg.loss_weights);
+    assert_eq!(now, lowest);
+    assert_ne!(now, *losses.last().unwrap());
+    // without patience every epoch runs, and the choice is the same
+    let all = PretrainConfig { patience: 0, ..cfg };
+    let again = EncoderNet::new(&all, 2, 3);
+    let fitted2 = fit(&again, &all, &data, sets, &mut |_, _, _| {}).unwrap();
+    assert_eq!(fitted2.history.len(), 12);
+    let losses2: Vec<f64> = fitted2
+        .history
+        .iter()
+        .map(|r| r.early_stop_loss.unwrap())
+        .collect();
+    assert_eq!(
+        losses2[..kept + 3],
+        losses[..],
+        "the same run up to the stop"
+    );
+    let lowest2 = losses2.iter().copied().fold(f64::INFINITY, f64::min);
+    assert_eq!(losses2[fitted2.chosen_epoch.unwrap() - 1], lowest2);
+}
+
+#[test]
+fn the_shipped_encoder_json_from_before_augmentation_still_reads() {
+    let meta = EncoderMeta::read(&shipped_encoder()).unwrap();
+    assert_eq!(
+        meta.config.augment,
+        Augment::default(),
+        "no augmentation then"
+    );
+    assert_eq!(meta.config.patience, 0);
+    assert_eq!(
+        (meta.chosen_epoch, meta.early_stop_frames.as_ref()),
+        (None, None)
+    );
+    assert!(meta.history.iter().all(|r| r.early_stop_loss.is_none()));
+    assert_eq!(meta.history.len(), meta.config.epochs);
+    // and what this build writes reads back the same
+    let json = serde_json::to_string(&meta).unwrap();
+    assert_eq!(serde_json::from_str::<EncoderMeta>(&json).unwrap(), meta);
 }

@@ -1,7 +1,9 @@
 //! `promptnav pretrain` end to end: frames from two generated houses train a small trunk whose
 //! held-out report is written, `train --trunk` uses it frozen, and a folder that already holds
 //! an encoder, held-out frames of another size and a grid the trunk does not produce are
-//! refused with exit code 2, leaving what is on disk untouched.
+//! refused with exit code 2, leaving what is on disk untouched; an augmented run with
+//! early-stop frames keeps (and records) its best epoch, and early-stop frames from the
+//! report's houses or a bad `--augment` are refused.
 
 use super::cli_eval::setup;
 use super::run;
@@ -47,27 +49,98 @@ fn frames(dir: &Path) {
 }
 
 fn pretrain(dir: &Path, frames: &str, val: &str, out: &str) -> (i32, String, String) {
-    run(
+    pretrain_with(dir, &["--frames", frames, "--val", val, "--out", out])
+}
+
+/// `pretrain` with the small test trunk, 3 epochs, and `args`.
+fn pretrain_with(dir: &Path, args: &[&str]) -> (i32, String, String) {
+    let mut all = vec![
+        "pretrain",
+        "--epochs",
+        "3",
+        "--batch",
+        "8",
+        "--layers",
+        LAYERS,
+        "--threads",
+        "1",
+        "--quiet",
+    ];
+    all.extend_from_slice(args);
+    run(&all, dir)
+}
+
+#[test]
+fn pretrain_augments_keeps_the_best_early_stop_epoch_and_refuses_a_leaky_one() {
+    let dir = tempfile::tempdir().unwrap();
+    let d = dir.path();
+    frames(d);
+    // early-stop frames from the houses of the report's frames: refused
+    let (code, _, err) = pretrain_with(
+        d,
         &[
-            "pretrain",
             "--frames",
-            frames,
+            "frames",
             "--val",
-            val,
+            "val",
+            "--early-stop",
+            "frames",
             "--out",
-            out,
-            "--epochs",
-            "3",
-            "--batch",
-            "8",
-            "--layers",
-            LAYERS,
-            "--threads",
-            "1",
-            "--quiet",
+            "leak",
         ],
-        dir,
-    )
+    );
+    assert_eq!(code, 2, "{err}");
+    assert!(
+        err.contains("also in the held-out report's frames"),
+        "{err}"
+    );
+    assert!(!d.join("leak").exists());
+    for bad in [
+        &["--augment", "blur"][..],
+        &["--patience", "2"][..],
+        &["--augment", "shift=0.5"][..],
+    ] {
+        let mut args = vec!["--frames", "frames", "--out", "bad"];
+        args.extend_from_slice(bad);
+        let (code, _, err) = pretrain_with(d, &args);
+        assert_eq!(code, 2, "{bad:?}: {err}");
+        assert!(!d.join("bad").exists());
+    }
+    let (code, out, err) = pretrain_with(
+        d,
+        &[
+            "--frames",
+            "frames",
+            "--early-stop",
+            "val",
+            "--patience",
+            "1",
+            "--augment",
+            "colour,shift",
+            "--out",
+            "enc",
+        ],
+    );
+    assert_eq!(code, 0, "{err}");
+    assert!(out.contains("(kept)"), "{out}");
+    let meta = EncoderMeta::read(&d.join("enc")).unwrap();
+    assert!(meta.config.augment.colour > 0.0 && meta.config.augment.shift > 0.0);
+    assert_eq!(meta.early_stop_frames.as_ref().unwrap().frames, 16);
+    let kept = meta.chosen_epoch.unwrap();
+    let losses: Vec<f64> = meta
+        .history
+        .iter()
+        .map(|r| r.early_stop_loss.unwrap())
+        .collect();
+    assert!(
+        losses.iter().all(|&l| l >= losses[kept - 1]),
+        "{losses:?}, kept {kept}"
+    );
+    let md = std::fs::read_to_string(d.join("enc/report.md")).unwrap();
+    assert!(
+        md.contains(&format!("Kept epoch {kept} of {}", losses.len())),
+        "{md}"
+    );
 }
 
 #[test]
