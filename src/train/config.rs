@@ -234,6 +234,7 @@ impl PpoConfig {
         }
         if let Some(il) = &self.imitation {
             at_least_1("imitation.epochs", il.epochs as u64)?;
+            at_least_1("imitation.aggregate", il.aggregate as u64)?;
             non_negative("imitation.value_coef", il.value_coef)?;
             let x = &il.expert;
             positive("imitation.expert.sight_m", x.sight_m)?;

@@ -12,6 +12,9 @@
 //!   every labelled step, in the policy's (mirrored) frame; the critic learns too, on the
 //!   rollout's GAE returns ([`ImitationConfig::value_coef`]), so that PPO starts with a useful
 //!   one; and the goal-perception heads ([`aux_loss`]).
+//! * **Aggregation.** Each update trains on the newest rollout and the
+//!   [`ImitationConfig::aggregate`] − 1 before it (DAgger's aggregated data, bounded), so every
+//!   env step feeds many more gradient steps than PPO's four epochs over one rollout.
 //! * **Goal perception.** Networks with `aux_heads` predict from the GRU state whether a goal
 //!   instance is in view and whether End would succeed, trained with binary cross-entropy from
 //!   the env's segmentation labels ([`crate::env::Info::goal`]) in both phases
@@ -35,8 +38,11 @@ pub struct ImitationConfig {
     pub teacher_forcing_steps: u64,
     /// Env steps after those over which the teacher-forcing probability falls linearly to 0.
     pub anneal_steps: u64,
-    /// Passes over each rollout.
+    /// Passes over the replay per update.
     pub epochs: usize,
+    /// Rollouts kept for training, the newest included (DAgger trains on the data it has
+    /// aggregated; 1: the newest rollout alone). Kept in checkpoints, features as half floats.
+    pub aggregate: usize,
     /// Weight of the critic's loss on the rollout's returns.
     pub value_coef: f64,
     /// The expert (the map-aware explorer).
@@ -49,6 +55,7 @@ impl Default for ImitationConfig {
             teacher_forcing_steps: 100_000,
             anneal_steps: 300_000,
             epochs: 4,
+            aggregate: 1,
             value_coef: 0.5,
             expert: crate::task::expert::ExplorerConfig::default(),
         }
@@ -123,8 +130,11 @@ pub(super) struct ImitationLosses {
     pub(super) grad_norm: f64,
 }
 
-/// The imitation epochs over one rollout: cross-entropy to the expert's labels, the critic
-/// on `returns`, and the goal-perception heads; minibatches split the envs as PPO's do.
+/// The imitation epochs over the aggregated rollouts (the newest and up to
+/// [`ImitationConfig::aggregate`] − 1 before it): each epoch visits every kept rollout once,
+/// in an order drawn from `rng`, with one gradient step per minibatch of envs — cross-entropy
+/// to the expert's labels, the critic on the returns each keeps in `rewards`, and the
+/// goal-perception heads.
 #[allow(clippy::too_many_arguments)]
 pub(super) fn imitation_update(
     il: &ImitationConfig,
@@ -133,40 +143,64 @@ pub(super) fn imitation_update(
     minibatch_envs: usize,
     net: &ActorCritic,
     opt: &mut Adam,
-    storage: &Storage,
-    returns: &Tensor,
+    aggregated: &std::collections::VecDeque<Storage>,
+    rng: &mut rand_chacha::ChaCha8Rng,
 ) -> ImitationLosses {
-    let n = storage.actions.size()[1];
+    use rand::seq::SliceRandom;
     let mut last = ImitationLosses::default();
-    let order: Vec<i64> = (0..n).collect();
+    let mut visits: Vec<usize> = (0..aggregated.len()).collect();
     for _ in 0..il.epochs {
-        for envs in order.chunks(minibatch_envs) {
-            let pick = storage.picker(envs);
-            let input = storage.input(&pick);
-            let out = net.forward(&input.as_input(), &pick(&storage.hidden0, 0));
-            let logp = out.logits.log_softmax(-1, Kind::Float);
-            let expert = pick(&storage.expert, 1);
-            let labelled = expert.ge(0).to_kind(Kind::Float);
-            let count = f64::from(labelled.sum(Kind::Float)).max(1.0);
-            let target = expert.clamp_min(0).unsqueeze(-1);
-            let nll = -logp.gather(2, &target, false).squeeze_dim(-1);
-            let imitation = (nll * &labelled).sum(Kind::Float) / count;
-            let value: Tensor = 0.5 * (&out.values - pick(returns, 1)).square().mean(Kind::Float);
-            let mut loss: Tensor = &imitation + &value * il.value_coef;
-            let aux = aux_loss(&out, &pick(&storage.aux, 1), &pick(&storage.aux_mask, 1));
-            if let Some(a) = &aux {
-                loss += a * aux_coef;
+        visits.shuffle(rng);
+        for &k in &visits {
+            let storage = &aggregated[k];
+            let order: Vec<i64> = (0..storage.actions.size()[1]).collect();
+            for envs in order.chunks(minibatch_envs) {
+                last = imitation_step(il, aux_coef, max_grad_norm, net, opt, storage, envs);
             }
-            opt.zero_grad();
-            loss.backward();
-            last.grad_norm = opt.clip_grad_norm(max_grad_norm);
-            opt.step();
-            last.imitation = imitation.double_value(&[]);
-            last.value = value.double_value(&[]);
-            last.aux = aux.map(|a| a.double_value(&[]));
         }
     }
     last
+}
+
+/// One imitation gradient step on the envs `envs` of `storage`.
+fn imitation_step(
+    il: &ImitationConfig,
+    aux_coef: f64,
+    max_grad_norm: f64,
+    net: &ActorCritic,
+    opt: &mut Adam,
+    storage: &Storage,
+    envs: &[i64],
+) -> ImitationLosses {
+    let pick = storage.picker(envs);
+    let input = storage.input(&pick);
+    let out = net.forward(&input.as_input(), &pick(&storage.hidden0, 0));
+    let logp = out.logits.log_softmax(-1, Kind::Float);
+    let expert = pick(&storage.expert, 1);
+    let labelled = expert.ge(0).to_kind(Kind::Float);
+    let count = f64::from(labelled.sum(Kind::Float)).max(1.0);
+    let target = expert.clamp_min(0).unsqueeze(-1);
+    let nll = -logp.gather(2, &target, false).squeeze_dim(-1);
+    let imitation = (nll * &labelled).sum(Kind::Float) / count;
+    let value: Tensor = 0.5
+        * (&out.values - pick(&storage.rewards, 1))
+            .square()
+            .mean(Kind::Float);
+    let mut loss: Tensor = &imitation + &value * il.value_coef;
+    let aux = aux_loss(&out, &pick(&storage.aux, 1), &pick(&storage.aux_mask, 1));
+    if let Some(a) = &aux {
+        loss += a * aux_coef;
+    }
+    opt.zero_grad();
+    loss.backward();
+    let grad_norm = opt.clip_grad_norm(max_grad_norm);
+    opt.step();
+    ImitationLosses {
+        imitation: imitation.double_value(&[]),
+        value: value.double_value(&[]),
+        aux: aux.map(|a| a.double_value(&[])),
+        grad_norm,
+    }
 }
 
 /// `[T, B]` expert labels in the policy's frame (−1 where there is none), checked in range.

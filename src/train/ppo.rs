@@ -762,19 +762,24 @@ where
             cfg.gae_lambda,
         );
         let (ppo, imitation) = match &cfg.imitation {
-            Some(il) => (
-                None,
-                Some(imitation_update(
+            Some(il) => {
+                run.aggregated
+                    .push_back(rollout.storage.aggregated_copy(&returns));
+                while run.aggregated.len() > il.aggregate {
+                    run.aggregated.pop_front();
+                }
+                let losses = imitation_update(
                     il,
                     cfg.aux_weight(),
                     cfg.max_grad_norm,
                     sizes.minibatch_envs,
                     &net,
                     &mut opt,
-                    s,
-                    &returns,
-                )),
-            ),
+                    &run.aggregated,
+                    &mut run.minibatch_rng,
+                );
+                (None, Some(losses))
+            }
             None => (
                 Some(ppo_update(
                     cfg,

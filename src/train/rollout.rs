@@ -38,7 +38,110 @@ pub(super) struct Storage {
     pub(super) hidden0: Tensor,
 }
 
+/// The fields of a [`Storage`] by name, in one fixed order (checkpointing aggregated
+/// rollouts).
+const FIELDS: [&str; 14] = [
+    "visual",
+    "weights",
+    "prev_action",
+    "start",
+    "actions",
+    "logprobs",
+    "rewards",
+    "ended",
+    "values",
+    "expert",
+    "aux",
+    "aux_mask",
+    "hidden0",
+    "goal",
+];
+
 impl Storage {
+    /// The tensors by name (`prefix.field`), to put into a checkpoint.
+    pub(super) fn named(&self, prefix: &str) -> Vec<(String, Tensor)> {
+        let all = [
+            &self.visual,
+            &self.weights,
+            &self.prev_action,
+            &self.start,
+            &self.actions,
+            &self.logprobs,
+            &self.rewards,
+            &self.ended,
+            &self.values,
+            &self.expert,
+            &self.aux,
+            &self.aux_mask,
+            &self.hidden0,
+        ];
+        let mut out: Vec<(String, Tensor)> = FIELDS
+            .iter()
+            .zip(all)
+            .map(|(f, t)| (format!("{prefix}.{f}"), t.shallow_clone()))
+            .collect();
+        if let Some(g) = &self.goal {
+            out.push((format!("{prefix}.goal"), g.shallow_clone()));
+        }
+        out
+    }
+
+    /// Rebuilds a storage from [`Storage::named`] output; `None` if a field is missing.
+    pub(super) fn from_named(
+        named: &std::collections::BTreeMap<String, Tensor>,
+        prefix: &str,
+    ) -> Option<Storage> {
+        let get = |f: &str| {
+            named
+                .get(&format!("{prefix}.{f}"))
+                .map(Tensor::shallow_clone)
+        };
+        Some(Storage {
+            visual: get("visual")?,
+            goal: get("goal"),
+            weights: get("weights")?,
+            prev_action: get("prev_action")?,
+            start: get("start")?,
+            actions: get("actions")?,
+            logprobs: get("logprobs")?,
+            rewards: get("rewards")?,
+            ended: get("ended")?,
+            values: get("values")?,
+            expert: get("expert")?,
+            aux: get("aux")?,
+            aux_mask: get("aux_mask")?,
+            hidden0: get("hidden0")?,
+        })
+    }
+
+    /// What imitation keeps of this rollout: its visual input as half floats (frozen
+    /// features; every update, the newest rollout's included, trains on these, so the
+    /// checkpointed rollouts resume exactly), and the critic's targets in place of the
+    /// rewards.
+    pub(super) fn aggregated_copy(&self, returns: &Tensor) -> Storage {
+        let c = Tensor::shallow_clone;
+        Storage {
+            visual: if self.visual.kind() == Kind::Float {
+                self.visual.to_kind(Kind::Half)
+            } else {
+                c(&self.visual)
+            },
+            goal: self.goal.as_ref().map(c),
+            weights: c(&self.weights),
+            prev_action: c(&self.prev_action),
+            start: c(&self.start),
+            actions: c(&self.actions),
+            logprobs: c(&self.logprobs),
+            rewards: c(returns),
+            ended: c(&self.ended),
+            values: c(&self.values),
+            expert: c(&self.expert),
+            aux: c(&self.aux),
+            aux_mask: c(&self.aux_mask),
+            hidden0: c(&self.hidden0),
+        }
+    }
+
     fn new(t: usize, n: usize, net: &ActorCritic, visual_kind: Kind, hidden: &Tensor) -> Storage {
         let d = net.device();
         let (t, n) = (t as i64, n as i64);
@@ -75,10 +178,15 @@ impl Storage {
         }
     }
 
-    /// The stored network input of the envs `pick` selects.
+    /// The stored network input of the envs `pick` selects (half-float features as floats).
     pub(super) fn input(&self, pick: &impl Fn(&Tensor, i64) -> Tensor) -> OwnedInput {
+        let visual = pick(&self.visual, 1);
         OwnedInput {
-            visual: pick(&self.visual, 1),
+            visual: if visual.kind() == Kind::Half {
+                visual.to_kind(Kind::Float)
+            } else {
+                visual
+            },
             goal: self.goal.as_ref().map(|g| pick(g, 1)),
             weights: pick(&self.weights, 1),
             prev_action: pick(&self.prev_action, 1),

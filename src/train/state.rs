@@ -8,6 +8,7 @@
 use super::adam::Adam;
 use super::checkpoint::CheckpointDir;
 use super::ppo::{EpisodeSource, PpoConfig, TrainError};
+use super::rollout::Storage;
 use crate::env::{Action, Info, Obs, RewardVec, Step, VectorEnv};
 use crate::policy::checkpoint::{read_json, write_json};
 use crate::policy::{
@@ -21,7 +22,7 @@ use rand::Rng;
 use rand_chacha::ChaCha8Rng;
 use serde::de::DeserializeOwned;
 use serde::{Deserialize, Serialize};
-use std::collections::BTreeMap;
+use std::collections::{BTreeMap, VecDeque};
 use std::path::{Path, PathBuf};
 use tch::Tensor;
 
@@ -221,6 +222,8 @@ pub(super) struct Run<E> {
     pub(super) minibatch_rng: ChaCha8Rng,
     pub(super) slots: Vec<Slot<E>>,
     pub(super) hidden: Tensor,
+    /// Imitation: the rollouts kept for training (see [`super::ImitationConfig::aggregate`]).
+    pub(super) aggregated: VecDeque<Storage>,
 }
 
 impl<E> Run<E> {
@@ -250,6 +253,7 @@ impl<E> Run<E> {
             minibatch_rng: seeding::rng(plan.cfg.seed, "minibatch", 0),
             slots,
             hidden: net.initial_hidden(n),
+            aggregated: VecDeque::new(),
         })
     }
 
@@ -274,7 +278,7 @@ impl<E> Run<E> {
         S: EpisodeSource<E>,
         E: DeserializeOwned,
     {
-        let (state, hidden) = load_checkpoint::<E>(path, plan.cfg, net, opt)?;
+        let (state, hidden, aggregated) = load_checkpoint::<E>(path, plan.cfg, net, opt)?;
         source
             .restore(&state.episode_source)
             .map_err(|why| TrainError::Resume {
@@ -296,6 +300,7 @@ impl<E> Run<E> {
             minibatch_rng: state.minibatch_rng,
             slots,
             hidden,
+            aggregated,
         })
     }
 }
@@ -335,6 +340,9 @@ impl<E: Serialize> Run<E> {
         write_json(&staged.join(TRAINER_JSON), &state)?;
         let mut named = opt.state();
         named.push(("hidden".into(), self.hidden.shallow_clone()));
+        for (i, s) in self.aggregated.iter().enumerate() {
+            named.extend(s.named(&format!("aggregated.{i}")));
+        }
         let mut bytes = Vec::new();
         Tensor::save_multi_to_stream(&named, &mut bytes)
             .map_err(PolicyError::torch("serialising the optimiser state"))?;
@@ -357,13 +365,13 @@ impl<E: Serialize> Run<E> {
 }
 
 /// Loads a checkpoint's trainer state into `net` and `opt` (after checking both configs)
-/// and returns it with the saved GRU state.
+/// and returns it with the saved GRU state and aggregated rollouts.
 fn load_checkpoint<E: DeserializeOwned>(
     path: &Path,
     cfg: &PpoConfig,
     net: &mut ActorCritic,
     opt: &mut Adam,
-) -> Result<(TrainerState<E>, Tensor), TrainError> {
+) -> Result<(TrainerState<E>, Tensor, VecDeque<Storage>), TrainError> {
     let resume_err = |why: String| TrainError::Resume {
         dir: path.to_path_buf(),
         why,
@@ -401,7 +409,10 @@ fn load_checkpoint<E: DeserializeOwned>(
         .filter(|h| h.size() == [cfg.num_envs as i64, net.config().gru_hidden])
         .ok_or_else(|| resume_err("no GRU state of the right shape".into()))?
         .shallow_clone();
-    Ok((state, hidden))
+    let aggregated: VecDeque<Storage> = (0..)
+        .map_while(|i| Storage::from_named(&named, &format!("aggregated.{i}")))
+        .collect();
+    Ok((state, hidden, aggregated))
 }
 
 /// An action that ends no episode by itself, stepped by envs that wait for their turn in a

@@ -731,11 +731,15 @@ fn imitation_learns_the_experts_weight_dependent_choice_and_the_goal_heads() {
 fn imitation_needs_an_expert_and_resumes_exactly() {
     let dir = tempfile::tempdir().unwrap();
     let net_cfg = tiny_net(EncoderKind::Codebook);
-    let cfg = PpoConfig {
+    let mut cfg = PpoConfig {
         num_envs: 4,
         checkpoint_interval: 2,
         ..quick_imitation(160, 40, 80)
     };
+    // three rollouts aggregated: the checkpoint must carry the kept ones
+    if let Some(il) = &mut cfg.imitation {
+        il.aggregate = 3;
+    }
     // no labels: a clear error, not a silent run
     let e = train_bandits(
         &cfg,
