@@ -13,7 +13,11 @@
 //!   [`ExplorerConfig::min_goal_pixels`] pixels (the env's segmentation of the robot's own
 //!   view), it takes the shortest path to the view points of the instances it has seen and
 //!   faces them, as the oracle does.
-//! * **End** exactly when the success condition holds (End there succeeds).
+//! * **End** exactly when the success condition holds (End there succeeds); with
+//!   [`ExplorerConfig::end_min_goal_pixels`], only once the goal also shows that many pixels
+//!   (or after [`ExplorerConfig::clear_patience`] steps of trying), so that the state where it
+//!   stops is one a student can recognise from its frame. It never calls End where End fails
+//!   unless it gives up.
 //! * **Sweeps.** When every point has been seen without a goal in view, it clears its map and
 //!   sweeps the house again, counting points as seen only within half the range
 //!   ([`ExplorerConfig::sweeps`]): small goals show only from close by.
@@ -53,6 +57,8 @@ pub struct ExplorerAgent {
     target: Option<(usize, DistanceField, u32)>,
     /// Steps at a goal view point (see [`approach`]).
     stuck_at_goal: u32,
+    /// Steps where End would have succeeded but the view was not yet clear.
+    unclear: u32,
     /// Why the episode was given up.
     gave_up: Option<String>,
     /// FleeNav: the oracle's route.
@@ -190,7 +196,11 @@ impl Agent for ExplorerAgent {
         let house = env.house().ok_or(EnvError::NeedsReset)?.clone();
         let sight = env.goal_sight().ok_or(EnvError::NeedsReset)?;
         if sight.end_succeeds {
-            return Ok(Action::End);
+            let clear = sight.pixels >= self.cfg.end_min_goal_pixels;
+            if clear || self.unclear >= self.cfg.clear_patience {
+                return Ok(Action::End);
+            }
+            self.unclear += 1;
         }
         let ctx = &house.ctx;
         let nav = &ctx.nav;

@@ -19,6 +19,12 @@ pub struct ExplorerConfig {
     /// Sweeps over the house: once every point is seen without a goal, the map is cleared
     /// and the next sweep counts points as seen within half the range of the one before.
     pub sweeps: u32,
+    /// A clear view before End: where End would succeed but the goal shows fewer pixels than
+    /// this, keep approaching and facing it (for at most [`ExplorerConfig::clear_patience`]
+    /// steps) before calling End. 0 (the default): End as soon as End succeeds.
+    pub end_min_goal_pixels: u32,
+    /// Steps spent seeking a clearer view before End anyway.
+    pub clear_patience: u32,
 }
 
 impl Default for ExplorerConfig {
@@ -29,6 +35,8 @@ impl Default for ExplorerConfig {
             min_goal_pixels: 2,
             patience: 40,
             sweeps: 2,
+            end_min_goal_pixels: 0,
+            clear_patience: 8,
         }
     }
 }

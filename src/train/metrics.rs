@@ -28,6 +28,7 @@
 //! | `imitation/teacher_forcing` | imitation: the probability that the expert's action is carried out |
 //! | `imitation/expert_share` | imitation: the share of labelled steps where it was |
 //! | `imitation/accuracy` | imitation: the share of labelled steps where the student's most likely action was the expert's (before the update) |
+//! | `imitation/p_end_at_end`, `imitation/p_end_elsewhere` | imitation: the student's mean probability of End where the expert calls End, and where it does not (the stop decision's discrimination) |
 //! | `losses/imitation` | imitation: cross-entropy to the expert's actions, last minibatch (`losses/value_loss` is then the critic's unclipped loss on the rollout's returns) |
 //!
 //! Episode columns are empty (CSV) or absent (JSONL) in updates where no episode ended. On
@@ -89,6 +90,8 @@ pub fn columns(task: TaskKind) -> Vec<String> {
             "imitation/teacher_forcing",
             "imitation/expert_share",
             "imitation/accuracy",
+            "imitation/p_end_at_end",
+            "imitation/p_end_elsewhere",
             "losses/imitation",
         ]
         .map(String::from),

@@ -643,6 +643,14 @@ fn metrics_row(
             stats.expert_steps as f64 / labelled,
         );
         put("imitation/accuracy", stats.agree as f64 / labelled);
+        if stats.end_labels > 0 {
+            put(
+                "imitation/p_end_at_end",
+                stats.p_end_at_end / stats.end_labels as f64,
+            );
+        }
+        let others = (stats.labelled - stats.end_labels).max(1) as f64;
+        put("imitation/p_end_elsewhere", stats.p_end_elsewhere / others);
         put("losses/imitation", l.imitation);
         put("losses/value_loss", l.value);
         put("losses/grad_norm", l.grad_norm);

@@ -300,6 +300,11 @@ pub(super) struct RolloutStats {
     pub(super) labelled: usize,
     pub(super) expert_steps: usize,
     pub(super) agree: usize,
+    /// The student's probability of End summed over labelled steps where the expert's action
+    /// is End, and over the others, with the count of the first.
+    pub(super) p_end_at_end: f64,
+    pub(super) p_end_elsewhere: f64,
+    pub(super) end_labels: usize,
     /// Per goal-perception head: the head's logits and the labels of every labelled step.
     pub(super) aux_scores: [(Vec<f64>, Vec<bool>); AUX_LABELS.len()],
 }
@@ -380,6 +385,13 @@ where
                     .max_by(|a, b| a.1.total_cmp(b.1))
                     .map_or(0, |(k, _)| k as i64);
                 stats.agree += usize::from(best == label);
+                let p_end = f64::from(p[Action::End.index()]);
+                if label == Action::End.index() as i64 {
+                    stats.end_labels += 1;
+                    stats.p_end_at_end += p_end;
+                } else {
+                    stats.p_end_elsewhere += p_end;
+                }
                 let t = slot.actions.len();
                 if teacher_forcing > 0.0
                     && teacher_coin(plan.cfg.seed, i, slot.index, t) < teacher_forcing
