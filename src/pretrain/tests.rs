@@ -412,6 +412,10 @@ fn swapped(n: i64) -> FrameTensors {
     }
 }
 
+fn stop_losses(history: &[EpochRow]) -> Vec<f64> {
+    history.iter().map(|r| r.early_stop_loss.unwrap()).collect()
+}
+
 #[test]
 fn early_stopping_keeps_the_epoch_with_the_lowest_early_stop_loss() {
     tch::set_num_threads(1);
@@ -427,11 +431,7 @@ fn early_stopping_keeps_the_epoch_with_the_lowest_early_stop_loss() {
         early_stop: Some(&stop),
     };
     let fitted = fit(&net, &cfg, &data, sets, &mut |_, _, _| {}).unwrap();
-    let losses: Vec<f64> = fitted
-        .history
-        .iter()
-        .map(|r| r.early_stop_loss.unwrap())
-        .collect();
+    let losses = stop_losses(&fitted.history);
     let lowest = losses.iter().copied().fold(f64::INFINITY, f64::min);
     let kept = fitted.chosen_epoch.unwrap();
     assert_eq!(losses[kept - 1], lowest, "{losses:?}");
@@ -452,11 +452,7 @@ fn early_stopping_keeps_the_epoch_with_the_lowest_early_stop_loss() {
     let again = EncoderNet::new(&all, 2, 3);
     let fitted2 = fit(&again, &all, &data, sets, &mut |_, _, _| {}).unwrap();
     assert_eq!(fitted2.history.len(), 12);
-    let losses2: Vec<f64> = fitted2
-        .history
-        .iter()
-        .map(|r| r.early_stop_loss.unwrap())
-        .collect();
+    let losses2 = stop_losses(&fitted2.history);
     assert_eq!(
         losses2[..kept + 3],
         losses[..],
@@ -484,4 +480,22 @@ fn the_shipped_encoder_json_from_before_augmentation_still_reads() {
     // and what this build writes reads back the same
     let json = serde_json::to_string(&meta).unwrap();
     assert_eq!(serde_json::from_str::<EncoderMeta>(&json).unwrap(), meta);
+}
+
+#[test]
+fn the_shipped_v2_encoder_keeps_its_lowest_early_stop_epoch_and_matches_its_file() {
+    let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("models/encoder-cpu-v2");
+    let meta = EncoderMeta::read(&dir).unwrap();
+    let bytes = std::fs::read(dir.join(TRUNK_FILE)).unwrap();
+    assert_eq!(
+        meta.trunk_fnv1a,
+        format!("{:016x}", crate::render::topdown::fnv1a(&bytes))
+    );
+    assert_eq!((meta.image_size, meta.channels, meta.grid), (64, 128, 4));
+    assert!(!meta.config.augment.is_off());
+    let losses = stop_losses(&meta.history);
+    let lowest = losses.iter().copied().fold(f64::INFINITY, f64::min);
+    assert_eq!(losses[meta.chosen_epoch.unwrap() - 1], lowest);
+    let (report, stop) = (meta.val_frames.unwrap(), meta.early_stop_frames.unwrap());
+    assert_ne!(report.seed, stop.seed, "{report:?} / {stop:?}");
 }
