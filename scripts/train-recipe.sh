@@ -9,16 +9,19 @@
 # Usage: scripts/train-recipe.sh RUN_DIR IL_STEPS PPO_STEPS [extra `train` arguments…]
 #   e.g. --fixed-weights 1,1,1,1,1 for the uniform Prioritized EmbCLIP baseline (both phases
 #   then train a network without a weight encoder on those weights).
-# Environment: TRUNK (default models/encoder-cpu-v2), ENVS (16), THREADS (2), FORCED (teacher
+# Environment: BIN (default target/release/promptnav), TRUNK (default models/encoder-cpu-v2), ENVS (16), THREADS (2), FORCED (teacher
 # forcing steps, default IL_STEPS / 5), ANNEAL (default IL_STEPS * 2 / 5), WARM (critic-only
-# steps, default 50000), RAMP (default 100000), KEEP (checkpoints kept, default 2).
+# steps, default 50000), RAMP (default 100000), KEEP (checkpoints kept, default 2), HEADS (1: goal
+# heads and the trunk's goal detector, the default; 0: neither, for the ablation), AGGREGATE
+# (rollouts the imitation update trains on, the newest and the ones before it: default 8),
+# IL_EPOCHS (passes over them per update, default 2).
 set -euo pipefail
 run=${1:?usage: train-recipe.sh RUN_DIR IL_STEPS PPO_STEPS [train args…]}
 il_steps=${2:?IL_STEPS}
 ppo_steps=${3:?PPO_STEPS}
 shift 3
 cd "$(dirname "$0")/.."
-bin=target/release/promptnav
+bin=${BIN:-target/release/promptnav}
 trunk=${TRUNK:-models/encoder-cpu-v2}
 envs=${ENVS:-16}
 threads=${THREADS:-2}
@@ -27,7 +30,9 @@ anneal=${ANNEAL:-$((il_steps * 2 / 5))}
 warm=${WARM:-50000}
 ramp=${RAMP:-100000}
 keep=${KEEP:-2}
-common=(--task objectnav --trunk "$trunk" --aux-heads --goal-detector --envs "$envs"
+heads=()
+if [ "${HEADS:-1}" = 1 ]; then heads=(--aux-heads --goal-detector); fi
+common=(--task objectnav --trunk "$trunk" "${heads[@]}" --envs "$envs"
   --set "threads=$threads" --set checkpoint_interval=25 --set "checkpoint_keep=$keep"
   --episodes train-easy "$@")
 resume() { if [ -d "$1/checkpoints" ]; then echo --resume; fi; }
@@ -36,6 +41,7 @@ echo "== imitation ($il_steps steps) into $run/imitation"
 # shellcheck disable=SC2046
 "$bin" train "${common[@]}" --imitation --steps "$il_steps" \
   --set "imitation.teacher_forcing_steps=$forced" --set "imitation.anneal_steps=$anneal" \
+  --set "imitation.aggregate=${AGGREGATE:-8}" --set "imitation.epochs=${IL_EPOCHS:-2}" \
   --out "$run/imitation" $(resume "$run/imitation")
 
 echo "== PPO ($ppo_steps steps) from the imitation run into $run/ppo"

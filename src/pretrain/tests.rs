@@ -510,11 +510,13 @@ fn the_shipped_encoder_json_from_before_augmentation_still_reads() {
 fn the_shipped_v2_encoder_keeps_its_lowest_early_stop_epoch_and_matches_its_file() {
     let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("models/encoder-cpu-v2");
     let meta = EncoderMeta::read(&dir).unwrap();
-    let bytes = std::fs::read(dir.join(TRUNK_FILE)).unwrap();
-    assert_eq!(
-        meta.trunk_fnv1a,
+    let hash = |file| {
+        let bytes = std::fs::read(dir.join(file)).unwrap();
         format!("{:016x}", crate::render::topdown::fnv1a(&bytes))
-    );
+    };
+    assert_eq!(meta.trunk_fnv1a, hash(TRUNK_FILE));
+    // the goal heads that `train --goal-detector` reads ship beside the trunk
+    assert_eq!(meta.heads_fnv1a.as_deref(), Some(hash(HEADS_FILE).as_str()));
     assert_eq!((meta.image_size, meta.channels, meta.grid), (64, 128, 4));
     assert!(!meta.config.augment.is_off());
     let losses = stop_losses(&meta.history);
