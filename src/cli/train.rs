@@ -255,7 +255,9 @@ pub fn run(a: Args) -> anyhow::Result<()> {
 /// Arguments of `curves`.
 #[derive(clap::Args, Debug)]
 pub struct CurvesArgs {
-    /// A run directory of `promptnav train`, optionally `DIR=LABEL` (repeatable, up to 4).
+    /// A run directory of `promptnav train`, optionally `DIR=LABEL` (repeatable, up to 4);
+    /// `DIR1+DIR2` joins consecutive phases (imitation, then the PPO run started from it) into
+    /// one curve, the second phase's steps counted after the first's.
     #[arg(long = "run", required = true)]
     runs: Vec<String>,
     /// Compare the runs up to this many env steps (default: the shortest run's last step).
@@ -272,7 +274,7 @@ pub struct CurvesArgs {
 /// Runs `curves`: several runs' learning curves on one PNG, and a table of each run's final
 /// means.
 pub fn curves(a: CurvesArgs) -> anyhow::Result<()> {
-    use crate::train::metrics::read_rows;
+    use crate::train::metrics::read_phases;
     use crate::train::plot::comparison_curves;
     if a.runs.len() > 4 {
         return Err(bad(format!(
@@ -283,7 +285,8 @@ pub fn curves(a: CurvesArgs) -> anyhow::Result<()> {
     let mut runs = Vec::new();
     for r in &a.runs {
         let (dir, label) = r.split_once('=').unwrap_or((r, r));
-        let rows = read_rows(std::path::Path::new(dir)).map_err(|e| bad(e.to_string()))?;
+        let phases: Vec<&std::path::Path> = dir.split('+').map(std::path::Path::new).collect();
+        let rows = read_phases(&phases).map_err(|e| bad(e.to_string()))?;
         if rows.is_empty() {
             return Err(bad(format!("{dir}: the run has no metrics rows yet")));
         }

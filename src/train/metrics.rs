@@ -145,6 +145,30 @@ pub fn read_rows(dir: &Path) -> Result<Vec<Row>, IoError> {
         .collect()
 }
 
+/// The rows of consecutive training phases (an imitation run, then the PPO run started from its
+/// checkpoint) as one run: each later phase's `global_step` is shifted by the env steps of the
+/// phases before it, so its curve continues where the previous one ends.
+///
+/// # Errors
+/// As [`read_rows`], for any of the phases.
+pub fn read_phases(dirs: &[&Path]) -> Result<Vec<Row>, IoError> {
+    let mut all = Vec::new();
+    let mut offset = 0.0;
+    for dir in dirs {
+        let mut rows = read_rows(dir)?;
+        let mut last: f64 = 0.0;
+        for row in &mut rows {
+            if let Some(step) = row.get_mut("global_step") {
+                last = last.max(*step);
+                *step += offset;
+            }
+        }
+        offset += last;
+        all.append(&mut rows);
+    }
+    Ok(all)
+}
+
 impl MetricsLog {
     /// Starts the files in `dir` for a run with `columns`, keeping the rows of an earlier run
     /// up to update `keep_up_to` (resume), or none (`0`, a fresh run).
@@ -207,6 +231,23 @@ impl MetricsLog {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn phases_join_with_their_steps_shifted() {
+        let (a, b) = (tempfile::tempdir().unwrap(), tempfile::tempdir().unwrap());
+        for (dir, steps) in [(&a, [512.0, 1024.0]), (&b, [256.0, 512.0])] {
+            let mut log = MetricsLog::open(dir.path(), vec!["global_step".into()], 0).unwrap();
+            for s in steps {
+                log.append(Row::from([("global_step".to_string(), s)]))
+                    .unwrap();
+            }
+        }
+        let rows = read_phases(&[a.path(), b.path()]).unwrap();
+        let steps: Vec<f64> = rows.iter().map(|r| r["global_step"]).collect();
+        assert_eq!(steps, [512.0, 1024.0, 1280.0, 1536.0]);
+        let missing = a.path().join("nothing");
+        assert!(read_phases(&[a.path(), &missing]).is_err());
+    }
 
     #[test]
     fn rows_go_to_both_files_and_resume_truncates() {

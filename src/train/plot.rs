@@ -135,9 +135,11 @@ fn points(rows: &[Row], name: &str) -> Vec<(f64, f64)> {
 }
 
 /// The metrics of a run comparison, in panel order.
-pub const COMPARISON_PANELS: [&str; 6] = [
+pub const COMPARISON_PANELS: [&str; 8] = [
     "charts/success",
     "charts/spl",
+    "charts/oracle_stop_success",
+    "charts/stopped_wrong",
     "charts/episodic_return",
     "charts/episodic_length",
     "charts/SPS",

@@ -213,6 +213,26 @@ fn imitation_then_ppo_with_goal_heads_and_a_critic_warmup() {
     let rows = promptnav::train::metrics::read_rows(&dir.path().join("ppo")).unwrap();
     assert_eq!(rows[0]["charts/actor_lr_scale"], 0.0);
     assert!(rows[0].contains_key("losses/aux"));
+    // both phases on one curve, PPO's steps after imitation's
+    let curves = [
+        "curves",
+        "--run",
+        "il+ppo=recipe",
+        "--run",
+        "il",
+        "--steps",
+        "128",
+        "--window",
+        "1",
+        "--out",
+        "c.png",
+    ];
+    let (code, out, err) = run(&curves, dir.path());
+    assert_eq!(code, 0, "{err}");
+    assert!(
+        out.contains("| recipe | 128 |") && out.contains("| il | 64 |"),
+        "{out}"
+    );
     // a fine-tune without the heads does not fit the imitation network
     let mut blind = TRAIN.to_vec();
     blind.extend(["--init-from", "il", "--out", "blind"]);
