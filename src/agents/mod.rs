@@ -221,6 +221,14 @@ pub enum PolicyAgentError {
         /// The env's task.
         env: &'static str,
     },
+    /// An End gate for a network without goal heads, or outside (0, 1).
+    #[error("end gate {gate}: {why}")]
+    EndGate {
+        /// The gate asked for.
+        gate: f32,
+        /// What is wrong.
+        why: &'static str,
+    },
 }
 
 /// A trained actor-critic checkpoint playing episodes: the GRU state is carried across steps
@@ -234,6 +242,7 @@ pub struct PolicyAgent {
     hidden: tch::Tensor,
     prev_action: i64,
     rng: ChaCha8Rng,
+    end_gate: Option<f32>,
 }
 
 #[cfg(feature = "tch")]
@@ -286,7 +295,30 @@ impl PolicyAgent {
             hidden,
             prev_action: crate::policy::NO_PREV_ACTION,
             rng: crate::seeding::rng(0, "policy-agent", 0),
+            end_gate: None,
         })
+    }
+
+    /// Gates End on the network's own "End would succeed" head (see [`gate_end`]): End is
+    /// sampled only in steps where that head's probability is at least `gate`. A decision
+    /// rule on the policy's outputs, which see only observations; not the paper's policy,
+    /// which samples End like any action.
+    ///
+    /// # Errors
+    /// The network has no goal heads, or `gate` is not in (0, 1).
+    pub fn with_end_gate(mut self, gate: f32) -> Result<PolicyAgent, PolicyAgentError> {
+        let why = if !(gate > 0.0 && gate < 1.0) {
+            Some("must lie in (0, 1)")
+        } else if !self.net.config().aux_heads {
+            Some("the checkpoint has no goal heads (train it with --aux-heads)")
+        } else {
+            None
+        };
+        if let Some(why) = why {
+            return Err(PolicyAgentError::EndGate { gate, why });
+        }
+        self.end_gate = Some(gate);
+        Ok(self)
     }
 
     /// The network.
@@ -336,7 +368,13 @@ impl Agent for PolicyAgent {
                 &self.hidden,
             )
         });
-        let probs: Vec<f32> = Vec::from(&out.logits.view([-1]).softmax(-1, Kind::Float));
+        let mut probs: Vec<f32> = Vec::from(&out.logits.view([-1]).softmax(-1, Kind::Float));
+        if let (Some(gate), Some(aux)) = (self.end_gate, &out.aux) {
+            let end_ok = aux
+                .view([-1])
+                .double_value(&[crate::policy::AUX_END_SUCCEEDS]);
+            gate_end(&mut probs, 1.0 / (1.0 + (-end_ok).exp()), gate);
+        }
         let picked = crate::train::ppo::sample(&probs, &mut self.rng);
         self.hidden = out.hidden;
         self.prev_action = picked as i64;
@@ -344,9 +382,27 @@ impl Agent for PolicyAgent {
     }
 }
 
+/// Removes End from the action distribution `probs` (in [`Action::ALL`] order) when the
+/// probability `end_ok` that End would succeed here is below `gate`; the sampler renormalises.
+pub fn gate_end(probs: &mut [f32], end_ok: f64, gate: f32) {
+    if end_ok < f64::from(gate) {
+        probs[Action::End as usize] = 0.0;
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn the_end_gate_removes_end_below_its_threshold_only() {
+        let mut probs = [0.2, 0.2, 0.2, 0.3, 0.05, 0.05];
+        gate_end(&mut probs, 0.6, 0.5);
+        assert_eq!(probs[3], 0.3);
+        gate_end(&mut probs, 0.4, 0.5);
+        assert_eq!(probs, [0.2, 0.2, 0.2, 0.0, 0.05, 0.05]);
+        assert_eq!(Action::ALL[3], Action::End);
+    }
 
     #[test]
     fn turning_picks_the_short_way() {
@@ -375,5 +431,21 @@ mod tests {
         let err = PolicyAgent::load(&ckpt, TaskKind::ObjectNav, "p").unwrap_err();
         assert!(matches!(err, PolicyAgentError::Task { .. }), "{err}");
         assert!(err.to_string().contains("fleenav"), "{err}");
+        // an End gate needs the goal heads, and a threshold inside (0, 1)
+        let err = agent.with_end_gate(0.5).unwrap_err();
+        assert!(err.to_string().contains("no goal heads"), "{err}");
+        let mut cfg = NetConfig::preset(Preset::Cpu, TaskKind::ObjectNav, EncoderKind::Codebook);
+        cfg.aux_heads = true;
+        let heads = dir.path().join("heads");
+        ActorCritic::new(&cfg, tch::Device::Cpu, 1)
+            .unwrap()
+            .save(&heads)
+            .unwrap();
+        let load = || PolicyAgent::load(&heads, TaskKind::ObjectNav, "h").unwrap();
+        assert!(load().with_end_gate(0.5).is_ok());
+        for bad in [0.0, 1.0, f32::NAN] {
+            let err = load().with_end_gate(bad).unwrap_err();
+            assert!(err.to_string().contains("(0, 1)"), "{err}");
+        }
     }
 }

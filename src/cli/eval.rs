@@ -25,7 +25,9 @@ use std::path::{Path, PathBuf};
 pub struct EvalArgs {
     /// Policy to evaluate (repeatable): random, oracle, explorer, a checkpoint directory (or a training
     /// run's folder: its newest checkpoint), or `baseline:DIR` with one checkpoint per
-    /// configuration in DIR/<configuration name> (shown as Prioritized EmbCLIP).
+    /// configuration in DIR/<configuration name> (shown as Prioritized EmbCLIP). A checkpoint
+    /// with goal heads may end in `@end-gate=P`: End is then sampled only where its own
+    /// "End would succeed" head says at least P.
     #[arg(long = "policy", required = true)]
     policies: Vec<String>,
     /// objectnav or fleenav.
@@ -159,12 +161,31 @@ pub(super) fn episodes_and_houses(
 enum Source {
     /// `random`, `oracle` or `explorer`.
     Reference,
-    /// A checkpoint directory (or a training run's newest checkpoint).
+    /// A checkpoint directory (or a training run's newest checkpoint), and its End gate.
     #[cfg(feature = "tch")]
-    Checkpoint(PathBuf),
+    Checkpoint(PathBuf, Option<f32>),
     /// `baseline:DIR`: DIR/<configuration name> per configuration (Prioritized EmbCLIP).
     #[cfg(feature = "tch")]
-    Baseline(PathBuf),
+    Baseline(PathBuf, Option<f32>),
+}
+
+/// The suffix of a policy played with an End gate ([`crate::agents::PolicyAgent::with_end_gate`]).
+#[cfg(feature = "tch")]
+const END_GATE: &str = "@end-gate=";
+
+/// The checkpoint at `dir` as the agent `name`, with its End gate.
+#[cfg(feature = "tch")]
+fn load_agent(
+    dir: &Path,
+    task: TaskKind,
+    name: &str,
+    gate: Option<f32>,
+) -> Result<crate::agents::PolicyAgent, crate::agents::PolicyAgentError> {
+    let agent = crate::agents::PolicyAgent::load(dir, task, name)?;
+    match gate {
+        Some(g) => agent.with_end_gate(g),
+        None => Ok(agent),
+    }
 }
 
 /// The method name of `baseline:DIR` policies in the tables.
@@ -226,12 +247,12 @@ impl AgentFactory for Agents {
                 crate::eval::run::ReferenceAgents(vec![policy.to_string()]).make(policy, config)
             }
             #[cfg(feature = "tch")]
-            Source::Checkpoint(dir) => crate::agents::PolicyAgent::load(dir, self.task, policy)
+            Source::Checkpoint(dir, gate) => load_agent(dir, self.task, policy, *gate)
                 .map(|a| Box::new(a) as Box<dyn crate::agents::Agent>)
                 .map_err(|e| e.to_string()),
             #[cfg(feature = "tch")]
-            Source::Baseline(dir) => {
-                crate::agents::PolicyAgent::load(&dir.join(&config.name), self.task, policy)
+            Source::Baseline(dir, gate) => {
+                load_agent(&dir.join(&config.name), self.task, policy, *gate)
                     .map(|a| Box::new(a) as Box<dyn crate::agents::Agent>)
                     .map_err(|e| e.to_string())
             }
@@ -293,6 +314,17 @@ fn checkpoint_source(
     input_sizes: &mut Vec<i64>,
 ) -> anyhow::Result<Source> {
     use crate::agents::PolicyAgent;
+    let (spec, gate) = match p.rsplit_once(END_GATE) {
+        Some((spec, g)) => {
+            let gate = g.parse::<f32>().map_err(|_| {
+                bad(format!(
+                    "--policy '{p}': the end gate '{g}' is not a number"
+                ))
+            })?;
+            (spec, Some(gate))
+        }
+        None => (p, None),
+    };
     let mut check = |dir: &Path| -> anyhow::Result<()> {
         let ckpt = PolicyAgent::checkpoint_dir(dir);
         if !ckpt.join(crate::policy::checkpoint::NETWORK_FILE).exists() {
@@ -303,20 +335,20 @@ fn checkpoint_source(
             )));
         }
         let agent =
-            PolicyAgent::load(&ckpt, task, p).map_err(|e| bad(format!("--policy '{p}': {e}")))?;
+            load_agent(&ckpt, task, p, gate).map_err(|e| bad(format!("--policy '{p}': {e}")))?;
         input_sizes.push(agent.net().config().image_size);
         Ok(())
     };
-    if let Some(dir) = p.strip_prefix(BASELINE_PREFIX) {
+    if let Some(dir) = spec.strip_prefix(BASELINE_PREFIX) {
         let dir = PathBuf::from(dir);
         for c in configs {
             check(&dir.join(&c.name))?;
         }
-        return Ok(Source::Baseline(dir));
+        return Ok(Source::Baseline(dir, gate));
     }
-    let dir = PathBuf::from(p);
+    let dir = PathBuf::from(spec);
     check(&dir)?;
-    Ok(Source::Checkpoint(dir))
+    Ok(Source::Checkpoint(dir, gate))
 }
 
 pub(super) fn env_config(size: &str) -> anyhow::Result<EnvConfig> {

@@ -245,6 +245,9 @@ pub struct NetConfig {
 /// The goal-perception labels the auxiliary heads predict, in output order.
 pub const AUX_LABELS: [&str; 2] = ["goal_in_view", "end_succeeds"];
 
+/// The index of "End would succeed" in [`AUX_LABELS`].
+pub const AUX_END_SUCCEEDS: i64 = 1;
+
 impl NetConfig {
     /// The `paper` or `cpu` preset for a task and encoder (`Custom` gives the `cpu` sizes,
     /// labelled custom, as a starting point).

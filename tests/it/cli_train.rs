@@ -233,6 +233,48 @@ fn imitation_then_ppo_with_goal_heads_and_a_critic_warmup() {
         out.contains("| recipe | 128 |") && out.contains("| il | 64 |"),
         "{out}"
     );
+    // gated on its own "End would succeed" head at 0.999999, the policy never calls End here
+    let uniform = r#"[{"name": "uniform", "weights": [0.2, 0.2, 0.2, 0.2, 0.2]}]"#;
+    std::fs::write(dir.path().join("uniform.json"), uniform).unwrap();
+    let eval = |policy: &str| {
+        let args = [
+            "eval",
+            "--policy",
+            "ppo",
+            "--policy",
+            policy,
+            "--episodes",
+            "episodes.jsonl",
+            "--configs",
+            "uniform.json",
+            "--size",
+            "64x64",
+            "--pictures",
+            "0",
+            "--out",
+            "ev",
+            "--quiet",
+        ];
+        run(&args, dir.path())
+    };
+    let (code, _, err) = eval("ppo@end-gate=0.999999");
+    assert_eq!(code, 0, "{err}");
+    let records = std::fs::read_to_string(dir.path().join("ev/records.jsonl")).unwrap();
+    let gated: Vec<serde_json::Value> = records
+        .lines()
+        .map(|l| serde_json::from_str::<serde_json::Value>(l).unwrap())
+        .filter(|r| r["policy"] == "ppo@end-gate=0.999999")
+        .collect();
+    assert!(!gated.is_empty());
+    for r in &gated {
+        assert_eq!(r["success"].as_f64(), Some(0.0), "{r}");
+        assert_eq!(r["stopped_wrong"], false, "{r}");
+    }
+    for bad in ["ppo@end-gate=2", "ppo@end-gate=often"] {
+        let (code, _, err) = eval(bad);
+        assert_eq!(code, 2, "{err}");
+        assert!(err.contains(bad) && err.contains("end gate"), "{err}");
+    }
     // a fine-tune without the heads does not fit the imitation network
     let mut blind = TRAIN.to_vec();
     blind.extend(["--init-from", "il", "--out", "blind"]);
