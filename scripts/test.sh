@@ -1,10 +1,37 @@
 #!/usr/bin/env bash
 # The whole test suite, on a fresh Debian 12 machine or an existing checkout: installs what it
 # needs (idempotent, quick when done), then runs every test (rendering included: Mesa's EGL
-# works on a CPU), and checks formatting and lints.
+# works on a CPU; the web-page tests need the chromium that setup installs), checks formatting,
+# lints, the feature combinations ARCHITECTURE.md promises, the API docs, one quick pass of the
+# speed benchmark and the training-record script on a shipped run.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 bash scripts/setup.sh
 cargo fmt --all -- --check
 cargo clippy --release --all-targets -- -D warnings
+# the pure parts without MuJoCo or libtorch, and with the policy and trainer only
+cargo clippy --release --no-default-features --all-targets -- -D warnings
+cargo clippy --release --no-default-features --features tch --all-targets -- -D warnings
+RUSTDOCFLAGS="-D warnings" cargo doc --release --no-deps
 cargo test --release
+
+# the speed benchmark runs once, quickly, so its code cannot rot; its output goes to a
+# temporary file, never results/bench.json
+tmp=$(mktemp -d)
+trap 'rm -rf "$tmp"' EXIT
+cargo run --release --quiet -- bench --quick --no-python --json "$tmp/bench.json" >/dev/null
+python3 -c 'import json, sys; d = json.load(open(sys.argv[1])); assert d, "no figures"' \
+  "$tmp/bench.json"
+
+# scripts/training-record.py on a shipped run: every figure it prints (but the machine, which is
+# this one) is the one the run's TRAINING.md records
+record=models/objectnav-codebook
+python3 scripts/training-record.py "$record" >"$tmp/record.md"
+awk -F' [|] ' 'NR > 2 && $1 !~ /machine|fine-tuned from/ { sub(/ [|]$/, "", $2); print $2 }' \
+  "$tmp/record.md" | while read -r v; do
+  grep -qF "| $v |" "$record/TRAINING.md" || {
+    echo "test.sh: $record/TRAINING.md does not record '$v' (scripts/training-record.py)" >&2
+    exit 1
+  }
+done
+echo "test.sh: all checks passed"

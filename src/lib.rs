@@ -27,6 +27,7 @@ pub mod render;
 pub mod seeding;
 #[cfg(feature = "mujoco")]
 pub mod sim;
+pub mod stats;
 pub mod task;
 #[cfg(feature = "tch")]
 pub mod train;

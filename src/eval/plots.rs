@@ -431,11 +431,7 @@ fn svg_label(l: &Label) -> String {
         Anchor::Middle => "middle",
         Anchor::End => "end",
     };
-    let text = l
-        .text
-        .replace('&', "&amp;")
-        .replace('<', "&lt;")
-        .replace('>', "&gt;");
+    let text = crate::mjcf::xml::escape(&l.text);
     let fill = format!("#{:02x}{:02x}{:02x}", INK[0], INK[1], INK[2]);
     let style = format!(
         "font-family=\"monospace\" font-size=\"{SVG_FONT_PX}\" fill=\"{fill}\" text-anchor=\"{anchor}\""
@@ -650,7 +646,7 @@ mod tests {
 
     /// Writes a sample plot to `target/eval-plot-sample.png` for looking at.
     #[test]
-    #[ignore]
+    #[ignore = "writes target/eval-plot-sample.png for a person to look at"]
     fn sample_plot() {
         demo().write(Path::new("target/eval-plot-sample")).unwrap();
     }

@@ -8,7 +8,8 @@ use serde::Serialize;
 
 use super::text::{csv_line, fixed, json_text, markdown_table, write_files};
 use crate::io::IoError;
-use crate::prefs::harness::{Interval, Row};
+use crate::prefs::harness::Row;
+use crate::stats::Estimate;
 
 /// One row with plain numbers: `acc`, `peak`, `cosine`, `l1` are the means; `*_lo`, `*_hi` the
 /// interval.
@@ -53,17 +54,17 @@ impl From<&Row> for FlatRow {
             n: r.n,
             m: r.m,
             acc: r.acc.mean,
-            acc_lo: r.acc.lo,
-            acc_hi: r.acc.hi,
+            acc_lo: r.acc.ci_low,
+            acc_hi: r.acc.ci_high,
             peak: r.peak.mean,
-            peak_lo: r.peak.lo,
-            peak_hi: r.peak.hi,
+            peak_lo: r.peak.ci_low,
+            peak_hi: r.peak.ci_high,
             cosine: r.cosine.mean,
-            cosine_lo: r.cosine.lo,
-            cosine_hi: r.cosine.hi,
+            cosine_lo: r.cosine.ci_low,
+            cosine_hi: r.cosine.ci_high,
             l1: r.l1.mean,
-            l1_lo: r.l1.lo,
-            l1_hi: r.l1.hi,
+            l1_lo: r.l1.ci_low,
+            l1_hi: r.l1.ci_high,
         }
     }
 }
@@ -74,12 +75,12 @@ pub fn json_rows(rows: &[Row]) -> String {
     json_text(&flat)
 }
 
-fn cell(i: &Interval) -> String {
+fn cell(i: &Estimate) -> String {
     format!(
         "{} [{}, {}]",
         fixed(i.mean, 3),
-        fixed(i.lo, 3),
-        fixed(i.hi, 3)
+        fixed(i.ci_low, 3),
+        fixed(i.ci_high, 3)
     )
 }
 
@@ -131,7 +132,7 @@ pub fn csv(rows: &[Row]) -> String {
     for r in rows {
         let mut f = vec![r.method.clone(), r.n.to_string(), r.m.to_string()];
         for i in [&r.acc, &r.peak, &r.cosine, &r.l1] {
-            f.extend([i.mean, i.lo, i.hi].map(|v| fixed(v, 4)));
+            f.extend([i.mean, i.ci_low, i.ci_high].map(|v| fixed(v, 4)));
         }
         out += &csv_line(&f);
     }
@@ -159,10 +160,10 @@ mod tests {
     use super::*;
 
     fn row() -> Row {
-        let i = |mean: f64| Interval {
+        let i = |mean: f64| Estimate {
             mean,
-            lo: mean - 0.1,
-            hi: mean + 0.1,
+            ci_low: mean - 0.1,
+            ci_high: mean + 0.1,
         };
         Row {
             method: "group_active".into(),

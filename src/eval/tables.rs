@@ -30,12 +30,13 @@
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
 
-use rand::Rng;
 use serde::{Serialize, Serializer};
 
 use super::configs::{priority_of, table_objectives};
 use super::record::{first_duplicate, EpisodeRecord, InvalidRecord, RecordKey};
 use super::text::{csv_line, fixed, json_text, markdown_table, write_files};
+pub use crate::stats::Estimate;
+use crate::stats::{bootstrap, mean};
 use crate::task::nav::FailureMode;
 use crate::task::{Objective, TaskKind};
 
@@ -196,27 +197,6 @@ impl Column {
 impl Serialize for Column {
     fn serialize<S: Serializer>(&self, s: S) -> Result<S::Ok, S::Error> {
         s.serialize_str(self.key())
-    }
-}
-
-/// A mean with its confidence interval.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
-pub struct Estimate {
-    /// Mean over episodes.
-    pub mean: f64,
-    /// Lower end of the bootstrap interval.
-    pub ci_low: f64,
-    /// Upper end of the bootstrap interval.
-    pub ci_high: f64,
-}
-
-impl Estimate {
-    fn map(self, f: impl Fn(f64) -> f64) -> Estimate {
-        Estimate {
-            mean: f(self.mean),
-            ci_low: f(self.ci_low),
-            ci_high: f(self.ci_high),
-        }
     }
 }
 
@@ -464,48 +444,6 @@ pub enum TableError {
     Io(#[from] crate::io::IoError),
 }
 
-/// Linear-interpolation quantile (type 7) of sorted values.
-fn quantile(sorted: &[f64], q: f64) -> f64 {
-    let pos = q * (sorted.len() - 1) as f64;
-    let lo = pos.floor() as usize;
-    let hi = pos.ceil() as usize;
-    sorted[lo] + (sorted[hi] - sorted[lo]) * (pos - lo as f64)
-}
-
-fn mean(values: impl Iterator<Item = f64>) -> f64 {
-    let (sum, n) = values.fold((0.0, 0usize), |(s, n), v| (s + v, n + 1));
-    sum / n as f64
-}
-
-/// Means and percentile-bootstrap intervals of several columns of the same episodes
-/// (`columns[c][episode]`, all non-empty and of one length), resampling episodes jointly.
-fn bootstrap<R: Rng>(columns: &[Vec<f64>], opts: &TableOptions, rng: &mut R) -> Vec<Estimate> {
-    let n = columns.first().map_or(0, Vec::len);
-    let mut means = vec![Vec::with_capacity(opts.resamples); columns.len()];
-    let mut picks = vec![0usize; n];
-    for _ in 0..opts.resamples {
-        for p in picks.iter_mut() {
-            *p = rng.random_range(0..n);
-        }
-        for (c, col) in columns.iter().enumerate() {
-            means[c].push(mean(picks.iter().map(|&i| col[i])));
-        }
-    }
-    let alpha = 1.0 - opts.confidence;
-    columns
-        .iter()
-        .zip(means.iter_mut())
-        .map(|(col, m)| {
-            m.sort_by(f64::total_cmp);
-            Estimate {
-                mean: mean(col.iter().copied()),
-                ci_low: quantile(m, alpha / 2.0),
-                ci_high: quantile(m, 1.0 - alpha / 2.0),
-            }
-        })
-        .collect()
-}
-
 /// Sort key of a row within its method: uniform, then prioritised in table order by factor,
 /// then the rest by name.
 fn row_rank(task: TaskKind, row: &Row) -> (u8, usize, f64) {
@@ -603,7 +541,7 @@ pub fn aggregate(
         values.extend(failure_values.into_iter().flatten());
         let mut rng =
             crate::seeding::rng(opts.seed, &format!("eval/bootstrap/{method}/{config}"), 0);
-        let mut estimates = bootstrap(&values, opts, &mut rng);
+        let mut estimates = bootstrap(&values, opts.resamples, opts.confidence, &mut rng);
         let failures =
             with_failures.then(|| Failures::from_estimates(&estimates.split_off(columns.len())));
         let priority = first
@@ -1206,15 +1144,6 @@ mod tests {
         }
     }
 
-    #[test]
-    fn quantile_interpolates_linearly() {
-        let v = [0.0, 1.0, 2.0, 3.0, 4.0];
-        assert_eq!(quantile(&v, 0.0), 0.0);
-        assert_eq!(quantile(&v, 0.5), 2.0);
-        assert_eq!(quantile(&v, 0.125), 0.5);
-        assert_eq!(quantile(&v, 1.0), 4.0);
-    }
-
     /// Three rows with known HE means 1.5, 3.5 and 0.5 (min 0.5, max 3.5).
     fn three_rows() -> Vec<EpisodeRecord> {
         let mut recs = four("pb", "uniform");
@@ -1728,7 +1657,7 @@ mod tests {
 
     /// Writes the three-row table and its summary to `target/eval-table-sample.*` for looking at.
     #[test]
-    #[ignore]
+    #[ignore = "writes target/eval-table-sample.* for a person to look at"]
     fn sample_table() {
         let t = aggregate(&three_rows(), &methods(), &TableOptions::default()).unwrap();
         t.write(Path::new("target"), "eval-table-sample").unwrap();

@@ -937,7 +937,7 @@ mod tests {
     }
 
     #[test]
-    #[ignore]
+    #[ignore = "timing figure, printed; run in release mode"]
     fn bench_five_room_houses() {
         let n = 300;
         let rate = bench_generate(n);

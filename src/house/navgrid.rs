@@ -643,7 +643,7 @@ mod tests {
     }
 
     #[test]
-    #[ignore]
+    #[ignore = "timing figure, printed; run in release mode"]
     fn bench_ten_room_grid() {
         let lib = crate::house::AssetLibrary::builtin();
         let c = crate::house::HouseConfig {

@@ -23,7 +23,8 @@ pub fn rgba(c: [f32; 4]) -> String {
     nums(&c.map(|x| ((x as f64) * 1e4).round() / 1e4))
 }
 
-/// Escapes a string for use inside a double-quoted attribute.
+/// Escapes a string for XML, SVG or HTML text and double- or single-quoted attributes (the
+/// project's one escaper: MJCF, the plots' SVG labels, the preference web page).
 pub fn escape(s: &str) -> String {
     let mut out = String::with_capacity(s.len());
     for ch in s.chars() {

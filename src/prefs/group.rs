@@ -819,8 +819,8 @@ mod tests {
     use super::*;
     use crate::prefs::simplex::unique_argmax;
     use crate::prefs::simulate::{calibrate, LabelMode, SimulatedLabeler, SimulatedUser};
-    use crate::prefs::stream_seed;
     use crate::prefs::synthetic::LinearBehaviour;
+    use crate::seeding::derive_parts;
     use crate::task::TaskKind;
     use proptest::prelude::*;
     use rand::{Rng, SeedableRng};
@@ -979,8 +979,8 @@ mod tests {
                 .unwrap()
                 .with_mode(mode);
             let mut labeler =
-                SimulatedLabeler::new(&user, ChaCha8Rng::seed_from_u64(stream_seed(&[u, 1])));
-            let mut rng = ChaCha8Rng::seed_from_u64(stream_seed(&[u, 2]));
+                SimulatedLabeler::new(&user, ChaCha8Rng::seed_from_u64(derive_parts(&[u, 1])));
+            let mut rng = ChaCha8Rng::seed_from_u64(derive_parts(&[u, 2]));
             let cfg = GroupConfig {
                 selection,
                 candidates: 20_000,

@@ -26,7 +26,9 @@ use super::group::{self, GroupConfig, Selection};
 use super::pairwise::{self, PairwiseConfig};
 use super::simplex::{dot, unique_argmax};
 use super::simulate::{SimulatedLabeler, SimulatedUser};
-use super::{demo, language, rollout_in_space, stream_seed, PrefSpace, PrefsError, RolloutSource};
+use super::{demo, language, rollout_in_space, PrefSpace, PrefsError, RolloutSource};
+use crate::seeding::derive_parts;
+use crate::stats::{bootstrap, Estimate};
 use crate::task::TaskKind;
 
 /// What to run.
@@ -69,17 +71,6 @@ impl Default for HarnessConfig {
     }
 }
 
-/// A mean with its 95 % bootstrap interval.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
-pub struct Interval {
-    /// Mean over users.
-    pub mean: f64,
-    /// 2.5 % bootstrap percentile.
-    pub lo: f64,
-    /// 97.5 % bootstrap percentile.
-    pub hi: f64,
-}
-
 /// One table row.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct Row {
@@ -90,13 +81,13 @@ pub struct Row {
     /// Trajectories per group M (1 for pairwise, J for demonstrations).
     pub m: usize,
     /// Top-1 accuracy.
-    pub acc: Interval,
+    pub acc: Estimate,
     /// Mean largest weight.
-    pub peak: Interval,
+    pub peak: Estimate,
     /// Mean cosine similarity to `w*`.
-    pub cosine: Interval,
+    pub cosine: Estimate,
     /// Mean L1 error.
-    pub l1: Interval,
+    pub l1: Estimate,
 }
 
 /// Per-user metrics of one estimate.
@@ -136,33 +127,32 @@ pub fn score(estimate: &[f64], truth: &[f64]) -> Score {
     }
 }
 
-/// Mean and 95 % percentile-bootstrap interval of `values` with `resamples` resamples.
-pub fn bootstrap<R: Rng + ?Sized>(values: &[f64], resamples: usize, rng: &mut R) -> Interval {
-    if values.is_empty() {
-        return Interval {
-            mean: f64::NAN,
-            lo: f64::NAN,
-            hi: f64::NAN,
-        };
-    }
-    let n = values.len();
-    let mean = values.iter().sum::<f64>() / n as f64;
-    if resamples == 0 {
-        return Interval {
-            mean,
-            lo: mean,
-            hi: mean,
-        };
-    }
-    let mut means: Vec<f64> = (0..resamples)
-        .map(|_| (0..n).map(|_| values[rng.random_range(0..n)]).sum::<f64>() / n as f64)
+/// The row of `method` (N = `n`, M = `m`): each metric's mean over the users' `scores` with its
+/// 95 % percentile-bootstrap interval (`resamples` resamples of the users, drawn jointly for the
+/// four metrics: [`crate::stats::bootstrap`], as Table 1's).
+fn scored_row<R: Rng + ?Sized>(
+    method: String,
+    (n, m): (usize, usize),
+    scores: &[Score],
+    resamples: usize,
+    rng: &mut R,
+) -> Row {
+    let metrics: [fn(&Score) -> f64; 4] = [|s| s.acc, |s| s.peak, |s| s.cosine, |s| s.l1];
+    let columns: Vec<Vec<f64>> = metrics
+        .iter()
+        .map(|f| scores.iter().map(f).collect())
         .collect();
-    means.sort_by(f64::total_cmp);
-    let at = |q: f64| means[((q * (resamples - 1) as f64).round() as usize).min(resamples - 1)];
-    Interval {
-        mean,
-        lo: at(0.025),
-        hi: at(0.975),
+    let [acc, peak, cosine, l1]: [Estimate; 4] = bootstrap(&columns, resamples, 0.95, rng)
+        .try_into()
+        .expect("one estimate per metric");
+    Row {
+        method,
+        n,
+        m,
+        acc,
+        peak,
+        cosine,
+        l1,
     }
 }
 
@@ -254,9 +244,9 @@ fn estimate(
     seed: u64,
 ) -> Result<Vec<f64>, PrefsError> {
     let space: PrefSpace = user.space();
-    let mut rng = ChaCha8Rng::seed_from_u64(stream_seed(&[seed, 1]));
+    let mut rng = ChaCha8Rng::seed_from_u64(derive_parts(&[seed, 1]));
     let mut labeler =
-        SimulatedLabeler::new(user, ChaCha8Rng::seed_from_u64(stream_seed(&[seed, 2])));
+        SimulatedLabeler::new(user, ChaCha8Rng::seed_from_u64(derive_parts(&[seed, 2])));
     match setting {
         Setting::Pairwise { n } => {
             let data = pairwise::collect(space, source, &mut labeler, n, first_episode, &mut rng)?;
@@ -321,26 +311,19 @@ pub fn run(
         for (u, user) in users.iter().enumerate() {
             let u = u as u64;
             let key = setting.key();
-            let seed = stream_seed(&[cfg.seed, u, key[0], key[1], key[2]]);
+            let seed = derive_parts(&[cfg.seed, u, key[0], key[1], key[2]]);
             let first_episode = (u * keys.len() as u64 + slot) * block;
             let w = estimate(setting, user, source, cfg, first_episode, seed)?;
             scores.push(score(&w, user.w_star()));
         }
-        let mut rng = ChaCha8Rng::seed_from_u64(stream_seed(&[cfg.seed, 99, r as u64]));
-        let mut column = |f: fn(&Score) -> f64| {
-            let v: Vec<f64> = scores.iter().map(f).collect();
-            bootstrap(&v, cfg.bootstrap, &mut rng)
-        };
-        let (n, m) = setting.n_m();
-        rows.push(Row {
-            method: setting.method().to_string(),
-            n,
-            m,
-            acc: column(|s| s.acc),
-            peak: column(|s| s.peak),
-            cosine: column(|s| s.cosine),
-            l1: column(|s| s.l1),
-        });
+        let mut rng = ChaCha8Rng::seed_from_u64(derive_parts(&[cfg.seed, 99, r as u64]));
+        rows.push(scored_row(
+            setting.method().to_string(),
+            setting.n_m(),
+            &scores,
+            cfg.bootstrap,
+            &mut rng,
+        ));
     }
     Ok(rows)
 }
@@ -368,20 +351,14 @@ pub fn language_rows(task: TaskKind, bootstrap_resamples: usize, seed: u64) -> V
             score(&estimate, &truth)
         })
         .collect();
-    let mut rng = ChaCha8Rng::seed_from_u64(stream_seed(&[seed, 98]));
-    let mut column = |f: fn(&Score) -> f64| {
-        let v: Vec<f64> = scores.iter().map(f).collect();
-        bootstrap(&v, bootstrap_resamples, &mut rng)
-    };
-    vec![Row {
-        method: "language_offline".into(),
-        n: 1,
-        m: 1,
-        acc: column(|s| s.acc),
-        peak: column(|s| s.peak),
-        cosine: column(|s| s.cosine),
-        l1: column(|s| s.l1),
-    }]
+    let mut rng = ChaCha8Rng::seed_from_u64(derive_parts(&[seed, 98]));
+    vec![scored_row(
+        "language_offline".into(),
+        (1, 1),
+        &scores,
+        bootstrap_resamples,
+        &mut rng,
+    )]
 }
 
 #[cfg(test)]
@@ -439,14 +416,17 @@ mod tests {
                 r.n,
                 r.m,
                 r.acc.mean,
-                r.acc.lo,
-                r.acc.hi,
+                r.acc.ci_low,
+                r.acc.ci_high,
                 r.peak.mean,
                 r.cosine.mean,
                 r.l1.mean
             );
             for i in [r.acc, r.peak, r.cosine, r.l1] {
-                assert!(i.lo <= i.mean + 1e-12 && i.mean <= i.hi + 1e-12, "{r:?}");
+                assert!(
+                    i.ci_low <= i.mean + 1e-12 && i.mean <= i.ci_high + 1e-12,
+                    "{r:?}"
+                );
             }
         }
         // pairwise is data-hungry but accurate with 500 comparisons
@@ -570,7 +550,7 @@ mod tests {
     }
 
     #[test]
-    fn metrics_and_bootstrap() {
+    fn metrics() {
         let s = score(&[0.6, 0.2, 0.2], &[0.8, 0.1, 0.1]);
         assert_eq!(s.acc, 1.0);
         assert!((s.peak - 0.6).abs() < 1e-12);
@@ -578,16 +558,6 @@ mod tests {
         assert!(s.cosine > 0.95 && s.cosine <= 1.0);
         // a tie at the top fails
         assert_eq!(score(&[0.4, 0.4, 0.2], &[0.8, 0.1, 0.1]).acc, 0.0);
-        let mut rng = ChaCha8Rng::seed_from_u64(1);
-        let v: Vec<f64> = (0..100).map(|i| f64::from(i % 2 == 0)).collect();
-        let i = bootstrap(&v, 2000, &mut rng);
-        assert!((i.mean - 0.5).abs() < 1e-12);
-        assert!(
-            i.lo < 0.5 && i.hi > 0.5 && i.lo > 0.35 && i.hi < 0.65,
-            "{i:?}"
-        );
-        let one = bootstrap(&[0.7], 100, &mut rng);
-        assert_eq!((one.lo, one.hi), (0.7, 0.7));
     }
 
     #[test]

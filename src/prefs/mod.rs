@@ -117,7 +117,8 @@ impl PromptLibrary {
                 what: "prompt library weights",
             });
         }
-        let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(stream_seed(&[seed, 0x11b]));
+        let mut rng =
+            rand_chacha::ChaCha8Rng::seed_from_u64(crate::seeding::derive_parts(&[seed, 0x11b]));
         let k = space.k();
         let mut weights: Vec<Vec<f64>> = (0..j).map(|_| simplex::uniform(k, &mut rng)).collect();
         for i in 0..k {
@@ -428,20 +429,6 @@ pub(crate) fn rollout_in_space(
     space.project(&r)
 }
 
-/// A 64-bit seed for one purpose, mixed from a run seed and indices (SplitMix64 finaliser over
-/// the parts), so independent streams come from one seed (design: "seed, purpose, index").
-pub fn stream_seed(parts: &[u64]) -> u64 {
-    let mut h: u64 = 0x9E37_79B9_7F4A_7C15;
-    for &p in parts {
-        h ^= p;
-        h = h.wrapping_add(0x9E37_79B9_7F4A_7C15);
-        h = (h ^ (h >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
-        h = (h ^ (h >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
-        h ^= h >> 31;
-    }
-    h
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -474,13 +461,5 @@ mod tests {
             s.project(&[1.0, f64::NAN, 3.0, 4.0]),
             Err(PrefsError::NotFinite { .. })
         ));
-    }
-
-    #[test]
-    fn stream_seeds_differ_by_part_and_order() {
-        let a = stream_seed(&[1, 2, 3]);
-        assert_eq!(a, stream_seed(&[1, 2, 3]));
-        assert_ne!(a, stream_seed(&[1, 2, 4]));
-        assert_ne!(a, stream_seed(&[2, 1, 3]));
     }
 }

@@ -3,7 +3,6 @@
 //! numerically stable logistic functions of the Bradley–Terry likelihood.
 
 use rand::Rng;
-use rand_distr::{Distribution, Gamma};
 
 use super::PrefsError;
 
@@ -71,22 +70,7 @@ pub fn on_truncated_simplex(w: &[f64], lb: f64) -> bool {
     w.iter().all(|x| x.is_finite() && *x >= lb) && (w.iter().sum::<f64>() - 1.0).abs() <= SUM_TOL
 }
 
-/// A Dirichlet(α) sample, by normalising independent Gamma(α_i, 1) draws.
-///
-/// # Panics
-/// If an `α_i` is not positive and finite (programmer error).
-pub fn dirichlet<R: Rng + ?Sized>(alpha: &[f64], rng: &mut R) -> Vec<f64> {
-    let mut g: Vec<f64> = alpha
-        .iter()
-        .map(|&a| {
-            let d = Gamma::new(a, 1.0).expect("positive, finite concentration");
-            d.sample(rng).max(1e-300)
-        })
-        .collect();
-    let s: f64 = g.iter().sum();
-    g.iter_mut().for_each(|x| *x /= s);
-    g
-}
+pub use crate::stats::dirichlet;
 
 /// A Dirichlet(1, …, 1) sample: uniform on the `k`-simplex.
 pub fn uniform<R: Rng + ?Sized>(k: usize, rng: &mut R) -> Vec<f64> {

@@ -13,10 +13,11 @@ use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
 use rand_distr::{Distribution, StandardNormal};
 
-use super::{stream_seed, PrefsError, RolloutError, RolloutSource};
+use super::{PrefsError, RolloutError, RolloutSource};
+use crate::seeding::derive_parts;
 use crate::task::{TaskKind, Weights};
 
-/// Stream tags for [`stream_seed`].
+/// Stream tags for [`derive_parts`].
 const EPISODE_STREAM: u64 = 1;
 const NOISE_STREAM: u64 = 2;
 
@@ -111,10 +112,10 @@ impl RolloutSource for LinearBehaviour {
         }
         let w = weights.as_slice();
         let k = w.len();
-        let eta = Self::normals(stream_seed(&[self.seed, EPISODE_STREAM, episode]), k);
+        let eta = Self::normals(derive_parts(&[self.seed, EPISODE_STREAM, episode]), k);
         let mut parts = vec![self.seed, NOISE_STREAM, episode];
         parts.extend(w.iter().map(|x| x.to_bits()));
-        let eps = Self::normals(stream_seed(&parts), k);
+        let eps = Self::normals(derive_parts(&parts), k);
         Ok((0..k)
             .map(|i| {
                 let behaviour: f64 = self.gain[i].iter().zip(w).map(|(g, x)| g * x).sum();

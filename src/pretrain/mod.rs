@@ -54,7 +54,7 @@ use crate::io::{write_atomic, IoError};
 use crate::policy::trunk::{build_convs, conv_stack, normalise};
 use crate::policy::{ConvLayer, NetConfig, Normalisation, TrunkConfig, CLIP_NORMALISATION};
 use rand::seq::SliceRandom;
-use rand::{Rng, SeedableRng};
+use rand::Rng;
 use serde::{Deserialize, Serialize};
 use std::path::{Path, PathBuf};
 use tch::nn::{self, Module, OptimizerConfig};
@@ -929,7 +929,7 @@ fn fit(
     progress: &mut dyn FnMut(usize, usize, f64),
 ) -> Result<Fitted, PretrainError> {
     let mut opt = nn::Adam::default().build(&net.vs, cfg.learning_rate)?;
-    let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(cfg.seed ^ 0x5052_4554_5241_494e);
+    let mut rng = crate::seeding::rng(cfg.seed, "pretrain", 0);
     let n = data.len();
     let side = data.images.size()[3];
     let per_epoch = n.div_ceil(cfg.batch_size);

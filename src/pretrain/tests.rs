@@ -253,7 +253,7 @@ fn copy(a: &FrameTensors) -> FrameTensors {
 }
 
 fn chacha(seed: u64) -> rand_chacha::ChaCha8Rng {
-    rand_chacha::ChaCha8Rng::seed_from_u64(seed)
+    rand::SeedableRng::seed_from_u64(seed)
 }
 
 #[test]

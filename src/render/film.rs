@@ -5,6 +5,7 @@
 
 use super::camera::{RenderError, Renderer, View};
 use super::font::draw_text_with_halo;
+use super::raster::fill_rect;
 use super::topdown::{render_topdown, TopDownStyle, Trajectory};
 use crate::house::{HouseSpec, Pose};
 use crate::sim::{GeomOwner, World};
@@ -15,24 +16,14 @@ pub const TARGET_BOX: [u8; 3] = [255, 40, 40];
 /// Colour of other visible objects' boxes.
 pub const OBJECT_BOX: [u8; 3] = [40, 200, 255];
 
-fn rect(img: &mut RgbImage, x0: u32, y0: u32, x1: u32, y1: u32, c: [u8; 3]) {
-    let (w, h) = img.dimensions();
-    for t in 0..2 {
-        for x in x0..=x1.min(w - 1) {
-            for y in [y0 + t, y1.saturating_sub(t)] {
-                if y < h {
-                    img.put_pixel(x, y, Rgb(c));
-                }
-            }
-        }
-        for y in y0..=y1.min(h - 1) {
-            for x in [x0 + t, x1.saturating_sub(t)] {
-                if x < w {
-                    img.put_pixel(x, y, Rgb(c));
-                }
-            }
-        }
-    }
+/// A 2-pixel frame around the pixels `x0..=x1` × `y0..=y1`, as raster rectangles: each band is
+/// 2 pixels wide even on a box narrower than 4 pixels (it then reaches past the box's far side).
+fn frame_box(img: &mut RgbImage, [x0, y0, x1, y1]: [usize; 4], c: [u8; 3]) {
+    let [x0, y0, x1, y1] = [x0, y0, x1, y1].map(|v| v as f64);
+    fill_rect(img, [x0, y0], [x1 + 1.0, y0 + 2.0], c);
+    fill_rect(img, [x0, y1 - 1.0], [x1 + 1.0, y1 + 1.0], c);
+    fill_rect(img, [x0, y0], [x0 + 2.0, y1 + 1.0], c);
+    fill_rect(img, [x1 - 1.0, y0], [x1 + 1.0, y1 + 1.0], c);
 }
 
 /// Renders one egocentric frame at `pose` with boxes around visible objects (pixel extents
@@ -71,14 +62,7 @@ pub fn annotated_frame(
     for (i, b) in &boxes {
         let target = goals.contains(i);
         let c = if target { TARGET_BOX } else { OBJECT_BOX };
-        rect(
-            &mut img,
-            b[0] as u32,
-            b[1] as u32,
-            b[2] as u32,
-            b[3] as u32,
-            c,
-        );
+        frame_box(&mut img, *b, c);
         if target || w >= 200 {
             let label = &world.house.objects[*i].category;
             draw_text_with_halo(

@@ -68,9 +68,11 @@ mod tests {
     }
 
     #[test]
-    fn name_colours_are_stable_distinct_and_not_black() {
-        assert_eq!(name_colour("obj_0001"), name_colour("obj_0001"));
-        assert_ne!(name_colour("obj_0001"), name_colour("obj_0002"));
-        assert_ne!(name_colour(""), [0, 0, 0]);
+    fn name_colours_match_their_fixed_vectors() {
+        // fixed vectors: saved segmentation frames must keep their colours across versions
+        assert_eq!(name_colour("obj_0001"), [40, 40, 184]);
+        assert_eq!(name_colour("obj_0002"), [214, 93, 245]);
+        assert_eq!(name_colour("wall"), [56, 137, 242]);
+        assert_eq!(name_colour(""), [158, 62, 43]);
     }
 }

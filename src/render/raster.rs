@@ -58,11 +58,6 @@ fn crossings(pts: &[[f64; 2]], y: f64) -> impl Iterator<Item = f64> + '_ {
     })
 }
 
-/// Whether `p` lies inside the closed polygon `pts` (even–odd rule), in any coordinates.
-pub(crate) fn polygon_contains(pts: &[[f64; 2]], p: [f64; 2]) -> bool {
-    crossings(pts, p[1]).filter(|&x| p[0] < x).count() % 2 == 1
-}
-
 /// Fills a closed polygon (even–odd rule; the last point joins the first).
 pub(crate) fn fill_polygon(img: &mut RgbImage, pts: &[Px], colour: [u8; 3]) {
     let (w, h) = img.dimensions();
@@ -155,6 +150,7 @@ pub(crate) fn shade(colour: [u8; 3], factor: f64) -> [u8; 3] {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::house::geometry::point_in_polygon;
 
     const INK: [u8; 3] = [9, 9, 9];
 
@@ -222,9 +218,13 @@ mod tests {
         fill_polygon(&mut img, &l, INK);
         for (x, y, px) in img.enumerate_pixels() {
             let centre = [f64::from(x) + 0.5, f64::from(y) + 0.5];
-            assert_eq!(polygon_contains(&l, centre), px.0 == INK, "at {centre:?}");
+            assert_eq!(
+                point_in_polygon(&l, centre[0], centre[1]),
+                px.0 == INK,
+                "at {centre:?}"
+            );
         }
-        assert!(!polygon_contains(&[], [0.0, 0.0]));
+        assert!(!point_in_polygon(&[], 0.0, 0.0));
     }
 
     #[test]
@@ -251,6 +251,11 @@ mod tests {
 
     #[test]
     fn primitives_clip_and_survive_wild_coordinates() {
+        // a huge rectangle is clipped to the whole image
+        let mut img = blank(5, 5);
+        fill_rect(&mut img, [-1e300, -1e300], [1e300, 1e300], INK);
+        assert_eq!(inked(&img).len(), 25);
+        // NaN corners, a NaN vertex, no vertices and pixels outside paint nothing
         let mut img = blank(5, 5);
         fill_rect(&mut img, [-1e300, f64::NAN], [1e300, 1e300], INK);
         stroke_segment(&mut img, [f64::NAN, 0.0], [1e18, -1e18], 3.0, INK);
@@ -260,8 +265,11 @@ mod tests {
             INK,
         );
         fill_polygon(&mut img, &[], INK);
-        arrowhead(&mut img, [2.5, 2.5], [1.0, 0.0], 1e9, INK);
         put(&mut img, -1, i64::MAX, INK);
+        assert_eq!(inked(&img), []);
+        // a 10⁹-pixel arrowhead keeps only its tip's pixels inside the image
+        arrowhead(&mut img, [2.5, 2.5], [1.0, 0.0], 1e9, INK);
+        assert_eq!(inked(&img), [(0, 1), (0, 2), (1, 2), (0, 3)]);
     }
 
     #[test]

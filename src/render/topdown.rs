@@ -715,7 +715,8 @@ fn door_side(house: &HouseSpec, wall: &Wall, line: &WallLine, s: f64) -> f64 {
             continue;
         };
         for side in [1.0, -1.0] {
-            if raster::polygon_contains(&room.polygon, line.at(s, side * probe)) {
+            let [x, y] = line.at(s, side * probe);
+            if crate::house::geometry::point_in_polygon(&room.polygon, x, y) {
                 return side;
             }
         }

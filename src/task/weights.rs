@@ -7,7 +7,6 @@
 //! entries already sum to 1.
 
 use rand::Rng;
-use rand_distr::{Distribution, Exp1};
 use serde::{Deserialize, Serialize};
 
 /// The two navigation tasks.
@@ -250,13 +249,10 @@ impl Weights {
 
     /// A Dirichlet(1, …, 1) sample: uniform on the simplex.
     pub fn dirichlet<R: Rng + ?Sized>(task: TaskKind, rng: &mut R) -> Self {
-        let raw: Vec<f64> = (0..task.k())
-            .map(|_| {
-                let e: f64 = Exp1.sample(rng);
-                e.max(1e-12)
-            })
-            .collect();
-        Weights::new(task, &raw).expect("positive by construction")
+        Weights {
+            task,
+            w: crate::stats::dirichlet(&vec![1.0; task.k()], rng),
+        }
     }
 
     /// The task these weights are for.

@@ -8,8 +8,12 @@
 use super::cli_eval::setup;
 use super::{bin, run};
 use std::io::{BufRead, BufReader, Write};
+use std::net::{TcpListener, TcpStream};
 use std::path::Path;
 use std::process::{Command, Stdio};
+use std::sync::atomic::{AtomicBool, Ordering};
+use std::sync::{Arc, Mutex};
+use std::time::Duration;
 
 /// The common arguments of a small session on the fixture's three episodes.
 fn session<'a>(method: &'a str, policy: &'a str, out: &'a str) -> Vec<&'a str> {
@@ -217,21 +221,139 @@ fn a_person_types_a_demonstration() {
     assert_eq!(again, stdout);
 }
 
-/// Chromium from Debian's package, if installed.
-fn chromium() -> Option<&'static str> {
-    ["chromium", "chromium-browser"].into_iter().find(|c| {
-        Command::new(c)
-            .arg("--version")
-            .stdout(Stdio::null())
-            .stderr(Stdio::null())
-            .status()
-            .is_ok_and(|s| s.success())
-    })
+/// Chromium from Debian's package; scripts/setup.sh installs it, so its absence fails the test.
+fn chromium() -> &'static str {
+    ["chromium", "chromium-browser"]
+        .into_iter()
+        .find(|c| {
+            Command::new(c)
+                .arg("--version")
+                .stdout(Stdio::null())
+                .stderr(Stdio::null())
+                .status()
+                .is_ok_and(|s| s.success())
+        })
+        .expect("no chromium on PATH (scripts/setup.sh installs Debian's chromium)")
+}
+
+/// What the stand-in person does on each page the browser loads: the test's proxy adds a
+/// script that clicks a question page's button, or presses a demonstration step page's key.
+#[derive(Clone, Copy)]
+enum Person {
+    /// Clicks the button with this id on every question page.
+    Click(&'static str),
+    /// Presses these keys, one per demonstration step (a reloaded step presses its key again).
+    Press(&'static str),
+}
+
+/// Which key the next step page presses: the step ids seen so far, in order.
+#[derive(Default)]
+struct Presses {
+    steps: Vec<String>,
+}
+
+impl Person {
+    /// The script added to the HTML `page`, if any.
+    fn script(self, page: &str, presses: &mut Presses) -> Option<String> {
+        match self {
+            Person::Click(button) => page.contains(&format!("id=\"{button}\"")).then(|| {
+                format!(
+                    "window.addEventListener('load', function () {{ \
+                     document.getElementById('{button}').click(); }});"
+                )
+            }),
+            Person::Press(keys) => {
+                let at = page.find("name=\"step\" value=\"")? + "name=\"step\" value=\"".len();
+                let step = page[at..].split('"').next()?.to_string();
+                let n = match presses.steps.iter().position(|s| *s == step) {
+                    Some(n) => n,
+                    None => {
+                        presses.steps.push(step);
+                        presses.steps.len() - 1
+                    }
+                };
+                let key = keys.chars().nth(n)?;
+                Some(format!(
+                    "window.addEventListener('load', function () {{ \
+                     document.dispatchEvent(new KeyboardEvent('keydown', {{key: '{key}'}})); }});"
+                ))
+            }
+        }
+    }
+}
+
+/// Reads one HTTP message (head and a `Content-Length` body, or everything until the peer
+/// closes when `to_eof`) from `r`; `None` if the connection ends first.
+fn read_message(r: &mut impl BufRead, to_eof: bool) -> Option<(String, Vec<u8>)> {
+    let mut head = String::new();
+    loop {
+        let mut line = String::new();
+        if r.read_line(&mut line).ok()? == 0 {
+            return None;
+        }
+        head.push_str(&line);
+        if line == "\r\n" || line == "\n" {
+            break;
+        }
+    }
+    let mut body = Vec::new();
+    if to_eof {
+        r.read_to_end(&mut body).ok()?;
+    } else {
+        let length = head
+            .lines()
+            .filter_map(|l| l.split_once(':'))
+            .find(|(k, _)| k.trim().eq_ignore_ascii_case("content-length"))
+            .map_or(0, |(_, v)| v.trim().parse().unwrap_or(0));
+        body.resize(length, 0);
+        r.read_exact(&mut body).ok()?;
+    }
+    Some((head, body))
+}
+
+/// Passes one browser connection on to the app at `app` and its reply back, adding the
+/// person's script to HTML pages (and fixing their `Content-Length`).
+fn relay(browser: TcpStream, app: &str, person: Person, presses: &Mutex<Presses>) -> Option<()> {
+    browser
+        .set_read_timeout(Some(Duration::from_secs(30)))
+        .ok()?;
+    let mut from_browser = BufReader::new(browser.try_clone().ok()?);
+    let (head, body) = read_message(&mut from_browser, false)?;
+    let mut upstream = TcpStream::connect(app).ok()?;
+    upstream.write_all(head.as_bytes()).ok()?;
+    upstream.write_all(&body).ok()?;
+    let (head, mut body) = read_message(&mut BufReader::new(upstream), true)?;
+    let mut head = head;
+    if head
+        .to_ascii_lowercase()
+        .contains("content-type: text/html")
+    {
+        let page = String::from_utf8_lossy(&body).into_owned();
+        if let Some(script) = person.script(&page, &mut presses.lock().unwrap()) {
+            body = page
+                .replace("</body>", &format!("<script>{script}</script></body>"))
+                .into_bytes();
+            head = head
+                .lines()
+                .map(|l| {
+                    if l.to_ascii_lowercase().starts_with("content-length:") {
+                        format!("Content-Length: {}\r\n", body.len())
+                    } else {
+                        format!("{l}\r\n")
+                    }
+                })
+                .collect();
+        }
+    }
+    let mut browser = from_browser.into_inner();
+    browser.write_all(head.as_bytes()).ok()?;
+    browser.write_all(&body).ok()
 }
 
 /// Runs the binary with `args` in `cwd` while headless `browser` visits the page it prints,
-/// until it exits (at most ten visits); returns (exit code, stdout, stderr).
-fn browse(browser: &str, args: &[&str], cwd: &Path) -> (i32, String, String) {
+/// through a proxy that plays `person`, until it exits (at most ten visits); returns (exit
+/// code, stdout, stderr).
+fn browse(browser: &str, args: &[&str], cwd: &Path, person: Person) -> (i32, String, String) {
     let mut child = Command::new(bin())
         .args(args)
         .current_dir(cwd)
@@ -256,8 +378,33 @@ fn browse(browser: &str, args: &[&str], cwd: &Path) -> (i32, String, String) {
         all
     });
     let url = rx
-        .recv_timeout(std::time::Duration::from_secs(60))
+        .recv_timeout(Duration::from_secs(60))
         .expect("the server printed its URL");
+    let app = url
+        .trim_start_matches("http://")
+        .trim_end_matches('/')
+        .to_string();
+    // the proxy: one thread per browser connection, until the app has exited
+    let listener = TcpListener::bind("127.0.0.1:0").unwrap();
+    listener.set_nonblocking(true).unwrap();
+    let proxy_url = format!("http://{}/", listener.local_addr().unwrap());
+    let stop = Arc::new(AtomicBool::new(false));
+    let proxy = {
+        let stop = Arc::clone(&stop);
+        std::thread::spawn(move || {
+            let presses = Arc::new(Mutex::new(Presses::default()));
+            while !stop.load(Ordering::Relaxed) {
+                match listener.accept() {
+                    Ok((conn, _)) => {
+                        conn.set_nonblocking(false).unwrap();
+                        let (app, presses) = (app.clone(), Arc::clone(&presses));
+                        std::thread::spawn(move || relay(conn, &app, person, &presses));
+                    }
+                    Err(_) => std::thread::sleep(Duration::from_millis(10)),
+                }
+            }
+        })
+    };
     let profile = tempfile::tempdir().unwrap();
     let mut visits = 0;
     while child.try_wait().unwrap().is_none() && visits < 10 {
@@ -265,13 +412,15 @@ fn browse(browser: &str, args: &[&str], cwd: &Path) -> (i32, String, String) {
         let page = Command::new("timeout")
             .args(["60", browser, "--headless", "--no-sandbox", "--disable-gpu"])
             .arg(format!("--user-data-dir={}", profile.path().display()))
-            .args(["--virtual-time-budget=3000", "--dump-dom", &url])
+            .args(["--virtual-time-budget=3000", "--dump-dom", &proxy_url])
             .stderr(Stdio::null())
             .output()
             .unwrap();
         assert!(page.status.success() || page.status.code() == Some(124));
     }
     let out = child.wait_with_output().unwrap();
+    stop.store(true, Ordering::Relaxed);
+    proxy.join().unwrap();
     (
         out.status.code().unwrap_or(-1),
         String::from_utf8_lossy(&out.stdout).into_owned(),
@@ -281,18 +430,12 @@ fn browse(browser: &str, args: &[&str], cwd: &Path) -> (i32, String, String) {
 
 #[test]
 fn the_web_page_is_answered_in_headless_chromium() {
-    let Some(browser) = chromium() else {
-        eprintln!(
-            "SKIPPED the_web_page_is_answered_in_headless_chromium: no chromium on PATH \
-             (scripts/setup.sh installs Debian's chromium)"
-        );
-        return;
-    };
+    let browser = chromium();
     let dir = tempfile::tempdir().unwrap();
     setup(dir.path());
     let mut args = session("pairwise", "random", "web");
-    args.extend(["--n", "3", "--ui", "web", "--web-autoclick", "b"]);
-    let (code, stdout, err) = browse(browser, &args, dir.path());
+    args.extend(["--n", "3", "--ui", "web"]);
+    let (code, stdout, err) = browse(browser, &args, dir.path(), Person::Click("choice-b"));
     assert_eq!(code, 0, "{err}");
     weights(&stdout, 5);
     let answers: Vec<String> = labels(&dir.path().join("web/labels.jsonl"))
@@ -311,30 +454,19 @@ fn the_web_page_is_answered_in_headless_chromium() {
 
 #[test]
 fn demonstrations_are_pressed_on_the_web_page_in_headless_chromium() {
-    let Some(browser) = chromium() else {
-        eprintln!(
-            "SKIPPED demonstrations_are_pressed_on_the_web_page_in_headless_chromium: no \
-             chromium on PATH (scripts/setup.sh installs Debian's chromium)"
-        );
-        return;
-    };
+    let browser = chromium();
     let dir = tempfile::tempdir().unwrap();
     setup(dir.path());
     let mut args = session("demo", "random", "web-demo");
     args.extend(["--n", "2", "--m", "2", "--ui", "web"]);
-    let with_keys = |keys| {
-        let mut a = args.clone();
-        a.extend(["--web-autopress", keys]);
-        a
-    };
     // one step, then Stop: like the terminal's q, nothing is saved and the run exits 1
-    let (code, _, err) = browse(browser, &with_keys("wq"), dir.path());
+    let (code, _, err) = browse(browser, &args, dir.path(), Person::Press("wq"));
     assert_eq!(code, 1, "{err}");
     assert!(err.contains("the demonstration was stopped"), "{err}");
     assert!(err.contains("0 demonstrations are saved"), "{err}");
     // the rerun asks both: MoveAhead, RotateLeft, LookDown, End, then the next episode's
     // RotateRight, LookUp, End
-    let (code, stdout, err) = browse(browser, &with_keys("wajedue"), dir.path());
+    let (code, stdout, err) = browse(browser, &args, dir.path(), Person::Press("wajedue"));
     assert_eq!(code, 0, "{err}");
     assert_eq!(
         err.matches("demonstration 1/2: episode ep-0").count(),

@@ -108,13 +108,6 @@ struct SessionArgs {
     /// Group hyperplanes: random (the paper's) or active (even splits of the feasible set).
     #[arg(long, default_value = "random")]
     selection: String,
-    /// Test hook: the web page clicks this button (a, b or equal) once it has loaded.
-    #[arg(long, hide = true)]
-    web_autoclick: Option<String>,
-    /// Test hook: each demonstration page presses the next of these keys (w, a, d, u, j, e or
-    /// q; one per page, in order) once it has loaded.
-    #[arg(long, hide = true)]
-    web_autopress: Option<String>,
     /// No progress messages.
     #[arg(long)]
     quiet: bool,

@@ -15,7 +15,7 @@ use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
 use serde::Serialize;
 
-use super::ask::{parse_action, Clips, Person, Terminal, STOP_KEY};
+use super::ask::{Clips, Person, Terminal};
 use super::web::{DemoPage, Web};
 use super::SessionArgs;
 use crate::agents::Agent;
@@ -28,9 +28,10 @@ use crate::prefs::harness::{score, Score};
 use crate::prefs::labels::{LabelsError, LabelsFile, RunHeader, LABELS_SCHEMA_VERSION};
 use crate::prefs::language::language_space;
 use crate::prefs::pairwise::{self, PairwiseConfig};
-use crate::prefs::session::{self as prefs_session, Answer, Judge, LabelerJudge};
+use crate::prefs::session::{self as prefs_session, Judge, LabelerJudge};
 use crate::prefs::simulate::{calibrate, LabelMode, SimulatedLabeler, SimulatedUser};
-use crate::prefs::{demo, stream_seed, PrefSpace, PrefsError, RolloutError, RolloutSource};
+use crate::prefs::{demo, PrefSpace, PrefsError, RolloutError, RolloutSource};
+use crate::seeding::derive_parts;
 use crate::task::{TaskKind, Weights};
 
 /// The three session kinds.
@@ -94,39 +95,16 @@ struct Estimate {
 /// How a person answers.
 enum Ui {
     Terminal,
-    /// The local page on `port`, with the test hooks: the answer a question page clicks, the
-    /// keys the demonstration pages press (one per page).
+    /// The local page on `port`.
     Web {
         port: u16,
-        click: Option<Answer>,
-        press: Vec<char>,
     },
 }
 
 fn ui(a: &SessionArgs) -> anyhow::Result<Ui> {
-    let click = match a.web_autoclick.as_deref() {
-        None => None,
-        Some("a") => Some(Answer::A),
-        Some("b") => Some(Answer::B),
-        Some("equal") => Some(Answer::Equal),
-        Some(o) => return Err(bad(format!("--web-autoclick '{o}' is not a, b or equal"))),
-    };
-    let press: Vec<char> = a.web_autopress.as_deref().unwrap_or("").chars().collect();
-    if let Some(c) = press.iter().find(|c| {
-        let key = c.to_string();
-        parse_action(&key).is_none() && key != STOP_KEY
-    }) {
-        return Err(bad(format!(
-            "--web-autopress: '{c}' is not one of the keys w, a, d, u, j, e, q"
-        )));
-    }
     match a.ui.as_str() {
         "terminal" => Ok(Ui::Terminal),
-        "web" => Ok(Ui::Web {
-            port: a.port,
-            click,
-            press,
-        }),
+        "web" => Ok(Ui::Web { port: a.port }),
         o => Err(bad(format!("--ui '{o}' is not terminal or web"))),
     }
 }
@@ -254,14 +232,14 @@ pub(in crate::cli) fn run(method: Method, a: SessionArgs) -> anyhow::Result<()> 
     let mut labeler = user.as_ref().map(|u| {
         SimulatedLabeler::new(
             u,
-            ChaCha8Rng::seed_from_u64(stream_seed(&[a.seed, LABEL_STREAM])),
+            ChaCha8Rng::seed_from_u64(derive_parts(&[a.seed, LABEL_STREAM])),
         )
     });
     // (a demonstration session asks no questions: its page is opened by `demonstrations`)
     let mut judge: Box<dyn Judge + '_> = match (&mut labeler, &ui) {
         (Some(l), _) => Box::new(LabelerJudge(l)),
-        (None, Ui::Web { port, click, .. }) if method != Method::Demo => {
-            let web = Web::bind(*port, clips, *click)?;
+        (None, Ui::Web { port }) if method != Method::Demo => {
+            let web = Web::bind(*port, clips)?;
             eprintln!("open {} in a browser to answer", web.url());
             Box::new(web)
         }
@@ -269,7 +247,7 @@ pub(in crate::cli) fn run(method: Method, a: SessionArgs) -> anyhow::Result<()> 
     };
 
     // the session
-    let mut rng = ChaCha8Rng::seed_from_u64(stream_seed(&[a.seed, QUERY_STREAM]));
+    let mut rng = ChaCha8Rng::seed_from_u64(derive_parts(&[a.seed, QUERY_STREAM]));
     let mut source = Shared(&rollouts);
     let stopped = |e: PrefsError, answered: usize| -> anyhow::Error {
         match e {
@@ -407,7 +385,7 @@ fn simulated_user(
             LabelMode::Sampled
         });
     if a.calibration > 0 {
-        let mut rng = ChaCha8Rng::seed_from_u64(stream_seed(&[a.seed, CALIBRATION_STREAM]));
+        let mut rng = ChaCha8Rng::seed_from_u64(derive_parts(&[a.seed, CALIBRATION_STREAM]));
         let pool = calibrate(
             space,
             &mut Shared(rollouts),
@@ -445,8 +423,8 @@ fn demonstrations(
     }
     let missing = (0..n as u64).any(|d| !recorded.contains_key(&rollouts.borrow().episode(d).id));
     let mut page = match ui {
-        Ui::Web { port, press, .. } if w_star.is_none() && missing => {
-            let page = DemoPage::bind(*port, press.clone())?;
+        Ui::Web { port } if w_star.is_none() && missing => {
+            let page = DemoPage::bind(*port)?;
             eprintln!("open {} in a browser to demonstrate", page.url());
             Some(page)
         }

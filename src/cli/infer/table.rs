@@ -17,7 +17,8 @@ use crate::prefs::group::Selection;
 use crate::prefs::harness::{self, HarnessConfig};
 use crate::prefs::language::language_space;
 use crate::prefs::simulate::{calibrate, LabelMode, SimulatedUser};
-use crate::prefs::{stream_seed, PromptLibrary, RolloutError, RolloutSource, WithLibrary};
+use crate::prefs::{PromptLibrary, RolloutError, RolloutSource, WithLibrary};
+use crate::seeding::derive_parts;
 use crate::task::{TaskKind, Weights};
 
 /// Arguments of `infer eval`.
@@ -239,7 +240,7 @@ pub(in crate::cli) fn run(a: EvalArgs) -> anyhow::Result<()> {
     };
 
     // the users, in the units of the policy's own rollouts
-    let mut rng = ChaCha8Rng::seed_from_u64(stream_seed(&[a.seed, 3]));
+    let mut rng = ChaCha8Rng::seed_from_u64(derive_parts(&[a.seed, 3]));
     let scale = (a.calibration > 0)
         .then(|| calibrate(space, source, a.calibration, 1 << 40, &mut rng))
         .transpose()?;

@@ -26,6 +26,7 @@ use super::ask::{parse_action, Clips, ACTION_KEYS, STOP_KEY};
 use crate::agents::Agent;
 use crate::env::nav::NavEnv;
 use crate::env::{EnvError, Obs};
+use crate::mjcf::xml::escape;
 use crate::prefs::session::{Answer, Judge, Question};
 use crate::prefs::PrefsError;
 use crate::task::Action;
@@ -166,21 +167,14 @@ fn send(stream: &mut TcpStream, r: &Reply) {
 pub(super) struct Web<'a> {
     server: Server,
     clips: Clips<'a>,
-    autoclick: Option<Answer>,
 }
 
 impl<'a> Web<'a> {
-    /// Binds 127.0.0.1:`port` (0 = any free port). `autoclick` (a test hook) makes the page
-    /// click that answer's button once loaded.
-    pub(super) fn bind(
-        port: u16,
-        clips: Clips<'a>,
-        autoclick: Option<Answer>,
-    ) -> std::io::Result<Self> {
+    /// Binds 127.0.0.1:`port` (0 = any free port).
+    pub(super) fn bind(port: u16, clips: Clips<'a>) -> std::io::Result<Self> {
         Ok(Web {
             server: Server::bind(port)?,
             clips,
-            autoclick,
         })
     }
 
@@ -194,7 +188,7 @@ impl Judge for Web<'_> {
     fn judge(&mut self, q: &Question<'_>) -> Result<Answer, PrefsError> {
         let clips = self.clips.render(q)?;
         let id = format!("{}-{}", q.query, q.pair);
-        let page = question_page(q, &id, &clips, self.autoclick);
+        let page = question_page(q, &id, &clips);
         let dir = self.clips.dir();
         self.server
             .wait(|req| question_route(req, &id, &page, dir))
@@ -244,20 +238,13 @@ fn question_route(req: &Request, id: &str, page: &str, dir: &Path) -> Routed<Ans
 /// on the same URL.
 pub(super) struct DemoPage {
     server: Server,
-    /// The test hook's keys: each page load presses the first one not yet taken.
-    press: Vec<char>,
-    /// Presses taken so far this session (actions and Stop).
-    taken: usize,
 }
 
 impl DemoPage {
-    /// Binds 127.0.0.1:`port` (0 = any free port). `press` (a test hook: keys of
-    /// [`ACTION_KEYS`] or [`STOP_KEY`]) makes each page press its next key once loaded.
-    pub(super) fn bind(port: u16, press: Vec<char>) -> std::io::Result<Self> {
+    /// Binds 127.0.0.1:`port` (0 = any free port).
+    pub(super) fn bind(port: u16) -> std::io::Result<Self> {
         Ok(DemoPage {
             server: Server::bind(port)?,
-            press,
-            taken: 0,
         })
     }
 
@@ -314,7 +301,6 @@ impl Agent for WebPerson<'_> {
             step: self.step,
             max_steps: env.config().task.max_steps,
             target: self.target.as_deref(),
-            press: self.page.press.get(self.page.taken).copied(),
         };
         let page = step_page(&view);
         let pressed = self
@@ -322,7 +308,6 @@ impl Agent for WebPerson<'_> {
             .server
             .wait(|req| step_route(req, &view.id, &page, &frame))
             .map_err(fail)?;
-        self.page.taken += 1;
         self.step += 1;
         pressed.ok_or_else(|| EnvError::Agent("the demonstration was stopped".into()))
     }
@@ -448,32 +433,8 @@ fn field<'f>(form: &'f [(String, String)], key: &str) -> Option<&'f str> {
     form.iter().find(|(k, _)| k == key).map(|(_, v)| v.as_str())
 }
 
-/// `s` with the HTML special characters escaped.
-fn escape(s: &str) -> String {
-    s.replace('&', "&amp;")
-        .replace('<', "&lt;")
-        .replace('>', "&gt;")
-        .replace('"', "&quot;")
-}
-
 /// The question's page.
-fn question_page(
-    q: &Question<'_>,
-    id: &str,
-    clips: &[String; 2],
-    autoclick: Option<Answer>,
-) -> String {
-    let script = autoclick.map_or_else(String::new, |a| {
-        let button = match a {
-            Answer::A => "choice-a",
-            Answer::B => "choice-b",
-            Answer::Equal => "choice-equal",
-        };
-        format!(
-            "<script>window.addEventListener('load', function () {{ \
-             document.getElementById('{button}').click(); }});</script>"
-        )
-    });
+fn question_page(q: &Question<'_>, id: &str, clips: &[String; 2]) -> String {
     format!(
         "<!doctype html>\n<html><head><meta charset=\"utf-8\"><title>promptnav: query {query}/{queries}</title>\n\
          <style>body{{font-family:sans-serif;margin:2em}} .clips{{display:flex;gap:2em}} \
@@ -489,7 +450,7 @@ fn question_page(
          <button id=\"choice-a\" name=\"choice\" value=\"a\">First</button>\
          <button id=\"choice-equal\" name=\"choice\" value=\"equal\">No preference</button>\
          <button id=\"choice-b\" name=\"choice\" value=\"b\">Second</button>\
-         </form>\n{script}\n</body></html>\n",
+         </form>\n</body></html>\n",
         query = q.query + 1,
         queries = q.queries,
         pair = q.pair + 1,
@@ -512,8 +473,6 @@ struct StepView<'a> {
     max_steps: u32,
     /// The episode's target category (ObjectNav).
     target: Option<&'a str>,
-    /// The test hook's key, pressed once the page has loaded.
-    press: Option<char>,
 }
 
 /// The demonstration step's page: the frame, one button per key, and a script that turns a
@@ -534,12 +493,6 @@ fn step_page(v: &StepView<'_>) -> String {
             )
         })
         .collect();
-    let press = v.press.map_or_else(String::new, |k| {
-        format!(
-            "\nwindow.addEventListener('load', function () {{ \
-             document.dispatchEvent(new KeyboardEvent('keydown', {{key: '{k}'}})); }});"
-        )
-    });
     format!(
         "<!doctype html>\n<html><head><meta charset=\"utf-8\">\
          <title>promptnav: demonstration {demo}/{demos}, step {step}</title>\n\
@@ -559,7 +512,7 @@ fn step_page(v: &StepView<'_>) -> String {
          if (e.ctrlKey || e.metaKey || e.altKey) {{ return; }} \
          var bs = document.querySelectorAll('button[data-key]'); \
          for (var i = 0; i < bs.length; i++) {{ if (bs[i].dataset.key === e.key) {{ \
-         e.preventDefault(); bs[i].click(); return; }} }} }});{press}\n\
+         e.preventDefault(); bs[i].click(); return; }} }} }});\n\
          </script>\n</body></html>\n",
         demo = v.demo + 1,
         demos = v.demos,
@@ -628,7 +581,7 @@ mod tests {
     }
 
     #[test]
-    fn the_page_shows_both_clips_and_the_hook_clicks_its_button() {
+    fn the_page_shows_both_clips_and_the_answer_buttons() {
         let s = Shown {
             weights: vec![0.2; 5],
             episode: 4,
@@ -643,15 +596,20 @@ mod tests {
             b: &s,
         };
         let clips = ["q2-p0-a.gif".to_string(), "q2-p0-b.gif".to_string()];
-        let html = question_page(&q, "2-0", &clips, None);
+        let html = question_page(&q, "2-0", &clips);
         assert!(html.contains("src=\"/clips/q2-p0-a.gif\"") && html.contains("/clips/q2-p0-b.gif"));
         assert!(html.contains("value=\"2-0\"") && html.contains("Query 3 of 10"));
-        assert!(!html.contains("<script>"));
-        let html = question_page(&q, "2-0", &clips, Some(Answer::B));
-        assert!(
-            html.contains("getElementById('choice-b').click()"),
-            "{html}"
-        );
+        for (id, value) in [
+            ("choice-a", "a"),
+            ("choice-equal", "equal"),
+            ("choice-b", "b"),
+        ] {
+            assert!(
+                html.contains(&format!("id=\"{id}\" name=\"choice\" value=\"{value}\"")),
+                "{html}"
+            );
+        }
+        assert!(!html.contains("<script>"), "{html}");
     }
 
     #[test]
@@ -739,7 +697,6 @@ mod tests {
             step: 4,
             max_steps: 500,
             target: Some("Vase<"),
-            press: None,
         };
         let html = step_page(&v);
         assert!(html.contains("Find the Vase&lt;"), "{html}");
@@ -756,14 +713,8 @@ mod tests {
             html.contains(">MoveAhead (w)<") && html.contains(">Stop (q)<"),
             "{html}"
         );
-        assert!(!html.contains("KeyboardEvent"), "{html}");
         v.target = None;
-        v.press = Some('j');
         let html = step_page(&v);
         assert!(html.contains("Demonstrate the task"), "{html}");
-        assert!(
-            html.contains("new KeyboardEvent('keydown', {key: 'j'})"),
-            "{html}"
-        );
     }
 }

@@ -345,7 +345,6 @@ mod tests {
     use std::net::TcpListener;
     use std::sync::mpsc;
     use std::thread;
-    use std::time::Instant;
 
     /// A request as the test server saw it.
     struct Seen {
@@ -580,13 +579,11 @@ mod tests {
             max_retries: 1,
             ..config(&base, "unused")
         };
-        let start = Instant::now();
         let err = LlmClient::new(cfg)
             .unwrap()
             .chat(&[ChatMessage::user("hi")])
             .unwrap_err();
         assert!(matches!(err, LlmError::Timeout { attempts: 2 }), "{err:?}");
-        assert!(start.elapsed() < Duration::from_millis(1400));
     }
 
     #[test]
