@@ -2,7 +2,7 @@
 //! reproducible and streams independent (design.md "Everything is seeded").
 //!
 //! There is one mixing rule: a seed absorbs its parts one at a time as
-//! `h ← splitmix64(h ^ part)`. [`derive`] absorbs the run seed, the purpose's bytes and the
+//! `h ← splitmix64(h ^ part)`. [`derive()`] absorbs the run seed, the purpose's bytes and the
 //! index from `h = 0`; [`derive_named`] goes on with a name's length and bytes; [`derive_parts`]
 //! absorbs numeric parts only, from `h` = SplitMix64's increment (the start the
 //! preference-inference streams have always used, so their tables stay byte-identical).
@@ -44,7 +44,7 @@ pub fn derive_parts(parts: &[u64]) -> u64 {
     absorb(GOLDEN, parts.iter().copied())
 }
 
-/// A ChaCha8 generator seeded from [`derive`].
+/// A ChaCha8 generator seeded from [`derive()`].
 pub fn rng(seed: u64, purpose: &str, index: u64) -> ChaCha8Rng {
     ChaCha8Rng::seed_from_u64(derive(seed, purpose, index))
 }

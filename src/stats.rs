@@ -1,6 +1,6 @@
-//! Sampling and summary statistics shared by the tables and the samplers: the Dirichlet
-//! sampler, and means with percentile-bootstrap intervals (one resampling scheme and one
-//! quantile rule for Table 1 and Table 3).
+//! Sampling and summary statistics shared across modules: the Dirichlet sampler, means with
+//! percentile-bootstrap intervals (one resampling scheme and one quantile rule for Table 1 and
+//! Table 3), and average precision (the encoder's report and the trainer's goal heads).
 
 use rand::Rng;
 use rand_distr::{Distribution, Gamma};
@@ -105,6 +105,27 @@ pub fn bootstrap<R: Rng + ?Sized>(
             }
         })
         .collect()
+}
+
+/// Average precision of `scores` against binary `labels` (the mean, over the positives, of
+/// the precision among the frames scored at least as high; ties broken towards the lower
+/// index, i.e. stably). `None` without a positive.
+pub fn average_precision(scores: &[f64], labels: &[bool]) -> Option<f64> {
+    assert_eq!(scores.len(), labels.len(), "one label per score");
+    let positives = labels.iter().filter(|&&l| l).count();
+    if positives == 0 {
+        return None;
+    }
+    let mut order: Vec<usize> = (0..scores.len()).collect();
+    order.sort_by(|&a, &b| scores[b].total_cmp(&scores[a]));
+    let (mut hits, mut sum) = (0usize, 0.0);
+    for (rank, &i) in order.iter().enumerate() {
+        if labels[i] {
+            hits += 1;
+            sum += hits as f64 / (rank + 1) as f64;
+        }
+    }
+    Some(sum / positives as f64)
 }
 
 #[cfg(test)]

@@ -128,7 +128,7 @@ const FRUSTUM_TAN: [f64; 2] = {
 /// orientation `mat` (MuJoCo's row-major `cam_xmat`: columns are the camera's x right, y up,
 /// z backwards) is given. Conservative: `false` only when all eight corners lie beyond one
 /// frustum plane (behind the camera, or beyond the left, right, top or bottom edge, with the
-/// 10 % margin of [`FRUSTUM_TAN`]), in which case no pixel of the box can be rendered.
+/// 10 % margin of `FRUSTUM_TAN`), in which case no pixel of the box can be rendered.
 pub fn aabb_may_be_in_view(pos: [f64; 3], mat: &[f64; 9], aabb: &crate::house::spec::Aabb) -> bool {
     let corners = (0..8).map(|k| {
         let p = [

@@ -1,4 +1,4 @@
-//! The house generator: runs the stages in ProcTHOR's order on a [`Draft`], then checks the
+//! The house generator: runs the stages in ProcTHOR's order on a `Draft`, then checks the
 //! result and regenerates from a derived seed on failure.
 //!
 //! Stages: interior boundary → floorplan (room growth) → walls and wall height → doors and

@@ -3,32 +3,12 @@
 
 use super::{EncoderMeta, EncoderNet, FrameTensors, LossWeights};
 use crate::dataset::LabelSet;
+use crate::stats::average_precision;
 use serde::{Deserialize, Serialize};
 use tch::{Kind, Tensor};
 
 /// Frames per evaluation batch.
 const EVAL_BATCH: i64 = 256;
-
-/// Average precision of `scores` against binary `labels` (the mean, over the positives, of
-/// the precision among the frames scored at least as high; ties broken towards the lower
-/// index, i.e. stably). `None` without a positive.
-pub fn average_precision(scores: &[f64], labels: &[bool]) -> Option<f64> {
-    assert_eq!(scores.len(), labels.len(), "one label per score");
-    let positives = labels.iter().filter(|&&l| l).count();
-    if positives == 0 {
-        return None;
-    }
-    let mut order: Vec<usize> = (0..scores.len()).collect();
-    order.sort_by(|&a, &b| scores[b].total_cmp(&scores[a]));
-    let (mut hits, mut sum) = (0usize, 0.0);
-    for (rank, &i) in order.iter().enumerate() {
-        if labels[i] {
-            hits += 1;
-            sum += hits as f64 / (rank + 1) as f64;
-        }
-    }
-    Some(sum / positives as f64)
-}
 
 /// One category's held-out average precisions and positive counts.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]

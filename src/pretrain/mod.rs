@@ -46,8 +46,9 @@ mod metrics;
 #[cfg(test)]
 mod tests;
 
+pub use crate::stats::average_precision;
 pub use augment::{Augment, Jitter};
-pub use metrics::{average_precision, CategoryAp, EvalReport};
+pub use metrics::{CategoryAp, EvalReport};
 
 use crate::dataset::{Dataset, DatasetError, LabelSet, Shard};
 use crate::io::{write_atomic, IoError};

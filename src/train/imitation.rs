@@ -11,7 +11,7 @@
 //! * **Losses.** Cross-entropy of the student's action distribution to the expert's action at
 //!   every labelled step, in the policy's (mirrored) frame; the critic learns too, on the
 //!   rollout's GAE returns ([`ImitationConfig::value_coef`]), so that PPO starts with a useful
-//!   one; and the goal-perception heads ([`aux_loss`]).
+//!   one; and the goal-perception heads (`aux_loss`).
 //! * **Aggregation.** Each update trains on the newest rollout and the
 //!   [`ImitationConfig::aggregate`] − 1 before it (DAgger's aggregated data, bounded), so every
 //!   env step feeds many more gradient steps than PPO's four epochs over one rollout.

@@ -7,7 +7,7 @@
 //!   every step and stored in the rollout buffer; or [`PpoConfig::fixed_weights`].
 //! * Mirroring (p = 0.5 per episode): the policy sees left–right flipped frames and its
 //!   RotateLeft/RotateRight are swapped before they reach the env.
-//! * Rollouts ([`super::rollout`]): no autoreset; truncated episodes are bootstrapped.
+//! * Rollouts (`train::rollout`): no autoreset; truncated episodes are bootstrapped.
 //! * Two phases, one run each: PPO (below), or with [`PpoConfig::imitation`] DAgger on the
 //!   env's expert ([`super::imitation`]); PPO fine-tuning from an imitation run starts from
 //!   its parameters (`init_from`), optionally with PIRLNav's critic warm-up. A network with
@@ -617,7 +617,7 @@ fn metrics_row(
     let stats = &u.rollout.stats;
     for (name, (scores, truth)) in AUX_LABELS.iter().zip(&stats.aux_scores) {
         if !scores.is_empty() {
-            let ap = crate::pretrain::average_precision(scores, truth);
+            let ap = crate::stats::average_precision(scores, truth);
             put(&format!("aux/ap_{name}"), ap.unwrap_or(f64::NAN));
         }
     }
