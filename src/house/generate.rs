@@ -1,4 +1,4 @@
-//! The house generator: runs the stages in ProcTHOR's order on a [`Draft`], then checks the
+//! The house generator: runs the stages in ProcTHOR's order on a `Draft`, then checks the
 //! result and regenerates from a derived seed on failure.
 //!
 //! Stages: interior boundary → floorplan (room growth) → walls and wall height → doors and
@@ -937,7 +937,7 @@ mod tests {
     }
 
     #[test]
-    #[ignore]
+    #[ignore = "timing figure, printed; run in release mode"]
     fn bench_five_room_houses() {
         let n = 300;
         let rate = bench_generate(n);
