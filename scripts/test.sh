@@ -13,13 +13,15 @@ cargo clippy --release --all-targets -- -D warnings
 cargo clippy --release --no-default-features --all-targets -- -D warnings
 cargo clippy --release --no-default-features --features tch --all-targets -- -D warnings
 RUSTDOCFLAGS="-D warnings" cargo doc --release --no-deps
-cargo test --release
+# every target with the test profile's features, so the binary below is the one `cargo test`
+# then runs (a plain `cargo run` would build the library a second time with other features)
+cargo build --release --all-targets
 
 # the speed benchmark runs once, quickly, so its code cannot rot; its output goes to a
 # temporary file, never results/bench.json
 tmp=$(mktemp -d)
 trap 'rm -rf "$tmp"' EXIT
-cargo run --release --quiet -- bench --quick --no-python --json "$tmp/bench.json" >/dev/null
+target/release/promptnav bench --quick --no-python --json "$tmp/bench.json" >/dev/null
 python3 -c 'import json, sys; d = json.load(open(sys.argv[1])); assert d, "no figures"' \
   "$tmp/bench.json"
 
@@ -34,4 +36,5 @@ awk -F' [|] ' 'NR > 2 && $1 !~ /machine|fine-tuned from/ { sub(/ [|]$/, "", $2);
     exit 1
   }
 done
-echo "test.sh: all checks passed"
+# the tests last, so the closing line is cargo test's count of the tests that ran
+cargo test --release
