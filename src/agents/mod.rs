@@ -437,6 +437,7 @@ mod tests {
         let mut cfg = NetConfig::preset(Preset::Cpu, TaskKind::ObjectNav, EncoderKind::Codebook);
         cfg.aux_heads = true;
         let heads = dir.path().join("heads");
+        std::fs::create_dir_all(&heads).unwrap();
         ActorCritic::new(&cfg, tch::Device::Cpu, 1)
             .unwrap()
             .save(&heads)

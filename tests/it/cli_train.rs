@@ -21,6 +21,28 @@ const TRAIN: [&str; 10] = [
     "--quiet",
 ];
 
+/// `eval` of `policies` on the fixture's episodes at 64×64 into `ev`, without pictures.
+fn eval_args<'a>(policies: &[&'a str], configs: &'a str) -> Vec<&'a str> {
+    let mut args = vec!["eval"];
+    for p in policies {
+        args.extend(["--policy", p]);
+    }
+    args.extend([
+        "--episodes",
+        "episodes.jsonl",
+        "--configs",
+        configs,
+        "--size",
+        "64x64",
+        "--pictures",
+        "0",
+        "--out",
+        "ev",
+        "--quiet",
+    ]);
+    args
+}
+
 fn checkpoints(run_dir: &Path) -> Vec<String> {
     let mut v: Vec<String> = std::fs::read_dir(run_dir.join("checkpoints"))
         .unwrap()
@@ -67,22 +89,7 @@ fn train_writes_a_checkpoint_that_eval_plays_and_resume_keeps() {
 
     // the checkpoint plays every paper configuration
     let ckpt_arg = ckpt.to_string_lossy().into_owned();
-    let eval = [
-        "eval",
-        "--policy",
-        &ckpt_arg,
-        "--episodes",
-        "episodes.jsonl",
-        "--configs",
-        "paper",
-        "--size",
-        "64x64",
-        "--pictures",
-        "0",
-        "--out",
-        "ev",
-        "--quiet",
-    ];
+    let eval = eval_args(&[&ckpt_arg], "paper");
     let (code, out, err) = run(&eval, dir.path());
     assert_eq!(code, 0, "{err}");
     assert!(dir.path().join("ev/table.md").exists());
@@ -128,25 +135,7 @@ fn a_fixed_weight_run_is_a_baseline_checkpoint() {
         r#"[{"name": "uniform", "weights": [0.2, 0.2, 0.2, 0.2, 0.2]}]"#,
     )
     .unwrap();
-    let (code, out, err) = run(
-        &[
-            "eval",
-            "--policy",
-            "baseline:base",
-            "--episodes",
-            "episodes.jsonl",
-            "--configs",
-            "configs.json",
-            "--size",
-            "64x64",
-            "--pictures",
-            "0",
-            "--out",
-            "ev",
-            "--quiet",
-        ],
-        dir.path(),
-    );
+    let (code, out, err) = run(&eval_args(&["baseline:base"], "configs.json"), dir.path());
     assert_eq!(code, 0, "{err}");
     assert!(out.contains("Prioritized EmbCLIP"), "{out}");
 }
@@ -236,27 +225,7 @@ fn imitation_then_ppo_with_goal_heads_and_a_critic_warmup() {
     // gated on its own "End would succeed" head at 0.999999, the policy never calls End here
     let uniform = r#"[{"name": "uniform", "weights": [0.2, 0.2, 0.2, 0.2, 0.2]}]"#;
     std::fs::write(dir.path().join("uniform.json"), uniform).unwrap();
-    let eval = |policy: &str| {
-        let args = [
-            "eval",
-            "--policy",
-            "ppo",
-            "--policy",
-            policy,
-            "--episodes",
-            "episodes.jsonl",
-            "--configs",
-            "uniform.json",
-            "--size",
-            "64x64",
-            "--pictures",
-            "0",
-            "--out",
-            "ev",
-            "--quiet",
-        ];
-        run(&args, dir.path())
-    };
+    let eval = |policy: &str| run(&eval_args(&["ppo", policy], "uniform.json"), dir.path());
     let (code, _, err) = eval("ppo@end-gate=0.999999");
     assert_eq!(code, 0, "{err}");
     let records = std::fs::read_to_string(dir.path().join("ev/records.jsonl")).unwrap();
