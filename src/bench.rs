@@ -90,7 +90,7 @@ fn python_fps(xml: &str, frames: u32) -> Option<f64> {
     let dir = tempfile_dir()?;
     let path = dir.join("bench-house.xml");
     std::fs::write(&path, xml).ok()?;
-    let script = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("scripts/bench_python.sh");
+    let script = crate::io::locate(std::path::Path::new("scripts/bench_python.sh")).ok()?;
     let out = std::process::Command::new("bash")
         .arg(script)
         .arg(&path)
@@ -119,13 +119,41 @@ fn round(v: f64) -> Value {
     json!((v * 10.0).round() / 10.0)
 }
 
+/// The sections that draw frames with EGL (everything but house generation, bare physics and
+/// the Python peer, which opens its own context).
+const EGL_SECTIONS: [&str; 4] = ["render", "env", "train", "eval"];
+
 /// Runs every measurement; `log` receives a line per result.
-pub fn run(opts: &BenchOptions, log: &dyn Fn(&str)) -> Map<String, Value> {
+///
+/// # Errors
+/// A section that renders is wanted and no EGL device opens a context (checked once, before
+/// anything is measured).
+pub fn run(
+    opts: &BenchOptions,
+    log: &dyn Fn(&str),
+) -> Result<Map<String, Value>, crate::render::camera::RenderError> {
     let mut out = Map::new();
     let robot = Robot::builtin();
     let lib = AssetLibrary::builtin();
     let threads = rayon::current_num_threads();
     out.insert("threads".into(), json!(threads));
+
+    // typical 5-room houses (rendering, physics, env steps); EGL is checked on them before
+    // anything is measured
+    let houses = typical_houses(3);
+    let worlds: Vec<World> = houses
+        .iter()
+        .map(|h| World::build(h.clone(), &robot, &EmitOptions::default()).expect("compiles"))
+        .collect();
+    let ngeom: f64 = worlds
+        .iter()
+        .map(|w| w.model.ffi().ngeom as f64)
+        .sum::<f64>()
+        / 3.0;
+    out.insert("typical_house_geoms".into(), round(ngeom));
+    if EGL_SECTIONS.iter().any(|s| opts.wants(s)) {
+        Renderer::new(&worlds[0].model, 8, 8)?;
+    }
 
     if opts.wants("houses") {
         // houses generated + emitted + compiled per second, default config (1–10 rooms), all cores
@@ -152,18 +180,6 @@ pub fn run(opts: &BenchOptions, log: &dyn Fn(&str)) -> Map<String, Value> {
         ));
     }
 
-    // rendering on typical 5-room houses, one thread
-    let houses = typical_houses(3);
-    let worlds: Vec<World> = houses
-        .iter()
-        .map(|h| World::build(h.clone(), &robot, &EmitOptions::default()).expect("compiles"))
-        .collect();
-    let ngeom: f64 = worlds
-        .iter()
-        .map(|w| w.model.ffi().ngeom as f64)
-        .sum::<f64>()
-        / 3.0;
-    out.insert("typical_house_geoms".into(), round(ngeom));
     if opts.wants("render") {
         for (key, (w, h), kind) in [
             ("render_rgb_224_fps", (224, 224), 0),
@@ -262,7 +278,7 @@ pub fn run(opts: &BenchOptions, log: &dyn Fn(&str)) -> Map<String, Value> {
     if opts.wants("eval") {
         eval_throughput(&houses, &robot, &mut out, log);
     }
-    out
+    Ok(out)
 }
 
 /// Four ObjectNav episodes per house, sampled the official way.
@@ -317,7 +333,9 @@ fn train_throughput(
         ("imitation_", "", true, true),
     ];
     for (phase, suffix, pretrained, imitation) in cases {
-        let trunk = pretrained.then(crate::pretrain::shipped_encoder);
+        // a shipped encoder that cannot be found is reported by `cpu_net` below, by its path
+        let trunk =
+            pretrained.then(|| crate::pretrain::shipped_encoder().unwrap_or_else(|e| e.path));
         let mut net = match crate::pretrain::cpu_net(
             TaskKind::ObjectNav,
             EncoderKind::Codebook,
@@ -422,12 +440,13 @@ fn train_throughput(
 fn bench_policy(dir: &std::path::Path) -> Result<(std::path::PathBuf, &'static str), String> {
     use crate::policy::{ActorCritic, EncoderKind};
     use crate::task::TaskKind;
-    let shipped =
-        std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("models/objectnav-codebook");
-    if shipped.join("network.json").exists() {
-        return Ok((shipped, "shipped promptable policy"));
+    let shipped = crate::io::locate(std::path::Path::new(
+        "models/objectnav-codebook/network.json",
+    ));
+    if let Some(dir) = shipped.ok().as_deref().and_then(std::path::Path::parent) {
+        return Ok((dir.to_path_buf(), "shipped promptable policy"));
     }
-    let trunk = crate::pretrain::shipped_encoder();
+    let trunk = crate::pretrain::shipped_encoder().map_err(|e| e.to_string())?;
     let cfg = crate::pretrain::cpu_net(TaskKind::ObjectNav, EncoderKind::Codebook, Some(&trunk))
         .map_err(|e| e.to_string())?;
     let net = ActorCritic::new(&cfg, tch::Device::Cpu, 1).map_err(|e| e.to_string())?;

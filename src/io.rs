@@ -17,19 +17,67 @@ pub struct IoError {
     pub error: std::io::Error,
 }
 
-/// Where a file recorded as `path` is: as given when it exists (or is absolute), else relative
-/// to this repository's root, so a checkpoint or flag naming a shipped file such as
-/// `models/encoder-cpu/trunk.pt` works from any working directory.
-pub fn resolve_in_repo(path: &Path) -> PathBuf {
-    let in_repo = Path::new(env!("CARGO_MANIFEST_DIR")).join(path);
-    if path.is_absolute() || path.exists() || !in_repo.exists() {
-        path.to_path_buf()
-    } else {
-        in_repo
+/// The environment variable naming the folder that holds promptnav's shipped files (`models/`,
+/// `scripts/`), for a binary installed away from its checkout.
+pub const HOME_VAR: &str = "PROMPTNAV_HOME";
+
+/// The folders a relative path to a shipped file is looked up in, in order: the working
+/// directory, `$PROMPTNAV_HOME` when set, then the executable's folder and up to three folders
+/// above it (so `target/release/promptnav` finds its checkout and `/opt/promptnav/bin/promptnav`
+/// finds `/opt/promptnav`). Nothing here depends on where the binary was built.
+pub fn search_roots() -> Vec<PathBuf> {
+    let mut roots = vec![PathBuf::from(".")];
+    if let Some(home) = std::env::var_os(HOME_VAR).filter(|h| !h.is_empty()) {
+        roots.push(PathBuf::from(home));
     }
+    if let Some(exe) = std::env::current_exe()
+        .ok()
+        .and_then(|e| e.canonicalize().ok())
+    {
+        roots.extend(exe.ancestors().skip(1).take(4).map(Path::to_path_buf));
+    }
+    roots
 }
 
-/// Writes `bytes` to `path` atomically (temporary file + rename).
+/// Where the shipped file or folder `path` (such as `models/encoder-cpu/trunk.pt`, as
+/// checkpoints record it) is: `path` itself when it is absolute or exists from the working
+/// directory, else the first of [`search_roots`] that holds it.
+///
+/// # Errors
+/// Found nowhere: the error lists every place looked and names [`HOME_VAR`].
+pub fn locate(path: &Path) -> Result<PathBuf, IoError> {
+    if path.is_absolute() || path.exists() {
+        return if path.exists() {
+            Ok(path.to_path_buf())
+        } else {
+            Err(IoError {
+                path: path.to_path_buf(),
+                error: std::io::Error::new(std::io::ErrorKind::NotFound, "no such file"),
+            })
+        };
+    }
+    let tried: Vec<PathBuf> = search_roots().iter().map(|r| r.join(path)).collect();
+    if let Some(found) = tried.iter().find(|p| p.exists()) {
+        return Ok(found.clone());
+    }
+    let list: Vec<String> = tried.iter().map(|p| p.display().to_string()).collect();
+    Err(IoError {
+        path: path.to_path_buf(),
+        error: std::io::Error::new(
+            std::io::ErrorKind::NotFound,
+            format!(
+                "not found; looked in {} (set {HOME_VAR} to the folder holding promptnav's \
+                 models/ and scripts/)",
+                list.join(", ")
+            ),
+        ),
+    })
+}
+
+/// Writes `bytes` to `path` atomically: a temporary file with a name unique to this call in the
+/// same directory, synced, renamed over the destination, then the directory synced so the
+/// rename itself survives a crash. Two threads writing one path cannot collide; the last
+/// rename wins whole.
 ///
 /// # Errors
 /// The directory is missing or not writable, or the disk is full; the old file, if any, is
@@ -42,21 +90,26 @@ pub fn write_atomic(path: &Path, bytes: &[u8]) -> Result<(), IoError> {
     let name = path
         .file_name()
         .ok_or_else(|| err(std::io::Error::other("not a file name")))?;
-    let tmp = path.with_file_name(format!(
-        ".{}.{}.tmp",
-        name.to_string_lossy(),
-        std::process::id()
-    ));
-    let result = (|| {
-        let mut f = std::fs::File::create(&tmp)?;
-        f.write_all(bytes)?;
-        f.sync_all()?;
-        std::fs::rename(&tmp, path)
-    })();
-    if result.is_err() {
-        let _ = std::fs::remove_file(&tmp);
+    let dir = match path.parent() {
+        Some(d) if !d.as_os_str().is_empty() => d,
+        _ => Path::new("."),
+    };
+    // the mode `File::create` gives (0o666 less the umask), not tempfile's private 0o600
+    let mut tmp = tempfile::Builder::new()
+        .prefix(&format!(".{}.", name.to_string_lossy()))
+        .suffix(".tmp")
+        .permissions(std::os::unix::fs::PermissionsExt::from_mode(0o666))
+        .tempfile_in(dir)
+        .map_err(err)?;
+    tmp.write_all(bytes).map_err(err)?;
+    tmp.as_file().sync_all().map_err(err)?;
+    tmp.persist(path).map_err(|e| err(e.error))?;
+    // the rename is durable once the directory entry is (a no-op where directories cannot be
+    // opened for syncing)
+    if let Ok(d) = File::open(dir) {
+        let _ = d.sync_all();
     }
-    result.map_err(err)
+    Ok(())
 }
 
 /// Encodes an RGB image (`(height x width x 3) u8`) as PNG bytes.
@@ -207,6 +260,49 @@ impl JsonlAppender {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn concurrent_atomic_writes_of_one_path_never_collide_or_tear() {
+        let dir = tempfile::tempdir().unwrap();
+        let path = dir.path().join("out.json");
+        let contents: Vec<Vec<u8>> = (0..8u8).map(|i| vec![b'a' + i; 200_000]).collect();
+        std::thread::scope(|s| {
+            for c in &contents {
+                let path = &path;
+                s.spawn(move || {
+                    for _ in 0..5 {
+                        write_atomic(path, c).unwrap();
+                    }
+                });
+            }
+        });
+        let last = std::fs::read(&path).unwrap();
+        assert!(
+            contents.contains(&last),
+            "the file is one writer's bytes, whole"
+        );
+        let names: Vec<String> = std::fs::read_dir(dir.path())
+            .unwrap()
+            .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
+            .collect();
+        assert_eq!(names, ["out.json"], "no temporary file is left behind");
+    }
+
+    #[test]
+    fn atomic_writes_get_the_mode_file_create_gives() {
+        use std::os::unix::fs::PermissionsExt;
+        let dir = tempfile::tempdir().unwrap();
+        write_atomic(&dir.path().join("a"), b"x").unwrap();
+        File::create(dir.path().join("b")).unwrap();
+        let mode = |n: &str| {
+            std::fs::metadata(dir.path().join(n))
+                .unwrap()
+                .permissions()
+                .mode()
+                & 0o777
+        };
+        assert_eq!(mode("a"), mode("b"));
+    }
 
     #[test]
     fn failed_write_keeps_the_old_file() {

@@ -43,7 +43,7 @@ pub fn run(a: Args) -> anyhow::Result<()> {
     if !a.only.is_empty() {
         opts.only = Some(a.only.clone());
     }
-    let mut results = run_bench(&opts, &|line| eprintln!("bench: {line}"));
+    let mut results = run_bench(&opts, &|line| eprintln!("bench: {line}"))?;
     if let (Some(path), false) = (&a.json, a.only.is_empty()) {
         if let Ok(text) = std::fs::read_to_string(path) {
             let mut old: serde_json::Map<String, serde_json::Value> = serde_json::from_str(&text)

@@ -140,11 +140,8 @@ fn load_frozen(
     field: &str,
     device: Device,
 ) -> Result<tch::CModule, PolicyError> {
-    let bytes =
-        std::fs::read(crate::io::resolve_in_repo(path)).map_err(|error| crate::io::IoError {
-            path: path.to_path_buf(),
-            error,
-        })?;
+    let found = crate::io::locate(path)?;
+    let bytes = std::fs::read(&found).map_err(|error| crate::io::IoError { path: found, error })?;
     let hash = format!("{:016x}", crate::render::topdown::fnv1a(&bytes));
     if let Some(r) = recorded {
         if *r != hash {

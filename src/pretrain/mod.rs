@@ -681,9 +681,13 @@ fn save_module(module: &tch::CModule, out: &Path, name: &str) -> Result<String, 
     Ok(format!("{:016x}", crate::render::topdown::fnv1a(&bytes)))
 }
 
-/// The shipped encoder folder (`models/encoder-cpu` in this repository).
-pub fn shipped_encoder() -> PathBuf {
-    Path::new(env!("CARGO_MANIFEST_DIR")).join(SHIPPED_ENCODER)
+/// The shipped encoder folder (`models/encoder-cpu`), found as [`crate::io::locate`] finds
+/// shipped files.
+///
+/// # Errors
+/// It is in none of the places looked.
+pub fn shipped_encoder() -> Result<PathBuf, IoError> {
+    crate::io::locate(Path::new(SHIPPED_ENCODER))
 }
 
 /// The shipped encoder folder, relative to the repository root (as checkpoints record it).
@@ -706,15 +710,19 @@ pub fn cpu_net(
     Ok(net)
 }
 
-/// Points `net` at the pretrained trunk in `dir` (relative paths that do not exist are taken
-/// from the repository root, as [`crate::io::resolve_in_repo`]): its input size, output map and
+/// Points `net` at the pretrained trunk in `dir` (a relative path is found as
+/// [`crate::io::locate`] finds shipped files): its input size, output map and
 /// normalisation, loaded frozen when the network is built (which checks the file's hash and
 /// output shape).
 ///
 /// # Errors
 /// `dir` holds no readable encoder.
 pub fn use_trunk(net: &mut NetConfig, dir: &Path) -> Result<(), PretrainError> {
-    let meta = EncoderMeta::read(&crate::io::resolve_in_repo(dir))?;
+    let found = crate::io::locate(dir).map_err(|e| PretrainError::NotEncoder {
+        path: dir.to_path_buf(),
+        why: e.error.to_string(),
+    })?;
+    let meta = EncoderMeta::read(&found)?;
     net.image_size = meta.image_size;
     net.trunk = TrunkConfig::Pretrained {
         path: dir.join(TRUNK_FILE),

@@ -488,7 +488,7 @@ fn early_stopping_keeps_the_epoch_with_the_lowest_early_stop_loss() {
 
 #[test]
 fn the_shipped_encoder_json_from_before_augmentation_still_reads() {
-    let meta = EncoderMeta::read(&shipped_encoder()).unwrap();
+    let meta = EncoderMeta::read(&shipped_encoder().unwrap()).unwrap();
     assert_eq!(
         meta.config.augment,
         Augment::default(),

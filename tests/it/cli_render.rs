@@ -175,3 +175,26 @@ fn no_egl_device_is_a_clear_error_naming_the_packages() {
     assert!(!err.contains("panicked"), "{err}");
     assert!(!dir.path().join("x.png").exists());
 }
+
+#[test]
+fn bench_without_an_egl_device_exits_1_naming_the_packages() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = std::process::Command::new(super::bin())
+        .args(["bench", "--quick", "--no-python", "--only", "render"])
+        .args(["--json", "bench.json"])
+        .current_dir(dir.path())
+        .env(
+            "__EGL_VENDOR_LIBRARY_FILENAMES",
+            "/nonexistent/egl_vendor.json",
+        )
+        .output()
+        .unwrap();
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(1), "{err}");
+    assert!(
+        err.contains("libegl1 libegl-mesa0 libgl1-mesa-dri"),
+        "{err}"
+    );
+    assert!(!err.contains("panicked"), "{err}");
+    assert!(!dir.path().join("bench.json").exists());
+}

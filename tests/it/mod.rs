@@ -5,6 +5,7 @@ mod agents;
 mod cli_dataset;
 mod cli_eval;
 mod cli_infer;
+mod cli_paths;
 mod cli_pretrain;
 mod cli_render;
 mod cli_train;
