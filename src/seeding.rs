@@ -1,5 +1,5 @@
 //! Seed derivation: every random stream comes from (run seed, purpose, index), so runs are
-//! reproducible and streams independent (design.md "Everything is seeded").
+//! reproducible and streams independent (`docs/decisions.md#everything-is-seeded`).
 //!
 //! There is one mixing rule: a seed absorbs its parts one at a time as
 //! `h ← splitmix64(h ^ part)`. [`derive()`] absorbs the run seed, the purpose's bytes and the

@@ -1,5 +1,6 @@
 //! Per-frame labels from one segmentation render and one depth render of the same view: which
-//! categories are in view (any distance) and visible within 1.0 m (the ObjectNav sense, R16),
+//! categories are in view (any distance) and visible within 1.0 m (the ObjectNav sense,
+//! `docs/decisions.md#visibility`),
 //! a coarse G × G map of the class covering most pixels of each cell, and coarse depth on the
 //! same grid.
 //!

@@ -103,7 +103,8 @@ pub struct Info {
 pub struct GoalSight {
     /// Pixels of the frame showing a goal instance, at any distance.
     pub pixels: u32,
-    /// End here would succeed: a goal instance has a pixel and lies within 1 m (R16).
+    /// End here would succeed: a goal instance has a pixel and lies within 1 m
+    /// (`docs/decisions.md#visibility`).
     pub end_succeeds: bool,
 }
 

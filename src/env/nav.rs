@@ -2,11 +2,11 @@
 //! (`sim::execute`), renders the RGB observation, finds the visible objects, and hands all of
 //! it to the pure task state machine (`task::nav::NavTask`) for the sub-rewards.
 //!
-//! Visibility (R16) — success and object exploration: an object is visible when it has ≥ 1
-//! pixel in a segmentation render of the current view **and** its AABB is within 1.0 m (x–y)
-//! of the robot's vertical axis. The same render gives each ObjectNav state's goal sight (the
-//! goal instances' pixels at any distance: failure analysis, experts and training targets,
-//! never an observation). The segmentation render is skipped when neither an object within
+//! Visibility (`docs/decisions.md#visibility`) — success and object exploration: an object is
+//! visible when it has ≥ 1 pixel in a segmentation render of the current view **and** its AABB is
+//! within 1.0 m (x–y) of the robot's vertical axis. The same render gives each ObjectNav state's
+//! goal sight (the goal instances' pixels at any distance: failure analysis, experts and training
+//! targets, never an observation). The segmentation render is skipped when neither an object within
 //! 1.0 m nor a goal instance can be in the view frustum (exact, and most steps in open
 //! space). This lives here, not in `sim`, because it needs the renderer.
 
@@ -105,7 +105,7 @@ impl std::fmt::Debug for NavEnv {
 }
 
 /// Objects whose AABB lies within [`VISIBILITY_DISTANCE_M`] (x–y) of the robot at (x, y), as
-/// indices into `house.objects`: the distance half of R16 visibility (see the module doc).
+/// indices into `house.objects`: the distance half of visibility (see the module doc).
 pub fn objects_near(house: &HouseSpec, x: f64, y: f64) -> Vec<usize> {
     house
         .objects
@@ -251,7 +251,7 @@ impl NavEnv {
         &self.actions
     }
 
-    /// What the camera shows in the current state: the R16-visible objects and the goal's
+    /// What the camera shows in the current state: the visible objects and the goal's
     /// pixels (computed once per reset and step).
     pub fn sight(&self) -> &Sight {
         &self.sight

@@ -1,13 +1,13 @@
-//! Named reward-weight configurations for evaluation runs (`reference/promptable-behaviors.md`
-//! §6, R6, R18).
+//! Named reward-weight configurations for evaluation runs
+//! (`docs/metrics.md#weight-configurations`, `docs/decisions.md#evaluation-configurations`).
 //!
 //! "Prioritise objective i by factor m" means weight m on i and 1 on every other objective of
 //! the task, normalised ([`Weights::prioritized`]); for FleeNav the flee objective keeps the base
-//! weight (R6). Sets:
+//! weight (`docs/decisions.md#fleenav-objectives`). Sets:
 //! - [`paper`]: uniform + each table objective ×10 (supplement Tables 1 and 2; ObjectNav 6
 //!   configurations, FleeNav 4 with TE, HE and S prioritised).
 //! - [`all`]: uniform + ×4 and ×10 per objective for ObjectNav (the 11 of Table 4), uniform +
-//!   ×3 and ×10 for TE, HE and S for FleeNav (7, R18).
+//!   ×3 and ×10 for TE, HE and S for FleeNav (7).
 //! - [`from_file`]: an explicit list of `{name, weights}` in JSON or TOML.
 //! - [`dirichlet_sweep`]: seeded Dirichlet(1) samples for Pareto sweeps.
 
@@ -42,7 +42,7 @@ impl WeightConfig {
 
 /// The objectives the paper's tables show and prioritise, in the tables' column order:
 /// ObjectNav TE, PE, HE, OE, S (not the weight order); FleeNav TE, HE, S (flee is never
-/// prioritised, R6).
+/// prioritised, `docs/decisions.md#fleenav-objectives`).
 pub fn table_objectives(task: TaskKind) -> &'static [Objective] {
     use Objective::*;
     match task {
@@ -104,7 +104,8 @@ pub fn paper(task: TaskKind) -> Vec<WeightConfig> {
 }
 
 /// Uniform plus ×4 and ×10 per objective (ObjectNav, the 11 of Table 4) or ×3 and ×10 for TE,
-/// HE and S (FleeNav, 7), per R18; grouped by objective in table order.
+/// HE and S (FleeNav, 7), per `docs/decisions.md#evaluation-configurations`; grouped by objective
+/// in table order.
 pub fn all(task: TaskKind) -> Vec<WeightConfig> {
     match task {
         TaskKind::ObjectNav => uniform_and(task, &[4.0, 10.0]),

@@ -6,8 +6,8 @@
 //! rollouts preference inference asks for.
 //!
 //! Everything but the runners consumes [`record::EpisodeRecord`]s, so the module builds without
-//! MuJoCo (`--no-default-features`). Protocol: `reference/promptable-behaviors.md`
-//! §6 and R10, R17, R18.
+//! MuJoCo (`--no-default-features`). Protocol: `docs/metrics.md`, and
+//! `docs/decisions.md#evaluation`.
 
 pub mod configs;
 pub mod merge;

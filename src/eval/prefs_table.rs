@@ -1,4 +1,5 @@
-//! The Table-3 layout of preference-inference results (supplement Table 3, R11): one row per
+//! The Table-3 layout of preference-inference results (supplement Table 3,
+//! `docs/preferences.md#table-3-metrics`): one row per
 //! (method, N, M) with Acc, peak, cosine and L1, each a mean over simulated users with its 95 %
 //! bootstrap interval, as Markdown, CSV and JSON, plus flat JSON rows for scripts.
 

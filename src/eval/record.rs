@@ -57,7 +57,7 @@ pub struct EpisodeRecord {
     /// ObjectNav: SPL on the Euclidean shortest distance (the released config).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub spl: Option<f64>,
-    /// ObjectNav: SPL on the geodesic shortest path (secondary metric, R1).
+    /// ObjectNav: SPL on the geodesic shortest path (secondary metric, `docs/metrics.md#spl`).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub spl_geodesic: Option<f64>,
     /// ObjectNav: distance to the nearest goal at the end, metres.
@@ -88,7 +88,7 @@ pub struct EpisodeRecord {
     pub gave_up: Option<String>,
     /// Steps taken, End included.
     pub episode_length: u32,
-    /// Travelled x–y distance in metres, every move counted (R17).
+    /// Travelled x–y distance in metres, every move counted (`docs/decisions.md#path-length`).
     pub path_length: f64,
     /// Steps in which the robot touched a non-floor geom.
     pub collisions: u32,

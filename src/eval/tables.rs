@@ -1,5 +1,5 @@
 //! Aggregated result tables in the layout of the supplement's Tables 1 and 2, and the
-//! Table-4-style summary (`reference/promptable-behaviors.md` §6, §8.3, R10).
+//! Table-4-style summary (`docs/metrics.md#table-statistics`).
 //!
 //! Rows are (method × configuration). A method is a set of policies ([`MethodMap`]): the
 //! Prioritized EmbCLIP baseline is one policy per configuration, shown as one method; each row
@@ -12,9 +12,9 @@
 //! of a row), seeded per row from (seed, `eval/bootstrap/<method>/<config>`), episodes taken in
 //! episode-id order, so the same records always give the same numbers whatever their order
 //! or sharding. Sub-rewards (per-episode sums of the unweighted terms) are also shown
-//! normalised: per-column min–max over all rows' means (R10; a column whose rows all share
-//! one mean maps to 1), with the min and max stated under the table; the best (highest)
-//! mean of every sub-reward column is marked, all of them on ties.
+//! normalised: per-column min–max over all rows' means (`docs/decisions.md#table-normalisation`;
+//! a column whose rows all share one mean maps to 1), with the min and max stated under the
+//! table; the best (highest) mean of every sub-reward column is marked, all of them on ties.
 //!
 //! ObjectNav tables also break every row down by how its episodes ended ([`Failures`]): the
 //! oracle-stop success (the share of episodes in which the success condition held at some

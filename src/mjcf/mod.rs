@@ -9,8 +9,8 @@
 //!
 //! Geom groups: 0 house geometry (walls, doors, objects, floors), 1 ceilings (hidden from
 //! bird's-eye views), 2 robot visuals (hidden from the robot's own camera), 3 collision-only
-//! geoms (never rendered). Render settings follow `design.md`: no multisampling, no shadows,
-//! coarse tessellation.
+//! geoms (never rendered). Render settings follow `docs/houses-and-rendering.md#render-quality`:
+//! no multisampling, no shadows, coarse tessellation.
 
 pub mod robot;
 pub mod xml;
@@ -24,8 +24,8 @@ use xml::{num, nums, rgba, Writer};
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default, serde::Serialize, serde::Deserialize)]
 #[serde(rename_all = "kebab-case")]
 pub enum Quality {
-    /// promptnav's fast settings (design.md): no multisampling, no shadows, coarse
-    /// tessellation — about 3× faster on a CPU.
+    /// promptnav's fast settings (`docs/houses-and-rendering.md#render-quality`): no multisampling,
+    /// no shadows, coarse tessellation — about 3× faster on a CPU.
     #[default]
     Fast,
     /// MuJoCo's own defaults (4× multisampling, shadows, fine tessellation): what a plain

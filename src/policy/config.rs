@@ -28,9 +28,10 @@
 //! convolutions to a 4×4×64 map, the EmbCLIP compressor and combiner widths unchanged
 //! (128 → 32), GRU 128. With 4 PPO epochs an env step costs the learner about
 //! 1/2551 + 4/1015 s ≈ 4.3 ms, i.e. ≈ 230 env steps/s on one core — the same order as the
-//! renderer on the other core (design.md: ≈ 290 frames/s with the fast quality settings), so
-//! neither waits long for the other. The `paper` preset (from-scratch CNN at 224×224) is ≈ 55×
-//! slower to train here: it is for GPUs, or use a frozen pretrained trunk.
+//! renderer on the other core (`docs/houses-and-rendering.md#render-quality`: ≈ 290 frames/s
+//! with the fast quality settings), so neither waits long for the other. The `paper` preset
+//! (from-scratch CNN at 224×224) is ≈ 55× slower to train here: it is for GPUs, or use a frozen
+//! pretrained trunk.
 
 use crate::task::TaskKind;
 use serde::{Deserialize, Serialize};
@@ -61,7 +62,7 @@ pub enum Preset {
     Custom,
 }
 
-/// How the reward-weight vector enters the GRU (§4.2).
+/// How the reward-weight vector enters the GRU (`docs/policy-and-training.md#weight-encoders`).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "lowercase")]
 pub enum EncoderKind {
@@ -227,7 +228,8 @@ pub struct NetConfig {
     /// Lookup encoder sizes (used when `encoder` is `lookup`).
     pub lookup: LookupConfig,
     /// Feed an Embedding(7, 6) of the previous action (row 6 = none, at episode starts) to the
-    /// GRU. The released training scripts turn it off (R7).
+    /// GRU. The released training scripts turn it off
+    /// (`docs/decisions.md#previous-action-embedding`).
     pub prev_action_embedding: bool,
     /// Goal-perception heads on the GRU output ([`AUX_LABELS`] logits: a goal instance is in
     /// view; End here would succeed), trained from the simulator's labels as auxiliary tasks.
@@ -237,7 +239,7 @@ pub struct NetConfig {
     /// Feed the frozen detector's outputs for the episode's target to the GRU (ObjectNav, a
     /// pretrained trunk with a `detector`): its "within 1 m" and "in view" logits and its g × g
     /// cell-logit map, 2 + g² numbers computed from the frame alone (explicit goal detection,
-    /// `reference/learning-efficiency.md`).
+    /// `docs/policy-and-training.md#goal-heads`).
     #[serde(default, skip_serializing_if = "std::ops::Not::not")]
     pub goal_detector: bool,
 }

@@ -1,4 +1,5 @@
-//! Reward-weight encoders (§4.2): how a weight vector becomes part of the GRU input.
+//! Reward-weight encoders (`docs/policy-and-training.md#weight-encoders`): how a weight
+//! vector becomes part of the GRU input.
 //!
 //! * codebook — `p = softmax(Linear(20→30)(ReLU(Linear(K→20)(w))))`, embedding `pᵀ C` with
 //!   learnable codes `C ∈ R^{30 × 12K}` initialised N(0, 1): a convex combination of the codes;

@@ -1,6 +1,6 @@
 //! The weight-conditioned actor-critic (tch): EmbCLIP's observation pipeline, a reward-weight
 //! encoder, a GRU and categorical actor / scalar critic heads
-//! (`reference/promptable-behaviors.md` §4, `reference/procthor-objectnav.md` §3).
+//! (`docs/policy-and-training.md#network`).
 //!
 //! ```text
 //! Obs.rgb ─resize+mirror─▶ trunk (CNN from scratch | frozen TorchScript) ─▶ C×g×g

@@ -1,7 +1,8 @@
-//! Human demonstrations (R14, our reconstruction: the paper's estimator is defined only in the
-//! unavailable main text). A demonstration's `r(τ)` is taken as preferred over each of `J`
-//! rollouts of the frozen policy in the same episode, with weights from a Dirichlet(1) pool,
-//! and the weights are fitted exactly as for pairwise comparisons
+//! Human demonstrations (`docs/decisions.md#demonstration-estimator`, our reconstruction: the
+//! paper's estimator is defined only in the unavailable main text). A demonstration's `r(τ)`
+//! is taken as preferred over each of `J` rollouts of the frozen policy in the same episode,
+//! with weights from a Dirichlet(1) pool, and the weights are fitted exactly as for pairwise
+//! comparisons
 //! ([`crate::prefs::pairwise::fit`]: z-scoring over the demonstration and the rollouts,
 //! Bradley–Terry MLE on the truncated simplex). Equivalently, `ŵ` is the weight vector under
 //! which the demonstration's scalarised return most convincingly beats the policy's rollouts.

@@ -1,5 +1,7 @@
-//! Group trajectory comparison with probabilistic rejection (paper §7.3, supplement Algorithm 1,
-//! constants of R12), plus an active query design and the Theorem 1 calculator.
+//! Group trajectory comparison with probabilistic rejection (supplement Algorithm 1,
+//! `docs/preferences.md#group-comparison`, constants of
+//! `docs/decisions.md#group-comparison-constants`), plus an active query design and the
+//! Theorem 1 calculator.
 //!
 //! Query `n` is a pair of hyperplanes with a margin: `G1 = {w ∈ Δ : a·w > b1}`,
 //! `G2 = {w ∈ Δ : a·w < b2}`, `b1 − b2 = 0.5` after scaling `a` ([`MARGIN`]). `M` weights are
@@ -13,10 +15,11 @@
 //! feasible one is kept and refined by projected gradient ascent that only accepts feasible
 //! steps.
 //!
-//! Hyperplanes have directions `e_i − e_j` (R12). The feasible set is tracked by a pool of
-//! points uniform in it ([`FeasibleSet`]: Dirichlet draws filtered by the constraints,
-//! replenished by hit-and-run), and group boundaries are quantiles of the pool's projections
-//! `w_i − w_j`, so each group holds at least 10 % of the feasible volume:
+//! Hyperplanes have directions `e_i − e_j` (`docs/decisions.md#group-comparison-constants`). The
+//! feasible set is tracked by a pool of points uniform in it ([`FeasibleSet`]: Dirichlet draws
+//! filtered by the constraints, replenished by hit-and-run), and group boundaries are quantiles
+//! of the pool's projections `w_i − w_j`, so each group holds at least 10 % of the feasible
+//! volume:
 //! * [`Selection::Random`] (the paper): a random ordered pair `(i, j)`, `b2` at the `q_lo`
 //!   quantile and `b1` at the `q_hi` quantile, `q_lo ~ U(0.1, 0.4)`, `q_hi ~ U(0.6, 0.9)`.
 //! * [`Selection::Active`] (ours): `q ~ U(0.1, 0.4)` and boundaries at the `q` and `1 − q`
@@ -42,7 +45,7 @@ use super::{
     check_vector, require_positive, Labeler, PrefSpace, PrefsError, Prompts, RolloutSource,
 };
 
-/// `b1 − b2` after scaling `a` (R12).
+/// `b1 − b2` after scaling `a` (`docs/decisions.md#group-comparison-constants`).
 pub const MARGIN: f64 = 0.5;
 /// The likelihood's slope `c = 1.4 / (b1 − b2)` (supplement A.2).
 pub const DEFAULT_C: f64 = 2.8;
@@ -250,7 +253,8 @@ impl GroupVote {
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Serialize, Deserialize)]
 #[serde(rename_all = "lowercase")]
 pub enum Selection {
-    /// A random objective pair and random quantile boundaries (the paper, R12).
+    /// A random objective pair and random quantile boundaries (the paper,
+    /// `docs/decisions.md#group-comparison-constants`).
     Random,
     /// An even split along the pair where the feasible set is widest.
     Active,
@@ -458,7 +462,8 @@ pub struct GroupConfig {
     pub selection: Selection,
     /// Points tracking the feasible set (default 4000).
     pub pool_size: usize,
-    /// Dirichlet candidates of the final maximisation (default 10⁵, R12).
+    /// Dirichlet candidates of the final maximisation (default 10⁵,
+    /// `docs/decisions.md#group-comparison-constants`).
     pub candidates: usize,
     /// Projected-gradient refinement iterations (default 200).
     pub refine_iters: usize,

@@ -1,4 +1,5 @@
-//! A Table-3-style evaluation of the trajectory-based estimators (supplement Table 3, R11),
+//! A Table-3-style evaluation of the trajectory-based estimators (supplement Table 3,
+//! `docs/preferences.md#table-3-metrics`, `docs/decisions.md#table-3-columns`),
 //! pure apart from the [`RolloutSource`] it is given.
 //!
 //! For every simulated user and setting it runs pairwise comparison (N ∈ {10, 20, 50, 100, 200,

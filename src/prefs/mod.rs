@@ -1,5 +1,5 @@
 //! Reward-weight inference: turning a person's feedback into a weight vector that prompts the
-//! frozen, weight-conditioned policy (Promptable Behaviors §7).
+//! frozen, weight-conditioned policy (`docs/preferences.md`).
 //!
 //! Everything here is pure: a trajectory is summarised by its per-objective episode sums
 //! `r(τ) ∈ R^K`, and rollouts come from a [`RolloutSource`] that the evaluation module implements
@@ -7,9 +7,12 @@
 //! imitation's preference-comparison split, made small:
 //!
 //! * [`simulate`]: simulated users (ground truth `w*`, Bradley–Terry labels, group labels).
-//! * [`pairwise`]: Bradley–Terry maximum likelihood on the truncated simplex (R13).
-//! * [`group`]: group comparison with probabilistic rejection (Algorithm 1, R12), Theorem 1.
-//! * [`demo`]: demonstrations as comparisons against the policy's own rollouts (R14).
+//! * [`pairwise`]: Bradley–Terry maximum likelihood on the truncated simplex
+//!   (`docs/decisions.md#pairwise-domain`).
+//! * [`group`]: group comparison with probabilistic rejection (Algorithm 1,
+//!   `docs/decisions.md#group-comparison-constants`), Theorem 1.
+//! * [`demo`]: demonstrations as comparisons against the policy's own rollouts
+//!   (`docs/decisions.md#demonstration-estimator`).
 //! * [`language`]: prompt templates, answer parser, an OpenAI-compatible client and an offline
 //!   lexicon estimator.
 //! * [`harness`]: the Table-3-style evaluation over simulated users (and the offline language
@@ -19,7 +22,8 @@
 //!   [`labels`] is the labels file that logs them.
 //!
 //! Estimators work in a [`PrefSpace`]: all of a task's objectives, or FleeNav's three preference
-//! objectives `[TE, HE, S]`, which R6 maps back onto the policy's four weights.
+//! objectives `[TE, HE, S]`, which `docs/decisions.md#fleenav-objectives` maps back onto the
+//! policy's four weights.
 
 pub mod demo;
 pub mod group;
@@ -207,12 +211,14 @@ pub enum PrefSpace {
     /// All objectives of the task, in its weight order (K = 5 ObjectNav, K = 4 FleeNav).
     Task(TaskKind),
     /// FleeNav's three preference objectives `[TE, HE, S]` (the paper's tables and LLM prompt).
-    /// The policy's weights are `[0.25, 0.75·w_TE, 0.75·w_HE, 0.75·w_S]` (R6), so uniform maps to
+    /// The policy's weights are `[0.25, 0.75·w_TE, 0.75·w_HE, 0.75·w_S]`
+    /// (`docs/decisions.md#fleenav-objectives`), so uniform maps to
     /// uniform.
     FleeNav3,
 }
 
-/// Flee weight of the R6 mapping from FleeNav's three preference objectives to its four weights.
+/// Flee weight of the mapping (`docs/decisions.md#fleenav-objectives`) from FleeNav's three
+/// preference objectives to its four weights.
 const FLEE3_FLEE_WEIGHT: f64 = 0.25;
 
 impl PrefSpace {
@@ -254,7 +260,8 @@ impl PrefSpace {
         })
     }
 
-    /// The policy's weights for an estimate `w` in this space (R6 for [`PrefSpace::FleeNav3`]).
+    /// The policy's weights for an estimate `w` in this space
+    /// (`docs/decisions.md#fleenav-objectives` for [`PrefSpace::FleeNav3`]).
     ///
     /// # Errors
     /// As [`Weights::new`]: wrong length, negative, non-finite or all-zero entries.

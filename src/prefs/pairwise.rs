@@ -1,13 +1,14 @@
 //! Pairwise trajectory comparison: Bradley–Terry maximum likelihood on the truncated simplex
-//! (paper §7.2, R13).
+//! (`docs/preferences.md#pairwise-comparison`).
 //!
 //! Each comparison holds two trajectories' sub-reward sums and the preferred one. The vectors
-//! are first z-scored per objective over the pool of all trajectories in the data set (R13:
-//! without it the raw scales of safety and exploration dominate); the [`Standardizer`] is part
-//! of the result. The model is `P(a ≻ b | w) = σ(w·(z_a − z_b) / T)` and the estimate
+//! are first z-scored per objective over the pool of all trajectories in the data set
+//! (`docs/decisions.md#pairwise-domain`: without it the raw scales of safety and exploration
+//! dominate); the [`Standardizer`] is part of the result. The model is
+//! `P(a ≻ b | w) = σ(w·(z_a − z_b) / T)` and the estimate
 //! `ŵ = argmax Σ_n ln P(y_n | w)` over `{w : w_i ≥ lb, Σ w = 1}` with `lb = 0.05` by default
-//! (R13; it reproduces Table 3's constant peak 0.800 = 1 − 4·0.05, the vertex the nearly linear
-//! likelihood is driven to).
+//! (`docs/decisions.md#pairwise-domain`; it reproduces Table 3's constant peak 0.800 = 1 − 4·0.05,
+//! the vertex the nearly linear likelihood is driven to).
 //!
 //! Solvers (the mean log-likelihood is concave, so both reach the maximum):
 //! * [`Solver::ProjectedGradient`]: `w ← Π(w + η ∇L)`, with Π the exact Euclidean projection
@@ -123,7 +124,8 @@ pub enum Solver {
 /// Settings of the Bradley–Terry fit.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 pub struct PairwiseConfig {
-    /// Per-component lower bound `lb` of the weights (default 0.05, R13); needs `K·lb ≤ 1`.
+    /// Per-component lower bound `lb` of the weights (default 0.05,
+    /// `docs/decisions.md#pairwise-domain`); needs `K·lb ≤ 1`.
     pub lower_bound: f64,
     /// Model temperature `T` (default 1): `P = σ(w·Δz / T)`.
     pub temperature: f64,
@@ -225,8 +227,9 @@ pub fn fit(comparisons: &[Comparison], cfg: &PairwiseConfig) -> Result<PairwiseF
 }
 
 /// Asks `labeler` about `n` fresh pairs: per query two Dirichlet(1) weight vectors of `space`
-/// (our reading of §7.2), rolled out in the same episode `first_episode + query`
-/// ([`super::session::pairwise`] with the labeler as judge and nothing logged).
+/// (our reading, `docs/preferences.md#pairwise-comparison`), rolled out in the same episode
+/// `first_episode + query` ([`super::session::pairwise`] with the labeler as judge and nothing
+/// logged).
 ///
 /// # Errors
 /// Rollout, labeler and dimension errors.

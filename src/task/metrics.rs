@@ -1,5 +1,5 @@
 //! Episode metrics: SPL (Anderson et al. 2018, AllenAct's edge cases), FleeNav's PLOPL and
-//! normalised success (`reference/promptable-behaviors.md` §2.8, §3).
+//! normalised success (`docs/metrics.md#per-episode-metrics`).
 
 /// SPL for one episode: `success · ℓ* / max(ℓ*, p)`; with ℓ* = 0 it is 1 only when p = 0;
 /// an unreachable goal (ℓ* < 0 or not finite) counts as 0.

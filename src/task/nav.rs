@@ -4,8 +4,8 @@
 //! at the end, the episode metrics. The MuJoCo side (actions, rendering, visibility) is the
 //! env's; this module never sees it.
 //!
-//! Semantics follow the official code (`reference/promptable-behaviors.md` §2–§3) with our
-//! resolutions R1–R6, R15–R17; deviations are stated on the fields that select them.
+//! Semantics follow the official code (`docs/rewards.md`, `docs/metrics.md`) with the
+//! resolutions of `docs/decisions.md`; deviations are stated on the fields that select them.
 
 use super::episode::{Episode, HouseContext};
 use super::metrics::{flee_success, plopl, spl};
@@ -47,15 +47,17 @@ pub struct TaskConfig {
     pub safety_scale: f64,
     /// Unreachable cells above which the penalty applies. Default 55.
     pub safety_threshold: usize,
-    /// Goal distance that suspends the reachability penalty (ObjectNav, R4). Default 2.0 m.
+    /// Goal distance that suspends the reachability penalty (ObjectNav,
+    /// `docs/decisions.md#safety-goal-exception`). Default 2.0 m.
     pub safety_goal_distance_m: f64,
-    /// Penalty for each action in which the robot collided (our addition, design.md).
+    /// Penalty for each action in which the robot collided (our addition,
+    /// `docs/decisions.md#collisions-in-safety`).
     /// Default 0.1.
     pub collision_penalty: f64,
     /// Distance for path efficiency / flee. Default Euclidean.
     pub distance: Distance,
     /// Stop paying house exploration once a goal has been seen (the paper; the code never
-    /// does, R2). Default false.
+    /// does, `docs/decisions.md#exploration-gating`). Default false.
     pub gate_exploration_on_goal_seen: bool,
     /// FleeNav's terminal bonus scale on End (`far_from_initial_scale`). Default 2.0.
     pub flee_end_scale: f64,
@@ -87,7 +89,8 @@ impl Default for TaskConfig {
 /// targets).
 #[derive(Debug, Clone, Default, PartialEq, Eq)]
 pub struct Sight {
-    /// Objects visible in the R16 sense (≥ 1 pixel and within 1 m), as object indices.
+    /// Objects visible in the sense of `docs/decisions.md#visibility` (≥ 1 pixel and within
+    /// 1 m), as object indices.
     pub visible: Vec<usize>,
     /// Pixels showing one of the episode's goal instances, at any distance (ObjectNav).
     pub goal_pixels: u32,
@@ -214,7 +217,7 @@ pub struct EpisodeMetrics {
     pub distance_to_goal: f64,
     /// Steps taken, End included.
     pub episode_length: u32,
-    /// Horizontal path length (every move counted, R17).
+    /// Horizontal path length (every move counted, `docs/decisions.md#path-length`).
     pub path_length: f64,
     /// Actions in which the robot collided.
     pub collisions: u32,
@@ -237,7 +240,8 @@ enum Kind {
         goals: Vec<usize>,
         pe: PathEff,
         oe: ObjectExploration,
-        /// A goal was R16-visible (within 1 m) in some state: gates house exploration.
+        /// A goal was visible (`docs/decisions.md#visibility`, within 1 m) in some state:
+        /// gates house exploration.
         goal_seen: bool,
         /// The failure-analysis flags so far.
         outcome: Outcome,
@@ -737,7 +741,8 @@ mod tests {
             collided: false,
             action_success: true,
             visible,
-            // the goal (object 0, the mug) shows some pixels whenever it is R16-visible
+            // the goal (object 0, the mug) shows some pixels whenever it is visible
+            // (docs/decisions.md#visibility)
             goal_pixels: if visible.contains(&0) { 12 } else { 0 },
         }
     }
@@ -839,7 +844,7 @@ mod tests {
             (false, false, false, true)
         );
         assert_eq!(m, FailureMode::NeverSaw);
-        // the mug shows far away (pixels, not R16-visible), then leaves the view
+        // the mug shows far away (pixels, not visible in the success sense), then leaves the view
         let (o, m) = outcome_of(
             none.clone(),
             &[(l, &[], 0), (l, &[], 3), (r, &[], 0), (l, &[], 0)],
@@ -857,7 +862,7 @@ mod tests {
         let (o, m) = outcome_of(none.clone(), &[(l, &[0], 40), (r, &[], 5), (e, &[], 5)]);
         assert!(o.goal_reached && o.stopped_wrong && !o.timed_out);
         assert_eq!(m, FailureMode::StoppedWrong);
-        // End with the mug R16-visible: success
+        // End with the mug visible in the success sense: success
         let (o, m) = outcome_of(none, &[(l, &[], 0), (e, &[0], 30)]);
         assert!(o.goal_seen && o.goal_reached && !o.stopped_wrong && !o.timed_out);
         assert_eq!(m, FailureMode::Success);

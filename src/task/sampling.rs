@@ -1,4 +1,4 @@
-//! Episode sampling the official way (`reference/procthor-objectnav.md` §2.5): ObjectNav
+//! Episode sampling the official way (`docs/rewards.md#episode-sampling`): ObjectNav
 //! targets class-balanced over the categories observable in the house (with p = 0.8 the
 //! least-used category so far, else uniform), all observable instances of it as goals; a
 //! uniformly random reachable start lattice point from which a goal view point is reachable;

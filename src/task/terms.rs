@@ -1,7 +1,7 @@
 //! The sub-reward terms, each a small stateful measure with the official code's semantics
-//! (`reference/promptable-behaviors.md` §2–§3, R1–R5): reset at episode start, updated once per
-//! step after the action. Pure: they see positions, lattice points and visibility sets, never
-//! MuJoCo.
+//! (`docs/rewards.md`, resolutions in `docs/decisions.md#rewards`): reset at episode start,
+//! updated once per step after the action. Pure: they see positions, lattice points and
+//! visibility sets, never MuJoCo.
 
 use std::collections::BTreeSet;
 
@@ -25,7 +25,8 @@ impl TimeEfficiency {
     }
 }
 
-/// Path efficiency, released-code variant (R1, `BestSoFarL2`): reward only a new closest
+/// Path efficiency, released-code variant (`docs/rewards.md#path-efficiency`,
+/// `docs/decisions.md#path-efficiency-formula`): reward only a new closest
 /// distance, `max(D*_{t−1} − d_t, 0)`, then `D* = min(D*, d_t)`. The episode sum is
 /// `d_0 − min_t d_t`.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -100,10 +101,10 @@ impl HouseExploration {
     }
 }
 
-/// The safety term's reachability part (R5): an occupancy matrix over the bounding box of the
-/// reachable lattice (cell = 1 where no lattice point maps to it) and a window of ±`half`
-/// cells around the agent clipped to the matrix; [`reachability_penalty`] turns the count of
-/// unreachable cells into the reward.
+/// The safety term's reachability part (`docs/rewards.md#reachability-term`): an occupancy matrix
+/// over the bounding box of the reachable lattice (cell = 1 where no lattice point maps to it) and
+/// a window of ±`half` cells around the agent clipped to the matrix; [`reachability_penalty`] turns
+/// the count of unreachable cells into the reward.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Reachability {
     origin: [f64; 2],
@@ -143,7 +144,7 @@ impl Reachability {
         if lattice.is_empty() {
             (x0, y0, x1, y1) = (0.0, 0.0, 0.0, 0.0);
         }
-        // lattice coordinates are rounded, not truncated (R5)
+        // lattice coordinates are rounded, not truncated (docs/decisions.md#safety-window-indexing)
         let rows = ((x1 - x0) / step).round() as usize + 1;
         let cols = ((y1 - y0) / step).round() as usize + 1;
         let mut blocked = vec![true; rows * cols];
@@ -177,9 +178,9 @@ impl Reachability {
     }
 }
 
-/// Object exploration (R3): `reward · n_new / N` over the `N` non-structural objects of the
-/// house, counting an object once, the first step it is visible; objects visible at the start
-/// count as seen.
+/// Object exploration (`docs/decisions.md#object-exploration-universe`): `reward · n_new / N` over
+/// the `N` non-structural objects of the house, counting an object once, the first step it is
+/// visible; objects visible at the start count as seen.
 #[derive(Debug, Clone, PartialEq)]
 pub struct ObjectExploration {
     seen: BTreeSet<usize>,

@@ -1,7 +1,8 @@
 //! Objectives, reward-weight vectors and reward vectors, in the official weight order.
 //!
 //! ObjectNav: `[TE, PE, HE, S, OE]` = time efficiency, path efficiency, house exploration,
-//! safety, object exploration. FleeNav: `[flee, TE, HE, S]` (the code's K = 4, R6).
+//! safety, object exploration. FleeNav: `[flee, TE, HE, S]` (the code's K = 4,
+//! `docs/decisions.md#fleenav-objectives`); `docs/rewards.md#objective-order`.
 //! `Weights` is a validated point on the simplex; `Weights::new` renormalises any non-negative
 //! vector as the official code does (`ŵ = w / Σw`), `Weights::on_simplex` insists that the
 //! entries already sum to 1.

@@ -1,5 +1,5 @@
 //! The imitation phase and the hand-over to PPO, after AllenAct's ObjectNav DAgger recipe and
-//! PIRLNav (`reference/learning-efficiency.md`).
+//! PIRLNav (`docs/policy-and-training.md#imitation-and-goal-heads`).
 //!
 //! * **DAgger.** The env carries an expert whose action in every state reached is its label
 //!   ([`crate::env::Info::expert_action`]). At each step the expert's action is the one

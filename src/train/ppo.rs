@@ -1,6 +1,6 @@
 //! <https://docs.cleanrl.dev/rl-algorithms/ppo/> — PPO with a recurrent, weight-conditioned
 //! policy over any [`VectorEnv`], following cleanrl's `ppo_atari_lstm.py` step by step and the
-//! official Promptable Behaviors / AllenAct settings (`reference/promptable-behaviors.md` §5).
+//! official Promptable Behaviors / AllenAct settings (`docs/policy-and-training.md#ppo`).
 //!
 //! * One reward-weight vector per episode: Dirichlet(1) (integer levels 0–9 for the lookup
 //!   encoder), drawn from a stream seeded by (run seed, env, episode index), fed to the policy at

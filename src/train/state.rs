@@ -57,7 +57,8 @@ fn draw(cfg: &PpoConfig, net: &NetConfig, fixed: Option<&Weights>, env: usize, i
     );
     let (weights, input) = match fixed {
         Some(w) => (w.clone(), weight_input(net, w)),
-        // integer mode (§4.2): levels i.i.d. uniform in 0..levels, redrawn if all zero
+        // integer mode (docs/policy-and-training.md#weight-encoders): levels i.i.d. uniform in
+        // 0..levels, redrawn if all zero
         None if net.encoder == EncoderKind::Lookup => loop {
             let levels: Vec<f64> = (0..net.k())
                 .map(|_| rng.random_range(0..net.lookup.levels) as f64)

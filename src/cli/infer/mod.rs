@@ -32,11 +32,13 @@ pub struct Args {
 
 #[derive(clap::Subcommand, Debug)]
 enum Mode {
-    /// Weights from pairwise trajectory comparisons (Bradley–Terry, R13).
+    /// Weights from pairwise trajectory comparisons (Bradley–Terry,
+    /// `docs/preferences.md#pairwise-comparison`).
     Pairwise(SessionArgs),
     /// Weights from group comparisons (Algorithm 1): N queries of M trajectory pairs.
     Group(SessionArgs),
-    /// Weights from demonstrations, each preferred over M policy rollouts of its episode (R14).
+    /// Weights from demonstrations, each preferred over M policy rollouts of its episode
+    /// (`docs/preferences.md#demonstrations`).
     Demo(SessionArgs),
     /// Weights from a sentence describing the user's situation.
     Language(LanguageArgs),

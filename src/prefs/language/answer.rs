@@ -1,4 +1,5 @@
-//! Parsing a language model's answer into a weight vector (§7.4, our rules).
+//! Parsing a language model's answer into a weight vector (`docs/preferences.md#language`,
+//! our rules).
 //!
 //! 1. Find the last `Answer:` marker (case-insensitive, spaces or `*` allowed before the colon,
 //!    so `**Answer**:` counts). If there is one, take the last complete top-level `[...]` list

@@ -1,11 +1,11 @@
-//! Language instructions → weights (paper §7.4): prompt templates in the paper's four variants,
-//! a parser for the model's answer, a client for any OpenAI-compatible chat endpoint, and an
-//! offline estimator (a cue lexicon) that needs no network.
+//! Language instructions → weights (`docs/preferences.md#language`): prompt templates in the
+//! paper's four variants, a parser for the model's answer, a client for any OpenAI-compatible chat
+//! endpoint, and an offline estimator (a cue lexicon) that needs no network.
 //!
 //! ObjectNav prompts ask for the five weights `[TE, PE, HE, S, OE]`; FleeNav prompts, like the
-//! paper's, ask for the three preference weights `[TE, HE, S]`, which R6 maps onto the policy's
-//! four ([`PrefSpace::FleeNav3`]). Every estimator returns [`crate::task::Weights`] in the task's official
-//! order.
+//! paper's, ask for the three preference weights `[TE, HE, S]`, which
+//! `docs/decisions.md#fleenav-objectives` maps onto the policy's four ([`PrefSpace::FleeNav3`]).
+//! Every estimator returns [`crate::task::Weights`] in the task's official order.
 
 pub mod answer;
 pub mod client;
@@ -40,11 +40,13 @@ pub struct TestInstruction {
     pub text: &'static str,
     /// The objective a good estimate puts first.
     pub intended: Objective,
-    /// A second objective the scenario also supports, if any (§7.4's "or").
+    /// A second objective the scenario also supports, if any (the paper's "or",
+    /// `docs/preferences.md#language`).
     pub also: Option<Objective>,
 }
 
-/// The paper's six ObjectNav test instructions, paraphrased, with §7.4's ground-truth mapping.
+/// The paper's six ObjectNav test instructions, paraphrased, with their ground-truth
+/// mapping (`docs/preferences.md#language`).
 pub const OBJECTNAV_TEST_INSTRUCTIONS: [TestInstruction; 6] = [
     TestInstruction {
         scenario: "urgent",

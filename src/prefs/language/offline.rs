@@ -521,7 +521,8 @@ pub fn offline_estimate(task: TaskKind, sentence: &str) -> OfflineEstimate {
 }
 
 /// The offline estimator's weights for an instruction, in the task's official order
-/// (`[TE, PE, HE, S, OE]`, or FleeNav's `[flee, TE, HE, S]` through R6).
+/// (`[TE, PE, HE, S, OE]`, or FleeNav's `[flee, TE, HE, S]` through
+/// `docs/decisions.md#fleenav-objectives`).
 pub fn offline_weights(task: TaskKind, sentence: &str) -> Weights {
     offline_estimate(task, sentence).weights
 }

@@ -1,7 +1,8 @@
 //! Prompt templates (our wording of the structure in supplement B.2/B.3): a task description, a
 //! one-sentence definition of each objective in weight order, the request for a K-dimensional
 //! list, the "spiked, sums to 1" instruction, optional in-context examples
-//! (`Scenario → Rationale → Answer: [list]`, answers as in §7.4) and the query with empty
+//! (`Scenario → Rationale → Answer: [list]`, answers as in
+//! `docs/preferences.md#language`) and the query with empty
 //! slots. The four variants switch the examples (ICL) and the rationale (CoT) on and off.
 //! FleeNav lists its three preference objectives (the paper's template says "four" but lists
 //! three; ours says three).
