@@ -9,6 +9,7 @@ mod cli_pretrain;
 mod cli_render;
 mod cli_train;
 mod dataset;
+mod docs_links;
 mod env;
 mod generate;
 mod mjcf;
