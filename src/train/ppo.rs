@@ -351,6 +351,9 @@ pub enum TrainError {
     /// A file could not be read or written.
     #[error(transparent)]
     Io(#[from] IoError),
+    /// The training curves could not be drawn.
+    #[error(transparent)]
+    Curves(#[from] super::plot::CurveError),
     /// A run directory that already holds checkpoints, without `resume`.
     #[error("{0} already holds checkpoints: resume, or use another directory")]
     ExistingRun(PathBuf),

@@ -230,7 +230,10 @@ fn every_cited_docs_section_exists() {
         })
         .collect();
     for top in ["README.md", "ARCHITECTURE.md"] {
-        texts.push((top.into(), std::fs::read_to_string(root().join(top)).unwrap()));
+        texts.push((
+            top.into(),
+            std::fs::read_to_string(root().join(top)).unwrap(),
+        ));
     }
     let me = root().join(file!());
     let me = me.strip_prefix(root()).unwrap().display().to_string();
@@ -247,8 +250,15 @@ fn every_cited_docs_section_exists() {
             }
         }
     }
-    assert!(cited > 50, "only {cited} docs citations found: is the scan broken?");
-    assert!(bad.is_empty(), "dangling docs citations:\n{}", bad.join("\n"));
+    assert!(
+        cited > 50,
+        "only {cited} docs citations found: is the scan broken?"
+    );
+    assert!(
+        bad.is_empty(),
+        "dangling docs citations:\n{}",
+        bad.join("\n")
+    );
 }
 
 #[test]
@@ -275,14 +285,23 @@ fn docs_pages_link_to_sections_that_exist_and_anchors_are_unique() {
 
 #[test]
 fn the_scanners_see_what_they_must() {
-    assert_eq!(requirement_ids("see R12, (R6) and R1–R5"), ["R12", "R6", "R1", "R5"]);
+    assert_eq!(
+        requirement_ids("see R12, (R6) and R1–R5"),
+        ["R12", "R6", "R1", "R5"]
+    );
     assert!(requirement_ids("RN50, R2D2, BR7, 3R4, R").is_empty());
     assert_eq!(slug("Table 3 metrics"), "table-3-metrics");
-    assert_eq!(slug("Deviations from `ProcTHOR`"), "deviations-from-procthor");
+    assert_eq!(
+        slug("Deviations from `ProcTHOR`"),
+        "deviations-from-procthor"
+    );
     assert_eq!(
         doc_citations("(`docs/rewards.md#house-exploration`), docs/metrics.md."),
         [
-            ("rewards.md".to_string(), Some("house-exploration".to_string())),
+            (
+                "rewards.md".to_string(),
+                Some("house-exploration".to_string())
+            ),
             ("metrics.md".to_string(), None)
         ]
     );
