@@ -3,13 +3,16 @@
 //! paper's supplement (Tables 1, 2 and 4; [`prefs_table`] for Table 3 of preference
 //! inference), Pareto fronts and MORL metrics, scatter plots, merging of sharded runs, and
 //! (with MuJoCo) the runners: [`run`] for benchmark evaluations, [`source`] for the cached
-//! rollouts preference inference asks for.
+//! rollouts preference inference asks for, [`infer`] for preference sessions with a person or
+//! a simulated user over those rollouts.
 //!
 //! Everything but the runners consumes [`record::EpisodeRecord`]s, so the module builds without
 //! MuJoCo (`--no-default-features`). Protocol: `reference/promptable-behaviors.md`
 //! §6 and R10, R17, R18.
 
 pub mod configs;
+#[cfg(feature = "mujoco")]
+pub mod infer;
 pub mod merge;
 pub mod pareto;
 pub mod plots;

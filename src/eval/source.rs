@@ -32,6 +32,7 @@ pub fn weights_name(w: &Weights) -> String {
 
 /// A frozen agent's rollouts over a fixed episode list, cached (module docs).
 pub struct PolicyRollouts {
+    task: TaskKind,
     env: NavEnv,
     bank: HouseBank,
     agent: Box<dyn Agent>,
@@ -95,6 +96,7 @@ impl PolicyRollouts {
         };
         Ok((
             PolicyRollouts {
+                task,
                 env: NavEnv::new(bank.clone(), task, env_cfg),
                 bank,
                 agent,
@@ -107,6 +109,16 @@ impl PolicyRollouts {
             },
             torn,
         ))
+    }
+
+    /// The task played.
+    pub fn task(&self) -> TaskKind {
+        self.task
+    }
+
+    /// The policy's name in the records.
+    pub fn policy(&self) -> &str {
+        &self.policy
     }
 
     /// The episodes.

@@ -4,87 +4,35 @@
 //! `d` RotateRight, `e` End, `u` LookUp, `j` LookDown, `q` stop), the current egocentric frame
 //! written to a PNG before each step. Prompts go to stderr; stdout keeps the result.
 
-use std::cell::RefCell;
 use std::io::{BufRead, Write};
-use std::path::{Path, PathBuf};
+use std::path::PathBuf;
 
 use crate::agents::Agent;
 use crate::env::nav::NavEnv;
 use crate::env::{EnvError, Obs};
-use crate::eval::source::PolicyRollouts;
-use crate::prefs::session::{Answer, Judge, Question};
-use crate::prefs::{PrefSpace, PrefsError};
-use crate::render::film::{gif, trajectory_frames};
+use crate::eval::infer::{Clips, Frontend, Note};
+use crate::prefs::session::{Answer, Question};
+use crate::prefs::PrefsError;
+use crate::task::episode::Episode;
 use crate::task::Action;
 
-/// Frames per clip (about; every `len/24`-th pose plus the last).
-const CLIP_FRAMES: usize = 24;
-/// Delay between clip frames, ms.
-const CLIP_DELAY_MS: u32 = 250;
-
-/// Renders the two trajectories of a question as GIFs into a folder.
-pub(super) struct Clips<'a> {
-    rollouts: &'a RefCell<PolicyRollouts>,
-    space: PrefSpace,
-    dir: PathBuf,
-    size: u32,
+/// Shows a session's note on stderr (progress only when not `quiet`).
+pub(super) fn show_note(note: Note, quiet: bool) {
+    match note {
+        Note::Message(m) => eprintln!("{m}"),
+        Note::Progress(m) if !quiet => eprintln!("{m}"),
+        Note::Progress(_) => {}
+    }
 }
 
-impl<'a> Clips<'a> {
-    /// Clips of `rollouts`' trajectories into `dir` (created), `size × size` frames.
-    pub(super) fn new(
-        rollouts: &'a RefCell<PolicyRollouts>,
-        space: PrefSpace,
-        dir: PathBuf,
-        size: u32,
-    ) -> std::io::Result<Self> {
-        std::fs::create_dir_all(&dir)?;
-        Ok(Clips {
-            rollouts,
-            space,
-            dir,
-            size,
-        })
-    }
-
-    /// The folder the clips are written to.
-    pub(super) fn dir(&self) -> &Path {
-        &self.dir
-    }
-
-    /// Writes `q{query}-p{pair}-a.gif` and `…-b.gif` and returns their file names.
-    pub(super) fn render(&self, q: &Question<'_>) -> Result<[String; 2], PrefsError> {
-        let fail = |e: String| PrefsError::Labeler(format!("could not film the trajectories: {e}"));
-        let mut names = [String::new(), String::new()];
-        for (name, (tag, shown)) in names.iter_mut().zip([("a", q.a), ("b", q.b)]) {
-            let weights = self.space.to_weights(&shown.weights)?;
-            let mut rollouts = self.rollouts.borrow_mut();
-            let episode = rollouts.episode(shown.episode).clone();
-            let rec = rollouts
-                .record(&weights, shown.episode)
-                .map_err(|e| fail(e.to_string()))?
-                .clone();
-            let house = rollouts
-                .bank()
-                .get(&rec.house)
-                .map_err(|e| fail(e.to_string()))?;
-            drop(rollouts);
-            let goals = house.ctx.object_indices(&episode.goal_ids);
-            let frames = trajectory_frames(
-                &house.world,
-                &rec.trajectory,
-                &goals,
-                self.size,
-                CLIP_FRAMES,
-            )
-            .map_err(|e| fail(e.to_string()))?;
-            let bytes = gif(&frames, CLIP_DELAY_MS).map_err(|e| fail(e.to_string()))?;
-            *name = format!("q{}-p{}-{tag}.gif", q.query, q.pair);
-            crate::io::write_atomic(&self.dir.join(&*name), &bytes)
-                .map_err(|e| fail(e.to_string()))?;
-        }
-        Ok(names)
-    }
+/// Announces demonstration `demo` (0-based) of `demos` on stderr.
+pub(super) fn announce_demo(demo: usize, demos: usize, episode: &Episode) {
+    eprintln!(
+        "demonstration {}/{demos}: episode {} in house {}",
+        demo + 1,
+        episode.id,
+        episode.house
+    );
 }
 
 /// One line from stdin, trimmed; `None` at the end of input.
@@ -122,21 +70,42 @@ pub(super) fn parse_answer(s: &str) -> Option<Answer> {
     }
 }
 
-/// A person answering in the terminal.
-pub(super) struct Terminal<'a> {
-    clips: Clips<'a>,
+/// A person answering, or demonstrating, in the terminal.
+pub(super) struct Terminal {
+    /// Where a demonstration's current frame is written.
+    frame: PathBuf,
+    /// No progress notes.
+    quiet: bool,
 }
 
-impl<'a> Terminal<'a> {
-    pub(super) fn new(clips: Clips<'a>) -> Self {
-        Terminal { clips }
+impl Terminal {
+    /// A terminal front end writing demonstration frames to `frame` (a PNG path).
+    pub(super) fn new(frame: PathBuf, quiet: bool) -> Self {
+        Terminal { frame, quiet }
     }
 }
 
-impl Judge for Terminal<'_> {
-    fn judge(&mut self, q: &Question<'_>) -> Result<Answer, PrefsError> {
-        let [a, b] = self.clips.render(q)?;
-        let dir = self.clips.dir();
+impl Frontend for Terminal {
+    fn note(&mut self, note: Note) {
+        show_note(note, self.quiet);
+    }
+
+    fn demonstrator(
+        &mut self,
+        demo: usize,
+        demos: usize,
+        episode: &Episode,
+    ) -> Result<Box<dyn Agent + '_>, std::io::Error> {
+        announce_demo(demo, demos, episode);
+        Ok(Box::new(Person::new(
+            self.frame.clone(),
+            episode.target.clone(),
+        )))
+    }
+
+    fn judge(&mut self, clips: &Clips<'_>, q: &Question<'_>) -> Result<Answer, PrefsError> {
+        let [a, b] = &clips.render(q)?.clips;
+        let dir = clips.dir();
         eprintln!(
             "query {}/{}, pair {}/{} (episode {}): which trajectory do you prefer?\n  1: {}\n  2: {}",
             q.query + 1,
@@ -144,8 +113,8 @@ impl Judge for Terminal<'_> {
             q.pair + 1,
             q.pairs,
             q.a.episode,
-            dir.join(a).display(),
-            dir.join(b).display()
+            dir.join(&a.gif).display(),
+            dir.join(&b.gif).display()
         );
         prompt(
             "answer [1 first, 2 second, = no preference, q stop]: ",

@@ -2,7 +2,8 @@
 //!
 //! * `infer pairwise | group | demo`: a session with a person (terminal or a local web page) or
 //!   a simulated user (`--simulate W*`) over real rollouts of a frozen policy; answers go to
-//!   `DIR/labels.jsonl` as they are given, so rerunning the command resumes ([`session`]).
+//!   `DIR/labels.jsonl` as they are given, so rerunning the command resumes ([`session`] turns
+//!   the flags into a [`crate::eval::infer`] session).
 //! * `infer language`: the offline cue-based estimator, or any OpenAI-compatible
 //!   chat-completions endpoint.
 //! * `infer eval`: the Table-3 evaluation over simulated users on real rollouts ([`table`]).
@@ -18,6 +19,7 @@ use crate::env::bank::HouseBank;
 use crate::eval::run::{uniform_only, AgentFactory};
 use crate::eval::source::PolicyRollouts;
 use crate::mjcf::robot::Robot;
+use crate::prefs::group::Selection;
 use crate::prefs::language::{offline_estimate, LlmClient, LlmConfig, PromptVariant};
 use crate::task::TaskKind;
 use std::path::{Path, PathBuf};
@@ -94,20 +96,18 @@ struct SessionArgs {
     /// Simulated user: rollouts of Dirichlet(1) weights that calibrate its utility units.
     #[arg(long, default_value_t = 16)]
     calibration: usize,
-    /// How a person answers: terminal (type 1, 2 or =, or a demonstration's action keys; q
-    /// stops) or web (a page on 127.0.0.1 with the clips, or the demonstration's frames, and
-    /// buttons).
-    #[arg(long, default_value = "terminal")]
-    ui: String,
+    /// How a person answers.
+    #[arg(long, value_enum, default_value_t = Ui::Terminal)]
+    ui: Ui,
     /// Port of the web page (0 = any free port; the URL is printed).
     #[arg(long, default_value_t = 0)]
     port: u16,
     /// Group threshold α: a group is preferred when it wins at least ⌈α·M⌉ pairs.
     #[arg(long, default_value_t = crate::prefs::group::DEFAULT_ALPHA)]
     alpha: f64,
-    /// Group hyperplanes: random (the paper's) or active (even splits of the feasible set).
-    #[arg(long, default_value = "random")]
-    selection: String,
+    /// Group hyperplanes.
+    #[arg(long, value_enum, default_value_t = SelectionArg::Random)]
+    selection: SelectionArg,
     /// No progress messages.
     #[arg(long)]
     quiet: bool,
@@ -122,18 +122,22 @@ struct LanguageArgs {
     /// Use the offline estimator (no network; the default when no --endpoint is given).
     #[arg(long)]
     offline: bool,
-    /// Base URL of an OpenAI-compatible API (…/v1); `/chat/completions` is appended.
+    /// Base URL of an OpenAI-compatible API (…/v1); `/chat/completions` is appended. An
+    /// https:// endpoint on another machine (api.openai.com, …) needs the API key; a local
+    /// server (llama.cpp, vLLM, Ollama: any http:// URL, or localhost, 127.0.0.1, ::1) is sent
+    /// the key only when its variable is set.
     #[arg(long)]
     endpoint: Option<String>,
     /// Model name for the endpoint.
     #[arg(long, default_value = "gpt-3.5-turbo")]
     model: String,
-    /// Environment variable holding the API key ("" = send none).
+    /// Environment variable holding the API key ("" = send none; see --endpoint for when it
+    /// must be set).
     #[arg(long, default_value = "OPENAI_API_KEY")]
     api_key_env: String,
-    /// Prompt variant: plain, icl, cot or icl-cot.
-    #[arg(long, default_value = "cot")]
-    variant: String,
+    /// Prompt variant.
+    #[arg(long, value_enum, default_value_t = VariantArg::Cot)]
+    variant: VariantArg,
     /// Request timeout in seconds.
     #[arg(long, default_value_t = 60)]
     timeout_s: u64,
@@ -141,22 +145,63 @@ struct LanguageArgs {
     sentence: String,
 }
 
-fn variant(s: &str) -> Option<PromptVariant> {
-    match s {
-        "plain" => Some(PromptVariant::Plain),
-        "icl" => Some(PromptVariant::Icl),
-        "cot" => Some(PromptVariant::Cot),
-        "icl-cot" => Some(PromptVariant::IclCot),
-        _ => None,
+/// `--ui`: how a person answers.
+#[derive(clap::ValueEnum, Debug, Clone, Copy, PartialEq, Eq)]
+enum Ui {
+    /// Type 1, 2 or = (or a demonstration's action keys) in the terminal; q stops.
+    Terminal,
+    /// A page on 127.0.0.1 with the clips, maps and buttons (or the demonstration's frames).
+    Web,
+}
+
+/// `--selection`: how group comparison picks its hyperplanes.
+#[derive(clap::ValueEnum, Debug, Clone, Copy, PartialEq, Eq)]
+enum SelectionArg {
+    /// A random objective pair and random quantile boundaries (the paper's).
+    Random,
+    /// An even split of the feasible set along its widest pair.
+    Active,
+}
+
+impl From<SelectionArg> for Selection {
+    fn from(s: SelectionArg) -> Self {
+        match s {
+            SelectionArg::Random => Selection::Random,
+            SelectionArg::Active => Selection::Active,
+        }
+    }
+}
+
+/// `--variant`: the prompt sent to the endpoint.
+#[derive(clap::ValueEnum, Debug, Clone, Copy, PartialEq, Eq)]
+enum VariantArg {
+    /// Instructions and the query only.
+    Plain,
+    /// With in-context examples.
+    Icl,
+    /// With a chain-of-thought rationale before the answer.
+    Cot,
+    /// Examples with rationales, and a rationale slot.
+    IclCot,
+}
+
+impl From<VariantArg> for PromptVariant {
+    fn from(v: VariantArg) -> Self {
+        match v {
+            VariantArg::Plain => PromptVariant::Plain,
+            VariantArg::Icl => PromptVariant::Icl,
+            VariantArg::Cot => PromptVariant::Cot,
+            VariantArg::IclCot => PromptVariant::IclCot,
+        }
     }
 }
 
 /// Runs `infer`.
 pub fn run(a: Args) -> anyhow::Result<()> {
     match a.mode {
-        Mode::Pairwise(s) => session::run(session::Method::Pairwise, s),
-        Mode::Group(s) => session::run(session::Method::Group, s),
-        Mode::Demo(s) => session::run(session::Method::Demo, s),
+        Mode::Pairwise(s) => session::run(session::Command::Pairwise, s),
+        Mode::Group(s) => session::run(session::Command::Group, s),
+        Mode::Demo(s) => session::run(session::Command::Demo, s),
         Mode::Eval(e) => table::run(e),
         Mode::Language(l) => {
             let task = TaskKind::parse(&l.task).map_err(|e| bad(e.to_string()))?;
@@ -165,12 +210,7 @@ pub fn run(a: Args) -> anyhow::Result<()> {
             }
             let weights = match (&l.endpoint, l.offline) {
                 (Some(url), false) => {
-                    let v = variant(&l.variant).ok_or_else(|| {
-                        bad(format!(
-                            "--variant '{}' is not plain, icl, cot or icl-cot",
-                            l.variant
-                        ))
-                    })?;
+                    let v = PromptVariant::from(l.variant);
                     let mut cfg = LlmConfig::new(url.clone(), l.model.clone());
                     cfg.api_key_env = (!l.api_key_env.is_empty()).then(|| l.api_key_env.clone());
                     cfg.timeout = Duration::from_secs(l.timeout_s);

@@ -58,9 +58,14 @@ pub(in crate::cli) struct EvalArgs {
     /// Group settings `M:N,N,…` separated by `;` (empty = none).
     #[arg(long, default_value = "2:5,10,25;5:2,4,10")]
     group: String,
-    /// Group hyperplane rules: random, active or both (comma separated).
-    #[arg(long, default_value = "random,active")]
-    selection: String,
+    /// Group hyperplane rules (comma separated: random, active or both).
+    #[arg(
+        long,
+        value_enum,
+        value_delimiter = ',',
+        default_value = "random,active"
+    )]
+    selection: Vec<super::SelectionArg>,
     /// Policy rollouts each demonstration is compared with (0 = no demonstration row).
     #[arg(long, default_value_t = 16)]
     demo_rollouts: usize,
@@ -144,18 +149,6 @@ fn group_settings(text: &str) -> anyhow::Result<Vec<(usize, Vec<usize>)>> {
         .collect()
 }
 
-fn selections(text: &str) -> anyhow::Result<Vec<Selection>> {
-    text.split(',')
-        .map(str::trim)
-        .filter(|s| !s.is_empty())
-        .map(|s| match s {
-            "random" => Ok(Selection::Random),
-            "active" => Ok(Selection::Active),
-            o => Err(bad(format!("--selection '{o}' is not random or active"))),
-        })
-        .collect()
-}
-
 /// The first `models/<name>` folder (sorted) holding a checkpoint for `task`.
 #[cfg(feature = "tch")]
 fn shipped_policy(task: TaskKind) -> Option<String> {
@@ -195,7 +188,7 @@ pub(in crate::cli) fn run(a: EvalArgs) -> anyhow::Result<()> {
     let cfg = HarnessConfig {
         pairwise_ns: numbers("--pairwise", &a.pairwise)?,
         group_settings: group_settings(&a.group)?,
-        selections: selections(&a.selection)?,
+        selections: a.selection.iter().map(|&s| Selection::from(s)).collect(),
         demo_rollouts: (a.demo_rollouts > 0).then_some(a.demo_rollouts),
         group_candidates: a.candidates,
         group_pool_size: a.pool_size,

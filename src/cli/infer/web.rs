@@ -1,47 +1,51 @@
-//! Asking a person through a local web page: a minimal HTTP/1.1 server on 127.0.0.1 (std
-//! `TcpListener`, one connection at a time, `Connection: close`: [`Server`]) that serves the
-//! current question or the current step of a demonstration.
+//! Asking a person through a local web page: an HTTP server on 127.0.0.1 ([`Server`], on
+//! `tiny_http`: a worker thread per connection, so a browser's idle pre-connection holds up
+//! nothing) that serves the current question or the current step of a demonstration; form
+//! bodies are decoded by `form_urlencoded`.
 //!
-//! * A question ([`Web`]): the two clips side by side and three buttons; the answer is a form
-//!   POST to `/answer`.
-//! * A demonstration ([`DemoPage`]): the robot's current egocentric frame, the target, the step,
-//!   one button per action and a Stop button, with the terminal's keys (`w` MoveAhead, `a`
-//!   RotateLeft, `d` RotateRight, `u` LookUp, `j` LookDown, `e` End, `q` stop); each press is a
-//!   form POST to `/act`, the env steps with the action, and the page shows the new frame.
+//! * A question ([`WebFrontend::judge`]): what the person is asked to judge, the target
+//!   ("find: Television"), a one-line reminder of the objectives, and per trajectory its
+//!   egocentric clip, its top-down map with the path (eval's picture drawing), its length and
+//!   collisions; three buttons; the answer is a form POST to `/answer`.
+//! * A demonstration ([`WebPerson`]): the robot's current egocentric frame, the target, the
+//!   step, one button per action and a Stop button, with the terminal's keys (`w` MoveAhead,
+//!   `a` RotateLeft, `d` RotateRight, `u` LookUp, `j` LookDown, `e` End, `q` stop); each press
+//!   is a form POST to `/act`, the env steps with the action, and the page shows the new frame.
 //!
 //! A POST that is taken redirects to `/`, which shows the next question or step once it is
 //! ready. A POST for another question or step than the current one (a stale tab) is refused
 //! with 409 and changes nothing.
 //!
-//! Routes: `GET /` the page; questions: `GET /clips/<name>.gif` a clip, `POST /answer` with
-//! `question=<query>-<pair>&choice=a|b|equal`; demonstrations: `GET /frame.png` the current
-//! frame, `POST /act` with `step=<demonstration>-<step>&key=w|a|d|u|j|e|q`.
+//! Routes: `GET /` the page; questions: `GET /clips/<name>` a clip (`.gif`) or map
+//! (`-map.png`), `POST /answer` with `question=<query>-<pair>&choice=a|b|equal`;
+//! demonstrations: `GET /frame.png` the current frame, `POST /act` with
+//! `step=<demonstration>-<step>&key=w|a|d|u|j|e|q`.
 
-use std::io::{BufRead, BufReader, Write};
-use std::net::{TcpListener, TcpStream};
+use std::io::Read;
+use std::net::SocketAddr;
 use std::path::Path;
-use std::time::Duration;
 
-use super::ask::{parse_action, Clips, ACTION_KEYS, STOP_KEY};
+use super::ask::{announce_demo, parse_action, show_note, ACTION_KEYS, STOP_KEY};
 use crate::agents::Agent;
 use crate::env::nav::NavEnv;
 use crate::env::{EnvError, Obs};
+use crate::eval::infer::{Clip, Clips, Frontend, Note, QuestionClips};
 use crate::mjcf::xml::escape;
-use crate::prefs::session::{Answer, Judge, Question};
+use crate::prefs::language::prompt::objective_definitions;
+use crate::prefs::session::{Answer, Question};
 use crate::prefs::PrefsError;
-use crate::task::Action;
+use crate::task::episode::Episode;
+use crate::task::{Action, TaskKind};
 
-/// How long one connection may take to send its request.
-const READ_TIMEOUT: Duration = Duration::from_secs(2);
 /// Largest request body accepted, bytes.
 const MAX_BODY: usize = 4096;
 
-/// The local HTTP server: a listener on 127.0.0.1, one request per connection.
+/// The local HTTP server on 127.0.0.1.
 struct Server {
-    listener: TcpListener,
+    http: tiny_http::Server,
 }
 
-/// A parsed request: method, path (query string removed) and body.
+/// A request as the routes see it: method, path (query string removed) and body.
 #[derive(Debug, PartialEq)]
 struct Request {
     method: String,
@@ -49,10 +53,10 @@ struct Request {
     body: String,
 }
 
-/// A response: status line, content type, a `Location` for redirects, body.
+/// A response: status code, content type, a `Location` for redirects, body.
 #[derive(Debug, PartialEq)]
 struct Reply {
-    status: &'static str,
+    status: u16,
     kind: &'static str,
     location: Option<&'static str>,
     body: Vec<u8>,
@@ -68,7 +72,7 @@ enum Routed<T> {
 }
 
 impl Reply {
-    fn new(status: &'static str, kind: &'static str, body: Vec<u8>) -> Self {
+    fn new(status: u16, kind: &'static str, body: Vec<u8>) -> Self {
         Reply {
             status,
             kind,
@@ -77,22 +81,22 @@ impl Reply {
         }
     }
 
-    fn html(status: &'static str, body: &str) -> Self {
+    fn html(status: u16, body: &str) -> Self {
         Reply::new(status, "text/html; charset=utf-8", body.as_bytes().to_vec())
     }
 
-    fn text(status: &'static str, body: &str) -> Self {
+    fn text(status: u16, body: &str) -> Self {
         Reply::new(status, "text/plain", body.as_bytes().to_vec())
     }
 
     fn not_found() -> Self {
-        Reply::text("404 Not Found", "not found")
+        Reply::text(404, "not found")
     }
 
     /// `409 Conflict` for a POST about another question or step than the current one.
     fn stale(what: &str) -> Self {
         Reply::html(
-            "409 Conflict",
+            409,
             &format!("<p>{what} <a href=\"/\">Current page</a></p>"),
         )
     }
@@ -101,44 +105,66 @@ impl Reply {
     fn next() -> Self {
         Reply {
             location: Some("/"),
-            ..Reply::new("303 See Other", "text/plain", Vec::new())
+            ..Reply::new(303, "text/plain", Vec::new())
         }
+    }
+
+    /// As a `tiny_http` response, with a `Content-Length` (never chunked) and `no-store`.
+    fn into_response(self) -> tiny_http::Response<std::io::Cursor<Vec<u8>>> {
+        let header = |k: &str, v: &str| {
+            tiny_http::Header::from_bytes(k.as_bytes(), v.as_bytes()).expect("ASCII header")
+        };
+        let mut r = tiny_http::Response::from_data(self.body)
+            .with_status_code(self.status)
+            .with_chunked_threshold(usize::MAX)
+            .with_header(header("Content-Type", self.kind))
+            .with_header(header("Cache-Control", "no-store"));
+        if let Some(l) = self.location {
+            r.add_header(header("Location", l));
+        }
+        r
     }
 }
 
 impl Server {
     /// Binds 127.0.0.1:`port` (0 = any free port).
     fn bind(port: u16) -> std::io::Result<Self> {
-        Ok(Server {
-            listener: TcpListener::bind(("127.0.0.1", port))?,
-        })
+        let http = tiny_http::Server::http(("127.0.0.1", port)).map_err(std::io::Error::other)?;
+        Ok(Server { http })
+    }
+
+    /// The bound address.
+    fn addr(&self) -> Option<SocketAddr> {
+        self.http.server_addr().to_ip()
     }
 
     /// The page's URL.
     fn url(&self) -> String {
-        match self.listener.local_addr() {
-            Ok(a) => format!("http://{a}/"),
-            Err(_) => "http://127.0.0.1/".into(),
+        match self.addr() {
+            Some(a) => format!("http://{a}/"),
+            None => "http://127.0.0.1/".into(),
         }
     }
 
-    /// Serves connections with `route` until a request carries the awaited input.
+    /// Answers requests with `route` until one carries the awaited input. Connections are
+    /// read by the server's workers, so a slow or idle one delays only itself.
     ///
     /// # Errors
-    /// The listener fails.
+    /// The server stopped.
     fn wait<T>(&self, mut route: impl FnMut(&Request) -> Routed<T>) -> std::io::Result<T> {
         loop {
-            let (stream, _) = self.listener.accept()?;
-            let _ = stream.set_read_timeout(Some(READ_TIMEOUT));
-            let mut reader = BufReader::new(stream);
-            let Some(req) = read_request(&mut reader) else {
-                continue;
+            let mut rq = self.http.recv()?;
+            let routed = match read_request(&mut rq) {
+                Some(req) => route(&req),
+                None => Routed::Reply(Reply::text(413, "request body too large")),
             };
-            let mut stream = reader.into_inner();
-            match route(&req) {
-                Routed::Reply(r) => send(&mut stream, &r),
+            // a browser that went away is ignored
+            match routed {
+                Routed::Reply(r) => {
+                    let _ = rq.respond(r.into_response());
+                }
                 Routed::Input(input, r) => {
-                    send(&mut stream, &r);
+                    let _ = rq.respond(r.into_response());
                     return Ok(input);
                 }
             }
@@ -146,69 +172,114 @@ impl Server {
     }
 }
 
-/// Writes `r` to the connection (a browser that went away is ignored).
-fn send(stream: &mut TcpStream, r: &Reply) {
-    let location = r
-        .location
-        .map_or_else(String::new, |l| format!("Location: {l}\r\n"));
-    let head = format!(
-        "HTTP/1.1 {}\r\n{location}Content-Type: {}\r\nContent-Length: {}\r\n\
-         Cache-Control: no-store\r\nConnection: close\r\n\r\n",
-        r.status,
-        r.kind,
-        r.body.len()
-    );
-    let _ = stream
-        .write_all(head.as_bytes())
-        .and_then(|()| stream.write_all(&r.body));
+/// The method, path and body (at most [`MAX_BODY`] bytes; `None` when larger) of a request.
+fn read_request(rq: &mut tiny_http::Request) -> Option<Request> {
+    if rq.body_length().is_some_and(|n| n > MAX_BODY) {
+        return None;
+    }
+    let mut body = Vec::new();
+    rq.as_reader()
+        .take(MAX_BODY as u64 + 1)
+        .read_to_end(&mut body)
+        .ok()?;
+    if body.len() > MAX_BODY {
+        return None;
+    }
+    Some(Request {
+        method: rq.method().as_str().to_string(),
+        path: rq.url().split('?').next().unwrap_or("/").to_string(),
+        body: String::from_utf8_lossy(&body).into_owned(),
+    })
 }
 
-/// A person answering questions on a local web page.
-pub(super) struct Web<'a> {
-    server: Server,
-    clips: Clips<'a>,
+/// A person answering questions, or demonstrating, on one local web page (so that every
+/// question and demonstration is on the same URL).
+pub(super) struct WebFrontend {
+    server: Option<Server>,
+    port: u16,
+    quiet: bool,
 }
 
-impl<'a> Web<'a> {
-    /// Binds 127.0.0.1:`port` (0 = any free port).
-    pub(super) fn bind(port: u16, clips: Clips<'a>) -> std::io::Result<Self> {
-        Ok(Web {
-            server: Server::bind(port)?,
-            clips,
-        })
+impl WebFrontend {
+    /// A page on 127.0.0.1:`port` (0 = any free port), bound by [`WebFrontend::open`] or at
+    /// the first demonstration.
+    pub(super) fn new(port: u16, quiet: bool) -> Self {
+        WebFrontend {
+            server: None,
+            port,
+            quiet,
+        }
     }
 
-    /// The page's URL.
-    pub(super) fn url(&self) -> String {
-        self.server.url()
+    /// Binds the page (once) and returns its URL.
+    ///
+    /// # Errors
+    /// The port cannot be bound.
+    pub(super) fn open(&mut self) -> std::io::Result<String> {
+        if self.server.is_none() {
+            self.server = Some(Server::bind(self.port)?);
+        }
+        Ok(self.server.as_ref().map(Server::url).unwrap_or_default())
     }
-}
 
-impl Judge for Web<'_> {
-    fn judge(&mut self, q: &Question<'_>) -> Result<Answer, PrefsError> {
-        let clips = self.clips.render(q)?;
-        let id = format!("{}-{}", q.query, q.pair);
-        let page = question_page(q, &id, &clips);
-        let dir = self.clips.dir();
+    /// The bound server.
+    fn server(&self) -> std::io::Result<&Server> {
         self.server
-            .wait(|req| question_route(req, &id, &page, dir))
+            .as_ref()
+            .ok_or_else(|| std::io::Error::other("the page is not open"))
+    }
+}
+
+impl Frontend for WebFrontend {
+    fn note(&mut self, note: Note) {
+        show_note(note, self.quiet);
+    }
+
+    fn judge(&mut self, clips: &Clips<'_>, q: &Question<'_>) -> Result<Answer, PrefsError> {
+        let shown = clips.render(q)?;
+        let id = format!("{}-{}", q.query, q.pair);
+        let page = question_page(q, &id, &shown, clips.space().task());
+        let dir = clips.dir();
+        self.server()
+            .and_then(|s| s.wait(|req| question_route(req, &id, &page, dir)))
             .map_err(|e| PrefsError::Labeler(format!("web page: {e}")))
     }
+
+    fn demonstrator(
+        &mut self,
+        demo: usize,
+        demos: usize,
+        episode: &Episode,
+    ) -> Result<Box<dyn Agent + '_>, std::io::Error> {
+        if self.server.is_none() {
+            let url = self.open()?;
+            eprintln!("open {url} in a browser to demonstrate");
+        }
+        announce_demo(demo, demos, episode);
+        Ok(Box::new(WebPerson {
+            server: self.server()?,
+            demo,
+            demos,
+            target: episode.target.clone(),
+            step: 0,
+        }))
+    }
 }
 
-/// The question routes (module docs): `page` at `/`, the clips read from `dir`, and the answer
-/// to question `id`.
+/// The question routes (module docs): `page` at `/`, the clips and maps read from `dir`, and
+/// the answer to question `id`.
 fn question_route(req: &Request, id: &str, page: &str, dir: &Path) -> Routed<Answer> {
     match (req.method.as_str(), req.path.as_str()) {
-        ("GET", "/") => Routed::Reply(Reply::html("200 OK", page)),
+        ("GET", "/") => Routed::Reply(Reply::html(200, page)),
         ("GET", p) if p.starts_with("/clips/") => {
             let name = &p["/clips/".len()..];
             Routed::Reply(
-                match clip_name_ok(name)
-                    .then(|| std::fs::read(dir.join(name)).ok())
-                    .flatten()
-                {
-                    Some(bytes) => Reply::new("200 OK", "image/gif", bytes),
+                match clip_kind(name).and_then(|kind| {
+                    std::fs::read(dir.join(name))
+                        .ok()
+                        .map(|bytes| Reply::new(200, kind, bytes))
+                }) {
+                    Some(reply) => reply,
                     None => Reply::not_found(),
                 },
             )
@@ -223,10 +294,7 @@ fn question_route(req: &Request, id: &str, page: &str, dir: &Path) -> Routed<Ans
             });
             match (choice, field(&form, "question") == Some(id)) {
                 (Some(c), true) => Routed::Input(c, Reply::next()),
-                (None, _) => Routed::Reply(Reply::text(
-                    "400 Bad Request",
-                    "choice must be a, b or equal",
-                )),
+                (None, _) => Routed::Reply(Reply::text(400, "choice must be a, b or equal")),
                 (_, false) => Routed::Reply(Reply::stale("That question was already answered.")),
             }
         }
@@ -234,47 +302,10 @@ fn question_route(req: &Request, id: &str, page: &str, dir: &Path) -> Routed<Ans
     }
 }
 
-/// A person demonstrating on a local web page: one per session, so that every demonstration is
-/// on the same URL.
-pub(super) struct DemoPage {
-    server: Server,
-}
-
-impl DemoPage {
-    /// Binds 127.0.0.1:`port` (0 = any free port).
-    pub(super) fn bind(port: u16) -> std::io::Result<Self> {
-        Ok(DemoPage {
-            server: Server::bind(port)?,
-        })
-    }
-
-    /// The page's URL.
-    pub(super) fn url(&self) -> String {
-        self.server.url()
-    }
-
-    /// The demonstrator of demonstration `demo` (0-based) of `demos`, told the episode's
-    /// target.
-    pub(super) fn person(
-        &mut self,
-        demo: usize,
-        demos: usize,
-        target: Option<String>,
-    ) -> WebPerson<'_> {
-        WebPerson {
-            page: self,
-            demo,
-            demos,
-            target,
-            step: 0,
-        }
-    }
-}
-
-/// One demonstration on a [`DemoPage`]: each `act` serves the step's page until an action (or
-/// Stop) is pressed.
+/// One demonstration on the page: each `act` serves the step's page until an action (or Stop)
+/// is pressed.
 pub(super) struct WebPerson<'p> {
-    page: &'p mut DemoPage,
+    server: &'p Server,
     demo: usize,
     demos: usize,
     target: Option<String>,
@@ -304,7 +335,6 @@ impl Agent for WebPerson<'_> {
         };
         let page = step_page(&view);
         let pressed = self
-            .page
             .server
             .wait(|req| step_route(req, &view.id, &page, &frame))
             .map_err(fail)?;
@@ -322,8 +352,8 @@ const STOPPED_PAGE: &str = "<!doctype html>\n<html><head><meta charset=\"utf-8\"
 /// a press for step `id`: an action (`Some`) or Stop (`None`).
 fn step_route(req: &Request, id: &str, page: &str, frame: &[u8]) -> Routed<Option<Action>> {
     match (req.method.as_str(), req.path.as_str()) {
-        ("GET", "/") => Routed::Reply(Reply::html("200 OK", page)),
-        ("GET", "/frame.png") => Routed::Reply(Reply::new("200 OK", "image/png", frame.to_vec())),
+        ("GET", "/") => Routed::Reply(Reply::html(200, page)),
+        ("GET", "/frame.png") => Routed::Reply(Reply::new(200, "image/png", frame.to_vec())),
         ("POST", "/act") => {
             let form = parse_form(&req.body);
             let key = field(&form, "key").and_then(|k| {
@@ -335,11 +365,8 @@ fn step_route(req: &Request, id: &str, page: &str, frame: &[u8]) -> Routed<Optio
             });
             match (key, field(&form, "step") == Some(id)) {
                 (Some(Some(a)), true) => Routed::Input(Some(a), Reply::next()),
-                (Some(None), true) => Routed::Input(None, Reply::html("200 OK", STOPPED_PAGE)),
-                (None, _) => Routed::Reply(Reply::text(
-                    "400 Bad Request",
-                    "key must be w, a, d, u, j, e or q",
-                )),
+                (Some(None), true) => Routed::Input(None, Reply::html(200, STOPPED_PAGE)),
+                (None, _) => Routed::Reply(Reply::text(400, "key must be w, a, d, u, j, e or q")),
                 (_, false) => Routed::Reply(Reply::stale(
                     "That is not the current step (already taken, or another tab's).",
                 )),
@@ -349,83 +376,31 @@ fn step_route(req: &Request, id: &str, page: &str, frame: &[u8]) -> Routed<Optio
     }
 }
 
-/// Reads the request line, headers and a `Content-Length` body; `None` if malformed or slow.
-fn read_request(r: &mut impl BufRead) -> Option<Request> {
-    let mut line = String::new();
-    r.read_line(&mut line).ok()?;
-    let mut parts = line.split_whitespace();
-    let method = parts.next()?.to_string();
-    let target = parts.next()?;
-    let path = target.split('?').next().unwrap_or("/").to_string();
-    let mut length = 0usize;
-    loop {
-        let mut h = String::new();
-        if r.read_line(&mut h).ok()? == 0 {
-            return None;
-        }
-        let h = h.trim_end();
-        if h.is_empty() {
-            break;
-        }
-        if let Some((k, v)) = h.split_once(':') {
-            if k.trim().eq_ignore_ascii_case("content-length") {
-                length = v.trim().parse().ok()?;
-            }
-        }
-    }
-    if length > MAX_BODY {
-        return None;
-    }
-    let mut body = vec![0u8; length];
-    r.read_exact(&mut body).ok()?;
-    Some(Request {
-        method,
-        path,
-        body: String::from_utf8_lossy(&body).into_owned(),
-    })
-}
-
-/// `application/x-www-form-urlencoded` pairs (`+` and `%XX` decoded).
+/// `application/x-www-form-urlencoded` pairs (`+` and `%XX` decoded; a malformed escape is
+/// kept as it is).
 fn parse_form(body: &str) -> Vec<(String, String)> {
-    let decode = |s: &str| {
-        let bytes = s.as_bytes();
-        let mut out = Vec::with_capacity(bytes.len());
-        let mut i = 0;
-        while i < bytes.len() {
-            match bytes[i] {
-                b'+' => out.push(b' '),
-                b'%' if i + 2 < bytes.len() => {
-                    let hex = std::str::from_utf8(&bytes[i + 1..i + 3]).ok();
-                    match hex.and_then(|h| u8::from_str_radix(h, 16).ok()) {
-                        Some(b) => {
-                            out.push(b);
-                            i += 2;
-                        }
-                        None => out.push(b'%'),
-                    }
-                }
-                b => out.push(b),
-            }
-            i += 1;
-        }
-        String::from_utf8_lossy(&out).into_owned()
-    };
-    body.split('&')
-        .filter(|p| !p.is_empty())
-        .map(|p| {
-            let (k, v) = p.split_once('=').unwrap_or((p, ""));
-            (decode(k), decode(v))
-        })
+    form_urlencoded::parse(body.as_bytes())
+        .into_owned()
         .collect()
 }
 
-/// Clip names the server hands out: `q<digits>-p<digits>-<a|b>.gif`, nothing else.
-fn clip_name_ok(name: &str) -> bool {
-    name.ends_with(".gif")
-        && name
-            .bytes()
-            .all(|b| b.is_ascii_alphanumeric() || b == b'-' || b == b'.')
+/// The content type of a file the question page may ask for: `q<digits>-p<digits>-<a|b>.gif`
+/// (a clip) or `…-map.png` (its map); `None` for any other name.
+fn clip_kind(name: &str) -> Option<&'static str> {
+    let plain = name
+        .bytes()
+        .all(|b| b.is_ascii_alphanumeric() || b == b'-' || b == b'.')
         && !name.contains("..")
+        && name.starts_with('q');
+    if !plain {
+        None
+    } else if name.ends_with("-map.png") {
+        Some("image/png")
+    } else if name.ends_with(".gif") {
+        Some("image/gif")
+    } else {
+        None
+    }
 }
 
 /// The value of the first `key` field of a form.
@@ -433,19 +408,69 @@ fn field<'f>(form: &'f [(String, String)], key: &str) -> Option<&'f str> {
     form.iter().find(|(k, _)| k == key).map(|(_, v)| v.as_str())
 }
 
+/// What the person is asked to judge: ObjectNav's target, or FleeNav's goal.
+fn goal_line(task: TaskKind, target: Option<&str>) -> String {
+    match (task, target) {
+        (TaskKind::ObjectNav, Some(t)) => format!("find: {}", escape(t)),
+        (TaskKind::ObjectNav, None) => "find: the target object".into(),
+        (TaskKind::FleeNav, _) => "flee: get as far from the start as possible".into(),
+    }
+}
+
+/// The one-line reminder of what the objectives mean, in the words of the language prompt
+/// (FleeNav's flee term is always on; its other three are what the answers weigh).
+fn objectives_line(task: TaskKind) -> String {
+    let flee = [("Flee", "get far from where the robot starts.")];
+    let lead: &[(&str, &str)] = match task {
+        TaskKind::FleeNav => &flee,
+        TaskKind::ObjectNav => &[],
+    };
+    lead.iter()
+        .chain(objective_definitions(task))
+        .map(|(name, what)| format!("<b>{name}</b>: {}", what.trim_end_matches('.')))
+        .collect::<Vec<_>>()
+        .join(" · ")
+}
+
+/// One trajectory's figure: its clip, its map with the path, its length and collisions.
+fn trajectory_figure(tag: &str, caption: &str, c: &Clip) -> String {
+    let plural = |n: u32, one: &str| {
+        if n == 1 {
+            format!("{n} {one}")
+        } else {
+            format!("{n} {one}s")
+        }
+    };
+    format!(
+        "<figure id=\"trajectory-{tag}\"><figcaption>{caption}</figcaption>\
+         <img class=\"clip\" id=\"clip-{tag}\" src=\"/clips/{gif}\" alt=\"{caption} trajectory, as \
+         the robot saw it\">\
+         <img class=\"map\" id=\"map-{tag}\" src=\"/clips/{map}\" alt=\"{caption} trajectory, from \
+         above\">\
+         <p class=\"stats\" id=\"stats-{tag}\">{steps}, {length:.1} m, {collisions}</p></figure>",
+        gif = c.gif,
+        map = c.map,
+        steps = plural(c.steps, "step"),
+        length = c.path_length_m,
+        collisions = plural(c.collisions, "collision"),
+    )
+}
+
 /// The question's page.
-fn question_page(q: &Question<'_>, id: &str, clips: &[String; 2]) -> String {
+fn question_page(q: &Question<'_>, id: &str, shown: &QuestionClips, task: TaskKind) -> String {
     format!(
         "<!doctype html>\n<html><head><meta charset=\"utf-8\"><title>promptnav: query {query}/{queries}</title>\n\
          <style>body{{font-family:sans-serif;margin:2em}} .clips{{display:flex;gap:2em}} \
-         figure{{margin:0;text-align:center}} img{{width:320px;image-rendering:pixelated}} \
+         figure{{margin:0;text-align:center}} figcaption{{font-weight:bold;font-size:1.2em}} \
+         img{{display:block;width:320px;margin:0.4em auto}} img.clip{{image-rendering:pixelated}} \
+         #goal{{font-size:1.4em}} .objectives{{font-size:0.9em;color:#444}} \
          button{{font-size:1.2em;margin:0.5em}}</style></head>\n<body>\n\
          <h1>Which trajectory do you prefer?</h1>\n\
+         <p id=\"goal\">{goal}</p>\n\
          <p>Query {query} of {queries}, pair {pair} of {pairs} (episode {episode}).</p>\n\
-         <div class=\"clips\">\
-         <figure><img id=\"clip-a\" src=\"/clips/{a}\" alt=\"first trajectory\"><figcaption>first</figcaption></figure>\
-         <figure><img id=\"clip-b\" src=\"/clips/{b}\" alt=\"second trajectory\"><figcaption>second</figcaption></figure>\
-         </div>\n<form method=\"post\" action=\"/answer\">\
+         <p class=\"objectives\" id=\"objectives\">Objectives: {objectives}.</p>\n\
+         <div class=\"clips\">{a}{b}</div>\n\
+         <form method=\"post\" action=\"/answer\">\
          <input type=\"hidden\" name=\"question\" value=\"{id}\">\
          <button id=\"choice-a\" name=\"choice\" value=\"a\">First</button>\
          <button id=\"choice-equal\" name=\"choice\" value=\"equal\">No preference</button>\
@@ -455,9 +480,11 @@ fn question_page(q: &Question<'_>, id: &str, clips: &[String; 2]) -> String {
         queries = q.queries,
         pair = q.pair + 1,
         pairs = q.pairs,
-        episode = q.a.episode,
-        a = clips[0],
-        b = clips[1],
+        goal = goal_line(task, shown.target.as_deref()),
+        episode = escape(&shown.episode),
+        objectives = objectives_line(task),
+        a = trajectory_figure("a", "First", &shown.clips[0]),
+        b = trajectory_figure("b", "Second", &shown.clips[1]),
     )
 }
 
@@ -526,6 +553,8 @@ fn step_page(v: &StepView<'_>) -> String {
 mod tests {
     use super::*;
     use crate::prefs::session::Shown;
+    use std::io::Write;
+    use std::net::TcpStream;
 
     fn post(path: &str, body: &str) -> Request {
         Request {
@@ -544,27 +573,14 @@ mod tests {
     }
 
     #[test]
-    fn requests_and_forms_parse() {
-        let raw = "POST /answer?x=1 HTTP/1.1\r\nHost: 127.0.0.1\r\nContent-Length: 25\r\n\r\n\
-                   question=3-1&choice=a+%3D";
-        let req = read_request(&mut raw.as_bytes()).unwrap();
-        assert_eq!(req.method, "POST");
-        assert_eq!(req.path, "/answer");
+    fn forms_decode_plus_and_percent_escapes() {
         assert_eq!(
-            parse_form(&req.body),
+            parse_form("question=3-1&choice=a+%3D"),
             vec![
                 ("question".to_string(), "3-1".to_string()),
                 ("choice".to_string(), "a =".to_string())
             ]
         );
-        // a body larger than the limit, or a truncated one, is no request
-        let big = format!(
-            "POST / HTTP/1.1\r\nContent-Length: {}\r\n\r\n",
-            MAX_BODY + 1
-        );
-        assert!(read_request(&mut big.as_bytes()).is_none());
-        let short = "POST / HTTP/1.1\r\nContent-Length: 10\r\n\r\nabc";
-        assert!(read_request(&mut short.as_bytes()).is_none());
         assert_eq!(
             parse_form("a=%zz&b"),
             vec![("a".into(), "%zz".into()), ("b".into(), "".into())]
@@ -572,16 +588,28 @@ mod tests {
     }
 
     #[test]
-    fn only_clip_names_are_served() {
-        assert!(clip_name_ok("q3-p0-a.gif"));
-        assert!(!clip_name_ok("../labels.jsonl"));
-        assert!(!clip_name_ok("..gif"));
-        assert!(!clip_name_ok("q3/../../x.gif"));
-        assert!(!clip_name_ok("q3-p0-a.png"));
+    fn only_clip_and_map_names_are_served() {
+        assert_eq!(clip_kind("q3-p0-a.gif"), Some("image/gif"));
+        assert_eq!(clip_kind("q3-p0-b-map.png"), Some("image/png"));
+        assert_eq!(clip_kind("../labels.jsonl"), None);
+        assert_eq!(clip_kind("..gif"), None);
+        assert_eq!(clip_kind("q3/../../x.gif"), None);
+        assert_eq!(clip_kind("q3-p0-a.png"), None);
+        assert_eq!(clip_kind("result.gif"), None);
+    }
+
+    fn clip(tag: &str, steps: u32, collisions: u32) -> Clip {
+        Clip {
+            gif: format!("q2-p0-{tag}.gif"),
+            map: format!("q2-p0-{tag}-map.png"),
+            steps,
+            path_length_m: 3.25,
+            collisions,
+        }
     }
 
     #[test]
-    fn the_page_shows_both_clips_and_the_answer_buttons() {
+    fn the_page_shows_target_objectives_clips_maps_figures_and_buttons() {
         let s = Shown {
             weights: vec![0.2; 5],
             episode: 4,
@@ -595,10 +623,50 @@ mod tests {
             a: &s,
             b: &s,
         };
-        let clips = ["q2-p0-a.gif".to_string(), "q2-p0-b.gif".to_string()];
-        let html = question_page(&q, "2-0", &clips);
-        assert!(html.contains("src=\"/clips/q2-p0-a.gif\"") && html.contains("/clips/q2-p0-b.gif"));
+        let shown = QuestionClips {
+            clips: [clip("a", 31, 1), clip("b", 1, 0)],
+            episode: "ep-4".into(),
+            target: Some("Television<".into()),
+        };
+        let html = question_page(&q, "2-0", &shown, TaskKind::ObjectNav);
+        assert!(
+            html.contains("<p id=\"goal\">find: Television&lt;</p>"),
+            "{html}"
+        );
+        for src in [
+            "/clips/q2-p0-a.gif",
+            "/clips/q2-p0-b.gif",
+            "/clips/q2-p0-a-map.png",
+            "/clips/q2-p0-b-map.png",
+        ] {
+            assert!(html.contains(&format!("src=\"{src}\"")), "{src}: {html}");
+        }
+        assert!(
+            html.contains("id=\"stats-a\">31 steps, 3.2 m, 1 collision<"),
+            "{html}"
+        );
+        assert!(
+            html.contains("id=\"stats-b\">1 step, 3.2 m, 0 collisions<"),
+            "{html}"
+        );
+        // the five objectives, in weight order, on one line
+        let line = html
+            .lines()
+            .find(|l| l.contains("id=\"objectives\""))
+            .unwrap();
+        let at: Vec<usize> = [
+            "Time efficiency",
+            "Path efficiency",
+            "House exploration",
+            "Safety",
+            "Object exploration",
+        ]
+        .iter()
+        .map(|o| line.find(&format!("<b>{o}</b>")).expect(o))
+        .collect();
+        assert!(at.windows(2).all(|w| w[0] < w[1]), "{line}");
         assert!(html.contains("value=\"2-0\"") && html.contains("Query 3 of 10"));
+        assert!(html.contains("(episode ep-4)"), "{html}");
         for (id, value) in [
             ("choice-a", "a"),
             ("choice-equal", "equal"),
@@ -610,6 +678,17 @@ mod tests {
             );
         }
         assert!(!html.contains("<script>"), "{html}");
+        // FleeNav: no target; flee and its three preference objectives
+        let html = question_page(&q, "2-0", &shown, TaskKind::FleeNav);
+        assert!(html.contains("flee: get as far from the start"), "{html}");
+        let line = html
+            .lines()
+            .find(|l| l.contains("id=\"objectives\""))
+            .unwrap();
+        for o in ["Flee", "Time efficiency", "House exploration", "Safety"] {
+            assert!(line.contains(&format!("<b>{o}</b>")), "{o}: {line}");
+        }
+        assert!(!line.contains("Path efficiency"), "{line}");
     }
 
     #[test]
@@ -621,17 +700,98 @@ mod tests {
             Routed::Input(Answer::Equal, Reply::next())
         );
         match take("question=1-0&choice=a") {
-            Routed::Reply(r) => assert_eq!(r.status, "409 Conflict"),
+            Routed::Reply(r) => assert_eq!(r.status, 409),
             o => panic!("{o:?}"),
         }
         match take("question=2-0&choice=c") {
-            Routed::Reply(r) => assert_eq!(r.status, "400 Bad Request"),
+            Routed::Reply(r) => assert_eq!(r.status, 400),
             o => panic!("{o:?}"),
         }
         assert_eq!(
             question_route(&get("/clips/q2-p0-a.gif"), "2-0", "page", dir),
             Routed::Reply(Reply::not_found())
         );
+    }
+
+    /// Sends `request` on `conn` and reads the reply until the server closes it.
+    fn exchange(conn: &mut TcpStream, request: &str) -> String {
+        conn.write_all(request.as_bytes()).unwrap();
+        let mut reply = String::new();
+        conn.read_to_string(&mut reply).unwrap();
+        reply
+    }
+
+    #[test]
+    fn an_idle_connection_does_not_hold_up_another() {
+        let server = Server::bind(0).unwrap();
+        let addr = server.addr().unwrap();
+        let post = |choice: &str| {
+            let body = format!("question=0-0&choice={choice}");
+            format!(
+                "POST /answer HTTP/1.1\r\nHost: {addr}\r\nConnection: close\r\n\
+                 Content-Length: {}\r\n\r\n{body}",
+                body.len()
+            )
+        };
+        let client = std::thread::spawn(move || {
+            // a browser's pre-connection, opened first and silent until the other connection
+            // has its answer; a guard against a hang, not a timing check
+            let guard = Some(std::time::Duration::from_secs(60));
+            let mut idle = TcpStream::connect(addr).unwrap();
+            idle.set_read_timeout(guard).unwrap();
+            let mut other = TcpStream::connect(addr).unwrap();
+            other.set_read_timeout(guard).unwrap();
+            let first = exchange(&mut other, &post("a"));
+            // the pre-connection is still usable afterwards
+            let second = exchange(&mut idle, &post("b"));
+            (first, second)
+        });
+        let route = |req: &Request| question_route(req, "0-0", "page", Path::new("/nonexistent"));
+        assert_eq!(server.wait(route).unwrap(), Answer::A);
+        assert_eq!(server.wait(route).unwrap(), Answer::B);
+        let (first, second) = client.join().unwrap();
+        for reply in [first, second] {
+            assert!(reply.starts_with("HTTP/1.1 303"), "{reply}");
+            assert!(reply.contains("Location: /\r\n"), "{reply}");
+            assert!(reply.contains("Cache-Control: no-store"), "{reply}");
+        }
+    }
+
+    #[test]
+    fn a_large_body_is_refused_and_the_page_binds_loopback_only() {
+        let server = Server::bind(0).unwrap();
+        let addr = server.addr().unwrap();
+        assert!(addr.ip().is_loopback(), "{addr}");
+        let client = std::thread::spawn(move || {
+            let big = "x".repeat(MAX_BODY + 1);
+            let mut conn = TcpStream::connect(addr).unwrap();
+            let too_big = exchange(
+                &mut conn,
+                &format!(
+                    "POST /answer HTTP/1.1\r\nHost: {addr}\r\nConnection: close\r\n\
+                     Content-Length: {}\r\n\r\n{big}",
+                    big.len()
+                ),
+            );
+            let mut conn = TcpStream::connect(addr).unwrap();
+            let page = exchange(
+                &mut conn,
+                &format!("GET /?x=1 HTTP/1.1\r\nHost: {addr}\r\nConnection: close\r\n\r\n"),
+            );
+            (too_big, page)
+        });
+        let got = server.wait(|req| {
+            if req.path == "/" {
+                Routed::Input(req.method.clone(), Reply::html(200, "the page"))
+            } else {
+                Routed::Reply(Reply::not_found())
+            }
+        });
+        assert_eq!(got.unwrap(), "GET");
+        let (too_big, page) = client.join().unwrap();
+        assert!(too_big.starts_with("HTTP/1.1 413"), "{too_big}");
+        assert!(page.starts_with("HTTP/1.1 200"), "{page}");
+        assert!(page.ends_with("the page"), "{page}");
     }
 
     #[test]
@@ -646,24 +806,24 @@ mod tests {
         }
         match take("key=q&step=1-4") {
             Routed::Input(None, r) => {
-                assert_eq!(r.status, "200 OK");
+                assert_eq!(r.status, 200);
                 assert!(String::from_utf8_lossy(&r.body).contains("rerun the same command"));
             }
             o => panic!("{o:?}"),
         }
         for bad in ["step=1-4&key=x", "step=1-4", "step=1-4&key=W"] {
             match take(bad) {
-                Routed::Reply(r) => assert_eq!(r.status, "400 Bad Request", "{bad}"),
+                Routed::Reply(r) => assert_eq!(r.status, 400, "{bad}"),
                 o => panic!("{bad}: {o:?}"),
             }
         }
         assert_eq!(
             step_route(&get("/frame.png"), "1-4", "page", b"png"),
-            Routed::Reply(Reply::new("200 OK", "image/png", b"png".to_vec()))
+            Routed::Reply(Reply::new(200, "image/png", b"png".to_vec()))
         );
         assert_eq!(
             step_route(&get("/"), "1-4", "page", b"png"),
-            Routed::Reply(Reply::html("200 OK", "page"))
+            Routed::Reply(Reply::html(200, "page"))
         );
         assert_eq!(
             step_route(&get("/clips/q0-p0-a.gif"), "1-4", "page", b"png"),
@@ -682,7 +842,7 @@ mod tests {
             "key=e",
         ] {
             match step_route(&post("/act", body), "1-4", "page", b"png") {
-                Routed::Reply(r) => assert_eq!(r.status, "409 Conflict", "{body}"),
+                Routed::Reply(r) => assert_eq!(r.status, 409, "{body}"),
                 o => panic!("{body}: {o:?}"),
             }
         }

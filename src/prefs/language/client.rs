@@ -5,7 +5,11 @@
 //! which serves `http://` and `https://` through one code path. The API key is read from an
 //! environment variable whose *name* is configured; it is sent only in the `Authorization`
 //! header, never logged, and redacted from error messages (ureq also masks the header in its
-//! own debug logging). Requests time out after `timeout`. 429, 5xx and transport failures
+//! own debug logging). Whether the key must be set depends on the endpoint
+//! ([`key_required`]): an `https://` endpoint on another machine (api.openai.com and other
+//! hosted APIs) needs one; a local server (llama.cpp, vLLM, Ollama: any `http://` endpoint, or a
+//! loopback host `localhost`, `127.0.0.0/8`, `::1`) gets the key when the variable is set and
+//! none when it is not. Requests time out after `timeout`. 429, 5xx and transport failures
 //! (timeouts, refused or reset connections; not a malformed URL) are retried up to
 //! `max_retries` times with exponential backoff (`backoff`, doubled per retry, capped at 30 s,
 //! or the server's `Retry-After` seconds when given); other 4xx statuses fail at once.
@@ -27,7 +31,8 @@ pub struct LlmConfig {
     /// Model name sent in the request.
     pub model: String,
     /// Name of the environment variable holding the API key (default `OPENAI_API_KEY`);
-    /// `None` sends no `Authorization` header (local servers).
+    /// `None` sends no `Authorization` header. When the variable is unset, only an endpoint
+    /// that [`key_required`] is an error; any other is sent no key.
     pub api_key_env: Option<String>,
     /// Whole-request timeout (default 60 s).
     pub timeout: Duration,
@@ -80,11 +85,17 @@ impl ChatMessage {
 #[derive(Debug, thiserror::Error)]
 #[non_exhaustive]
 pub enum LlmError {
-    /// The configured key variable is not set (or not UTF-8).
-    #[error("environment variable {var} with the API key is not set")]
+    /// The configured key variable is not set (or not UTF-8) and the endpoint needs a key
+    /// ([`key_required`]).
+    #[error(
+        "environment variable {var} with the API key is not set; {url} is an https endpoint on \
+         another machine, which needs a key (local and http:// servers do not)"
+    )]
     MissingKey {
         /// The variable's name.
         var: String,
+        /// The endpoint's base URL.
+        url: String,
     },
     /// The server answered with an error status.
     #[error("server returned HTTP {status} after {attempts} attempt(s): {body}")]
@@ -166,13 +177,21 @@ impl LlmClient {
     /// Builds a client, reading the key variable now.
     ///
     /// # Errors
-    /// [`LlmError::MissingKey`] if `api_key_env` names a variable that is not set.
+    /// [`LlmError::MissingKey`] if `api_key_env` names a variable that is not set and the
+    /// endpoint [`key_required`].
     pub fn new(cfg: LlmConfig) -> Result<Self, LlmError> {
         let key = match &cfg.api_key_env {
             None => None,
-            Some(var) => Some(Secret(
-                std::env::var(var).map_err(|_| LlmError::MissingKey { var: var.clone() })?,
-            )),
+            Some(var) => match std::env::var(var) {
+                Ok(k) => Some(Secret(k)),
+                Err(_) if key_required(&cfg.base_url) => {
+                    return Err(LlmError::MissingKey {
+                        var: var.clone(),
+                        url: cfg.base_url.clone(),
+                    })
+                }
+                Err(_) => None,
+            },
         };
         let agent = ureq::AgentBuilder::new().timeout(cfg.timeout).build();
         Ok(LlmClient { cfg, key, agent })
@@ -316,6 +335,24 @@ impl LlmClient {
             reply,
         })
     }
+}
+
+/// Whether an endpoint needs an API key: an `https://` URL whose host is not loopback
+/// (api.openai.com and other hosted APIs). A plain `http://` endpoint (a server on this machine
+/// or the local network: llama.cpp, vLLM, Ollama) and any loopback host (`localhost`,
+/// `127.0.0.0/8`, `::1`) do not. A URL that does not parse needs none here; the request then
+/// fails with [`LlmError::Transport`].
+pub fn key_required(base_url: &str) -> bool {
+    let Ok(url) = url::Url::parse(base_url) else {
+        return false;
+    };
+    let loopback = match url.host() {
+        Some(url::Host::Domain(d)) => d.eq_ignore_ascii_case("localhost"),
+        Some(url::Host::Ipv4(ip)) => ip.is_loopback(),
+        Some(url::Host::Ipv6(ip)) => ip.is_loopback(),
+        None => false,
+    };
+    url.scheme() == "https" && !loopback
 }
 
 fn is_timeout(e: &std::io::Error) -> bool {
@@ -614,9 +651,65 @@ mod tests {
             matches!(err, LlmError::Transport { attempts: 1, .. }),
             "{err:?}"
         );
-        let missing = LlmClient::new(config(&base, "PROMPTNAV_TEST_KEY_DEFINITELY_UNSET"));
+        let missing = LlmClient::new(config(
+            "https://api.openai.com/v1",
+            "PROMPTNAV_TEST_KEY_DEFINITELY_UNSET",
+        ));
         assert!(
-            matches!(missing, Err(LlmError::MissingKey { var }) if var == "PROMPTNAV_TEST_KEY_DEFINITELY_UNSET")
+            matches!(missing, Err(LlmError::MissingKey { ref var, .. }) if var == "PROMPTNAV_TEST_KEY_DEFINITELY_UNSET"),
+            "{missing:?}"
+        );
+    }
+
+    #[test]
+    fn only_remote_https_endpoints_need_a_key() {
+        for url in [
+            "https://api.openai.com/v1",
+            "https://llm.example.org:8443/v1",
+            "https://192.168.1.20/v1",
+        ] {
+            assert!(key_required(url), "{url}");
+        }
+        for url in [
+            "http://127.0.0.1:8080/v1",
+            "http://localhost:11434/v1",
+            "https://localhost/v1",
+            "https://127.0.0.2:8000/v1",
+            "http://[::1]:8000/v1",
+            "https://[::1]/v1",
+            "http://gpu-box.lan:8000/v1",
+            "not a url",
+        ] {
+            assert!(!key_required(url), "{url}");
+        }
+    }
+
+    #[test]
+    fn a_local_server_is_asked_without_a_key_when_none_is_set() {
+        // the default key variable's name, but one no test sets
+        let var = "PROMPTNAV_TEST_KEY_LOCAL_UNSET";
+        let (base, seen) = serve(vec![(
+            200,
+            ok_body("Answer: [0.1, 0.1, 0.1, 0.6, 0.1]"),
+            Duration::ZERO,
+        )]);
+        let client = LlmClient::new(config(&base, var)).unwrap();
+        let est = client
+            .estimate(TaskKind::ObjectNav, PromptVariant::Plain, "Quiet, please.")
+            .unwrap();
+        assert_eq!(est.weights.argmax(), 3);
+        let req = seen.recv().unwrap();
+        assert_eq!(req.request_line, "POST /v1/chat/completions HTTP/1.1");
+        assert_eq!(req.header("authorization"), None);
+        // a local server with the variable set is sent the key
+        std::env::set_var("PROMPTNAV_TEST_KEY_LOCAL_SET", KEY);
+        let (base, seen) = serve(vec![(200, ok_body("Answer: [1,0,0,0,0]"), Duration::ZERO)]);
+        let client = LlmClient::new(config(&base, "PROMPTNAV_TEST_KEY_LOCAL_SET")).unwrap();
+        client.chat(&[ChatMessage::user("hi")]).unwrap();
+        let req = seen.recv().unwrap();
+        assert_eq!(
+            req.header("authorization"),
+            Some(format!("Bearer {KEY}").as_str())
         );
     }
 }

@@ -181,6 +181,13 @@ const FLEENAV: Template = Template {
     ],
 };
 
+/// The `(name, definition)` of each preference objective of `task`, in the order of the
+/// prompt's answer (ObjectNav's five; FleeNav's three, `[TE, HE, S]`): the wording the prompt
+/// uses, for any front end that reminds a person what the objectives mean.
+pub fn objective_definitions(task: TaskKind) -> &'static [(&'static str, &'static str)] {
+    template(task).objectives
+}
+
 fn template(task: TaskKind) -> &'static Template {
     match task {
         TaskKind::ObjectNav => &OBJECTNAV,
