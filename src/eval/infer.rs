@@ -163,7 +163,7 @@ pub enum SessionError {
     )]
     DemoStopped {
         /// What stopped it.
-        error: RunError,
+        error: Box<RunError>,
         /// Demonstrations finished before it.
         saved: usize,
         /// The demonstrations file.
@@ -740,7 +740,7 @@ fn demonstrations(
                             .borrow_mut()
                             .play(person.as_mut(), "person", &uniform, d)
                             .map_err(|error| SessionError::DemoStopped {
-                                error,
+                                error: Box::new(error),
                                 saved: d as usize,
                                 path: path.clone(),
                             })?

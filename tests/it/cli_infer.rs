@@ -311,19 +311,31 @@ fn read_message(r: &mut impl BufRead, to_eof: bool) -> Option<(String, Vec<u8>)>
     Some((head, body))
 }
 
-/// Passes one browser connection on to the app at `app` and its reply back, adding the
-/// person's script to HTML pages (and fixing their `Content-Length`).
+/// `head` with its `Connection` header replaced by `Connection: close`.
+fn closing(head: &str) -> String {
+    let mut lines: Vec<&str> = head
+        .lines()
+        .filter(|l| !l.is_empty() && !l.to_ascii_lowercase().starts_with("connection:"))
+        .collect();
+    lines.push("Connection: close");
+    lines.iter().map(|l| format!("{l}\r\n")).collect::<String>() + "\r\n"
+}
+
+/// Passes one request of a browser connection on to the app at `app` (on a connection of its
+/// own, closed after the reply) and the reply back, adding the person's script to HTML pages
+/// (and fixing their `Content-Length`); the browser's connection is closed after it.
 fn relay(browser: TcpStream, app: &str, person: Person, presses: &Mutex<Presses>) -> Option<()> {
     browser
         .set_read_timeout(Some(Duration::from_secs(30)))
         .ok()?;
     let mut from_browser = BufReader::new(browser.try_clone().ok()?);
     let (head, body) = read_message(&mut from_browser, false)?;
+    let head = closing(&head);
     let mut upstream = TcpStream::connect(app).ok()?;
     upstream.write_all(head.as_bytes()).ok()?;
     upstream.write_all(&body).ok()?;
     let (head, mut body) = read_message(&mut BufReader::new(upstream), true)?;
-    let mut head = head;
+    let mut head = closing(&head);
     if head
         .to_ascii_lowercase()
         .contains("content-type: text/html")
@@ -443,12 +455,110 @@ fn the_web_page_is_answered_in_headless_chromium() {
         .map(|l| l["answer"].as_str().unwrap().to_string())
         .collect();
     assert_eq!(answers, ["b", "b", "b"], "{err}");
-    // the page showed each query's two clips
+    // the page showed each query's two clips and maps
     for q in 0..3 {
         for side in ["a", "b"] {
-            let clip = dir.path().join(format!("web/clips/q{q}-p0-{side}.gif"));
-            assert!(clip.exists(), "{}", clip.display());
+            for file in [
+                format!("q{q}-p0-{side}.gif"),
+                format!("q{q}-p0-{side}-map.png"),
+            ] {
+                let clip = dir.path().join("web/clips").join(file);
+                assert!(clip.exists(), "{}", clip.display());
+            }
         }
+    }
+}
+
+/// Floor tints of the top-down maps (`TopDownColours::default().rooms`).
+fn floor_tints() -> [[u8; 3]; 4] {
+    promptnav::render::TopDownColours::default().rooms
+}
+
+#[test]
+fn the_question_page_shows_maps_and_figures_in_a_headless_chromium_screenshot() {
+    let browser = chromium();
+    let dir = tempfile::tempdir().unwrap();
+    setup(dir.path());
+    let mut args = session("pairwise", "random", "shot");
+    // clips large enough to look at
+    let size = args.iter().position(|a| *a == "48").unwrap();
+    args[size] = "128";
+    args.extend(["--n", "1", "--ui", "web"]);
+    let mut child = Command::new(bin())
+        .args(&args)
+        .current_dir(dir.path())
+        .stdin(Stdio::null())
+        .stdout(Stdio::piped())
+        .stderr(Stdio::piped())
+        .spawn()
+        .unwrap();
+    let mut stderr = BufReader::new(child.stderr.take().unwrap());
+    let url = loop {
+        let mut line = String::new();
+        assert!(stderr.read_line(&mut line).unwrap() > 0, "no URL printed");
+        if let Some(i) = line.find("http://127.0.0.1:") {
+            break line[i..].split_whitespace().next().unwrap().to_string();
+        }
+    };
+    // the page as the browser builds it, and as it looks (kept under the target folder, for a
+    // person to look at: CARGO_TARGET_TMPDIR/question-page.png)
+    let chrome = |extra: &[String]| {
+        let out = Command::new("timeout")
+            .args(["60", browser, "--headless", "--no-sandbox", "--disable-gpu"])
+            .arg(format!(
+                "--user-data-dir={}",
+                dir.path().join("profile").display()
+            ))
+            .args(["--hide-scrollbars", "--window-size=1100,1250"])
+            .args(["--virtual-time-budget=3000"])
+            .args(extra)
+            .arg(&url)
+            .stderr(Stdio::null())
+            .output()
+            .unwrap();
+        assert!(out.status.success(), "chromium failed: {:?}", out.status);
+        String::from_utf8_lossy(&out.stdout).into_owned()
+    };
+    let dom = chrome(&["--dump-dom".into()]);
+    assert!(dom.contains("find: Vase"), "{dom}");
+    for id in ["map-a", "map-b", "stats-a", "stats-b", "objectives"] {
+        assert!(dom.contains(&format!("id=\"{id}\"")), "{id}: {dom}");
+    }
+    let shot = Path::new(env!("CARGO_TARGET_TMPDIR")).join("question-page.png");
+    let _ = std::fs::remove_file(&shot);
+    chrome(&[format!("--screenshot={}", shot.display())]);
+    let img = image::open(&shot).unwrap().to_rgb8();
+    assert_eq!(img.dimensions(), (1100, 1250));
+    // both maps were loaded and drawn: their room floors fill many pixels
+    let floors = img
+        .pixels()
+        .filter(|p| floor_tints().contains(&p.0))
+        .count();
+    assert!(
+        floors > 2 * 2000,
+        "{floors} floor pixels in {}",
+        shot.display()
+    );
+    // answer the question so the session ends
+    let app = url.trim_start_matches("http://").trim_end_matches('/');
+    let mut conn = TcpStream::connect(app).unwrap();
+    let body = "question=0-0&choice=a";
+    write!(
+        conn,
+        "POST /answer HTTP/1.1\r\nHost: {app}\r\nConnection: close\r\n\
+         Content-Type: application/x-www-form-urlencoded\r\nContent-Length: {}\r\n\r\n{body}",
+        body.len()
+    )
+    .unwrap();
+    let mut reply = String::new();
+    BufReader::new(conn).read_line(&mut reply).unwrap();
+    assert!(reply.starts_with("HTTP/1.1 303"), "{reply}");
+    let out = child.wait_with_output().unwrap();
+    assert_eq!(out.status.code(), Some(0));
+    weights(&String::from_utf8_lossy(&out.stdout), 5);
+    for side in ["a", "b"] {
+        let map = dir.path().join(format!("shot/clips/q0-p0-{side}-map.png"));
+        assert!(image::open(&map).is_ok(), "{}", map.display());
     }
 }
 

@@ -11,6 +11,7 @@ mod cli_train;
 mod dataset;
 mod env;
 mod generate;
+mod infer_session;
 mod mjcf;
 mod physics;
 mod rendering;

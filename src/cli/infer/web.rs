@@ -725,7 +725,7 @@ mod tests {
     fn an_idle_connection_does_not_hold_up_another() {
         let server = Server::bind(0).unwrap();
         let addr = server.addr().unwrap();
-        let post = |choice: &str| {
+        let post = move |choice: &str| {
             let body = format!("question=0-0&choice={choice}");
             format!(
                 "POST /answer HTTP/1.1\r\nHost: {addr}\r\nConnection: close\r\n\
