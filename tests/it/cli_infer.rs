@@ -2,8 +2,9 @@
 //! `cli_eval`: simulated sessions give simplex vectors, the same for the same seed; an
 //! interrupted terminal session resumes to the uninterrupted result; another run's labels are
 //! refused; a person's demonstration is typed in; the question page is answered and
-//! demonstrations are pressed on the demonstration page in headless Chromium; `infer eval`
-//! writes the Table-3 rows.
+//! demonstrations are pressed on the demonstration page in headless Chromium, whose screenshot
+//! of the question page shows both maps; `infer eval` writes the Table-3 rows; a hosted LLM
+//! endpoint without its key is bad input.
 
 use super::cli_eval::setup;
 use super::{bin, run};
@@ -714,4 +715,32 @@ fn infer_eval_writes_the_table_3_rows() {
     );
     assert_eq!(code, 2, "{err}");
     assert!(err.contains("--policy"), "{err}");
+}
+
+#[test]
+fn a_hosted_endpoint_without_its_key_is_bad_input() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = Command::new(bin())
+        .args([
+            "infer",
+            "language",
+            "--endpoint",
+            "https://api.openai.com/v1",
+        ])
+        .args(["--api-key-env", "PROMPTNAV_TEST_CLI_KEY_UNSET", "I'm late!"])
+        .env_remove("PROMPTNAV_TEST_CLI_KEY_UNSET")
+        .current_dir(dir.path())
+        .output()
+        .unwrap();
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(2), "{err}");
+    assert!(err.contains("PROMPTNAV_TEST_CLI_KEY_UNSET"), "{err}");
+    assert!(err.contains("local and http:// servers do not"), "{err}");
+    // a closed set of choices is refused by clap, listing them
+    let (code, _, err) = run(
+        &["infer", "language", "--variant", "fancy", "--offline", "hi"],
+        dir.path(),
+    );
+    assert_eq!(code, 2, "{err}");
+    assert!(err.contains("plain, icl, cot, icl-cot"), "{err}");
 }

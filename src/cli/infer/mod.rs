@@ -20,7 +20,7 @@ use crate::eval::run::{uniform_only, AgentFactory};
 use crate::eval::source::PolicyRollouts;
 use crate::mjcf::robot::Robot;
 use crate::prefs::group::Selection;
-use crate::prefs::language::{offline_estimate, LlmClient, LlmConfig, PromptVariant};
+use crate::prefs::language::{offline_estimate, LlmClient, LlmConfig, LlmError, PromptVariant};
 use crate::task::TaskKind;
 use std::path::{Path, PathBuf};
 use std::time::Duration;
@@ -214,7 +214,11 @@ pub fn run(a: Args) -> anyhow::Result<()> {
                     let mut cfg = LlmConfig::new(url.clone(), l.model.clone());
                     cfg.api_key_env = (!l.api_key_env.is_empty()).then(|| l.api_key_env.clone());
                     cfg.timeout = Duration::from_secs(l.timeout_s);
-                    let client = LlmClient::new(cfg)?;
+                    // a key the endpoint needs but the environment lacks is bad input
+                    let client = LlmClient::new(cfg).map_err(|e| match e {
+                        LlmError::MissingKey { .. } => bad(e.to_string()),
+                        e => e.into(),
+                    })?;
                     let est = client.estimate(task, v, &l.sentence)?;
                     eprintln!("{}", est.reply.trim());
                     est.weights
