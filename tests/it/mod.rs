@@ -13,6 +13,7 @@ mod dataset;
 mod docs_links;
 mod env;
 mod generate;
+mod infer_session;
 mod mjcf;
 mod physics;
 mod rendering;
