@@ -484,6 +484,7 @@ fn eval_throughput(
         let t = Instant::now();
         let n = run_jobs(
             &all,
+            "bench",
             TaskKind::ObjectNav,
             &bank,
             EnvConfig {

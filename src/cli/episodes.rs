@@ -3,7 +3,7 @@
 use super::bad;
 use crate::house::io::load_spec;
 use crate::task::episode::{episodes_jsonl, HouseContext};
-use crate::task::sampling::sample;
+use crate::task::sampling::sample_set;
 use crate::task::TaskKind;
 use anyhow::Context;
 use rayon::prelude::*;
@@ -27,7 +27,9 @@ pub struct Args {
     /// Id prefix (e.g. the split name).
     #[arg(long, default_value = "ep")]
     prefix: String,
-    /// Output JSONL file.
+    /// Output JSONL file. Episodes name their houses by id only: `eval`, `rollout`, `train`
+    /// and `infer` read the house files from the episodes file's folder unless given
+    /// `--houses`.
     #[arg(long)]
     out: PathBuf,
 }
@@ -63,12 +65,18 @@ pub fn sample_dir(
         .par_iter()
         .map(|f| Ok(HouseContext::new(load_spec(f)?)))
         .collect::<anyhow::Result<_>>()?;
-    let mut counts = [0u32; 16];
-    let mut rng = crate::seeding::rng(seed, "episodes", 0);
-    Ok(contexts
-        .iter()
-        .flat_map(|c| sample(c, task, per_house, prefix, &mut counts, &mut rng))
-        .collect())
+    Ok(sample_set(&contexts, task, per_house, seed, prefix))
+}
+
+/// Whether `file` lies directly in folder `dir` (where a command that is given `file` and
+/// no `--houses` looks for the houses).
+fn same_folder(dir: &Path, file: &Path) -> bool {
+    let parent = file.parent().filter(|p| !p.as_os_str().is_empty());
+    let parent = parent.unwrap_or(Path::new("."));
+    match (dir.canonicalize(), parent.canonicalize()) {
+        (Ok(a), Ok(b)) => a == b,
+        _ => false,
+    }
 }
 
 /// Runs `episodes`.
@@ -85,5 +93,11 @@ pub fn run(a: Args) -> anyhow::Result<()> {
         task.name(),
         a.out.display()
     );
+    if !same_folder(&a.houses, &a.out) {
+        println!(
+            "their houses are not beside that file: pass --houses {} when playing them",
+            a.houses.display()
+        );
+    }
     Ok(())
 }

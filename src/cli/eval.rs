@@ -11,8 +11,8 @@ use crate::eval::merge::{
 };
 use crate::eval::pareto::{morl_report, MorlOptions};
 use crate::eval::plots::pareto_pair_plots;
-use crate::eval::record::{read_records, EpisodeRecord};
-use crate::eval::run::{jobs, run_jobs, AgentFactory, Job};
+use crate::eval::record::{read_records, EpisodeRecord, RecordError};
+use crate::eval::run::{jobs, run_jobs, AgentFactory, Job, RunError};
 use crate::eval::tables::{aggregate, MethodMap, Table, TableOptions};
 use crate::mjcf::robot::Robot;
 use crate::render::frames::parse_size;
@@ -33,11 +33,13 @@ pub struct EvalArgs {
     /// objectnav or fleenav.
     #[arg(long, default_value = "objectnav")]
     task: String,
-    /// Episodes: a JSONL file, or a built-in split (val, test, robothor-like, val-mini),
-    /// generated into `<out>/splits/<name>` on first use.
+    /// Episodes: a JSONL file, or a built-in split (val, test, robothor-like, val-mini,
+    /// train-easy; NAME@VERSION such as val@1 insists on a version), generated into
+    /// `<out>/splits/<name>` on first use.
     #[arg(long)]
     episodes: PathBuf,
-    /// Folder of the episodes' houses (default: the episodes file's folder).
+    /// Folder of the episodes' house files (default: the episodes file's own folder, or a
+    /// built-in split's generated houses).
     #[arg(long)]
     houses: Option<PathBuf>,
     /// Weight configurations: paper, all, or a JSON/TOML file of {name, weights}.
@@ -88,10 +90,13 @@ pub struct RolloutArgs {
     /// objectnav or fleenav.
     #[arg(long, default_value = "objectnav")]
     task: String,
-    /// Episodes: a JSONL file, or a built-in split (generated next to `--out`).
+    /// Episodes: a JSONL file, or a built-in split (val, test, robothor-like, val-mini,
+    /// train-easy; NAME@VERSION such as val@1 insists on a version), generated into
+    /// `splits/<name>` beside `--out`.
     #[arg(long)]
     episodes: PathBuf,
-    /// Folder of the episodes' houses (default: the episodes file's folder).
+    /// Folder of the episodes' house files (default: the episodes file's own folder, or a
+    /// built-in split's generated houses).
     #[arg(long)]
     houses: Option<PathBuf>,
     /// Weight vector, comma separated, in the task's objective order (default uniform).
@@ -133,27 +138,91 @@ fn load_episodes(path: &Path, task: TaskKind) -> anyhow::Result<Vec<Episode>> {
     Ok(eps)
 }
 
+/// An episode list, its label and the folder of its houses.
+#[derive(Debug)]
+pub(super) struct EpisodeSet {
+    /// The label records carry ([`crate::eval::record::EpisodeRecord::split`]): `val@1` for a
+    /// built-in split, `custom:<hash>` for a file.
+    pub split: String,
+    /// The episodes.
+    pub episodes: Vec<Episode>,
+    /// The folder of their house files.
+    pub houses: PathBuf,
+}
+
 /// The episodes and their houses folder: a file (houses beside it unless given), or a built-in
-/// split name materialised under `split_root`.
+/// split (`name` or `name@version`) materialised under `split_root`. Every house the episodes
+/// name must be in the houses folder.
+///
+/// # Errors
+/// Bad input: an unreadable or malformed file, episodes of another task, an unknown split or
+/// version, a split folder of another version, a missing house file. A failure: generating a
+/// split.
 pub(super) fn episodes_and_houses(
     episodes: &Path,
     houses: &Option<PathBuf>,
     task: TaskKind,
     split_root: &Path,
-) -> anyhow::Result<(Vec<Episode>, PathBuf)> {
+) -> anyhow::Result<EpisodeSet> {
+    use crate::task::splits::{self, SplitError};
     let name = episodes.to_string_lossy();
-    if !episodes.exists() && crate::task::splits::builtin().contains_key(name.as_ref()) {
-        let (dir, eps) =
-            crate::task::splits::materialise(&name, task, &split_root.join(name.as_ref()))?;
-        return Ok((eps, houses.clone().unwrap_or(dir)));
+    let (set, from) = if !episodes.exists() && splits::is_reference(&name) {
+        let bare = name.split_once('@').map_or(name.as_ref(), |(n, _)| n);
+        let m = splits::materialise(&name, task, &split_root.join(bare)).map_err(|e| match e {
+            SplitError::Failed { .. } => anyhow::Error::new(e),
+            e => bad(e.to_string()),
+        })?;
+        let from = match houses {
+            Some(_) => "given by --houses",
+            None => "where the split was generated",
+        };
+        (
+            EpisodeSet {
+                split: m.split,
+                episodes: m.episodes,
+                houses: houses.clone().unwrap_or(m.houses),
+            },
+            from,
+        )
+    } else {
+        let eps = load_episodes(episodes, task)?;
+        let bytes = std::fs::read(episodes)
+            .map_err(|e| bad(format!("{}: {e}", episodes.display())))?;
+        let (dir, from) = match houses {
+            Some(h) => (h.clone(), "given by --houses"),
+            None => (
+                episodes
+                    .parent()
+                    .filter(|p| !p.as_os_str().is_empty())
+                    .map_or_else(|| PathBuf::from("."), Path::to_path_buf),
+                "the episodes file's folder, as no --houses was given",
+            ),
+        };
+        (
+            EpisodeSet {
+                split: splits::custom_label(&bytes),
+                episodes: eps,
+                houses: dir,
+            },
+            from,
+        )
+    };
+    if let Some(e) = set
+        .episodes
+        .iter()
+        .find(|e| !set.houses.join(format!("{}.json", e.house)).is_file())
+    {
+        return Err(bad(format!(
+            "--episodes {}: episode {} is in house {}, but {} is not a file (houses are read \
+             from {}, {from}); pass --houses with the folder the episodes were sampled from",
+            episodes.display(),
+            e.id,
+            e.house,
+            set.houses.join(format!("{}.json", e.house)).display(),
+            set.houses.display(),
+        )));
     }
-    let eps = load_episodes(episodes, task)?;
-    let dir = houses.clone().unwrap_or_else(|| {
-        episodes
-            .parent()
-            .map_or_else(|| PathBuf::from("."), Path::to_path_buf)
-    });
-    Ok((eps, dir))
+    Ok(set)
 }
 
 /// How one `--policy` is played.
@@ -392,13 +461,21 @@ pub fn report(records: &[EpisodeRecord], methods: &MethodMap, out: &Path) -> any
     Ok(table)
 }
 
+/// A runner's error for the command line: a records file (or cache) of another episode list
+/// is a wrong `--out`, bad input; the rest are failures while working.
+pub(super) fn run_error(e: RunError) -> anyhow::Error {
+    match e {
+        RunError::Records(r @ RecordError::OtherSplit { .. }) => bad(r.to_string()),
+        e => e.into(),
+    }
+}
+
 #[allow(clippy::too_many_arguments)]
 fn run_and_report(
     task: TaskKind,
     factory: &dyn AgentFactory,
     configs: &[WeightConfig],
-    episodes: &[Episode],
-    houses: &Path,
+    set: &EpisodeSet,
     env_cfg: EnvConfig,
     seed: u64,
     n_threads: usize,
@@ -406,16 +483,17 @@ fn run_and_report(
     quiet: bool,
     shard: (usize, usize),
 ) -> anyhow::Result<usize> {
-    let all: Vec<Job> = jobs(&factory.policies(), configs, episodes);
+    let all: Vec<Job> = jobs(&factory.policies(), configs, &set.episodes);
     let mine: Vec<Job> = shard_slice(&all, shard.0, shard.1)?
         .into_iter()
         .cloned()
         .collect();
-    let bank = HouseBank::from_dir(houses, Robot::builtin());
+    let bank = HouseBank::from_dir(&set.houses, Robot::builtin());
     let pb = progress(mine.len() as u64, quiet, "episodes");
     let t = std::time::Instant::now();
     let n = run_jobs(
         &mine,
+        &set.split,
         task,
         &bank,
         env_cfg,
@@ -424,7 +502,8 @@ fn run_and_report(
         n_threads,
         records,
         &|| pb.inc(1),
-    )?;
+    )
+    .map_err(run_error)?;
     pb.finish_and_clear();
     let s = t.elapsed().as_secs_f64();
     if !quiet {
@@ -442,8 +521,7 @@ pub fn eval(a: EvalArgs) -> anyhow::Result<()> {
     let task = TaskKind::parse(&a.task).map_err(|e| bad(e.to_string()))?;
     let configs = resolve(task, &a.configs).map_err(|e| bad(e.to_string()))?;
     std::fs::create_dir_all(&a.out)?;
-    let (episodes, houses) =
-        episodes_and_houses(&a.episodes, &a.houses, task, &a.out.join("splits"))?;
+    let set = episodes_and_houses(&a.episodes, &a.houses, task, &a.out.join("splits"))?;
     let factory = factory(&a.policies, task, &configs)?;
     let env_cfg = factory.env_config(&a.size)?;
     let shard = a
@@ -453,7 +531,7 @@ pub fn eval(a: EvalArgs) -> anyhow::Result<()> {
         .transpose()?
         .unwrap_or((0, 1));
     std::fs::create_dir_all(&a.out)?;
-    let ids: Vec<&str> = episodes.iter().map(|e| e.id.as_str()).collect();
+    let ids: Vec<&str> = set.episodes.iter().map(|e| e.id.as_str()).collect();
     let meta = ShardMeta {
         index: shard.0,
         count: shard.1,
@@ -461,12 +539,17 @@ pub fn eval(a: EvalArgs) -> anyhow::Result<()> {
         policies: factory.policies(),
         configs: configs.iter().map(|c| c.name.clone()).collect(),
         episodes_hash: episodes_hash(&ids),
+        split: set.split.clone(),
     };
     if a.out.join(SHARD_FILE).exists() {
         let old = ShardMeta::read(&a.out)?;
-        if old != meta {
+        let differ = old
+            .run_difference(&meta)
+            .or_else(|| (old.index != meta.index).then(|| ("index", old.index.to_string(), meta.index.to_string())));
+        if let Some((field, was, now)) = differ {
             return Err(bad(format!(
-                "{} holds another run ({}); use a new --out folder",
+                "{} holds another run ({}: {field} is {was} there, {now} here); use a new --out \
+                 folder",
                 a.out.display(),
                 a.out.join(SHARD_FILE).display()
             )));
@@ -479,8 +562,7 @@ pub fn eval(a: EvalArgs) -> anyhow::Result<()> {
         task,
         &factory,
         &configs,
-        &episodes,
-        &houses,
+        &set,
         env_cfg,
         a.seed,
         threads(a.threads),
@@ -493,8 +575,8 @@ pub fn eval(a: EvalArgs) -> anyhow::Result<()> {
     let table = report(&recs, &methods(policies.iter().map(String::as_str)), &a.out)?;
     pictures(
         &recs,
-        &episodes,
-        &houses,
+        &set.episodes,
+        &set.houses,
         &a.out.join("pictures"),
         a.pictures,
     )?;
@@ -613,7 +695,7 @@ pub fn rollout(a: RolloutArgs) -> anyhow::Result<()> {
         .parent()
         .map_or_else(|| PathBuf::from("."), Path::to_path_buf)
         .join("splits");
-    let (episodes, houses) = episodes_and_houses(&a.episodes, &a.houses, task, &root)?;
+    let set = episodes_and_houses(&a.episodes, &a.houses, task, &root)?;
     let factory = factory(
         std::slice::from_ref(&a.agent),
         task,
@@ -623,8 +705,7 @@ pub fn rollout(a: RolloutArgs) -> anyhow::Result<()> {
         task,
         &factory,
         &[config],
-        &episodes,
-        &houses,
+        &set,
         factory.env_config(&a.size)?,
         a.seed,
         threads(a.threads),

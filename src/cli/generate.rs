@@ -3,7 +3,9 @@
 
 use super::{bad, progress};
 use crate::house::{
-    assets::AssetLibrary, generate::generate, io::to_json, HouseConfig, LayoutFamily, Split,
+    assets::AssetLibrary,
+    generate::{generate_numbered, numbered_id},
+    io::to_json, HouseConfig, LayoutFamily, Split,
 };
 use crate::mjcf::{emit, robot::Robot, EmitOptions};
 use crate::render::topdown::{render_topdown, TopDownStyle};
@@ -24,9 +26,9 @@ pub struct Args {
     /// Room count range A..B (1..10), e.g. 1..3 or 5..5.
     #[arg(long)]
     rooms: Option<String>,
-    /// Asset split: train, val or test.
-    #[arg(long, default_value = "train")]
-    split: String,
+    /// Asset split: the house draws only asset variants of this split (or split-agnostic ones).
+    #[arg(long, value_enum, default_value_t = Split::Train)]
+    split: Split,
     /// Layout family: procthor or robothor-like.
     #[arg(long, default_value = "procthor")]
     layout: String,
@@ -45,6 +47,17 @@ pub struct Args {
     /// No progress bar.
     #[arg(long)]
     quiet: bool,
+}
+
+/// `--split` names an asset split by [`Split::name`]; clap lists the choices in `--help`.
+impl clap::ValueEnum for Split {
+    fn value_variants<'a>() -> &'a [Self] {
+        &[Split::Train, Split::Val, Split::Test]
+    }
+
+    fn to_possible_value(&self) -> Option<clap::builder::PossibleValue> {
+        Some(clap::builder::PossibleValue::new(self.name()))
+    }
 }
 
 /// One line of `manifest.json`.
@@ -100,12 +113,7 @@ fn config_from(a: &Args) -> anyhow::Result<HouseConfig> {
         c.rooms_min = lo;
         c.rooms_max = hi;
     }
-    c.split = match a.split.as_str() {
-        "train" => Split::Train,
-        "val" => Split::Val,
-        "test" => Split::Test,
-        s => return Err(bad(format!("--split '{s}' is not train, val or test"))),
-    };
+    c.split = a.split;
     c.layout = match a.layout.as_str() {
         "procthor" => LayoutFamily::Procthor,
         "robothor-like" => LayoutFamily::RobothorLike,
@@ -128,10 +136,9 @@ pub fn make_house(
     robot: &Robot,
     maps: bool,
 ) -> anyhow::Result<(crate::house::HouseSpec, String, Option<image::RgbImage>)> {
-    let id = format!("house-{index:05}");
-    let house_seed = crate::seeding::derive(seed, "house", index as u64);
-    let spec =
-        generate(&id, house_seed, config, lib).with_context(|| format!("generating {id}"))?;
+    let spec = generate_numbered(index, seed, config, lib)
+        .with_context(|| format!("generating {}", numbered_id(index)))?;
+    let id = &spec.id;
     let xml = emit(&spec, robot, &EmitOptions::default());
     match crate::sim::compile_check(&xml) {
         Ok(None) => {}

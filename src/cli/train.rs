@@ -41,11 +41,13 @@ pub struct Args {
     /// Config overrides `key=value` (TOML values), repeatable.
     #[arg(long = "set")]
     set: Vec<String>,
-    /// Training episodes: a built-in split (generated into `<out>/splits/<name>`) or a JSONL
-    /// file, used as a pool sampled per episode.
+    /// Training episodes: a built-in split (val, test, robothor-like, val-mini, train-easy;
+    /// NAME@VERSION such as train-easy@1 insists on a version), generated into
+    /// `<out>/splits/<name>`, or a JSONL file; used as a pool sampled per episode.
     #[arg(long, default_value = "train-easy")]
     episodes: PathBuf,
-    /// Folder of the episodes' houses (default: the episodes file's folder).
+    /// Folder of the episodes' house files (default: the episodes file's own folder, or a
+    /// built-in split's generated houses).
     #[arg(long)]
     houses: Option<PathBuf>,
     /// Visual trunk: a pretrained encoder folder from `promptnav pretrain` (frozen; its input
@@ -189,8 +191,8 @@ pub fn run(a: Args) -> anyhow::Result<()> {
     }
     net.validate()
         .map_err(|e| bad(format!("--goal-detector with --trunk {}: {e}", a.trunk)))?;
-    let (episodes, houses) =
-        episodes_and_houses(&a.episodes, &a.houses, task, &a.out.join("splits"))?;
+    let set = episodes_and_houses(&a.episodes, &a.houses, task, &a.out.join("splits"))?;
+    let (episodes, houses) = (set.episodes, set.houses);
     if episodes.is_empty() {
         return Err(bad(format!("{}: no episodes", a.episodes.display())));
     }

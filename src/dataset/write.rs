@@ -233,12 +233,20 @@ fn oracle_poses(
         let target = ep.target.clone().unwrap_or_default();
         let s = derive(derive(seed, "frames-rollout", first), "episode", episode);
         episode += 1;
-        let record = rollout(env, &mut OracleAgent::default(), "oracle", config, &ep, s).map_err(
-            |error| DatasetError::Env {
-                house: house.ctx.spec.id.clone(),
-                error,
-            },
-        )?;
+        // the record only lends its trajectory to the frames; it is not kept
+        let record = rollout(
+            env,
+            &mut OracleAgent::default(),
+            "oracle",
+            config,
+            "frames",
+            &ep,
+            s,
+        )
+        .map_err(|error| DatasetError::Env {
+            house: house.ctx.spec.id.clone(),
+            error,
+        })?;
         for pose in along_trajectory(
             &record.trajectory,
             wanted - out.len(),

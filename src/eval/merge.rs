@@ -3,8 +3,9 @@
 //!
 //! A shard folder holds `records.jsonl` ([`RECORDS_FILE`]) and `shard.json` ([`SHARD_FILE`],
 //! a [`ShardMeta`]). [`merge_shards`] checks that the folders are the shards `0..count` of one
-//! run (same count, task, policies, configurations and episode-list hash; every index exactly
-//! once) and that no record appears twice, then returns the records sorted by key, so the
+//! run (same count, task, policies, configurations, episode-list hash and split version; every
+//! index exactly once), that every record is of the run's split, and that no record appears
+//! twice, then returns the records sorted by key, so the
 //! tables built from them are byte-identical to those of an unsharded run.
 //!
 //! [`shard_slice`] deals items round-robin: item k goes to shard `k mod count`.
@@ -15,7 +16,7 @@ use std::path::{Path, PathBuf};
 use serde::{Deserialize, Serialize};
 
 use super::record::{
-    first_duplicate, read_records, EpisodeRecord, RecordError, RecordKey, TornTail,
+    first_duplicate, read_records, split_text, EpisodeRecord, RecordError, RecordKey, TornTail,
 };
 use super::tables::{aggregate, MethodMap, Table, TableError, TableOptions};
 use crate::render::topdown::fnv1a;
@@ -42,6 +43,10 @@ pub struct ShardMeta {
     pub configs: Vec<String>,
     /// [`episodes_hash`] of the run's whole episode list.
     pub episodes_hash: String,
+    /// The episode list's label (`val@1`, `custom:…`; [`EpisodeRecord::split`]); empty in the
+    /// metadata of runs written before split versions.
+    #[serde(default)]
+    pub split: String,
 }
 
 /// The FNV-1a hash of an episode-id list (ids joined by newlines), as 16 hex digits.
@@ -187,6 +192,24 @@ impl ShardMeta {
             reason: e.to_string(),
         })
     }
+
+    /// The first field (other than the shard index) in which two shards' metadata differ, with
+    /// both values: `None` when they are shards of one run.
+    pub fn run_difference(&self, other: &ShardMeta) -> Option<(&'static str, String, String)> {
+        fn differ<T: PartialEq + std::fmt::Debug>(
+            field: &'static str,
+            a: &T,
+            b: &T,
+        ) -> Option<(&'static str, String, String)> {
+            (a != b).then(|| (field, format!("{a:?}"), format!("{b:?}")))
+        }
+        differ("count", &self.count, &other.count)
+            .or_else(|| differ("task", &self.task, &other.task))
+            .or_else(|| differ("policies", &self.policies, &other.policies))
+            .or_else(|| differ("configs", &self.configs, &other.configs))
+            .or_else(|| differ("episodes_hash", &self.episodes_hash, &other.episodes_hash))
+            .or_else(|| differ("split", &self.split, &other.split))
+    }
 }
 
 /// The records of a whole run, merged from its shards.
@@ -210,32 +233,14 @@ impl Merged {
     }
 }
 
-/// Compares one metadata field of two shards.
-fn same<T: PartialEq + std::fmt::Debug>(
-    field: &'static str,
-    a: &T,
-    b: &T,
-    first: &Path,
-    other: &Path,
-) -> Result<(), MergeError> {
-    if a == b {
-        return Ok(());
-    }
-    Err(MergeError::Mismatch {
-        field,
-        first: first.to_path_buf(),
-        other: other.to_path_buf(),
-        a: format!("{a:?}"),
-        b: format!("{b:?}"),
-    })
-}
 
 /// Merges the shard folders `dirs` (any order) into the records of one run.
 ///
 /// # Errors
 /// No folders; a missing or malformed `shard.json` or `records.jsonl`; shards of different
-/// runs; an index out of range, claimed twice or missing; a record in two shards; a record of
-/// another task, policy or configuration than the metadata says.
+/// runs (a different split version included); an index out of range, claimed twice or
+/// missing; a record in two shards; a record of another task, policy, configuration or split
+/// than the metadata says.
 pub fn merge_shards(dirs: &[PathBuf]) -> Result<Merged, MergeError> {
     let metas = dirs
         .iter()
@@ -247,17 +252,15 @@ pub fn merge_shards(dirs: &[PathBuf]) -> Result<Merged, MergeError> {
     };
     let mut by_index: BTreeMap<usize, &PathBuf> = BTreeMap::new();
     for (m, dir) in metas.iter().zip(dirs) {
-        same("count", &first.count, &m.count, first_dir, dir)?;
-        same("task", &first.task, &m.task, first_dir, dir)?;
-        same("policies", &first.policies, &m.policies, first_dir, dir)?;
-        same("configs", &first.configs, &m.configs, first_dir, dir)?;
-        same(
-            "episodes_hash",
-            &first.episodes_hash,
-            &m.episodes_hash,
-            first_dir,
-            dir,
-        )?;
+        if let Some((field, a, b)) = first.run_difference(m) {
+            return Err(MergeError::Mismatch {
+                field,
+                first: first_dir.clone(),
+                other: dir.clone(),
+                a,
+                b,
+            });
+        }
         if m.index >= m.count {
             return Err(MergeError::IndexOutOfRange {
                 path: dir.clone(),
@@ -299,6 +302,12 @@ pub fn merge_shards(dirs: &[PathBuf]) -> Result<Merged, MergeError> {
                 Some("names a policy the run does not list".to_string())
             } else if !first.configs.contains(&r.config) {
                 Some("names a configuration the run does not list".to_string())
+            } else if r.split != first.split {
+                Some(format!(
+                    "is of episode list {}, the run is {}",
+                    split_text(&r.split),
+                    split_text(&first.split)
+                ))
             } else {
                 None
             };
@@ -405,6 +414,7 @@ mod tests {
             policies: vec!["pb".into(), "embclip".into()],
             configs: vec!["uniform".into(), "S x10".into()],
             episodes_hash: episodes_hash(&episodes),
+            split: "val@1".into(),
         };
         (meta, recs)
     }
@@ -540,6 +550,72 @@ mod tests {
             .unwrap_err()
             .to_string();
         assert!(e.contains("nowhere") && e.contains("shard.json"), "{e}");
+    }
+
+    #[test]
+    fn shards_of_another_split_version_are_refused() {
+        let root = tempfile::tempdir().unwrap();
+        let (meta, recs) = run();
+        let dirs = write_shards(root.path(), &meta, &recs);
+        // shard 2 says it was played on val@2
+        ShardMeta {
+            index: 2,
+            split: "val@2".into(),
+            ..meta.clone()
+        }
+        .write(&dirs[2])
+        .unwrap();
+        let e = merge_shards(&dirs).unwrap_err();
+        let text = e.to_string();
+        assert!(
+            matches!(e, MergeError::Mismatch { field: "split", .. }),
+            "{text}"
+        );
+        assert!(text.contains("val@1") && text.contains("val@2"), "{text}");
+        // its metadata agrees, but a record in it is of val@2
+        ShardMeta {
+            index: 2,
+            ..meta.clone()
+        }
+        .write(&dirs[2])
+        .unwrap();
+        let mut other = recs[2].clone();
+        other.split = "val@2".into();
+        other.episode_id = "ep-new".into();
+        let (mut w, _) = RecordWriter::open(&dirs[2].join(RECORDS_FILE)).unwrap();
+        w.append(&other).unwrap();
+        let e = merge_shards(&dirs).unwrap_err();
+        assert!(
+            matches!(e, MergeError::Foreign { .. }) && e.to_string().contains("'val@2'"),
+            "{e}"
+        );
+    }
+
+    #[test]
+    fn metadata_and_records_from_before_split_versions_still_merge() {
+        let root = tempfile::tempdir().unwrap();
+        let (meta, mut recs) = run();
+        for r in &mut recs {
+            r.split.clear();
+        }
+        let old = ShardMeta {
+            count: 1,
+            split: String::new(),
+            ..meta
+        };
+        let dirs = write_shards(root.path(), &old, &recs);
+        // what an older promptnav wrote: no `split` in shard.json or in the records
+        let text = std::fs::read_to_string(dirs[0].join(SHARD_FILE)).unwrap();
+        let stripped = text.replace(",\n  \"split\": \"\"", "");
+        assert!(!stripped.contains("split"), "{stripped}");
+        std::fs::write(dirs[0].join(SHARD_FILE), stripped).unwrap();
+        let lines = std::fs::read_to_string(dirs[0].join(RECORDS_FILE)).unwrap();
+        assert!(!lines.contains("\"split\""));
+        let merged = merge_shards(&dirs).unwrap();
+        assert_eq!(merged.records.len(), recs.len());
+        let table = merged.table(&MethodMap::new(), &TableOptions::default()).unwrap();
+        assert_eq!(table.split, "");
+        assert!(table.to_markdown().contains("Episodes: not recorded"));
     }
 
     #[test]

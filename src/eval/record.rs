@@ -46,6 +46,12 @@ pub struct EpisodeRecord {
     pub weights: Vec<f64>,
     /// The task.
     pub task: TaskKind,
+    /// The episode list the episode comes from: a built-in split with its version (`val@1`,
+    /// [`crate::task::splits::label`]) or a custom file by its hash (`custom:…`,
+    /// [`crate::task::splits::custom_label`]). Empty (absent in JSON) on records written before
+    /// splits had versions.
+    #[serde(default, skip_serializing_if = "String::is_empty")]
+    pub split: String,
     /// Episode id from the fixed evaluation episode list.
     pub episode_id: String,
     /// House id (spec file stem) the episode was played in.
@@ -424,6 +430,21 @@ pub enum RecordError {
         /// The key.
         key: RecordKey,
     },
+    /// The file holds records of another episode list than the one being played.
+    #[error(
+        "{}: its records are of episode list {} (policy '{}', config '{}', episode '{}'), \
+         not {expected}; write to a new file or folder", path.display(), split_text(found), key.0, key.1, key.2
+    )]
+    OtherSplit {
+        /// The file.
+        path: PathBuf,
+        /// The key of the first such record.
+        key: RecordKey,
+        /// Its split label (empty: written before split versions).
+        found: String,
+        /// The split being played.
+        expected: String,
+    },
     /// A record handed to [`RecordWriter::append`] breaks the contract.
     #[error("{}: refusing to append an invalid record: {error}", path.display())]
     InvalidAppend {
@@ -531,16 +552,44 @@ where
     None
 }
 
-/// The keys already present in a record file (empty if the file does not exist), so an
-/// interrupted run can skip them. A torn last line is not counted (its episode is run again).
+/// A split label for messages: the label, or what an empty one means.
+pub fn split_text(split: &str) -> String {
+    if split.is_empty() {
+        "(none: written before split versions)".into()
+    } else {
+        format!("'{split}'")
+    }
+}
+
+/// Checks that every record of `path` was played on the episode list `split`, so a resumed
+/// run or a cache never mixes two versions of a split (their episode ids are the same).
 ///
 /// # Errors
-/// As [`read_records`].
-pub fn completed_keys(path: &Path) -> Result<BTreeSet<RecordKey>, RecordError> {
+/// [`RecordError::OtherSplit`] naming the first record of another split.
+pub fn check_split(path: &Path, records: &[EpisodeRecord], split: &str) -> Result<(), RecordError> {
+    match records.iter().find(|r| r.split != split) {
+        Some(r) => Err(RecordError::OtherSplit {
+            path: path.to_path_buf(),
+            key: r.key(),
+            found: r.split.clone(),
+            expected: split_text(split),
+        }),
+        None => Ok(()),
+    }
+}
+
+/// The keys already present in a record file of episode list `split` (empty if the file does
+/// not exist), so an interrupted run can skip them. A torn last line is not counted (its
+/// episode is run again).
+///
+/// # Errors
+/// As [`read_records`]; records of another split ([`check_split`]).
+pub fn completed_keys(path: &Path, split: &str) -> Result<BTreeSet<RecordKey>, RecordError> {
     if !path.exists() {
         return Ok(BTreeSet::new());
     }
     let file = read_records(path)?;
+    check_split(path, &file.records, split)?;
     Ok(file.records.iter().map(EpisodeRecord::key).collect())
 }
 
@@ -618,6 +667,7 @@ pub(crate) mod fixtures {
             config: config.into(),
             weights: Weights::uniform(task).as_slice().to_vec(),
             task,
+            split: "val@1".into(),
             episode_id: episode.into(),
             house: "house-00000".into(),
             seed: 7,

@@ -82,7 +82,8 @@ pub enum RunError {
     Records(#[from] RecordError),
 }
 
-/// Plays one episode with `agent` under `weights` and returns its record.
+/// Plays one episode of the episode list `split` (its label, as records carry it) with
+/// `agent` under `weights` and returns its record.
 ///
 /// # Errors
 /// The env rejects the episode or fails while stepping.
@@ -91,6 +92,7 @@ pub fn rollout(
     agent: &mut dyn Agent,
     policy: &str,
     config: &WeightConfig,
+    split: &str,
     episode: &Episode,
     seed: u64,
 ) -> Result<EpisodeRecord, EnvError> {
@@ -127,6 +129,7 @@ pub fn rollout(
         config: config.name.clone(),
         weights: config.weights.as_slice().to_vec(),
         task,
+        split: split.to_string(),
         episode_id: episode.id.clone(),
         house: episode.house.clone(),
         seed,
@@ -174,14 +177,17 @@ pub fn jobs<'a>(
     out
 }
 
-/// Runs `jobs` not yet in `records` on `threads` workers, appending each record as it
-/// finishes; `tick` is called per finished episode. Returns how many were run.
+/// Runs `jobs` (episodes of the episode list labelled `split`) not yet in `records` on
+/// `threads` workers, appending each record as it finishes; `tick` is called per finished
+/// episode. Returns how many were run.
 ///
 /// # Errors
-/// The first failing rollout or records-file error (records already written stay).
+/// The first failing rollout or records-file error (records already written stay); a records
+/// file holding another split's records.
 #[allow(clippy::too_many_arguments)]
 pub fn run_jobs(
     jobs: &[Job],
+    split: &str,
     task: TaskKind,
     bank: &HouseBank,
     env_cfg: EnvConfig,
@@ -191,7 +197,7 @@ pub fn run_jobs(
     records: &Path,
     tick: &(dyn Fn() + Sync),
 ) -> Result<usize, RunError> {
-    let done: BTreeSet<RecordKey> = super::record::completed_keys(records)?;
+    let done: BTreeSet<RecordKey> = super::record::completed_keys(records, split)?;
     let todo: Vec<&Job> = jobs.iter().filter(|j| !done.contains(&j.key())).collect();
     let (mut writer, torn) = RecordWriter::open(records)?;
     if let Some(t) = torn {
@@ -230,6 +236,7 @@ pub fn run_jobs(
                                 agent.as_mut(),
                                 &job.policy,
                                 job.config,
+                                split,
                                 job.episode,
                                 seed,
                             )

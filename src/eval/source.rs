@@ -14,7 +14,7 @@ use std::collections::BTreeMap;
 use std::path::Path;
 
 use super::configs::WeightConfig;
-use super::record::{read_records, EpisodeRecord, RecordKey, RecordWriter, TornTail};
+use super::record::{check_split, read_records, EpisodeRecord, RecordKey, RecordWriter, TornTail};
 use super::run::{rollout, RunError};
 use crate::agents::Agent;
 use crate::env::bank::HouseBank;
@@ -36,6 +36,7 @@ pub struct PolicyRollouts {
     bank: HouseBank,
     agent: Box<dyn Agent>,
     policy: String,
+    split: String,
     episodes: Vec<Episode>,
     seed: u64,
     cache: BTreeMap<RecordKey, EpisodeRecord>,
@@ -56,13 +57,14 @@ impl std::fmt::Debug for PolicyRollouts {
 }
 
 impl PolicyRollouts {
-    /// Rollouts of `agent` (named `policy` in records) over `episodes` of `task` in houses from
-    /// `bank`; with `cache`, records found there are reused and new ones appended. Returns the
-    /// torn last line of the cache, if one was cut off.
+    /// Rollouts of `agent` (named `policy` in records) over `episodes` of `task` (the episode
+    /// list labelled `split`) in houses from `bank`; with `cache`, records found there are
+    /// reused and new ones appended. Returns the torn last line of the cache, if one was cut
+    /// off.
     ///
     /// # Errors
-    /// [`RunError::Records`] if the cache cannot be read or opened, [`RunError::Policy`] if
-    /// `episodes` is empty.
+    /// [`RunError::Records`] if the cache cannot be read or opened or holds another split's
+    /// rollouts, [`RunError::Policy`] if `episodes` is empty.
     #[allow(clippy::too_many_arguments)]
     pub fn new(
         bank: HouseBank,
@@ -70,6 +72,7 @@ impl PolicyRollouts {
         env_cfg: EnvConfig,
         agent: Box<dyn Agent>,
         policy: &str,
+        split: &str,
         episodes: Vec<Episode>,
         seed: u64,
         cache: Option<&Path>,
@@ -84,7 +87,9 @@ impl PolicyRollouts {
         let (writer, torn) = match cache {
             Some(path) => {
                 if path.exists() {
-                    for r in read_records(path)?.records {
+                    let file = read_records(path)?;
+                    check_split(path, &file.records, split)?;
+                    for r in file.records {
                         records.insert(r.key(), r);
                     }
                 }
@@ -99,6 +104,7 @@ impl PolicyRollouts {
                 bank,
                 agent,
                 policy: policy.to_string(),
+                split: split.to_string(),
                 episodes,
                 seed,
                 cache: records,
@@ -155,6 +161,7 @@ impl PolicyRollouts {
                 self.agent.as_mut(),
                 &policy,
                 weights,
+                &self.split,
                 &episode,
                 seed,
             )?;
@@ -182,21 +189,31 @@ impl PolicyRollouts {
     ) -> Result<EpisodeRecord, RunError> {
         let episode = self.episode(i).clone();
         let seed = self.rollout_seed(weights, &episode);
-        play_one(&mut self.env, agent, name, weights, &episode, seed)
+        play_one(
+            &mut self.env,
+            agent,
+            name,
+            weights,
+            &self.split,
+            &episode,
+            seed,
+        )
     }
 }
 
-/// One rollout under `weights`, its configuration named by [`weights_name`].
+/// One rollout under `weights` in an episode of the list labelled `split`, its configuration
+/// named by [`weights_name`].
 fn play_one(
     env: &mut NavEnv,
     agent: &mut dyn Agent,
     name: &str,
     weights: &Weights,
+    split: &str,
     episode: &Episode,
     seed: u64,
 ) -> Result<EpisodeRecord, RunError> {
     let config = WeightConfig::new(weights_name(weights), weights.clone());
-    rollout(env, agent, name, &config, episode, seed).map_err(|error| RunError::Env {
+    rollout(env, agent, name, &config, split, episode, seed).map_err(|error| RunError::Env {
         policy: name.to_string(),
         config: config.name.clone(),
         episode: episode.id.clone(),

@@ -25,6 +25,10 @@
 //! failure flags existed have no breakdown: their cells show `–` in Markdown, stay empty in
 //! CSV and are `null` in JSON.
 //!
+//! Every table names the episode list its records were played on (the records' `split`:
+//! `val@1`, `custom:…`); records of two episode lists, or of one split's two versions, are
+//! refused rather than averaged together.
+//!
 //! Output is Markdown, CSV and JSON, byte-identical for the same records and options.
 
 use std::collections::BTreeMap;
@@ -33,7 +37,7 @@ use std::path::{Path, PathBuf};
 use serde::{Serialize, Serializer};
 
 use super::configs::{priority_of, table_objectives};
-use super::record::{first_duplicate, EpisodeRecord, InvalidRecord, RecordKey};
+use super::record::{first_duplicate, split_text, EpisodeRecord, InvalidRecord, RecordKey};
 use super::text::{csv_line, fixed, json_text, markdown_table, write_files};
 pub use crate::stats::Estimate;
 use crate::stats::{bootstrap, mean};
@@ -375,6 +379,9 @@ pub struct Table {
     pub schema_version: u32,
     /// The task.
     pub task: TaskKind,
+    /// The records' episode list ([`EpisodeRecord::split`]; empty for records written before
+    /// split versions).
+    pub split: String,
     /// Bootstrap settings used.
     pub bootstrap: TableOptions,
     /// Columns, in order.
@@ -392,6 +399,17 @@ pub enum TableError {
     /// No records.
     #[error("no records to aggregate")]
     Empty,
+    /// Records of two episode lists (two splits, or two versions of one).
+    #[error(
+        "records mix episode lists: {} and {} (a table compares one version of one split)",
+        split_text(first), split_text(other)
+    )]
+    MixedSplits {
+        /// Split of the first record.
+        first: String,
+        /// Another split found.
+        other: String,
+    },
     /// Records of two tasks.
     #[error("records mix tasks: {first} and {other}")]
     MixedTasks {
@@ -468,7 +486,7 @@ fn row_rank(task: TaskKind, row: &Row) -> (u8, usize, f64) {
 /// Aggregates records into a table.
 ///
 /// # Errors
-/// No records, records of two tasks, an invalid record, a duplicate key, a row mixing two
+/// No records, records of two tasks or two episode lists, an invalid record, a duplicate key, a row mixing two
 /// policies of a method or two weight vectors, or bad options.
 pub fn aggregate(
     records: &[EpisodeRecord],
@@ -484,12 +502,19 @@ pub fn aggregate(
             opts.confidence
         )));
     }
-    let task = records.first().ok_or(TableError::Empty)?.task;
+    let first = records.first().ok_or(TableError::Empty)?;
+    let (task, split) = (first.task, first.split.clone());
     for r in records {
         if r.task != task {
             return Err(TableError::MixedTasks {
                 first: task.name(),
                 other: r.task.name(),
+            });
+        }
+        if r.split != split {
+            return Err(TableError::MixedSplits {
+                first: split,
+                other: r.split.clone(),
             });
         }
         r.validate().map_err(|error| TableError::Invalid {
@@ -585,6 +610,7 @@ pub fn aggregate(
     Ok(Table {
         schema_version: 1,
         task,
+        split,
         bootstrap: *opts,
         columns,
         rows,
@@ -621,6 +647,15 @@ pub(super) fn task_title(task: TaskKind) -> &'static str {
     match task {
         TaskKind::ObjectNav => "ObjectNav",
         TaskKind::FleeNav => "FleeNav",
+    }
+}
+
+/// The Markdown line naming a table's episode list.
+fn split_line(split: &str) -> String {
+    if split.is_empty() {
+        "Episodes: not recorded (records written before split versions).\n\n".into()
+    } else {
+        format!("Episodes: `{split}`.\n\n")
     }
 }
 
@@ -703,10 +738,11 @@ impl Table {
             String::new()
         };
         let mut out = format!(
-            "# {} evaluation\n\n## Raw values\n\nMean over episodes [{pct} % percentile-bootstrap \
-             interval, B = {}, seed {}]. Sub-rewards ({}) are per-episode sums of the unweighted \
-             terms; the best mean of each is in bold.{oracle_note}\n\n",
+            "# {} evaluation\n\n{}## Raw values\n\nMean over episodes [{pct} % \
+             percentile-bootstrap interval, B = {}, seed {}]. Sub-rewards ({}) are per-episode \
+             sums of the unweighted terms; the best mean of each is in bold.{oracle_note}\n\n",
             task_title(self.task),
+            split_line(&self.split),
             self.bootstrap.resamples,
             self.bootstrap.seed,
             self.sub_reward_headers().join(", "),
@@ -774,7 +810,8 @@ impl Table {
     /// the same three fields for `oracle_stop_success` and for each category's share
     /// `share_<category>` (`share_success`, `share_never_saw`, `share_saw_not_reached`,
     /// `share_reached_not_stopped`, `share_stopped_wrong`), empty where the records lack the
-    /// failure flags. Numbers in shortest round-trip form.
+    /// failure flags. The last field is the table's `split`. Numbers in shortest round-trip
+    /// form.
     pub fn to_csv(&self) -> String {
         let failures = has_failures(self.task);
         let mut header: Vec<String> = [
@@ -802,6 +839,7 @@ impl Table {
                 header.extend(estimate_header(&format!("share_{}", mode_key(m))));
             }
         }
+        header.push("split".into());
         let mut out = csv_line(&header);
         for r in &self.rows {
             let mut f = vec![
@@ -827,6 +865,7 @@ impl Table {
                     f.extend(estimate_fields(fl.and_then(|x| x.share(m))));
                 }
             }
+            f.push(self.split.clone());
             out += &csv_line(&f);
         }
         out
@@ -880,6 +919,7 @@ impl Table {
         Summary {
             schema_version: 1,
             task: self.task,
+            split: self.split.clone(),
             second,
             rows: by_method
                 .into_iter()
@@ -945,6 +985,8 @@ pub struct Summary {
     pub schema_version: u32,
     /// The task.
     pub task: TaskKind,
+    /// The records' episode list, as [`Table::split`].
+    pub split: String,
     /// The second metric (SPL or PLOPL).
     pub second: Column,
     /// One row per method, by name.
@@ -992,15 +1034,16 @@ impl Summary {
             .collect();
         let right: Vec<bool> = (0..header.len()).map(|i| i >= 1).collect();
         format!(
-            "# {} summary\n\nMean ± population std over configurations of the \
+            "# {} summary\n\n{}Mean ± population std over configurations of the \
              per-configuration means.\n\n",
-            task_title(self.task)
+            task_title(self.task),
+            split_line(&self.split)
         ) + &markdown_table(&header, &right, &rows)
     }
 
     /// CSV: `method,configs,success_mean,success_std,<spl|plopl>_mean,<spl|plopl>_std`;
     /// ObjectNav adds `oracle_stop_success_mean,oracle_stop_success_std,stopped_wrong_mean,
-    /// stopped_wrong_std` (empty where the records lack the failure flags).
+    /// stopped_wrong_std` (empty where the records lack the failure flags); then `split`.
     pub fn to_csv(&self) -> String {
         let failures = has_failures(self.task);
         let mut keys = vec!["success", self.second.key()];
@@ -1012,6 +1055,7 @@ impl Summary {
             keys.iter()
                 .flat_map(|k| [format!("{k}_mean"), format!("{k}_std")]),
         );
+        header.push("split".into());
         let mut out = csv_line(&header);
         let fields = |m: Option<MeanStd>| {
             m.map_or([String::new(), String::new()], |m| {
@@ -1026,6 +1070,7 @@ impl Summary {
                 f.extend(fields(r.oracle_stop_success));
                 f.extend(fields(r.stopped_wrong));
             }
+            f.push(self.split.clone());
             out += &csv_line(&f);
         }
         out

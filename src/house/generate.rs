@@ -301,6 +301,27 @@ pub fn generate(
     generate_with_grid(id, seed, config, lib).map(|(spec, _)| spec)
 }
 
+/// The id of house `index` of a numbered set: `house-XXXXX` (five digits).
+pub fn numbered_id(index: u32) -> String {
+    format!("house-{index:05}")
+}
+
+/// House `index` of a numbered set with base seed `base_seed`: id [`numbered_id`] and seed
+/// `seeding::derive(base_seed, "house", index)`, as `promptnav generate` and the built-in
+/// splits number their houses.
+///
+/// # Errors
+/// As [`generate_with_grid`].
+pub fn generate_numbered(
+    index: u32,
+    base_seed: u64,
+    config: &HouseConfig,
+    lib: &AssetLibrary,
+) -> Result<HouseSpec, HouseError> {
+    let seed = crate::seeding::derive(base_seed, "house", u64::from(index));
+    generate(&numbered_id(index), seed, config, lib)
+}
+
 /// Generates `n` five-room ProcTHOR houses (seeds 0..n, built-in library) on this thread and
 /// returns houses per second, generation and validation included.
 pub fn bench_generate(n: u64) -> f64 {

@@ -58,6 +58,24 @@ fn start_pose<R: Rng>(
     random_lattice_pose(&candidates, rng)
 }
 
+/// Samples `per_house` episodes in every house of `contexts`, in order, with one sampler
+/// (seeded from `seed`) whose ObjectNav class balance runs across the whole set: what
+/// `promptnav episodes` writes and what a built-in split's episodes are.
+pub fn sample_set(
+    contexts: &[HouseContext],
+    task: TaskKind,
+    per_house: usize,
+    seed: u64,
+    prefix: &str,
+) -> Vec<Episode> {
+    let mut counts: TargetCounts = [0; 16];
+    let mut rng = crate::seeding::rng(seed, "episodes", 0);
+    contexts
+        .iter()
+        .flat_map(|c| sample(c, task, per_house, prefix, &mut counts, &mut rng))
+        .collect()
+}
+
 /// Samples `k` episodes in one house; ids are `<prefix>-<house>-<n>`. ObjectNav updates
 /// `counts`. Returns fewer than `k` when the house has no usable target or start.
 pub fn sample<R: Rng>(

@@ -164,6 +164,7 @@ fn explorer_gives_up_with_a_reason_on_a_goal_it_can_never_see() {
             &mut ExplorerAgent::default(),
             "explorer",
             &config,
+            "custom:test",
             &episode(TaskKind::ObjectNav),
             3,
         )

@@ -129,7 +129,10 @@ fn generate_refuses_bad_input_and_writes_nothing() {
         (vec!["--count", "2", "--rooms", "5..2"], "rooms"),
         (vec!["--count", "2", "--rooms", "1..11"], "rooms_max"),
         (vec!["--count", "2", "--rooms", "two"], "not a whole number"),
-        (vec!["--count", "2", "--split", "dev"], "--split 'dev'"),
+        (
+            vec!["--count", "2", "--split", "dev"],
+            "invalid value 'dev' for '--split <SPLIT>'",
+        ),
         (
             vec!["--count", "2", "--config", "cfg.toml"],
             "wall_thicknes_m",

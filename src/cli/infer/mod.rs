@@ -13,7 +13,7 @@ mod table;
 mod web;
 
 use super::bad;
-use super::eval::{episodes_and_houses, factory, BASELINE_PREFIX};
+use super::eval::{episodes_and_houses, factory, run_error, BASELINE_PREFIX};
 use crate::env::bank::HouseBank;
 use crate::eval::run::{uniform_only, AgentFactory};
 use crate::eval::source::PolicyRollouts;
@@ -54,11 +54,13 @@ struct SessionArgs {
     /// objectnav or fleenav.
     #[arg(long, default_value = "objectnav")]
     task: String,
-    /// Episodes: a JSONL file, or a built-in split (val, test, robothor-like, val-mini),
-    /// generated into `<out>/splits/<name>` on first use. Query i plays episode i (cycling).
+    /// Episodes: a JSONL file, or a built-in split (val, test, robothor-like, val-mini,
+    /// train-easy; NAME@VERSION such as val@1 insists on a version), generated into
+    /// `<out>/splits/<name>` on first use. Query i plays episode i (cycling).
     #[arg(long)]
     episodes: PathBuf,
-    /// Folder of the episodes' houses (default: the episodes file's folder).
+    /// Folder of the episodes' house files (default: the episodes file's own folder, or a
+    /// built-in split's generated houses).
     #[arg(long)]
     houses: Option<PathBuf>,
     /// Run seed (the queries' weights, the rollouts, the simulated user's labels).
@@ -208,8 +210,8 @@ fn policy_rollouts(
         )));
     }
     std::fs::create_dir_all(out)?;
-    let (eps, houses) = episodes_and_houses(episodes, houses, task, &out.join("splits"))?;
-    if eps.is_empty() {
+    let set = episodes_and_houses(episodes, houses, task, &out.join("splits"))?;
+    if set.episodes.is_empty() {
         return Err(bad(format!(
             "--episodes {}: no episodes",
             episodes.display()
@@ -220,15 +222,17 @@ fn policy_rollouts(
     let env_cfg = agents.env_config(size)?;
     let agent = agents.make(policy, &configs[0]).map_err(bad)?;
     let (rollouts, torn) = PolicyRollouts::new(
-        HouseBank::from_dir(&houses, Robot::builtin()),
+        HouseBank::from_dir(&set.houses, Robot::builtin()),
         task,
         env_cfg,
         agent,
         policy,
-        eps,
+        &set.split,
+        set.episodes,
         seed,
         Some(&out.join("rollouts.jsonl")),
-    )?;
+    )
+    .map_err(run_error)?;
     if let Some(t) = torn {
         eprintln!("{t}");
     }

@@ -31,10 +31,13 @@ pub(in crate::cli) struct EvalArgs {
     /// objectnav or fleenav.
     #[arg(long, default_value = "objectnav")]
     task: String,
-    /// Episodes: a JSONL file or a built-in split (generated into `<out>/splits/<name>`).
+    /// Episodes: a JSONL file, or a built-in split (val, test, robothor-like, val-mini,
+    /// train-easy; NAME@VERSION such as val@1 insists on a version), generated into
+    /// `<out>/splits/<name>`.
     #[arg(long, default_value = "val-mini")]
     episodes: PathBuf,
-    /// Folder of the episodes' houses (default: the episodes file's folder).
+    /// Folder of the episodes' house files (default: the episodes file's own folder, or a
+    /// built-in split's generated houses).
     #[arg(long)]
     houses: Option<PathBuf>,
     /// Simulated users.
