@@ -186,8 +186,8 @@ pub(super) fn episodes_and_houses(
         )
     } else {
         let eps = load_episodes(episodes, task)?;
-        let bytes = std::fs::read(episodes)
-            .map_err(|e| bad(format!("{}: {e}", episodes.display())))?;
+        let bytes =
+            std::fs::read(episodes).map_err(|e| bad(format!("{}: {e}", episodes.display())))?;
         let (dir, from) = match houses {
             Some(h) => (h.clone(), "given by --houses"),
             None => (
@@ -543,9 +543,10 @@ pub fn eval(a: EvalArgs) -> anyhow::Result<()> {
     };
     if a.out.join(SHARD_FILE).exists() {
         let old = ShardMeta::read(&a.out)?;
-        let differ = old
-            .run_difference(&meta)
-            .or_else(|| (old.index != meta.index).then(|| ("index", old.index.to_string(), meta.index.to_string())));
+        let differ = old.run_difference(&meta).or_else(|| {
+            (old.index != meta.index)
+                .then(|| ("index", old.index.to_string(), meta.index.to_string()))
+        });
         if let Some((field, was, now)) = differ {
             return Err(bad(format!(
                 "{} holds another run ({}: {field} is {was} there, {now} here); use a new --out \

@@ -5,7 +5,8 @@ use super::{bad, progress};
 use crate::house::{
     assets::AssetLibrary,
     generate::{generate_numbered, numbered_id},
-    io::to_json, HouseConfig, LayoutFamily, Split,
+    io::to_json,
+    HouseConfig, LayoutFamily, Split,
 };
 use crate::mjcf::{emit, robot::Robot, EmitOptions};
 use crate::render::topdown::{render_topdown, TopDownStyle};

@@ -160,3 +160,58 @@ pub fn progress(len: u64, quiet: bool, what: &str) -> indicatif::ProgressBar {
     pb.set_message(what.to_string());
     pb
 }
+
+#[cfg(test)]
+mod tests {
+    use super::Cli;
+    use clap::CommandFactory;
+
+    /// Every `--episodes` flag (`eval`, `rollout`, `train`, `infer …`), which takes a file or
+    /// a built-in split, lists every built-in split in its help, so the help cannot fall
+    /// behind `assets/splits.toml`.
+    #[test]
+    fn every_episodes_flag_lists_the_builtin_splits() {
+        fn walk(cmd: &clap::Command, path: &str, found: &mut Vec<(String, String)>) {
+            for arg in cmd.get_arguments() {
+                if arg.get_id() == "episodes" {
+                    let help = arg.get_help().map(|h| h.to_string()).unwrap_or_default();
+                    found.push((path.to_string(), help));
+                }
+            }
+            for sub in cmd.get_subcommands() {
+                walk(sub, &format!("{path} {}", sub.get_name()), found);
+            }
+        }
+        let mut found = Vec::new();
+        walk(&Cli::command(), "promptnav", &mut found);
+        assert!(found.len() >= 4, "{found:?}");
+        for (cmd, help) in &found {
+            for name in crate::task::splits::builtin().keys() {
+                assert!(
+                    help.contains(name.as_str()),
+                    "{cmd} --episodes: {name} missing in {help:?}"
+                );
+            }
+            assert!(
+                help.contains("@"),
+                "{cmd} --episodes: no NAME@VERSION in {help:?}"
+            );
+        }
+    }
+
+    #[test]
+    fn generate_split_offers_the_three_asset_splits() {
+        let cli = Cli::command();
+        let generate = cli.find_subcommand("generate").unwrap();
+        let split = generate
+            .get_arguments()
+            .find(|a| a.get_id() == "split")
+            .unwrap();
+        let values: Vec<String> = split
+            .get_possible_values()
+            .iter()
+            .map(|v| v.get_name().to_string())
+            .collect();
+        assert_eq!(values, ["train", "val", "test"]);
+    }
+}

@@ -233,7 +233,6 @@ impl Merged {
     }
 }
 
-
 /// Merges the shard folders `dirs` (any order) into the records of one run.
 ///
 /// # Errors
@@ -613,7 +612,9 @@ mod tests {
         assert!(!lines.contains("\"split\""));
         let merged = merge_shards(&dirs).unwrap();
         assert_eq!(merged.records.len(), recs.len());
-        let table = merged.table(&MethodMap::new(), &TableOptions::default()).unwrap();
+        let table = merged
+            .table(&MethodMap::new(), &TableOptions::default())
+            .unwrap();
         assert_eq!(table.split, "");
         assert!(table.to_markdown().contains("Episodes: not recorded"));
     }

@@ -768,7 +768,7 @@ mod tests {
     fn append_then_read_round_trips_and_lists_completed_keys() {
         let dir = tempfile::tempdir().unwrap();
         let p = dir.path().join("records.jsonl");
-        assert!(completed_keys(&p).unwrap().is_empty());
+        assert!(completed_keys(&p, "val@1").unwrap().is_empty());
         let (mut w, torn) = RecordWriter::open(&p).unwrap();
         assert!(torn.is_none());
         w.append(&rec("e0")).unwrap();
@@ -777,7 +777,7 @@ mod tests {
         let file = read_records(&p).unwrap();
         assert_eq!(file.records, vec![rec("e0"), rec("e1")]);
         assert!(file.torn_tail.is_none());
-        let keys = completed_keys(&p).unwrap();
+        let keys = completed_keys(&p, "val@1").unwrap();
         let want: BTreeSet<RecordKey> = ["e0", "e1"]
             .iter()
             .map(|e| ("pb".to_string(), "uniform".to_string(), e.to_string()))
@@ -787,6 +787,40 @@ mod tests {
         let (mut w, _) = RecordWriter::open(&p).unwrap();
         w.append(&rec("e2")).unwrap();
         assert_eq!(read_records(&p).unwrap().records.len(), 3);
+    }
+
+    #[test]
+    fn records_name_their_split_and_old_ones_without_it_still_load() {
+        let dir = tempfile::tempdir().unwrap();
+        let p = dir.path().join("records.jsonl");
+        let (mut w, _) = RecordWriter::open(&p).unwrap();
+        w.append(&rec("e0")).unwrap();
+        drop(w);
+        assert!(std::fs::read_to_string(&p)
+            .unwrap()
+            .contains(r#""split":"val@1""#));
+        // resuming on another version of the split is refused, naming both
+        let e = completed_keys(&p, "val@2").unwrap_err();
+        assert!(matches!(e, RecordError::OtherSplit { .. }), "{e}");
+        let text = e.to_string();
+        assert!(
+            text.contains("'val@1'") && text.contains("'val@2'"),
+            "{text}"
+        );
+        // a record written before split versions: no field, an empty split
+        let mut old = serde_json::to_value(rec("e1")).unwrap();
+        old.as_object_mut().unwrap().remove("split");
+        let q = dir.path().join("old.jsonl");
+        std::fs::write(&q, format!("{old}\n")).unwrap();
+        let file = read_records(&q).unwrap();
+        assert_eq!(file.records[0].split, "");
+        assert_eq!(
+            serde_json::to_value(&file.records[0]).unwrap(),
+            old,
+            "an old record writes back as it was"
+        );
+        let e = completed_keys(&q, "val@1").unwrap_err().to_string();
+        assert!(e.contains("written before split versions"), "{e}");
     }
 
     #[test]
@@ -808,7 +842,7 @@ mod tests {
         assert_eq!(torn.line, 3);
         assert_eq!(torn.bytes, full.len() / 2);
         assert!(torn.to_string().contains("records.jsonl:3"), "{torn}");
-        let keys = completed_keys(&p).unwrap();
+        let keys = completed_keys(&p, "val@1").unwrap();
         assert_eq!(keys.len(), 2, "the torn episode must be run again");
         // resuming cuts the fragment off, so the new line stands alone
         let (mut w, torn) = RecordWriter::open(&p).unwrap();

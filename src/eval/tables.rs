@@ -402,7 +402,8 @@ pub enum TableError {
     /// Records of two episode lists (two splits, or two versions of one).
     #[error(
         "records mix episode lists: {} and {} (a table compares one version of one split)",
-        split_text(first), split_text(other)
+        split_text(first),
+        split_text(other)
     )]
     MixedSplits {
         /// Split of the first record.
@@ -1318,7 +1319,39 @@ mod tests {
         assert!(!s.to_markdown().contains("Oracle"));
         assert_eq!(
             s.to_csv().lines().next().unwrap(),
-            "method,configs,success_mean,success_std,plopl_mean,plopl_std"
+            "method,configs,success_mean,success_std,plopl_mean,plopl_std,split"
+        );
+    }
+
+    #[test]
+    fn tables_name_their_split_and_refuse_two() {
+        let o = TableOptions::default();
+        let recs = four("pb", "uniform");
+        let t = aggregate(&recs, &MethodMap::new(), &o).unwrap();
+        assert_eq!(t.split, "val@1");
+        assert!(t
+            .to_markdown()
+            .contains("\n\nEpisodes: `val@1`.\n\n## Raw values"));
+        let csv = t.to_csv();
+        assert!(csv.lines().next().unwrap().ends_with(",split"), "{csv}");
+        assert!(csv.lines().skip(1).all(|l| l.ends_with(",val@1")), "{csv}");
+        assert!(t.to_json().contains("\"split\": \"val@1\""));
+        let s = t.summary();
+        assert_eq!(s.split, "val@1");
+        assert!(s.to_markdown().contains("Episodes: `val@1`."));
+        assert!(s.to_csv().lines().nth(1).unwrap().ends_with(",val@1"));
+        // one record of the next version of the split: refused, naming both
+        let mut mixed = recs.clone();
+        mixed[2].split = "val@2".into();
+        let e = aggregate(&mixed, &MethodMap::new(), &o).unwrap_err();
+        assert!(matches!(e, TableError::MixedSplits { .. }), "{e}");
+        assert!(e.to_string().contains("'val@1'") && e.to_string().contains("'val@2'"));
+        // nor with records from before split versions
+        mixed[2].split.clear();
+        let e = aggregate(&mixed, &MethodMap::new(), &o).unwrap_err();
+        assert!(
+            e.to_string().contains("written before split versions"),
+            "{e}"
         );
     }
 
@@ -1423,11 +1456,11 @@ mod tests {
         assert_eq!(
             csv.lines().next().unwrap(),
             "method,configs,success_mean,success_std,spl_mean,spl_std,oracle_stop_success_mean,\
-             oracle_stop_success_std,stopped_wrong_mean,stopped_wrong_std"
+             oracle_stop_success_std,stopped_wrong_mean,stopped_wrong_std,split"
         );
         assert_eq!(
             csv.lines().nth(1).unwrap(),
-            "pb,2,0.5,0.25,0.25,0.125,0.5,0.25,0.375,0.375"
+            "pb,2,0.5,0.25,0.25,0.125,0.5,0.25,0.375,0.375,val@1"
         );
         // a configuration of records from before the failure flags: no failure summary
         let old: Vec<EpisodeRecord> = recs
@@ -1455,7 +1488,7 @@ mod tests {
         );
         assert_eq!(
             s.to_csv().lines().nth(1).unwrap(),
-            "pb,2,0.5,0.25,0.25,0.125,,,,"
+            "pb,2,0.5,0.25,0.25,0.125,,,,,val@1"
         );
     }
 
@@ -1578,7 +1611,8 @@ mod tests {
         assert_eq!(fields["share_success_ci_low"], fields["success_ci_low"]);
         assert!(
             head.ends_with(
-                ",share_stopped_wrong_mean,share_stopped_wrong_ci_low,share_stopped_wrong_ci_high"
+                ",share_stopped_wrong_mean,share_stopped_wrong_ci_low,share_stopped_wrong_ci_high,\
+                 split"
             ),
             "{head}"
         );
@@ -1636,7 +1670,10 @@ mod tests {
         );
         let csv = t.to_csv();
         assert!(
-            csv.lines().nth(2).unwrap().ends_with(&",".repeat(18)),
+            csv.lines()
+                .nth(2)
+                .unwrap()
+                .ends_with(&(",".repeat(18) + ",val@1")),
             "{csv}"
         );
         let json: serde_json::Value = serde_json::from_str(&t.to_json()).unwrap();

@@ -222,7 +222,11 @@ pub struct Materialised {
 ///
 /// # Errors
 /// An unknown name or version; a folder of another version; generation / writing failed.
-pub fn materialise(reference: &str, task: TaskKind, dir: &Path) -> Result<Materialised, SplitError> {
+pub fn materialise(
+    reference: &str,
+    task: TaskKind,
+    dir: &Path,
+) -> Result<Materialised, SplitError> {
     let (name, def) = resolve(reference)?;
     let split = label(&name, def.version);
     let fail = |why: String| SplitError::Failed {
@@ -340,7 +344,11 @@ pub fn fingerprint(name: &str) -> Result<Fingerprint, SplitError> {
         })
         .unzip();
     let contexts: Vec<HouseContext> = specs.into_par_iter().map(HouseContext::new).collect();
-    let episodes = |task| hex(fnv1a(episodes_jsonl(&def.episodes(name, &contexts, task)).as_bytes()));
+    let episodes = |task| {
+        hex(fnv1a(
+            episodes_jsonl(&def.episodes(name, &contexts, task)).as_bytes(),
+        ))
+    };
     let (objectnav, fleenav) = rayon::join(
         || episodes(TaskKind::ObjectNav),
         || episodes(TaskKind::FleeNav),
@@ -385,7 +393,10 @@ mod tests {
             );
             for (i, h) in d.history.iter().enumerate() {
                 let want = format!("{}: ", i + 1);
-                assert!(h.starts_with(&want), "{name}: history line {h:?} should start {want:?}");
+                assert!(
+                    h.starts_with(&want),
+                    "{name}: history line {h:?} should start {want:?}"
+                );
             }
         }
     }
@@ -408,11 +419,56 @@ mod tests {
     /// The content every built-in split had when its version was pinned, in the order of
     /// [`Fingerprint::parts`]: houses, MJCF, ObjectNav episodes, FleeNav episodes.
     const PINNED: [(&str, u32, [&str; 4]); 5] = [
-        ("val", 1, ["", "", "", ""]),
-        ("test", 1, ["", "", "", ""]),
-        ("robothor-like", 1, ["", "", "", ""]),
-        ("val-mini", 1, ["", "", "", ""]),
-        ("train-easy", 1, ["", "", "", ""]),
+        (
+            "val",
+            1,
+            [
+                "5f1b9452bdb70cc2",
+                "36e1a28d45be5ef0",
+                "505054a54229df89",
+                "3de6518a09c09a04",
+            ],
+        ),
+        (
+            "test",
+            1,
+            [
+                "f6b75902abca43ad",
+                "cacdf08a9d432785",
+                "02168aa87a2732d7",
+                "5d8d9b987c08c552",
+            ],
+        ),
+        (
+            "robothor-like",
+            1,
+            [
+                "311d6a05d9f74b82",
+                "3357737ddbb18f77",
+                "a2a241abc80a5eb2",
+                "63a53872bcce9ca3",
+            ],
+        ),
+        (
+            "val-mini",
+            1,
+            [
+                "2a6f0ecdc670f9bf",
+                "9268ea14ca2ee8b2",
+                "8ba54daedf576e81",
+                "cb13a23a4ac76840",
+            ],
+        ),
+        (
+            "train-easy",
+            1,
+            [
+                "9f4fb7fb47f996b9",
+                "5ef5d7b4dd0fe48f",
+                "c8322c069b9a7333",
+                "a8a05b46af918ac4",
+            ],
+        ),
     ];
 
     /// Every built-in split, whole (all houses, the MJCF of each, both tasks' episodes),

@@ -140,6 +140,17 @@ fn eval_tables_show_the_oracle_succeeding_and_random_failing() {
     for f in ["table.md", "table.csv", "summary.md", "morl.md"] {
         assert!(dir.path().join("run").join(f).exists(), "{f} missing");
     }
+    // a custom episode file is named by its hash in every record and table
+    let label = promptnav::task::splits::custom_label(
+        &std::fs::read(dir.path().join("episodes.jsonl")).unwrap(),
+    );
+    assert!(recs.iter().all(|r| r.split == label));
+    assert_eq!(table["split"], label.as_str());
+    assert!(
+        summary.contains(&format!("Episodes: `{label}`.")),
+        "{summary}"
+    );
+    assert!(out.contains(&format!("Episodes: `{label}`.")), "{out}");
     // trajectory pictures: the oracle's filmstrip shows the target's red box, the map its path
     let pics = dir.path().join("run/pictures");
     let film = image::open(pics.join("ep-0-oracle-film.png"))
@@ -340,4 +351,108 @@ fn eval_and_rollout_refuse_bad_input() {
     assert!(recs
         .iter()
         .all(|r| r.success == 1.0 && r.sub_rewards.len() == 5));
+}
+
+/// Issue 15: `episodes --houses DIR --out FILE` with FILE outside DIR, then `rollout
+/// --episodes FILE`. Episodes name their houses by id (habitat's scene ids), so without
+/// `--houses` the rollout is refused before it runs (exit 2, nothing written) with an error
+/// naming the missing house file and `--houses`, which `episodes` already suggested; with
+/// `--houses DIR` it plays, and its records name the episode file by its hash.
+#[test]
+fn episodes_written_away_from_their_houses_play_with_houses() {
+    let dir = tempfile::tempdir().unwrap();
+    let ok = |args: &[&str]| {
+        let (code, out, err) = run(args, dir.path());
+        assert_eq!(code, 0, "{args:?}: {err}");
+        out
+    };
+    ok(&[
+        "generate",
+        "--count",
+        "1",
+        "--rooms",
+        "1..1",
+        "--no-maps",
+        "--out",
+        "gen",
+        "--quiet",
+    ]);
+    std::fs::create_dir_all(dir.path().join("eps")).unwrap();
+    let out = ok(&[
+        "episodes",
+        "--houses",
+        "gen",
+        "--task",
+        "objectnav",
+        "--out",
+        "eps/val.jsonl",
+    ]);
+    assert!(out.contains("pass --houses gen"), "{out}");
+    let rollout = |extra: &[&str]| {
+        let mut args = vec![
+            "rollout",
+            "--agent",
+            "oracle",
+            "--episodes",
+            "eps/val.jsonl",
+            "--size",
+            "48x48",
+            "--out",
+            "r.jsonl",
+            "--quiet",
+        ];
+        args.extend(extra);
+        run(&args, dir.path())
+    };
+    let (code, _, err) = rollout(&[]);
+    assert_eq!(code, 2, "{err}");
+    assert!(
+        err.contains("eps/house-00000.json") && err.contains("pass --houses"),
+        "{err}"
+    );
+    assert!(!dir.path().join("r.jsonl").exists());
+    let (code, out, err) = rollout(&["--houses", "gen"]);
+    assert_eq!(code, 0, "{err}");
+    assert!(out.contains("wrote 1 records"), "{out}");
+    let label = promptnav::task::splits::custom_label(
+        &std::fs::read(dir.path().join("eps/val.jsonl")).unwrap(),
+    );
+    let recs = read_records(&dir.path().join("r.jsonl")).unwrap().records;
+    assert!(recs.iter().all(|r| r.split == label), "{recs:?}");
+    // episodes written beside their houses need no hint
+    let out = ok(&[
+        "episodes",
+        "--houses",
+        "gen",
+        "--task",
+        "objectnav",
+        "--out",
+        "gen/val.jsonl",
+    ]);
+    assert!(!out.contains("--houses"), "{out}");
+}
+
+#[test]
+fn split_versions_other_than_the_current_one_are_refused() {
+    let dir = tempfile::tempdir().unwrap();
+    let v = promptnav::task::splits::get("val-mini").unwrap().version;
+    let asked = format!("val-mini@{}", v + 1);
+    let (code, _, err) = run(
+        &[
+            "rollout",
+            "--agent",
+            "random",
+            "--episodes",
+            &asked,
+            "--out",
+            "r.jsonl",
+        ],
+        dir.path(),
+    );
+    assert_eq!(code, 2, "{err}");
+    assert!(
+        err.contains(&asked) && err.contains(&format!("val-mini@{v}")),
+        "{err}"
+    );
+    assert!(!dir.path().join("splits").exists() && !dir.path().join("r.jsonl").exists());
 }
