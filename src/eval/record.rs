@@ -432,17 +432,17 @@ pub enum RecordError {
     },
     /// The file holds records of another episode list than the one being played.
     #[error(
-        "{}: its records are of episode list {} (policy '{}', config '{}', episode '{}'), \
-         not {expected}; write to a new file or folder", path.display(), split_text(found), key.0, key.1, key.2
+        "{}: its records are of episode list {} (episode '{episode}' among them), not \
+         {expected}; write to a new file or folder", path.display(), split_text(found)
     )]
     OtherSplit {
         /// The file.
         path: PathBuf,
-        /// The key of the first such record.
-        key: RecordKey,
+        /// The episode id of the first such record.
+        episode: String,
         /// Its split label (empty: written before split versions).
         found: String,
-        /// The split being played.
+        /// The split being played, as [`split_text`] shows it.
         expected: String,
     },
     /// A record handed to [`RecordWriter::append`] breaks the contract.
@@ -570,7 +570,7 @@ pub fn check_split(path: &Path, records: &[EpisodeRecord], split: &str) -> Resul
     match records.iter().find(|r| r.split != split) {
         Some(r) => Err(RecordError::OtherSplit {
             path: path.to_path_buf(),
-            key: r.key(),
+            episode: r.episode_id.clone(),
             found: r.split.clone(),
             expected: split_text(split),
         }),
