@@ -167,8 +167,8 @@ pub(super) fn episodes_and_houses(
     use crate::task::splits::{self, SplitError};
     let name = episodes.to_string_lossy();
     let (set, from) = if !episodes.exists() && splits::is_reference(&name) {
-        let bare = name.split_once('@').map_or(name.as_ref(), |(n, _)| n);
-        let m = splits::materialise(&name, task, &split_root.join(bare)).map_err(|e| match e {
+        let dir = split_root.join(splits::bare_name(&name));
+        let m = splits::materialise(&name, task, &dir).map_err(|e| match e {
             SplitError::Failed { .. } => anyhow::Error::new(e),
             e => bad(e.to_string()),
         })?;

@@ -18,7 +18,7 @@ use serde::Serialize;
 
 use super::configs::dirichlet_sweep;
 use super::record::{EpisodeRecord, RecordKey};
-use super::tables::{task_title, Column, MethodMap, Table};
+use super::tables::{split_line, task_title, Column, MethodMap, Table};
 use super::text::{fixed, json_text, markdown_table, write_files};
 use crate::task::{Objective, TaskKind};
 
@@ -340,6 +340,8 @@ pub struct MorlReport {
     pub schema_version: u32,
     /// The task.
     pub task: TaskKind,
+    /// The records' episode list, as [`Table::split`].
+    pub split: String,
     /// Objectives, in order of the coordinates.
     pub objectives: Vec<Objective>,
     /// The hypervolume reference point.
@@ -409,6 +411,7 @@ pub fn morl_report(
     Ok(MorlReport {
         schema_version: 1,
         task,
+        split: table.split.clone(),
         per_config: metrics_by_method(&configs, &reference, &weights)?,
         per_episode: metrics_by_method(&episodes, &reference, &weights)?,
         objectives,
@@ -423,10 +426,11 @@ impl MorlReport {
         let names: Vec<&str> = self.objectives.iter().map(|o| o.short()).collect();
         let reference: Vec<String> = self.reference.iter().map(|&v| fixed(v, 3)).collect();
         let mut out = format!(
-            "# {} MORL metrics\n\nObjectives ({}), sub-reward sums, maximised. Hypervolume \
+            "# {} MORL metrics\n\n{}Objectives ({}), sub-reward sums, maximised. Hypervolume \
              reference point ({}). Expected utility over {} Dirichlet(1) weight samples \
              (seed {}). Sparsity of each method's front.\n",
             task_title(self.task),
+            split_line(&self.split),
             names.join(", "),
             reference.join(", "),
             self.options.eum_samples,

@@ -652,7 +652,7 @@ pub(super) fn task_title(task: TaskKind) -> &'static str {
 }
 
 /// The Markdown line naming a table's episode list.
-fn split_line(split: &str) -> String {
+pub(super) fn split_line(split: &str) -> String {
     if split.is_empty() {
         "Episodes: not recorded (records written before split versions).\n\n".into()
     } else {

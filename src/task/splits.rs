@@ -176,11 +176,15 @@ pub fn get(name: &str) -> Result<SplitDef, SplitError> {
     })
 }
 
+/// The split name of a reference, without its version (`val@1` → `val`).
+pub fn bare_name(reference: &str) -> &str {
+    reference.split_once('@').map_or(reference, |(n, _)| n)
+}
+
 /// Whether `reference` names a built-in split, with or without a version (`val`, `val@1`,
 /// also `val@9`, which [`resolve`] then refuses).
 pub fn is_reference(reference: &str) -> bool {
-    let name = reference.split_once('@').map_or(reference, |(n, _)| n);
-    builtin().contains_key(name)
+    builtin().contains_key(bare_name(reference))
 }
 
 /// The split a reference names: `name` (its current version) or `name@version`, which must be
@@ -189,10 +193,8 @@ pub fn is_reference(reference: &str) -> bool {
 /// # Errors
 /// An unknown name; a version that is not the current one.
 pub fn resolve(reference: &str) -> Result<(String, SplitDef), SplitError> {
-    let (name, version) = match reference.split_once('@') {
-        Some((n, v)) => (n, Some(v)),
-        None => (reference, None),
-    };
+    let name = bare_name(reference);
+    let version = reference.split_once('@').map(|(_, v)| v);
     let def = get(name)?;
     match version {
         Some(v) if v.parse::<u32>().ok() != Some(def.version) => Err(SplitError::Version {
@@ -474,9 +476,10 @@ mod tests {
     /// Every built-in split, whole (all houses, the MJCF of each, both tasks' episodes),
     /// regenerated in memory and hashed against the pins above, so a change to the generator,
     /// the asset library, the MJCF emitter or the episode sampler cannot change the benchmark
-    /// silently. All of it is hashed because it is cheap: the 532 houses and 20 200 episodes
-    /// take about 40 s on 2 busy cores in release (most of it the navigation grids the
-    /// sampler needs), so no subset is needed.
+    /// silently. All of it is hashed because it is cheap: the 532 houses and their (up to)
+    /// 17 248 ObjectNav and FleeNav episodes take about 20 s in release on the 2-core VM with
+    /// a training job beside it (most of it the navigation grids the sampler needs), so no
+    /// subset is needed.
     #[test]
     fn builtin_splits_match_their_pinned_fingerprints() {
         let all = builtin();
