@@ -46,6 +46,12 @@ pub struct EpisodeRecord {
     pub weights: Vec<f64>,
     /// The task.
     pub task: TaskKind,
+    /// The episode list the episode comes from: a built-in split with its version (`val@1`,
+    /// [`crate::task::splits::label`]) or a custom file by its hash (`custom:…`,
+    /// [`crate::task::splits::custom_label`]). Empty (absent in JSON) on records written before
+    /// splits had versions.
+    #[serde(default, skip_serializing_if = "String::is_empty")]
+    pub split: String,
     /// Episode id from the fixed evaluation episode list.
     pub episode_id: String,
     /// House id (spec file stem) the episode was played in.
@@ -424,6 +430,21 @@ pub enum RecordError {
         /// The key.
         key: RecordKey,
     },
+    /// The file holds records of another episode list than the one being played.
+    #[error(
+        "{}: its records are of episode list {} (episode '{episode}' among them), not \
+         {expected}; write to a new file or folder", path.display(), split_text(found)
+    )]
+    OtherSplit {
+        /// The file.
+        path: PathBuf,
+        /// The episode id of the first such record.
+        episode: String,
+        /// Its split label (empty: written before split versions).
+        found: String,
+        /// The split being played, as [`split_text`] shows it.
+        expected: String,
+    },
     /// A record handed to [`RecordWriter::append`] breaks the contract.
     #[error("{}: refusing to append an invalid record: {error}", path.display())]
     InvalidAppend {
@@ -531,16 +552,44 @@ where
     None
 }
 
-/// The keys already present in a record file (empty if the file does not exist), so an
-/// interrupted run can skip them. A torn last line is not counted (its episode is run again).
+/// A split label for messages: the label, or what an empty one means.
+pub fn split_text(split: &str) -> String {
+    if split.is_empty() {
+        "(none: written before split versions)".into()
+    } else {
+        format!("'{split}'")
+    }
+}
+
+/// Checks that every record of `path` was played on the episode list `split`, so a resumed
+/// run or a cache never mixes two versions of a split (their episode ids are the same).
 ///
 /// # Errors
-/// As [`read_records`].
-pub fn completed_keys(path: &Path) -> Result<BTreeSet<RecordKey>, RecordError> {
+/// [`RecordError::OtherSplit`] naming the first record of another split.
+pub fn check_split(path: &Path, records: &[EpisodeRecord], split: &str) -> Result<(), RecordError> {
+    match records.iter().find(|r| r.split != split) {
+        Some(r) => Err(RecordError::OtherSplit {
+            path: path.to_path_buf(),
+            episode: r.episode_id.clone(),
+            found: r.split.clone(),
+            expected: split_text(split),
+        }),
+        None => Ok(()),
+    }
+}
+
+/// The keys already present in a record file of episode list `split` (empty if the file does
+/// not exist), so an interrupted run can skip them. A torn last line is not counted (its
+/// episode is run again).
+///
+/// # Errors
+/// As [`read_records`]; records of another split ([`check_split`]).
+pub fn completed_keys(path: &Path, split: &str) -> Result<BTreeSet<RecordKey>, RecordError> {
     if !path.exists() {
         return Ok(BTreeSet::new());
     }
     let file = read_records(path)?;
+    check_split(path, &file.records, split)?;
     Ok(file.records.iter().map(EpisodeRecord::key).collect())
 }
 
@@ -618,6 +667,7 @@ pub(crate) mod fixtures {
             config: config.into(),
             weights: Weights::uniform(task).as_slice().to_vec(),
             task,
+            split: "val@1".into(),
             episode_id: episode.into(),
             house: "house-00000".into(),
             seed: 7,
@@ -718,7 +768,7 @@ mod tests {
     fn append_then_read_round_trips_and_lists_completed_keys() {
         let dir = tempfile::tempdir().unwrap();
         let p = dir.path().join("records.jsonl");
-        assert!(completed_keys(&p).unwrap().is_empty());
+        assert!(completed_keys(&p, "val@1").unwrap().is_empty());
         let (mut w, torn) = RecordWriter::open(&p).unwrap();
         assert!(torn.is_none());
         w.append(&rec("e0")).unwrap();
@@ -727,7 +777,7 @@ mod tests {
         let file = read_records(&p).unwrap();
         assert_eq!(file.records, vec![rec("e0"), rec("e1")]);
         assert!(file.torn_tail.is_none());
-        let keys = completed_keys(&p).unwrap();
+        let keys = completed_keys(&p, "val@1").unwrap();
         let want: BTreeSet<RecordKey> = ["e0", "e1"]
             .iter()
             .map(|e| ("pb".to_string(), "uniform".to_string(), e.to_string()))
@@ -737,6 +787,40 @@ mod tests {
         let (mut w, _) = RecordWriter::open(&p).unwrap();
         w.append(&rec("e2")).unwrap();
         assert_eq!(read_records(&p).unwrap().records.len(), 3);
+    }
+
+    #[test]
+    fn records_name_their_split_and_old_ones_without_it_still_load() {
+        let dir = tempfile::tempdir().unwrap();
+        let p = dir.path().join("records.jsonl");
+        let (mut w, _) = RecordWriter::open(&p).unwrap();
+        w.append(&rec("e0")).unwrap();
+        drop(w);
+        assert!(std::fs::read_to_string(&p)
+            .unwrap()
+            .contains(r#""split":"val@1""#));
+        // resuming on another version of the split is refused, naming both
+        let e = completed_keys(&p, "val@2").unwrap_err();
+        assert!(matches!(e, RecordError::OtherSplit { .. }), "{e}");
+        let text = e.to_string();
+        assert!(
+            text.contains("'val@1'") && text.contains("'val@2'"),
+            "{text}"
+        );
+        // a record written before split versions: no field, an empty split
+        let mut old = serde_json::to_value(rec("e1")).unwrap();
+        old.as_object_mut().unwrap().remove("split");
+        let q = dir.path().join("old.jsonl");
+        std::fs::write(&q, format!("{old}\n")).unwrap();
+        let file = read_records(&q).unwrap();
+        assert_eq!(file.records[0].split, "");
+        assert_eq!(
+            serde_json::to_value(&file.records[0]).unwrap(),
+            old,
+            "an old record writes back as it was"
+        );
+        let e = completed_keys(&q, "val@1").unwrap_err().to_string();
+        assert!(e.contains("written before split versions"), "{e}");
     }
 
     #[test]
@@ -758,7 +842,7 @@ mod tests {
         assert_eq!(torn.line, 3);
         assert_eq!(torn.bytes, full.len() / 2);
         assert!(torn.to_string().contains("records.jsonl:3"), "{torn}");
-        let keys = completed_keys(&p).unwrap();
+        let keys = completed_keys(&p, "val@1").unwrap();
         assert_eq!(keys.len(), 2, "the torn episode must be run again");
         // resuming cuts the fragment off, so the new line stands alone
         let (mut w, torn) = RecordWriter::open(&p).unwrap();
