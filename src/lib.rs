@@ -14,6 +14,7 @@ pub mod cli;
 #[cfg(feature = "mujoco")]
 pub mod dataset;
 pub mod env;
+pub mod error;
 pub mod eval;
 pub mod house;
 pub mod io;

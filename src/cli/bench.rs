@@ -25,7 +25,7 @@ pub struct Args {
 }
 
 /// Runs `bench`.
-pub fn run(a: Args) -> anyhow::Result<()> {
+pub fn run(a: Args) -> crate::cli::Result<()> {
     let mut opts = BenchOptions::default();
     if a.quick {
         opts.houses = 60;

@@ -7,6 +7,7 @@ use crate::dataset::{
     prepare, write_shards, DatasetError, DatasetMeta, FramesConfig, HouseEntry, LabelSet, Stats,
 };
 use crate::env::bank::HouseBank;
+use crate::error::ClassifyExt;
 use crate::house::assets::AssetLibrary;
 use crate::house::io::load_spec;
 use crate::mjcf::robot::Robot;
@@ -72,23 +73,14 @@ struct FramesArgs {
     quiet: bool,
 }
 
-/// Bad input (exit code 2) or a failure while working (exit code 1).
-fn classify(e: DatasetError) -> anyhow::Error {
-    if e.is_input() {
-        bad(e.to_string())
-    } else {
-        e.into()
-    }
-}
-
 /// Runs `dataset`.
-pub fn run(a: Args) -> anyhow::Result<()> {
+pub fn run(a: Args) -> crate::cli::Result<()> {
     match a.command {
         Command::Frames(f) => frames(f),
     }
 }
 
-fn frames(a: FramesArgs) -> anyhow::Result<()> {
+fn frames(a: FramesArgs) -> crate::cli::Result<()> {
     let (width, height) = parse_size(&a.size).map_err(bad)?;
     let config = FramesConfig {
         width,
@@ -100,11 +92,9 @@ fn frames(a: FramesArgs) -> anyhow::Result<()> {
         oracle_fraction: a.oracle_fraction,
         oracle_tail: a.oracle_tail,
     };
-    config.validate().map_err(classify)?;
+    config.validate().classify()?;
     let labels = match &a.assets {
-        Some(p) => {
-            LabelSet::from_library(&AssetLibrary::from_path(p).map_err(|e| bad(e.to_string()))?)
-        }
+        Some(p) => LabelSet::from_library(&AssetLibrary::from_path(p).classify()?),
         None => LabelSet::from_library(AssetLibrary::builtin()),
     };
     let files = house_files(&a.houses)?;
@@ -122,13 +112,13 @@ fn frames(a: FramesArgs) -> anyhow::Result<()> {
             }
             Ok(HouseEntry::of(&spec))
         })
-        .collect::<anyhow::Result<_>>()?;
-    let meta = DatasetMeta::new(config, labels, houses).map_err(classify)?;
+        .collect::<crate::cli::Result<_>>()?;
+    let meta = DatasetMeta::new(config, labels, houses).classify()?;
     let todo = prepare(&a.out, &meta).map_err(|e| match e {
         DatasetError::Mismatch { .. } => bad(format!(
             "{e} (write to another --out, or rerun with the arguments that folder was made with)"
         )),
-        other => classify(other),
+        other => other.into(),
     })?;
     let todo_frames: u64 = todo
         .iter()
@@ -142,10 +132,10 @@ fn frames(a: FramesArgs) -> anyhow::Result<()> {
     let t = std::time::Instant::now();
     let written = write_shards(&a.out, &meta, &bank, &todo, threads, &|| pb.inc(1));
     pb.finish_and_clear();
-    let written = written.map_err(classify)?;
+    let written = written.classify()?;
     let secs = t.elapsed().as_secs_f64();
-    let stats = Stats::collect(&a.out, &meta).map_err(classify)?;
-    stats.write(&a.out).map_err(classify)?;
+    let stats = Stats::collect(&a.out, &meta).classify()?;
+    stats.write(&a.out).classify()?;
     let shards = config.num_shards();
     println!(
         "{} frames in {shards} shards ({} written, {} already complete) at {width}x{height}, \

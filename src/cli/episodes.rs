@@ -1,6 +1,7 @@
 //! `promptnav episodes`: sample a fixed episode list from a folder of generated houses.
 
 use super::bad;
+use crate::error::ClassifyExt;
 use crate::house::io::load_spec;
 use crate::task::episode::{episodes_jsonl, HouseContext};
 use crate::task::sampling::sample_set;
@@ -35,7 +36,7 @@ pub struct Args {
 }
 
 /// The `house-*.json` files of a folder, sorted.
-pub fn house_files(dir: &Path) -> anyhow::Result<Vec<PathBuf>> {
+pub fn house_files(dir: &Path) -> crate::cli::Result<Vec<PathBuf>> {
     let mut files: Vec<PathBuf> = std::fs::read_dir(dir)
         .with_context(|| format!("cannot read houses folder {}", dir.display()))?
         .filter_map(|e| e.ok().map(|e| e.path()))
@@ -59,12 +60,12 @@ pub fn sample_dir(
     per_house: usize,
     seed: u64,
     prefix: &str,
-) -> anyhow::Result<Vec<crate::task::episode::Episode>> {
+) -> crate::cli::Result<Vec<crate::task::episode::Episode>> {
     let files = house_files(dir)?;
     let contexts: Vec<HouseContext> = files
         .par_iter()
         .map(|f| Ok(HouseContext::new(load_spec(f)?)))
-        .collect::<anyhow::Result<_>>()?;
+        .collect::<crate::cli::Result<_>>()?;
     Ok(sample_set(&contexts, task, per_house, seed, prefix))
 }
 
@@ -80,8 +81,8 @@ fn same_folder(dir: &Path, file: &Path) -> bool {
 }
 
 /// Runs `episodes`.
-pub fn run(a: Args) -> anyhow::Result<()> {
-    let task = TaskKind::parse(&a.task).map_err(|e| bad(e.to_string()))?;
+pub fn run(a: Args) -> crate::cli::Result<()> {
+    let task = TaskKind::parse(&a.task).classify()?;
     if a.per_house == 0 {
         return Err(bad("--per-house must be at least 1"));
     }

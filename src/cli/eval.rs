@@ -5,14 +5,15 @@
 use super::{bad, progress};
 use crate::env::bank::HouseBank;
 use crate::env::nav::EnvConfig;
+use crate::error::ClassifyExt;
 use crate::eval::configs::{resolve, WeightConfig};
 use crate::eval::merge::{
     episodes_hash, merge_shards, shard_slice, ShardMeta, RECORDS_FILE, SHARD_FILE,
 };
 use crate::eval::pareto::{morl_report, MorlOptions};
 use crate::eval::plots::pareto_pair_plots;
-use crate::eval::record::{read_records, EpisodeRecord, RecordError};
-use crate::eval::run::{jobs, run_jobs, AgentFactory, Job, RunError};
+use crate::eval::record::{read_records, EpisodeRecord};
+use crate::eval::run::{jobs, run_jobs, AgentFactory, Job};
 use crate::eval::tables::{aggregate, MethodMap, Table, TableOptions};
 use crate::mjcf::robot::Robot;
 use crate::render::frames::parse_size;
@@ -124,8 +125,8 @@ fn threads(t: Option<usize>) -> usize {
     t.unwrap_or_else(|| std::thread::available_parallelism().map_or(1, |n| n.get()))
 }
 
-fn load_episodes(path: &Path, task: TaskKind) -> anyhow::Result<Vec<Episode>> {
-    let eps = read_episodes(path).map_err(|e| bad(e.to_string()))?;
+fn load_episodes(path: &Path, task: TaskKind) -> crate::cli::Result<Vec<Episode>> {
+    let eps = read_episodes(path).classify()?;
     if let Some(e) = eps.iter().find(|e| e.task != task) {
         return Err(bad(format!(
             "{}: episode {} is a {} episode, --task is {}",
@@ -163,15 +164,12 @@ pub(super) fn episodes_and_houses(
     houses: &Option<PathBuf>,
     task: TaskKind,
     split_root: &Path,
-) -> anyhow::Result<EpisodeSet> {
-    use crate::task::splits::{self, SplitError};
+) -> crate::cli::Result<EpisodeSet> {
+    use crate::task::splits::{self};
     let name = episodes.to_string_lossy();
     let (set, from) = if !episodes.exists() && splits::is_reference(&name) {
         let dir = split_root.join(splits::bare_name(&name));
-        let m = splits::materialise(&name, task, &dir).map_err(|e| match e {
-            SplitError::Failed { .. } => anyhow::Error::new(e),
-            e => bad(e.to_string()),
-        })?;
+        let m = splits::materialise(&name, task, &dir)?;
         let from = match houses {
             Some(_) => "given by --houses",
             None => "where the split was generated",
@@ -277,7 +275,7 @@ impl Agents {
     ///
     /// # Errors
     /// A malformed size; `auto` with checkpoints trained at different sizes.
-    pub(super) fn env_config(&self, size: &str) -> anyhow::Result<EnvConfig> {
+    pub(super) fn env_config(&self, size: &str) -> crate::cli::Result<EnvConfig> {
         if size != "auto" {
             return env_config(size);
         }
@@ -344,7 +342,7 @@ pub(super) fn factory(
     policies: &[String],
     task: TaskKind,
     configs: &[WeightConfig],
-) -> anyhow::Result<Agents> {
+) -> crate::cli::Result<Agents> {
     let mut out = Vec::new();
     let mut input_sizes = Vec::new();
     for p in policies {
@@ -381,7 +379,7 @@ fn checkpoint_source(
     task: TaskKind,
     configs: &[WeightConfig],
     input_sizes: &mut Vec<i64>,
-) -> anyhow::Result<Source> {
+) -> crate::cli::Result<Source> {
     use crate::agents::PolicyAgent;
     let (spec, gate) = match p.rsplit_once(END_GATE) {
         Some((spec, g)) => {
@@ -394,7 +392,7 @@ fn checkpoint_source(
         }
         None => (p, None),
     };
-    let mut check = |dir: &Path| -> anyhow::Result<()> {
+    let mut check = |dir: &Path| -> crate::cli::Result<()> {
         let ckpt = PolicyAgent::checkpoint_dir(dir);
         if !ckpt.join(crate::policy::checkpoint::NETWORK_FILE).exists() {
             return Err(bad(format!(
@@ -420,7 +418,7 @@ fn checkpoint_source(
     Ok(Source::Checkpoint(dir, gate))
 }
 
-pub(super) fn env_config(size: &str) -> anyhow::Result<EnvConfig> {
+pub(super) fn env_config(size: &str) -> crate::cli::Result<EnvConfig> {
     let (width, height) = parse_size(size).map_err(bad)?;
     Ok(EnvConfig {
         width,
@@ -429,7 +427,7 @@ pub(super) fn env_config(size: &str) -> anyhow::Result<EnvConfig> {
     })
 }
 
-fn parse_shard(s: &str) -> anyhow::Result<(usize, usize)> {
+fn parse_shard(s: &str) -> crate::cli::Result<(usize, usize)> {
     let (i, n) = s
         .split_once('/')
         .ok_or_else(|| bad(format!("--shard '{s}' is not I/N")))?;
@@ -448,7 +446,11 @@ fn parse_shard(s: &str) -> anyhow::Result<(usize, usize)> {
 /// Writes the tables, the MORL report and the Pareto plots of `records` into `out`, and
 /// returns the table, whose Markdown `eval` and `merge` print as the run's comparison (for
 /// ObjectNav with the oracle-stop success beside Success and the failure breakdown section).
-pub fn report(records: &[EpisodeRecord], methods: &MethodMap, out: &Path) -> anyhow::Result<Table> {
+pub fn report(
+    records: &[EpisodeRecord],
+    methods: &MethodMap,
+    out: &Path,
+) -> crate::cli::Result<Table> {
     let table = aggregate(records, methods, &TableOptions::default())?;
     table.write(out, "table")?;
     table.summary().write(out, "summary")?;
@@ -463,12 +465,6 @@ pub fn report(records: &[EpisodeRecord], methods: &MethodMap, out: &Path) -> any
 
 /// A runner's error for the command line: a records file (or cache) of another episode list
 /// is a wrong `--out`, bad input; the rest are failures while working.
-pub(super) fn run_error(e: RunError) -> anyhow::Error {
-    match e {
-        RunError::Records(r @ RecordError::OtherSplit { .. }) => bad(r.to_string()),
-        e => e.into(),
-    }
-}
 
 #[allow(clippy::too_many_arguments)]
 fn run_and_report(
@@ -482,7 +478,7 @@ fn run_and_report(
     records: &Path,
     quiet: bool,
     shard: (usize, usize),
-) -> anyhow::Result<usize> {
+) -> crate::cli::Result<usize> {
     let all: Vec<Job> = jobs(&factory.policies(), configs, &set.episodes);
     let mine: Vec<Job> = shard_slice(&all, shard.0, shard.1)?
         .into_iter()
@@ -502,8 +498,7 @@ fn run_and_report(
         n_threads,
         records,
         &|| pb.inc(1),
-    )
-    .map_err(run_error)?;
+    )?;
     pb.finish_and_clear();
     let s = t.elapsed().as_secs_f64();
     if !quiet {
@@ -517,9 +512,9 @@ fn run_and_report(
 }
 
 /// Runs `eval`.
-pub fn eval(a: EvalArgs) -> anyhow::Result<()> {
-    let task = TaskKind::parse(&a.task).map_err(|e| bad(e.to_string()))?;
-    let configs = resolve(task, &a.configs).map_err(|e| bad(e.to_string()))?;
+pub fn eval(a: EvalArgs) -> crate::cli::Result<()> {
+    let task = TaskKind::parse(&a.task).classify()?;
+    let configs = resolve(task, &a.configs).classify()?;
     std::fs::create_dir_all(&a.out)?;
     let set = episodes_and_houses(&a.episodes, &a.houses, task, &a.out.join("splits"))?;
     let factory = factory(&a.policies, task, &configs)?;
@@ -595,7 +590,7 @@ pub fn pictures(
     houses: &Path,
     out: &Path,
     n: usize,
-) -> anyhow::Result<()> {
+) -> crate::cli::Result<()> {
     use crate::render::film::{filmstrip, gif, trajectories_map, trajectory_frames};
     if n == 0 {
         return Ok(());
@@ -660,8 +655,8 @@ pub fn pictures(
 }
 
 /// Runs `merge`.
-pub fn merge(a: MergeArgs) -> anyhow::Result<()> {
-    let merged = merge_shards(&a.dirs).map_err(|e| bad(e.to_string()))?;
+pub fn merge(a: MergeArgs) -> crate::cli::Result<()> {
+    let merged = merge_shards(&a.dirs).classify()?;
     for t in &merged.torn_tails {
         eprintln!("warning: {t}");
     }
@@ -673,8 +668,8 @@ pub fn merge(a: MergeArgs) -> anyhow::Result<()> {
 }
 
 /// Runs `rollout`.
-pub fn rollout(a: RolloutArgs) -> anyhow::Result<()> {
-    let task = TaskKind::parse(&a.task).map_err(|e| bad(e.to_string()))?;
+pub fn rollout(a: RolloutArgs) -> crate::cli::Result<()> {
+    let task = TaskKind::parse(&a.task).classify()?;
     let weights = match &a.weights {
         None => Weights::uniform(task),
         Some(w) => super::parse_weights("--weights", w, task)?,

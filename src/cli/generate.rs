@@ -2,6 +2,7 @@
 //! (MJCF with the robot), `house-XXXXX.png` (top-down map) and `manifest.json`, in parallel.
 
 use super::{bad, progress};
+use crate::error::ClassifyExt;
 use crate::house::{
     assets::AssetLibrary,
     generate::{generate_numbered, numbered_id},
@@ -99,7 +100,7 @@ pub fn parse_rooms(s: &str) -> Result<(u32, u32), String> {
     Ok((p(a)?, p(b)?))
 }
 
-fn config_from(a: &Args) -> anyhow::Result<HouseConfig> {
+fn config_from(a: &Args) -> crate::cli::Result<HouseConfig> {
     let mut c = match &a.config {
         Some(p) => {
             let text = std::fs::read_to_string(p)
@@ -124,7 +125,7 @@ fn config_from(a: &Args) -> anyhow::Result<HouseConfig> {
             )))
         }
     };
-    c.validate().map_err(|e| bad(e.to_string()))?;
+    c.validate().classify()?;
     Ok(c)
 }
 
@@ -136,28 +137,30 @@ pub fn make_house(
     lib: &AssetLibrary,
     robot: &Robot,
     maps: bool,
-) -> anyhow::Result<(crate::house::HouseSpec, String, Option<image::RgbImage>)> {
+) -> crate::cli::Result<(crate::house::HouseSpec, String, Option<image::RgbImage>)> {
     let spec = generate_numbered(index, seed, config, lib)
         .with_context(|| format!("generating {}", numbered_id(index)))?;
     let id = &spec.id;
     let xml = emit(&spec, robot, &EmitOptions::default());
     match crate::sim::compile_check(&xml) {
         Ok(None) => {}
-        Ok(Some(w)) => anyhow::bail!("{id}: MuJoCo warns about the emitted MJCF: {w}"),
-        Err(e) => anyhow::bail!("{id}: emitted MJCF does not compile: {e}"),
+        Ok(Some(w)) => {
+            return Err(anyhow::anyhow!("{id}: MuJoCo warns about the emitted MJCF: {w}").into())
+        }
+        Err(e) => return Err(anyhow::anyhow!("{id}: emitted MJCF does not compile: {e}").into()),
     }
     let map = maps.then(|| render_topdown(&spec, &[], &TopDownStyle::default()));
     Ok((spec, xml, map))
 }
 
 /// Runs `generate`.
-pub fn run(a: Args) -> anyhow::Result<()> {
+pub fn run(a: Args) -> crate::cli::Result<()> {
     if a.count == 0 {
         return Err(bad("--count must be at least 1"));
     }
     let config = config_from(&a)?;
     let custom = match &a.assets {
-        Some(p) => Some(AssetLibrary::from_path(p).map_err(|e| bad(e.to_string()))?),
+        Some(p) => Some(AssetLibrary::from_path(p).classify()?),
         None => None,
     };
     let lib = custom.as_ref().unwrap_or_else(|| AssetLibrary::builtin());
@@ -168,9 +171,9 @@ pub fn run(a: Args) -> anyhow::Result<()> {
     let t = std::time::Instant::now();
     let houses: Vec<ManifestHouse> = (0..a.count)
         .into_par_iter()
-        .map(|i| -> anyhow::Result<ManifestHouse> {
+        .map(|i| -> crate::cli::Result<ManifestHouse> {
             let (spec, xml, map) = make_house(i, a.seed, &config, lib, &robot, !a.no_maps)?;
-            let write = |name: String, bytes: &[u8]| -> anyhow::Result<String> {
+            let write = |name: String, bytes: &[u8]| -> crate::cli::Result<String> {
                 crate::io::write_atomic(&a.out.join(&name), bytes)?;
                 Ok(name)
             };
@@ -202,7 +205,7 @@ pub fn run(a: Args) -> anyhow::Result<()> {
                 map,
             })
         })
-        .collect::<anyhow::Result<_>>()?;
+        .collect::<crate::cli::Result<_>>()?;
     pb.finish_and_clear();
     let manifest = Manifest {
         schema_version: crate::house::SCHEMA_VERSION,
@@ -224,7 +227,7 @@ pub fn run(a: Args) -> anyhow::Result<()> {
     Ok(())
 }
 
-fn write_manifest(path: &Path, m: &Manifest) -> anyhow::Result<()> {
+fn write_manifest(path: &Path, m: &Manifest) -> crate::cli::Result<()> {
     let text = serde_json::to_string_pretty(m)? + "\n";
     crate::io::write_atomic(path, text.as_bytes())?;
     Ok(())

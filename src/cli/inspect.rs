@@ -11,7 +11,7 @@ pub struct Args {
 }
 
 /// Prints the summary.
-pub fn run(a: Args) -> anyhow::Result<()> {
+pub fn run(a: Args) -> crate::cli::Result<()> {
     let spec = load_spec(&a.file)?;
     let nav = NavGrid::build(&spec);
     print!("{}", summarize(&spec, &nav));

@@ -20,14 +20,51 @@ mod train;
 use clap::{Parser, Subcommand};
 use std::process::ExitCode;
 
-/// A bad input (exit code 2), as opposed to a failure while working (exit code 1).
-#[derive(Debug, thiserror::Error)]
-#[error("{0}")]
-pub struct BadInput(pub String);
+pub use crate::error::ClassifyExt;
+use crate::error::{BadInput, Classified, Classify};
 
-/// Shorthand for a bad-input error.
-pub fn bad(msg: impl Into<String>) -> anyhow::Error {
-    anyhow::Error::new(BadInput(msg.into()))
+/// The error of a subcommand. Its class — bad input (exit 2) or a failure while working
+/// (exit 1) — is settled when it is made: a library error's `?` converts it through the
+/// error's own [`Classify`]; [`bad`] makes bad input in words; an `anyhow` error keeps the
+/// class of what it wraps (none: a failure).
+#[derive(Debug)]
+pub struct CliError(anyhow::Error);
+
+/// A subcommand's result.
+pub type Result<T> = std::result::Result<T, CliError>;
+
+impl<E: Classify + std::error::Error + Send + Sync + 'static> From<E> for CliError {
+    fn from(e: E) -> Self {
+        CliError(anyhow::Error::new(Classified::new(e)))
+    }
+}
+
+impl From<anyhow::Error> for CliError {
+    fn from(e: anyhow::Error) -> Self {
+        CliError(e)
+    }
+}
+
+impl CliError {
+    /// The exit code: 2 for bad input, 1 for a failure while working.
+    pub fn exit_code(&self) -> u8 {
+        if crate::error::is_bad_input(&self.0) {
+            2
+        } else {
+            1
+        }
+    }
+}
+
+impl std::fmt::Display for CliError {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        write!(f, "{:#}", self.0)
+    }
+}
+
+/// Bad input described in words (exit code 2).
+pub fn bad(msg: impl Into<String>) -> CliError {
+    CliError(anyhow::Error::new(BadInput(msg.into())))
 }
 
 #[derive(Parser, Debug)]
@@ -99,30 +136,10 @@ pub fn main() -> ExitCode {
     match result {
         Ok(()) => ExitCode::SUCCESS,
         Err(e) => {
-            eprintln!("promptnav: error: {e:#}");
-            if e.chain().any(|c| c.is::<BadInput>() || is_input_error(c)) {
-                ExitCode::from(2)
-            } else {
-                ExitCode::from(1)
-            }
+            eprintln!("promptnav: error: {e}");
+            ExitCode::from(e.exit_code())
         }
     }
-}
-
-fn is_input_error(e: &(dyn std::error::Error + 'static)) -> bool {
-    use crate::render::job::JobError;
-    if let Some(j) = e.downcast_ref::<JobError>() {
-        return matches!(
-            j,
-            JobError::Spec(_)
-                | JobError::PoseOutside { .. }
-                | JobError::Pitch { .. }
-                | JobError::JobLine { .. }
-        );
-    }
-    e.is::<crate::house::io::SpecError>()
-        || e.is::<crate::mjcf::robot::RobotError>()
-        || e.is::<crate::task::WeightsError>()
 }
 
 /// A comma-separated weight vector given to flag `flag`, in `task`'s objective order,
@@ -134,14 +151,15 @@ pub fn parse_weights(
     flag: &str,
     text: &str,
     task: crate::task::TaskKind,
-) -> anyhow::Result<crate::task::Weights> {
-    let v: Result<Vec<f64>, _> = text.split(',').map(|x| x.trim().parse::<f64>()).collect();
+) -> Result<crate::task::Weights> {
+    let v: std::result::Result<Vec<f64>, _> =
+        text.split(',').map(|x| x.trim().parse::<f64>()).collect();
     let v = v.map_err(|_| {
         bad(format!(
             "{flag} '{text}' is not a comma-separated list of numbers"
         ))
     })?;
-    crate::task::Weights::new(task, &v).map_err(|e| bad(format!("{flag}: {e}")))
+    Ok(crate::task::Weights::new(task, &v).classify_with(|| flag.to_string())?)
 }
 
 /// A progress bar on stderr (hidden with `quiet`).

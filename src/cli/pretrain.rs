@@ -3,7 +3,8 @@
 
 use super::{bad, progress};
 use crate::dataset::Dataset;
-use crate::pretrain::{parse_layers, pretrain, save, Augment, PretrainConfig, PretrainError};
+use crate::error::ClassifyExt;
+use crate::pretrain::{parse_layers, pretrain, save, Augment, PretrainConfig};
 use std::path::PathBuf;
 
 /// Arguments of `pretrain`.
@@ -54,15 +55,8 @@ pub struct Args {
     quiet: bool,
 }
 
-fn input(e: PretrainError) -> anyhow::Error {
-    match e {
-        PretrainError::Io(_) | PretrainError::Torch(_) => anyhow::Error::new(e),
-        other => bad(other.to_string()),
-    }
-}
-
 /// Runs `pretrain`.
-pub fn run(a: Args) -> anyhow::Result<()> {
+pub fn run(a: Args) -> crate::cli::Result<()> {
     let d = PretrainConfig::default();
     let cfg = PretrainConfig {
         seed: a.seed.unwrap_or(d.seed),
@@ -70,28 +64,23 @@ pub fn run(a: Args) -> anyhow::Result<()> {
         batch_size: a.batch.unwrap_or(d.batch_size),
         learning_rate: a.lr.unwrap_or(d.learning_rate),
         layers: match &a.layers {
-            Some(t) => parse_layers(t).map_err(input)?,
+            Some(t) => parse_layers(t)?,
             None => d.layers.clone(),
         },
         threads: a.threads.unwrap_or(d.threads),
-        augment: Augment::parse(&a.augment).map_err(input)?,
+        augment: Augment::parse(&a.augment)?,
         patience: a.patience,
         ..d
     };
-    cfg.validate().map_err(input)?;
+    cfg.validate()?;
     if a.out.join(crate::pretrain::ENCODER_FILE).exists() {
         return Err(bad(format!(
             "{}: already holds an encoder; choose another --out (nothing was overwritten)",
             a.out.display()
         )));
     }
-    let train = Dataset::open(&a.frames).map_err(|e| bad(e.to_string()))?;
-    let open = |p: &Option<PathBuf>| {
-        p.as_deref()
-            .map(Dataset::open)
-            .transpose()
-            .map_err(|e| bad(e.to_string()))
-    };
+    let train = Dataset::open(&a.frames).classify()?;
+    let open = |p: &Option<PathBuf>| p.as_deref().map(Dataset::open).transpose().classify();
     let val = open(&a.val)?;
     let early_stop = open(&a.early_stop)?;
     let pb = progress(1, a.quiet, "batches");
@@ -100,10 +89,9 @@ pub fn run(a: Args) -> anyhow::Result<()> {
         pb.set_position(done as u64);
         pb.set_message(format!("loss {loss:.3}"));
     };
-    let mut result =
-        pretrain(&cfg, &train, val.as_ref(), early_stop.as_ref(), &mut hook).map_err(input)?;
+    let mut result = pretrain(&cfg, &train, val.as_ref(), early_stop.as_ref(), &mut hook)?;
     pb.finish_and_clear();
-    save(&mut result, &a.out).map_err(input)?;
+    save(&mut result, &a.out)?;
     let m = &result.meta;
     println!(
         "trunk {0}x{0} → {1}×{2}×{2}, {3} frames, {4} epochs in {5:.0} s → {6}",

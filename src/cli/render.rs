@@ -1,6 +1,7 @@
 //! `promptnav render`: one frame from a house spec, or a batch from a JSONL jobs file.
 
 use super::{bad, progress};
+use crate::error::ClassifyExt;
 use crate::mjcf::robot::Robot;
 use crate::render::frames::parse_size;
 use crate::render::job::{pose_from, read_jobs, render_to_file, run_batch, Job, Kind, Scene};
@@ -40,7 +41,7 @@ pub struct Args {
 }
 
 /// Runs `render`.
-pub fn run(a: Args) -> anyhow::Result<()> {
+pub fn run(a: Args) -> crate::cli::Result<()> {
     let robot = match &a.robot {
         Some(p) => Robot::from_path(p)?,
         None => Robot::builtin(),
@@ -48,7 +49,7 @@ pub fn run(a: Args) -> anyhow::Result<()> {
     if let Some(jobs_file) = &a.jobs {
         std::fs::create_dir_all(&a.out)
             .with_context(|| format!("cannot create output folder {}", a.out.display()))?;
-        let jobs = read_jobs(jobs_file, &a.out).map_err(|e| bad(e.to_string()))?;
+        let jobs = read_jobs(jobs_file, &a.out).classify()?;
         let threads = a
             .threads
             .unwrap_or_else(|| std::thread::available_parallelism().map_or(1, |n| n.get()));
@@ -90,11 +91,7 @@ pub fn run(a: Args) -> anyhow::Result<()> {
         kind,
         out: a.out.clone(),
     };
-    render_to_file(&mut scene, &job).map_err(|e| match e {
-        crate::render::job::JobError::PoseOutside { .. }
-        | crate::render::job::JobError::Pitch { .. } => bad(e.to_string()),
-        other => other.into(),
-    })?;
+    render_to_file(&mut scene, &job)?;
     println!("wrote {}", a.out.display());
     Ok(())
 }

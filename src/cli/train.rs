@@ -8,13 +8,12 @@ use crate::agents::ExplorerAgent;
 use crate::env::bank::HouseBank;
 use crate::env::nav::EnvConfig;
 use crate::env::threaded::{ExpertFactory, ThreadedVecEnv};
+use crate::error::ClassifyExt;
 use crate::mjcf::robot::Robot;
 use crate::policy::{EncoderKind, NetConfig, Preset};
 use crate::task::episode::Episode;
 use crate::task::{TaskKind, Weights};
-use crate::train::{
-    train, EpisodeSource, Flow, ImitationConfig, PpoConfig, TrainError, TrainOptions,
-};
+use crate::train::{train, EpisodeSource, Flow, ImitationConfig, PpoConfig, TrainOptions};
 use std::path::PathBuf;
 use std::sync::Arc;
 
@@ -109,7 +108,7 @@ impl EpisodeSource<Episode> for Pool {
 }
 
 /// Parses `--encoder` (none only with fixed weights).
-fn encoder(name: Option<&str>, fixed: bool) -> anyhow::Result<EncoderKind> {
+fn encoder(name: Option<&str>, fixed: bool) -> crate::cli::Result<EncoderKind> {
     match (name, fixed) {
         (None | Some("none"), true) => Ok(EncoderKind::None),
         (Some(e), true) => Err(bad(format!(
@@ -126,19 +125,19 @@ fn encoder(name: Option<&str>, fixed: bool) -> anyhow::Result<EncoderKind> {
 }
 
 /// Parses and checks `--fixed-weights` for `task`, as a TOML array for the config.
-fn fixed_weights(text: &str, task: TaskKind) -> anyhow::Result<Vec<f64>> {
+fn fixed_weights(text: &str, task: TaskKind) -> crate::cli::Result<Vec<f64>> {
     let v: Result<Vec<f64>, _> = text.split(',').map(|x| x.trim().parse::<f64>()).collect();
     let v = v.map_err(|_| {
         bad(format!(
             "--fixed-weights '{text}' is not a comma-separated list of numbers"
         ))
     })?;
-    Weights::new(task, &v).map_err(|e| bad(format!("--fixed-weights: {e}")))?;
+    Weights::new(task, &v).classify_with(|| "--fixed-weights")?;
     Ok(v)
 }
 
 /// The checkpoint `--init-from` names (see [`crate::agents::PolicyAgent::checkpoint_dir`]).
-fn init_checkpoint(from: &std::path::Path) -> anyhow::Result<PathBuf> {
+fn init_checkpoint(from: &std::path::Path) -> crate::cli::Result<PathBuf> {
     let ckpt = crate::agents::PolicyAgent::checkpoint_dir(from);
     if ckpt.join(crate::policy::checkpoint::MODEL_FILE).is_file() {
         return Ok(ckpt);
@@ -150,8 +149,8 @@ fn init_checkpoint(from: &std::path::Path) -> anyhow::Result<PathBuf> {
 }
 
 /// Runs `train`.
-pub fn run(a: Args) -> anyhow::Result<()> {
-    let task = TaskKind::parse(&a.task).map_err(|e| bad(e.to_string()))?;
+pub fn run(a: Args) -> crate::cli::Result<()> {
+    let task = TaskKind::parse(&a.task).classify()?;
     let fixed = a
         .fixed_weights
         .as_deref()
@@ -177,17 +176,17 @@ pub fn run(a: Args) -> anyhow::Result<()> {
         ));
     }
     let refs: Vec<&str> = overrides.iter().map(String::as_str).collect();
-    let mut cfg = PpoConfig::load(a.config.as_deref(), &refs).map_err(|e| bad(e.to_string()))?;
+    let mut cfg = PpoConfig::load(a.config.as_deref(), &refs).classify()?;
     if a.imitation && cfg.imitation.is_none() {
         cfg.imitation = Some(ImitationConfig::default());
-        cfg.validate().map_err(|e| bad(e.to_string()))?;
+        cfg.validate().classify()?;
     }
     let mut net = NetConfig::preset(Preset::Cpu, task, encoder);
     net.aux_heads = a.aux_heads;
     net.goal_detector = a.goal_detector;
     if a.trunk != "scratch" {
         crate::pretrain::use_trunk(&mut net, std::path::Path::new(&a.trunk))
-            .map_err(|e| bad(format!("--trunk: {e}")))?;
+            .classify_with(|| "--trunk")?;
     }
     net.validate()
         .map_err(|e| bad(format!("--goal-detector with --trunk {}: {e}", a.trunk)))?;
@@ -232,17 +231,7 @@ pub fn run(a: Args) -> anyhow::Result<()> {
         resume: a.resume,
         restart_episodes: a.restart_episodes,
     };
-    let summary = train(&cfg, &net, &mut venv, &mut pool, &opts, &mut hook).map_err(|e| {
-        let input = matches!(
-            e,
-            TrainError::Config(_) | TrainError::ExistingRun(_) | TrainError::Resume { .. }
-        );
-        if input {
-            bad(e.to_string())
-        } else {
-            anyhow::Error::new(e)
-        }
-    })?;
+    let summary = train(&cfg, &net, &mut venv, &mut pool, &opts, &mut hook)?;
     pb.finish_and_clear();
     println!(
         "{} updates, {} env steps; checkpoint {}; curves {}",
@@ -275,7 +264,7 @@ pub struct CurvesArgs {
 
 /// Runs `curves`: several runs' learning curves on one PNG, and a table of each run's final
 /// means.
-pub fn curves(a: CurvesArgs) -> anyhow::Result<()> {
+pub fn curves(a: CurvesArgs) -> crate::cli::Result<()> {
     use crate::train::metrics::read_phases;
     use crate::train::plot::comparison_curves;
     if a.runs.len() > 4 {
@@ -288,7 +277,7 @@ pub fn curves(a: CurvesArgs) -> anyhow::Result<()> {
     for r in &a.runs {
         let (dir, label) = r.split_once('=').unwrap_or((r, r));
         let phases: Vec<&std::path::Path> = dir.split('+').map(std::path::Path::new).collect();
-        let rows = read_phases(&phases).map_err(|e| bad(e.to_string()))?;
+        let rows = read_phases(&phases).classify()?;
         if rows.is_empty() {
             return Err(bad(format!("{dir}: the run has no metrics rows yet")));
         }

@@ -78,6 +78,7 @@ fn rollouts(dir: &Path, out: &Path) -> PolicyRollouts {
         env,
         Box::new(RandomAgent::default()),
         "random",
+        "custom:infer-session-test",
         episodes,
         5,
         Some(&out.join("rollouts.jsonl")),

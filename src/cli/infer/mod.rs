@@ -14,13 +14,14 @@ mod table;
 mod web;
 
 use super::bad;
-use super::eval::{episodes_and_houses, factory, run_error, BASELINE_PREFIX};
+use super::eval::{episodes_and_houses, factory, BASELINE_PREFIX};
 use crate::env::bank::HouseBank;
+use crate::error::ClassifyExt;
 use crate::eval::run::{uniform_only, AgentFactory};
 use crate::eval::source::PolicyRollouts;
 use crate::mjcf::robot::Robot;
 use crate::prefs::group::Selection;
-use crate::prefs::language::{offline_estimate, LlmClient, LlmConfig, LlmError, PromptVariant};
+use crate::prefs::language::{offline_estimate, LlmClient, LlmConfig, PromptVariant};
 use crate::task::TaskKind;
 use std::path::{Path, PathBuf};
 use std::time::Duration;
@@ -201,14 +202,14 @@ impl From<VariantArg> for PromptVariant {
 }
 
 /// Runs `infer`.
-pub fn run(a: Args) -> anyhow::Result<()> {
+pub fn run(a: Args) -> crate::cli::Result<()> {
     match a.mode {
         Mode::Pairwise(s) => session::run(session::Command::Pairwise, s),
         Mode::Group(s) => session::run(session::Command::Group, s),
         Mode::Demo(s) => session::run(session::Command::Demo, s),
         Mode::Eval(e) => table::run(e),
         Mode::Language(l) => {
-            let task = TaskKind::parse(&l.task).map_err(|e| bad(e.to_string()))?;
+            let task = TaskKind::parse(&l.task).classify()?;
             if l.sentence.trim().is_empty() {
                 return Err(bad("the sentence is empty"));
             }
@@ -218,11 +219,7 @@ pub fn run(a: Args) -> anyhow::Result<()> {
                     let mut cfg = LlmConfig::new(url.clone(), l.model.clone());
                     cfg.api_key_env = (!l.api_key_env.is_empty()).then(|| l.api_key_env.clone());
                     cfg.timeout = Duration::from_secs(l.timeout_s);
-                    // a key the endpoint needs but the environment lacks is bad input
-                    let client = LlmClient::new(cfg).map_err(|e| match e {
-                        LlmError::MissingKey { .. } => bad(e.to_string()),
-                        e => e.into(),
-                    })?;
+                    let client = LlmClient::new(cfg)?;
                     let est = client.estimate(task, v, &l.sentence)?;
                     eprintln!("{}", est.reply.trim());
                     est.weights
@@ -248,7 +245,7 @@ fn policy_rollouts(
     size: &str,
     seed: u64,
     out: &Path,
-) -> anyhow::Result<PolicyRollouts> {
+) -> crate::cli::Result<PolicyRollouts> {
     if policy.starts_with(BASELINE_PREFIX) {
         return Err(bad(format!(
             "--policy '{policy}': a baseline has one checkpoint per fixed configuration; \
@@ -277,8 +274,7 @@ fn policy_rollouts(
         set.episodes,
         seed,
         Some(&out.join("rollouts.jsonl")),
-    )
-    .map_err(run_error)?;
+    )?;
     if let Some(t) = torn {
         eprintln!("{t}");
     }
@@ -286,7 +282,7 @@ fn policy_rollouts(
 }
 
 /// Prints weights on stdout as a JSON list in the task's weight order, rounded to 4 decimals.
-fn print_weights(weights: &crate::task::Weights) -> anyhow::Result<()> {
+fn print_weights(weights: &crate::task::Weights) -> crate::cli::Result<()> {
     let rounded: Vec<f64> = weights
         .as_slice()
         .iter()

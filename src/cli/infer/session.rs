@@ -6,6 +6,7 @@ use super::ask::Terminal;
 use super::web::WebFrontend;
 use super::{SessionArgs, Ui};
 use crate::cli::bad;
+use crate::error::ClassifyExt;
 use crate::eval::infer::{self, Frontend, Method, SessionConfig, SimulatedUserConfig};
 use crate::prefs::simulate::LabelMode;
 use crate::task::TaskKind;
@@ -22,9 +23,9 @@ pub(in crate::cli) enum Command {
 }
 
 /// Runs one session (module docs).
-pub(in crate::cli) fn run(command: Command, a: SessionArgs) -> anyhow::Result<()> {
+pub(in crate::cli) fn run(command: Command, a: SessionArgs) -> crate::cli::Result<()> {
     // validate the arguments before any work
-    let task = TaskKind::parse(&a.task).map_err(|e| bad(e.to_string()))?;
+    let task = TaskKind::parse(&a.task).classify()?;
     let method = match command {
         Command::Pairwise => Method::Pairwise,
         Command::Group => Method::Group(a.selection.into()),
@@ -51,7 +52,7 @@ pub(in crate::cli) fn run(command: Command, a: SessionArgs) -> anyhow::Result<()
     let user = a
         .simulate
         .as_deref()
-        .map(|s| -> anyhow::Result<SimulatedUserConfig> {
+        .map(|s| -> crate::cli::Result<SimulatedUserConfig> {
             Ok(SimulatedUserConfig {
                 weights: crate::cli::parse_weights("--simulate", s, task)?,
                 temperature: a.temperature,
@@ -98,13 +99,7 @@ pub(in crate::cli) fn run(command: Command, a: SessionArgs) -> anyhow::Result<()
         }
         _ => Box::new(Terminal::new(a.out.join("demo-frame.png"), a.quiet)),
     };
-    let outcome = infer::run(&cfg, rollouts, frontend.as_mut()).map_err(|e| {
-        if e.is_input() {
-            bad(e.to_string())
-        } else {
-            anyhow::Error::new(e)
-        }
-    })?;
+    let outcome = infer::run(&cfg, rollouts, frontend.as_mut()).classify()?;
     if !a.quiet {
         eprintln!(
             "{} rollouts simulated this run; result in {}",

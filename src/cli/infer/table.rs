@@ -5,6 +5,7 @@
 //! replays them. The offline language estimator's row on the six test instructions is added.
 //! Writes `DIR/table3.{md,csv,json}` and, with `--json FILE`, the flat rows.
 
+use crate::error::ClassifyExt;
 use std::path::PathBuf;
 
 use rand::SeedableRng;
@@ -121,7 +122,7 @@ impl RolloutSource for Ticking<'_> {
     }
 }
 
-fn numbers(flag: &str, text: &str) -> anyhow::Result<Vec<usize>> {
+fn numbers(flag: &str, text: &str) -> crate::cli::Result<Vec<usize>> {
     text.split(',')
         .map(str::trim)
         .filter(|s| !s.is_empty())
@@ -135,7 +136,7 @@ fn numbers(flag: &str, text: &str) -> anyhow::Result<Vec<usize>> {
 }
 
 /// `M:N,N;M:N` group settings.
-fn group_settings(text: &str) -> anyhow::Result<Vec<(usize, Vec<usize>)>> {
+fn group_settings(text: &str) -> crate::cli::Result<Vec<(usize, Vec<usize>)>> {
     text.split(';')
         .map(str::trim)
         .filter(|s| !s.is_empty())
@@ -173,8 +174,8 @@ fn shipped_policy(_task: TaskKind) -> Option<String> {
 }
 
 /// Runs `infer eval`.
-pub(in crate::cli) fn run(a: EvalArgs) -> anyhow::Result<()> {
-    let task = TaskKind::parse(&a.task).map_err(|e| bad(e.to_string()))?;
+pub(in crate::cli) fn run(a: EvalArgs) -> crate::cli::Result<()> {
+    let task = TaskKind::parse(&a.task).classify()?;
     let space = language_space(task);
     let policy = match a.policy.clone().or_else(|| shipped_policy(task)) {
         Some(p) => p,
@@ -245,9 +246,9 @@ pub(in crate::cli) fn run(a: EvalArgs) -> anyhow::Result<()> {
         .map(|u| {
             let mut user =
                 SimulatedUser::prioritized(space, objectives[u % objectives.len()], a.factor)
-                    .map_err(|e| bad(format!("--factor: {e}")))?
+                    .classify_with(|| "--factor")?
                     .with_temperature(a.temperature)
-                    .map_err(|e| bad(format!("--temperature: {e}")))?
+                    .classify_with(|| "--temperature")?
                     .with_mode(if a.deterministic {
                         LabelMode::Deterministic
                     } else {
@@ -258,7 +259,7 @@ pub(in crate::cli) fn run(a: EvalArgs) -> anyhow::Result<()> {
             }
             Ok(user)
         })
-        .collect::<anyhow::Result<Vec<_>>>()?;
+        .collect::<crate::cli::Result<Vec<_>>>()?;
 
     let mut rows = harness::run(source, &users, &cfg)?;
     ticking.bar.finish_and_clear();
