@@ -15,6 +15,7 @@ pub mod cli;
 pub mod dataset;
 pub mod env;
 pub mod eval;
+pub mod hash;
 pub mod house;
 pub mod io;
 pub mod mjcf;

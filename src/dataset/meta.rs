@@ -144,7 +144,7 @@ impl HouseEntry {
         HouseEntry {
             id: spec.id.clone(),
             split: spec.config.split,
-            hash: format!("{:016x}", crate::render::topdown::fnv1a(json.as_bytes())),
+            hash: format!("{:016x}", crate::hash::fnv1a(json.as_bytes())),
         }
     }
 }

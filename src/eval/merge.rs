@@ -18,7 +18,7 @@ use super::record::{
     first_duplicate, read_records, EpisodeRecord, RecordError, RecordKey, TornTail,
 };
 use super::tables::{aggregate, MethodMap, Table, TableError, TableOptions};
-use crate::render::topdown::fnv1a;
+use crate::hash::fnv1a;
 use crate::task::TaskKind;
 
 /// Name of a shard's record file.

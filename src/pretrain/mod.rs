@@ -678,7 +678,7 @@ fn save_module(module: &tch::CModule, out: &Path, name: &str) -> Result<String, 
         path: path.clone(),
         error,
     })?;
-    Ok(format!("{:016x}", crate::render::topdown::fnv1a(&bytes)))
+    Ok(format!("{:016x}", crate::hash::fnv1a(&bytes)))
 }
 
 /// The shipped encoder folder (`models/encoder-cpu`), found as [`crate::io::locate`] finds

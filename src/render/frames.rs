@@ -12,7 +12,7 @@ pub fn depth_to_mm(depth: &[f32]) -> Vec<u16> {
 /// A stable, well-spread colour for a name (FNV-1a hash → HSV with high saturation); never
 /// black, which marks the background.
 pub fn name_colour(name: &str) -> [u8; 3] {
-    let h = (super::topdown::fnv1a(name.as_bytes()) >> 16) as u32;
+    let h = (crate::hash::fnv1a(name.as_bytes()) >> 16) as u32;
     let hue = (h % 360) as f32;
     let sat = 0.55 + ((h >> 9) % 40) as f32 / 100.0;
     let val = 0.6 + ((h >> 17) % 40) as f32 / 100.0;

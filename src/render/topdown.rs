@@ -18,6 +18,7 @@ use image::{Rgb, RgbImage};
 
 use super::font;
 use super::raster::{self, Px};
+use crate::hash::fnv1a;
 use crate::house::{HouseSpec, ObjectSpec, OpeningKind, RoomType, Wall};
 
 /// Default scale in pixels per metre.
@@ -313,13 +314,6 @@ const TRAJECTORY_PALETTE: [[u8; 3]; 8] = [
 /// palette colours, the same on every machine and in every version.
 pub fn category_colour(category: &str) -> [u8; 3] {
     CATEGORY_PALETTE[(fnv1a(category.as_bytes()) % CATEGORY_PALETTE.len() as u64) as usize]
-}
-
-/// The 64-bit FNV-1a hash (stable across builds; used for per-name colours).
-pub fn fnv1a(bytes: &[u8]) -> u64 {
-    bytes.iter().fold(0xcbf2_9ce4_8422_2325, |h, &b| {
-        (h ^ u64::from(b)).wrapping_mul(0x0000_0100_0000_01b3)
-    })
 }
 
 /// The colour of the `index`-th trajectory overlay when it has none of its own (8 distinct
@@ -1472,10 +1466,6 @@ mod tests {
             "Sofa", "Bed", "Mug", "Apple", "Toilet", "Fridge", "Chair", "Lamp", "Desk", "Plant",
         ];
         let colours: Vec<[u8; 3]> = names.iter().map(|n| category_colour(n)).collect();
-        // the published FNV-1a test vectors: the colours cannot drift between builds
-        assert_eq!(fnv1a(b""), 0xcbf2_9ce4_8422_2325);
-        assert_eq!(fnv1a(b"a"), 0xaf63_dc4c_8601_ec8c);
-        assert_eq!(fnv1a(b"foobar"), 0x8594_4171_f739_67e8);
         for (n, c) in names.iter().zip(&colours) {
             assert_eq!(CATEGORY_PALETTE[(fnv1a(n.as_bytes()) % 16) as usize], *c);
         }

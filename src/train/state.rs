@@ -10,12 +10,12 @@ use super::checkpoint::CheckpointDir;
 use super::ppo::{EpisodeSource, PpoConfig, TrainError};
 use super::rollout::Storage;
 use crate::env::{Action, Info, Obs, RewardVec, Step, VectorEnv};
+use crate::hash::fnv1a;
 use crate::policy::checkpoint::{read_json, write_json};
 use crate::policy::{
     json_differences, weight_input, ActorCritic, EncoderKind, NetConfig, PolicyError,
     NO_PREV_ACTION,
 };
-use crate::render::topdown::fnv1a;
 use crate::seeding;
 use crate::task::Weights;
 use rand::Rng;
