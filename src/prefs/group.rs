@@ -34,13 +34,14 @@
 
 use rand::seq::SliceRandom;
 use rand::Rng;
-use rand_distr::{Distribution, StandardNormal};
 use serde::{Deserialize, Serialize};
 
+mod polytope;
+
+pub use polytope::{Constraint, FeasibleSet};
+
 use super::session::{self, LabelerJudge, MemoryLog};
-use super::simplex::{
-    dot, log_sigmoid, max_abs_diff, on_truncated_simplex, project_truncated, sigmoid, uniform,
-};
+use super::simplex::{dot, log_sigmoid, max_abs_diff, project_truncated, sigmoid, uniform};
 use super::{
     check_vector, require_positive, Labeler, PrefSpace, PrefsError, Prompts, RolloutSource,
 };
@@ -88,22 +89,6 @@ impl GroupLabel {
             GroupLabel::G1 => 1.0,
             GroupLabel::G2 => -1.0,
         }
-    }
-}
-
-/// A linear constraint `normal·w ≥ offset`.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-pub struct Constraint {
-    /// The normal.
-    pub normal: Vec<f64>,
-    /// The offset.
-    pub offset: f64,
-}
-
-impl Constraint {
-    /// True if `w` satisfies it.
-    pub fn satisfied(&self, w: &[f64]) -> bool {
-        dot(&self.normal, w) >= self.offset
     }
 }
 
@@ -260,123 +245,8 @@ pub enum Selection {
     Active,
 }
 
-/// The feasible set `Δ ∩ {constraints}`, tracked by a pool of points spread uniformly in it.
-#[derive(Debug, Clone)]
-pub struct FeasibleSet {
-    k: usize,
-    constraints: Vec<Constraint>,
-    pool: Vec<Vec<f64>>,
-    target: usize,
-}
-
-/// Fresh Dirichlet draws tried when a new constraint removes the whole pool.
-const RESCUE_DRAWS: usize = 20_000;
-/// Hit-and-run steps per replenished pool point.
-const HIT_AND_RUN_STEPS: usize = 4;
-
+/// The query design over the sampled set: which hyperplane splits it next.
 impl FeasibleSet {
-    /// The whole simplex, tracked by `pool_size` Dirichlet(1) points.
-    pub fn new<R: Rng + ?Sized>(k: usize, pool_size: usize, rng: &mut R) -> Self {
-        FeasibleSet {
-            k,
-            constraints: Vec::new(),
-            pool: (0..pool_size.max(1)).map(|_| uniform(k, rng)).collect(),
-            target: pool_size.max(1),
-        }
-    }
-
-    /// The accumulated constraints.
-    pub fn constraints(&self) -> &[Constraint] {
-        &self.constraints
-    }
-
-    /// The current pool (every point satisfies [`FeasibleSet::contains`]).
-    pub fn pool(&self) -> &[Vec<f64>] {
-        &self.pool
-    }
-
-    /// True if `w` is on the simplex and satisfies every constraint.
-    pub fn contains(&self, w: &[f64]) -> bool {
-        w.len() == self.k
-            && on_truncated_simplex(w, 0.0)
-            && self.constraints.iter().all(|c| c.satisfied(w))
-    }
-
-    /// Adds a constraint and replenishes the pool. If no pool point and none of
-    /// `RESCUE_DRAWS` fresh Dirichlet draws satisfies all constraints, the set is taken to be
-    /// empty: the constraint is not added and `false` is returned.
-    pub fn try_add<R: Rng + ?Sized>(&mut self, c: Constraint, rng: &mut R) -> bool {
-        let mut kept: Vec<Vec<f64>> = self
-            .pool
-            .iter()
-            .filter(|w| c.satisfied(w))
-            .cloned()
-            .collect();
-        if kept.is_empty() {
-            kept = (0..RESCUE_DRAWS)
-                .map(|_| uniform(self.k, rng))
-                .filter(|w| c.satisfied(w) && self.contains(w))
-                .collect();
-            if kept.is_empty() {
-                return false;
-            }
-        }
-        self.constraints.push(c);
-        self.pool = kept;
-        self.replenish(rng);
-        true
-    }
-
-    /// Tops the pool up to its target size by hit-and-run walks from random pool points.
-    fn replenish<R: Rng + ?Sized>(&mut self, rng: &mut R) {
-        while self.pool.len() < self.target {
-            let start = rng.random_range(0..self.pool.len());
-            let mut w = self.pool[start].clone();
-            for _ in 0..HIT_AND_RUN_STEPS {
-                if let Some(next) = self.hit_and_run_step(&w, rng) {
-                    w = next;
-                }
-            }
-            self.pool.push(w);
-        }
-    }
-
-    /// One hit-and-run move inside the set: a random direction in the plane `Σ w = 1`, the
-    /// feasible segment along it, a uniform point on the segment. `None` if rounding put the
-    /// point outside (the walk then stays where it is).
-    fn hit_and_run_step<R: Rng + ?Sized>(&self, w: &[f64], rng: &mut R) -> Option<Vec<f64>> {
-        let mut d: Vec<f64> = (0..self.k).map(|_| StandardNormal.sample(rng)).collect();
-        let mean = d.iter().sum::<f64>() / self.k as f64;
-        d.iter_mut().for_each(|x| *x -= mean);
-        let (mut lo, mut hi) = (f64::NEG_INFINITY, f64::INFINITY);
-        let mut bound = |slope: f64, slack: f64| {
-            // slope·t ≥ −slack
-            if slope > 0.0 {
-                lo = lo.max(-slack / slope);
-            } else if slope < 0.0 {
-                hi = hi.min(-slack / slope);
-            }
-        };
-        for (wi, di) in w.iter().zip(&d) {
-            bound(*di, *wi);
-        }
-        for c in &self.constraints {
-            bound(dot(&c.normal, &d), dot(&c.normal, w) - c.offset);
-        }
-        if !(lo.is_finite() && hi.is_finite() && hi > lo) {
-            return None;
-        }
-        let t = rng.random_range(lo..hi);
-        let mut next: Vec<f64> = w
-            .iter()
-            .zip(&d)
-            .map(|(x, y)| (x + t * y).max(0.0))
-            .collect();
-        let s: f64 = next.iter().sum();
-        next.iter_mut().for_each(|x| *x /= s);
-        self.contains(&next).then_some(next)
-    }
-
     /// The next query's hyperplane (module docs for the two rules).
     ///
     /// # Errors
@@ -386,11 +256,12 @@ impl FeasibleSet {
         selection: Selection,
         rng: &mut R,
     ) -> Result<Hyperplane, PrefsError> {
-        let mut pairs: Vec<(usize, usize)> = (0..self.k)
-            .flat_map(|i| (0..self.k).filter(move |&j| j != i).map(move |j| (i, j)))
+        let k = self.dim();
+        let mut pairs: Vec<(usize, usize)> = (0..k)
+            .flat_map(|i| (0..k).filter(move |&j| j != i).map(move |j| (i, j)))
             .collect();
         let split = |i: usize, j: usize, q_lo: f64, q_hi: f64| {
-            let mut p: Vec<f64> = self.pool.iter().map(|w| w[i] - w[j]).collect();
+            let mut p: Vec<f64> = self.pool().iter().map(|w| w[i] - w[j]).collect();
             (quantile(&mut p, q_lo), quantile(&mut p, q_hi))
         };
         let chosen = match selection {
@@ -418,7 +289,7 @@ impl FeasibleSet {
             value: 0.0,
             reason: "no spread along any objective pair",
         })?;
-        let mut u = vec![0.0; self.k];
+        let mut u = vec![0.0; k];
         u[i] = 1.0;
         u[j] = -1.0;
         Hyperplane::from_split(&u, lo, hi)
@@ -639,10 +510,10 @@ impl GroupEstimator {
         vote: GroupVote,
         rng: &mut R,
     ) -> Result<bool, PrefsError> {
-        if hyperplane.a().len() != self.feasible.k {
+        if hyperplane.a().len() != self.feasible.dim() {
             return Err(PrefsError::Dimension {
                 what: "hyperplane normals",
-                expected: self.feasible.k,
+                expected: self.feasible.dim(),
                 got: hyperplane.a().len(),
             });
         }
@@ -689,7 +560,7 @@ impl GroupEstimator {
     pub fn estimate<R: Rng + ?Sized>(&self, rng: &mut R) -> GroupOutcome {
         let pool = self.feasible.pool();
         let (mut best, feasible_candidates) = if self.answered.is_empty() {
-            let k = self.feasible.k;
+            let k = self.feasible.dim();
             let mean: Vec<f64> = (0..k)
                 .map(|i| pool.iter().map(|w| w[i]).sum::<f64>() / pool.len() as f64)
                 .collect();
@@ -697,7 +568,7 @@ impl GroupEstimator {
         } else {
             let mut count = 0;
             let mut best: Option<(f64, Vec<f64>)> = None;
-            let fresh = (0..self.cfg.candidates).map(|_| uniform(self.feasible.k, rng));
+            let fresh = (0..self.cfg.candidates).map(|_| uniform(self.feasible.dim(), rng));
             for w in fresh.chain(pool.iter().cloned()) {
                 if !self.feasible.contains(&w) {
                     continue;
@@ -822,7 +693,7 @@ pub fn run<R: Rng + ?Sized>(
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::prefs::simplex::unique_argmax;
+    use crate::prefs::simplex::{on_truncated_simplex, unique_argmax};
     use crate::prefs::simulate::{calibrate, LabelMode, SimulatedLabeler, SimulatedUser};
     use crate::prefs::synthetic::LinearBehaviour;
     use crate::seeding::derive_parts;
