@@ -4,7 +4,12 @@
 //! loss and learns a presence label, the traced trunk computes exactly what the trained trunk
 //! does, and the shipped `encoder.json` (made before augmentation) still reads.
 
+use super::fit::train_batch;
 use super::*;
+use crate::policy::trunk::normalise;
+use crate::policy::CLIP_NORMALISATION;
+use rand::Rng;
+use tch::{Device, Kind, Tensor};
 
 #[test]
 fn average_precision_matches_a_hand_computation() {
