@@ -10,6 +10,7 @@ use crate::eval::merge::{
     episodes_hash, merge_shards, shard_slice, ShardMeta, RECORDS_FILE, SHARD_FILE,
 };
 use crate::eval::pareto::{morl_report, MorlOptions};
+use crate::eval::pictures::write_pictures;
 use crate::eval::plots::pareto_pair_plots;
 use crate::eval::record::{read_records, EpisodeRecord};
 use crate::eval::run::{jobs, run_jobs, AgentFactory, Job};
@@ -491,88 +492,10 @@ pub fn eval(a: EvalArgs) -> anyhow::Result<()> {
     let recs = read_records(&records)?.records;
     let policies = factory.policies();
     let table = report(&recs, &methods(policies.iter().map(String::as_str)), &a.out)?;
-    pictures(
-        &recs,
-        &episodes,
-        &houses,
-        &a.out.join("pictures"),
-        a.pictures,
-    )?;
+    let bank = HouseBank::from_dir(&houses, Robot::builtin());
+    write_pictures(&recs, &episodes, &bank, &a.out.join("pictures"), a.pictures)?;
     print!("{}", table.to_markdown());
     eprintln!("tables, MORL metrics and plots in {}", a.out.display());
-    Ok(())
-}
-
-/// Trajectory pictures of the first `n` episodes (by id): per policy, a top-down map with the
-/// paths of every configuration, and for the first configuration an egocentric GIF and
-/// filmstrip with the target's and visible objects' boxes.
-pub fn pictures(
-    records: &[EpisodeRecord],
-    episodes: &[Episode],
-    houses: &Path,
-    out: &Path,
-    n: usize,
-) -> anyhow::Result<()> {
-    use crate::render::film::{filmstrip, gif, trajectories_map, trajectory_frames};
-    if n == 0 {
-        return Ok(());
-    }
-    std::fs::create_dir_all(out)?;
-    let bank = HouseBank::from_dir(houses, Robot::builtin());
-    let mut ids: Vec<&str> = episodes.iter().map(|e| e.id.as_str()).collect();
-    ids.sort_unstable();
-    for id in ids.into_iter().take(n) {
-        let Some(ep) = episodes.iter().find(|e| e.id == id) else {
-            continue;
-        };
-        let house = bank.get(&ep.house)?;
-        let mut policies: Vec<&str> = records
-            .iter()
-            .filter(|r| r.episode_id == id)
-            .map(|r| r.policy.as_str())
-            .collect();
-        policies.sort_unstable();
-        policies.dedup();
-        for policy in policies {
-            let mut runs: Vec<&EpisodeRecord> = records
-                .iter()
-                .filter(|r| r.episode_id == id && r.policy == policy && !r.trajectory.is_empty())
-                .collect();
-            runs.sort_by(|a, b| a.config.cmp(&b.config));
-            let Some(first) = runs.first() else {
-                continue;
-            };
-            let stem = format!("{id}-{policy}").replace(['/', ' ', ':'], "_");
-            let lines: Vec<crate::render::film::LabelledRun> = runs
-                .iter()
-                .map(|r| {
-                    (
-                        r.config.clone(),
-                        r.trajectory.clone(),
-                        r.collision_points.clone(),
-                    )
-                })
-                .collect();
-            let targets: Vec<String> = ep.target.iter().cloned().collect();
-            let map = trajectories_map(&house.ctx.spec, &lines, &targets);
-            crate::io::write_png(
-                &out.join(format!("{stem}-map.png")),
-                map.as_raw(),
-                map.width(),
-                map.height(),
-            )?;
-            let goals = house.ctx.object_indices(&ep.goal_ids);
-            let fr = trajectory_frames(&house.world, &first.trajectory, &goals, 160, 24)?;
-            let strip = filmstrip(&fr, 6);
-            crate::io::write_png(
-                &out.join(format!("{stem}-film.png")),
-                strip.as_raw(),
-                strip.width(),
-                strip.height(),
-            )?;
-            crate::io::write_atomic(&out.join(format!("{stem}.gif")), &gif(&fr, 250)?)?;
-        }
-    }
     Ok(())
 }
 

@@ -4,7 +4,8 @@
 //! inference), Pareto fronts and MORL metrics, scatter plots, merging of sharded runs, and
 //! (with MuJoCo) the runners: [`run`] for benchmark evaluations, [`source`] for the cached
 //! rollouts preference inference asks for, [`infer`] for preference sessions with a person or
-//! a simulated user over those rollouts.
+//! a simulated user over those rollouts, and [`pictures`] for an evaluation's trajectory maps,
+//! GIFs and filmstrips.
 //!
 //! Everything but the runners consumes [`record::EpisodeRecord`]s, so the module builds without
 //! MuJoCo (`--no-default-features`). Protocol: `docs/metrics.md`, and
@@ -15,6 +16,8 @@ pub mod configs;
 pub mod infer;
 pub mod merge;
 pub mod pareto;
+#[cfg(feature = "mujoco")]
+pub mod pictures;
 pub mod plots;
 pub mod prefs_table;
 pub mod record;
