@@ -354,6 +354,18 @@ mod with_mujoco {
         }
     }
 
+    impl Classify for crate::eval::pictures::PictureError {
+        fn is_bad_input(&self) -> bool {
+            use crate::eval::pictures::PictureError as E;
+            match self {
+                E::House(e) => e.is_bad_input(),
+                E::Render(e) => e.is_bad_input(),
+                E::Encode(e) => e.is_bad_input(),
+                E::Io(e) => e.is_bad_input(),
+            }
+        }
+    }
+
     impl Classify for crate::eval::infer::SessionError {
         fn is_bad_input(&self) -> bool {
             self.is_input()

@@ -16,6 +16,7 @@ pub mod dataset;
 pub mod env;
 pub mod error;
 pub mod eval;
+pub mod hash;
 pub mod house;
 pub mod io;
 pub mod mjcf;

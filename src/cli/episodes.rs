@@ -1,7 +1,6 @@
 //! `promptnav episodes`: sample a fixed episode list from a folder of generated houses.
 
 use super::bad;
-use crate::error::ClassifyExt;
 use crate::house::io::load_spec;
 use crate::task::episode::{episodes_jsonl, HouseContext};
 use crate::task::sampling::sample_set;
@@ -16,9 +15,9 @@ pub struct Args {
     /// Folder of generated houses (`house-*.json`).
     #[arg(long)]
     houses: PathBuf,
-    /// objectnav or fleenav.
-    #[arg(long)]
-    task: String,
+    /// The task.
+    #[arg(long, value_enum)]
+    task: crate::cli::TaskArg,
     /// Episodes per house.
     #[arg(long, default_value_t = 1)]
     per_house: usize,
@@ -82,7 +81,7 @@ fn same_folder(dir: &Path, file: &Path) -> bool {
 
 /// Runs `episodes`.
 pub fn run(a: Args) -> crate::cli::Result<()> {
-    let task = TaskKind::parse(&a.task).classify()?;
+    let task = TaskKind::from(a.task);
     if a.per_house == 0 {
         return Err(bad("--per-house must be at least 1"));
     }

@@ -11,6 +11,7 @@ use crate::eval::merge::{
     episodes_hash, merge_shards, shard_slice, ShardMeta, RECORDS_FILE, SHARD_FILE,
 };
 use crate::eval::pareto::{morl_report, MorlOptions};
+use crate::eval::pictures::write_pictures;
 use crate::eval::plots::pareto_pair_plots;
 use crate::eval::record::{read_records, EpisodeRecord};
 use crate::eval::run::{jobs, run_jobs, AgentFactory, Job};
@@ -31,9 +32,9 @@ pub struct EvalArgs {
     /// "End would succeed" head says at least P.
     #[arg(long = "policy", required = true)]
     policies: Vec<String>,
-    /// objectnav or fleenav.
-    #[arg(long, default_value = "objectnav")]
-    task: String,
+    /// The task.
+    #[arg(long, value_enum, default_value_t = crate::cli::TaskArg::Objectnav)]
+    task: crate::cli::TaskArg,
     /// Episodes: a JSONL file, or a built-in split (val, test, robothor-like, val-mini,
     /// train-easy; NAME@VERSION such as val@1 insists on a version), generated into
     /// `<out>/splits/<name>` on first use.
@@ -88,9 +89,9 @@ pub struct RolloutArgs {
     /// random, oracle, explorer, a checkpoint directory, or `baseline:DIR` (as `eval --policy`).
     #[arg(long, alias = "policy")]
     agent: String,
-    /// objectnav or fleenav.
-    #[arg(long, default_value = "objectnav")]
-    task: String,
+    /// The task.
+    #[arg(long, value_enum, default_value_t = crate::cli::TaskArg::Objectnav)]
+    task: crate::cli::TaskArg,
     /// Episodes: a JSONL file, or a built-in split (val, test, robothor-like, val-mini,
     /// train-easy; NAME@VERSION such as val@1 insists on a version), generated into
     /// `splits/<name>` beside `--out`.
@@ -513,7 +514,7 @@ fn run_and_report(
 
 /// Runs `eval`.
 pub fn eval(a: EvalArgs) -> crate::cli::Result<()> {
-    let task = TaskKind::parse(&a.task).classify()?;
+    let task = TaskKind::from(a.task);
     let configs = resolve(task, &a.configs).classify()?;
     std::fs::create_dir_all(&a.out)?;
     let set = episodes_and_houses(&a.episodes, &a.houses, task, &a.out.join("splits"))?;
@@ -569,88 +570,16 @@ pub fn eval(a: EvalArgs) -> crate::cli::Result<()> {
     let recs = read_records(&records)?.records;
     let policies = factory.policies();
     let table = report(&recs, &methods(policies.iter().map(String::as_str)), &a.out)?;
-    pictures(
+    let bank = HouseBank::from_dir(&set.houses, Robot::builtin());
+    write_pictures(
         &recs,
         &set.episodes,
-        &set.houses,
+        &bank,
         &a.out.join("pictures"),
         a.pictures,
     )?;
     print!("{}", table.to_markdown());
     eprintln!("tables, MORL metrics and plots in {}", a.out.display());
-    Ok(())
-}
-
-/// Trajectory pictures of the first `n` episodes (by id): per policy, a top-down map with the
-/// paths of every configuration, and for the first configuration an egocentric GIF and
-/// filmstrip with the target's and visible objects' boxes.
-pub fn pictures(
-    records: &[EpisodeRecord],
-    episodes: &[Episode],
-    houses: &Path,
-    out: &Path,
-    n: usize,
-) -> crate::cli::Result<()> {
-    use crate::render::film::{filmstrip, gif, trajectories_map, trajectory_frames};
-    if n == 0 {
-        return Ok(());
-    }
-    std::fs::create_dir_all(out)?;
-    let bank = HouseBank::from_dir(houses, Robot::builtin());
-    let mut ids: Vec<&str> = episodes.iter().map(|e| e.id.as_str()).collect();
-    ids.sort_unstable();
-    for id in ids.into_iter().take(n) {
-        let Some(ep) = episodes.iter().find(|e| e.id == id) else {
-            continue;
-        };
-        let house = bank.get(&ep.house)?;
-        let mut policies: Vec<&str> = records
-            .iter()
-            .filter(|r| r.episode_id == id)
-            .map(|r| r.policy.as_str())
-            .collect();
-        policies.sort_unstable();
-        policies.dedup();
-        for policy in policies {
-            let mut runs: Vec<&EpisodeRecord> = records
-                .iter()
-                .filter(|r| r.episode_id == id && r.policy == policy && !r.trajectory.is_empty())
-                .collect();
-            runs.sort_by(|a, b| a.config.cmp(&b.config));
-            let Some(first) = runs.first() else {
-                continue;
-            };
-            let stem = format!("{id}-{policy}").replace(['/', ' ', ':'], "_");
-            let lines: Vec<crate::render::film::LabelledRun> = runs
-                .iter()
-                .map(|r| {
-                    (
-                        r.config.clone(),
-                        r.trajectory.clone(),
-                        r.collision_points.clone(),
-                    )
-                })
-                .collect();
-            let targets: Vec<String> = ep.target.iter().cloned().collect();
-            let map = trajectories_map(&house.ctx.spec, &lines, &targets);
-            crate::io::write_png(
-                &out.join(format!("{stem}-map.png")),
-                map.as_raw(),
-                map.width(),
-                map.height(),
-            )?;
-            let goals = house.ctx.object_indices(&ep.goal_ids);
-            let fr = trajectory_frames(&house.world, &first.trajectory, &goals, 160, 24)?;
-            let strip = filmstrip(&fr, 6);
-            crate::io::write_png(
-                &out.join(format!("{stem}-film.png")),
-                strip.as_raw(),
-                strip.width(),
-                strip.height(),
-            )?;
-            crate::io::write_atomic(&out.join(format!("{stem}.gif")), &gif(&fr, 250)?)?;
-        }
-    }
     Ok(())
 }
 
@@ -669,7 +598,7 @@ pub fn merge(a: MergeArgs) -> crate::cli::Result<()> {
 
 /// Runs `rollout`.
 pub fn rollout(a: RolloutArgs) -> crate::cli::Result<()> {
-    let task = TaskKind::parse(&a.task).classify()?;
+    let task = TaskKind::from(a.task);
     let weights = match &a.weights {
         None => Weights::uniform(task),
         Some(w) => super::parse_weights("--weights", w, task)?,

@@ -31,9 +31,9 @@ pub struct Args {
     /// Asset split: the house draws only asset variants of this split (or split-agnostic ones).
     #[arg(long, value_enum, default_value_t = Split::Train)]
     split: Split,
-    /// Layout family: procthor or robothor-like.
-    #[arg(long, default_value = "procthor")]
-    layout: String,
+    /// Layout family.
+    #[arg(long, value_enum, default_value_t = LayoutFamily::Procthor)]
+    layout: LayoutFamily,
     /// Generator configuration TOML (fields of `HouseConfig`); flags override it.
     #[arg(long)]
     config: Option<PathBuf>,
@@ -59,6 +59,20 @@ impl clap::ValueEnum for Split {
 
     fn to_possible_value(&self) -> Option<clap::builder::PossibleValue> {
         Some(clap::builder::PossibleValue::new(self.name()))
+    }
+}
+
+/// `--layout` names a layout family as house specs spell it; clap lists the choices.
+impl clap::ValueEnum for LayoutFamily {
+    fn value_variants<'a>() -> &'a [Self] {
+        &[LayoutFamily::Procthor, LayoutFamily::RobothorLike]
+    }
+
+    fn to_possible_value(&self) -> Option<clap::builder::PossibleValue> {
+        Some(clap::builder::PossibleValue::new(match self {
+            LayoutFamily::Procthor => "procthor",
+            LayoutFamily::RobothorLike => "robothor-like",
+        }))
     }
 }
 
@@ -116,15 +130,7 @@ fn config_from(a: &Args) -> crate::cli::Result<HouseConfig> {
         c.rooms_max = hi;
     }
     c.split = a.split;
-    c.layout = match a.layout.as_str() {
-        "procthor" => LayoutFamily::Procthor,
-        "robothor-like" => LayoutFamily::RobothorLike,
-        s => {
-            return Err(bad(format!(
-                "--layout '{s}' is not procthor or robothor-like"
-            )))
-        }
-    };
+    c.layout = a.layout;
     c.validate().classify()?;
     Ok(c)
 }

@@ -62,6 +62,24 @@ impl std::fmt::Display for CliError {
     }
 }
 
+/// `--task`: the two tasks, as the command line spells them.
+#[derive(clap::ValueEnum, Clone, Copy, Debug, PartialEq, Eq)]
+pub enum TaskArg {
+    /// Find an object of the target category and stop near it.
+    Objectnav,
+    /// Get as far from the start as possible.
+    Fleenav,
+}
+
+impl From<TaskArg> for crate::task::TaskKind {
+    fn from(t: TaskArg) -> Self {
+        match t {
+            TaskArg::Objectnav => crate::task::TaskKind::ObjectNav,
+            TaskArg::Fleenav => crate::task::TaskKind::FleeNav,
+        }
+    }
+}
+
 /// Bad input described in words (exit code 2).
 pub fn bad(msg: impl Into<String>) -> CliError {
     CliError(anyhow::Error::new(BadInput(msg.into())))
@@ -181,8 +199,9 @@ pub fn progress(len: u64, quiet: bool, what: &str) -> indicatif::ProgressBar {
 
 #[cfg(test)]
 mod tests {
-    use super::Cli;
+    use super::{Cli, TaskArg};
     use clap::CommandFactory;
+    use clap::Parser;
 
     /// Every `--episodes` flag (`eval`, `rollout`, `train`, `infer …`), which takes a file or
     /// a built-in split, lists every built-in split in its help, so the help cannot fall
@@ -231,5 +250,57 @@ mod tests {
             .map(|v| v.get_name().to_string())
             .collect();
         assert_eq!(values, ["train", "val", "test"]);
+    }
+
+    /// The closed-set choices clap offers for flag `id` of every (sub)command that has it.
+    fn choices(cmd: &clap::Command, id: &str, out: &mut Vec<(String, Vec<String>)>) {
+        for a in cmd.get_arguments().filter(|a| a.get_id() == id) {
+            let values = a
+                .get_possible_values()
+                .iter()
+                .map(|v| v.get_name().to_string())
+                .collect();
+            out.push((cmd.get_name().to_string(), values));
+        }
+        for sub in cmd.get_subcommands() {
+            choices(sub, id, out);
+        }
+    }
+
+    #[test]
+    fn every_task_flag_offers_the_two_tasks_and_they_parse_to_the_task_kinds() {
+        let mut found = Vec::new();
+        choices(&Cli::command(), "task", &mut found);
+        assert!(found.len() >= 7, "{found:?}");
+        for (cmd, values) in &found {
+            assert_eq!(values, &["objectnav", "fleenav"], "{cmd}");
+        }
+        for (arg, kind) in [
+            (TaskArg::Objectnav, crate::task::TaskKind::ObjectNav),
+            (TaskArg::Fleenav, crate::task::TaskKind::FleeNav),
+        ] {
+            assert_eq!(crate::task::TaskKind::from(arg), kind);
+            let name = clap::ValueEnum::to_possible_value(&arg).unwrap();
+            assert_eq!(crate::task::TaskKind::parse(name.get_name()).unwrap(), kind);
+        }
+    }
+
+    #[test]
+    fn the_layout_flag_offers_the_families_as_house_specs_spell_them() {
+        use crate::house::LayoutFamily;
+        let mut found = Vec::new();
+        choices(&Cli::command(), "layout", &mut found);
+        assert_eq!(found.len(), 1);
+        assert_eq!(found[0].1, ["procthor", "robothor-like"]);
+        for f in [LayoutFamily::Procthor, LayoutFamily::RobothorLike] {
+            let name = clap::ValueEnum::to_possible_value(&f).unwrap();
+            let json = serde_json::to_string(&f).unwrap();
+            assert_eq!(json, format!("\"{}\"", name.get_name()));
+        }
+        let err =
+            Cli::try_parse_from(["promptnav", "generate", "--layout", "castle", "--out", "x"])
+                .unwrap_err();
+        assert_eq!(err.exit_code(), 2);
+        assert!(err.to_string().contains("robothor-like"), "{err}");
     }
 }

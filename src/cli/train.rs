@@ -20,9 +20,9 @@ use std::sync::Arc;
 /// Arguments of `train`.
 #[derive(clap::Args, Debug)]
 pub struct Args {
-    /// objectnav or fleenav.
-    #[arg(long)]
-    task: String,
+    /// The task.
+    #[arg(long, value_enum)]
+    task: crate::cli::TaskArg,
     /// PPO settings (TOML; unknown keys are errors). Default: the official values.
     #[arg(long)]
     config: Option<PathBuf>,
@@ -150,7 +150,7 @@ fn init_checkpoint(from: &std::path::Path) -> crate::cli::Result<PathBuf> {
 
 /// Runs `train`.
 pub fn run(a: Args) -> crate::cli::Result<()> {
-    let task = TaskKind::parse(&a.task).classify()?;
+    let task = TaskKind::from(a.task);
     let fixed = a
         .fixed_weights
         .as_deref()

@@ -19,7 +19,7 @@ use super::record::{
     first_duplicate, read_records, split_text, EpisodeRecord, RecordError, RecordKey, TornTail,
 };
 use super::tables::{aggregate, MethodMap, Table, TableError, TableOptions};
-use crate::render::topdown::fnv1a;
+use crate::hash::fnv1a;
 use crate::task::TaskKind;
 
 /// Name of a shard's record file.

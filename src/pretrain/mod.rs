@@ -42,24 +42,26 @@
 //! per environment step without gradients and the PPO update never back-propagates through it.
 
 pub mod augment;
+mod fit;
+mod frames;
 mod metrics;
+mod net;
 #[cfg(test)]
 mod tests;
 
 pub use crate::stats::average_precision;
 pub use augment::{Augment, Jitter};
+pub use frames::FrameTensors;
 pub use metrics::{CategoryAp, EvalReport};
+pub use net::EncoderNet;
 
-use crate::dataset::{Dataset, DatasetError, LabelSet, Shard};
+use fit::{fit, Fitted, HeldOut};
+
+use crate::dataset::{Dataset, DatasetError, LabelSet};
 use crate::io::{write_atomic, IoError};
-use crate::policy::trunk::{build_convs, conv_stack, normalise};
-use crate::policy::{ConvLayer, NetConfig, Normalisation, TrunkConfig, CLIP_NORMALISATION};
-use rand::seq::SliceRandom;
-use rand::Rng;
+use crate::policy::{ConvLayer, NetConfig, Normalisation, TrunkConfig};
 use serde::{Deserialize, Serialize};
 use std::path::{Path, PathBuf};
-use tch::nn::{self, Module, OptimizerConfig};
-use tch::{Device, Kind, Reduction, Tensor};
 
 /// The encoder folder's metadata file.
 pub const ENCODER_FILE: &str = "encoder.json";
@@ -274,290 +276,6 @@ pub fn parse_layers(text: &str) -> Result<Vec<ConvLayer>, PretrainError> {
         .collect()
 }
 
-/// A whole frames dataset as tensors (`N` frames, `C` categories, `G × G` cells).
-#[derive(Debug)]
-pub struct FrameTensors {
-    /// `[N, 3, H, W] u8`.
-    pub images: Tensor,
-    /// Visible within 1 m, `[N, C] f32` multi-hot.
-    pub near: Tensor,
-    /// In view at any distance, `[N, C] f32` multi-hot.
-    pub in_view: Tensor,
-    /// Cell classes, `[N, G, G] i64`.
-    pub cells: Tensor,
-    /// Mean cell depth (m), `[N, G, G] f32`.
-    pub depth: Tensor,
-    /// 1 where at least half of a cell's pixels have a valid depth, `[N, G, G] f32`.
-    pub depth_mask: Tensor,
-}
-
-impl FrameTensors {
-    /// Every complete shard of `ds`, in shard order.
-    ///
-    /// # Errors
-    /// A damaged shard, or a dataset without a complete shard.
-    pub fn load(ds: &Dataset) -> Result<FrameTensors, PretrainError> {
-        let shards = ds.complete_shards()?;
-        if shards.is_empty() {
-            return Err(PretrainError::Shape {
-                path: ds.dir.clone(),
-                why: "no complete shard (run `promptnav dataset frames` first)".into(),
-            });
-        }
-        let parts = shards
-            .iter()
-            .map(|&k| ds.read_shard(k).map(|s| Self::from_shard(&s, ds)))
-            .collect::<Result<Vec<_>, _>>()?;
-        let cat = |f: fn(&FrameTensors) -> &Tensor| {
-            Tensor::cat(&parts.iter().map(f).collect::<Vec<_>>(), 0)
-        };
-        Ok(FrameTensors {
-            images: cat(|p| &p.images),
-            near: cat(|p| &p.near),
-            in_view: cat(|p| &p.in_view),
-            cells: cat(|p| &p.cells),
-            depth: cat(|p| &p.depth),
-            depth_mask: cat(|p| &p.depth_mask),
-        })
-    }
-
-    fn from_shard(s: &Shard, ds: &Dataset) -> FrameTensors {
-        let n = s.len() as i64;
-        let c = ds.meta.labels.num_categories() as i64;
-        let g = i64::from(ds.meta.config.grid);
-        let grid = |v: &[f32]| Tensor::of_slice(v).view([n, g, g]);
-        let cells: Vec<i64> = s.cells.iter().map(|&x| i64::from(x)).collect();
-        let valid = grid(&s.depth_valid);
-        FrameTensors {
-            images: Tensor::of_slice(&s.rgb)
-                .view([n, s.height as i64, s.width as i64, 3])
-                .permute(&[0, 3, 1, 2])
-                .contiguous(),
-            near: Tensor::of_slice(&s.near).view([n, c]).to_kind(Kind::Float),
-            in_view: Tensor::of_slice(&s.in_view)
-                .view([n, c])
-                .to_kind(Kind::Float),
-            cells: Tensor::of_slice(&cells).view([n, g, g]),
-            depth: grid(&s.depth_m),
-            depth_mask: valid.ge(0.5).to_kind(Kind::Float),
-        }
-    }
-
-    /// Number of frames.
-    pub fn len(&self) -> usize {
-        self.images.size()[0] as usize
-    }
-
-    /// Whether there is no frame.
-    pub fn is_empty(&self) -> bool {
-        self.len() == 0
-    }
-
-    /// The frames at `index` (a `[B] i64` tensor), mirrored where `flip` (`[B] bool`) is set.
-    fn batch(&self, index: &Tensor, flip: Option<&Tensor>) -> FrameTensors {
-        let pick = |t: &Tensor| t.index_select(0, index);
-        let b = FrameTensors {
-            images: pick(&self.images),
-            near: pick(&self.near),
-            in_view: pick(&self.in_view),
-            cells: pick(&self.cells),
-            depth: pick(&self.depth),
-            depth_mask: pick(&self.depth_mask),
-        };
-        let Some(flip) = flip else { return b };
-        let mirror = |t: &Tensor| {
-            let shape: Vec<i64> = std::iter::once(-1)
-                .chain(std::iter::repeat_n(1, t.dim() - 1))
-                .collect();
-            let last = t.dim() as i64 - 1;
-            t.flip(&[last]).where_self(&flip.view(&shape[..]), t)
-        };
-        FrameTensors {
-            images: mirror(&b.images),
-            cells: mirror(&b.cells),
-            depth: mirror(&b.depth),
-            depth_mask: mirror(&b.depth_mask),
-            ..b
-        }
-    }
-}
-
-/// The trunk and its three heads.
-#[derive(Debug)]
-pub struct EncoderNet {
-    vs: nn::VarStore,
-    convs: Vec<nn::Conv2D>,
-    presence: nn::Linear,
-    cells: nn::Conv2D,
-    depth: nn::Conv2D,
-    norm: Normalisation,
-    layers: Vec<ConvLayer>,
-    categories: i64,
-}
-
-/// The heads' outputs for a batch.
-struct Heads {
-    near: Tensor,
-    in_view: Tensor,
-    cells: Tensor,
-    depth: Tensor,
-}
-
-/// One batch's losses (scalars), weighted total first.
-struct Losses {
-    total: Tensor,
-    parts: [Tensor; 4],
-}
-
-impl EncoderNet {
-    /// A freshly initialised encoder for `categories` categories and `classes` cell classes,
-    /// parameters drawn from `seed`.
-    pub fn new(cfg: &PretrainConfig, categories: usize, classes: usize) -> EncoderNet {
-        crate::policy::seeded(cfg.seed, || {
-            let vs = nn::VarStore::new(Device::Cpu);
-            let root = vs.root();
-            let convs = build_convs(&(&root / "trunk"), &cfg.layers);
-            let c = cfg.layers.last().map_or(3, |l| l.out_channels);
-            let categories = categories as i64;
-            let head =
-                |name: &str, out| nn::conv2d(&root / name, c, out, 1, nn::ConvConfig::default());
-            let presence = nn::linear(
-                &root / "presence",
-                2 * c,
-                2 * categories,
-                Default::default(),
-            );
-            let cells = head("cells", classes as i64);
-            let depth = head("depth", 1);
-            EncoderNet {
-                vs,
-                convs,
-                presence,
-                cells,
-                depth,
-                norm: CLIP_NORMALISATION,
-                layers: cfg.layers.clone(),
-                categories,
-            }
-        })
-    }
-
-    /// `[B, 3, S, S] u8` → the trunk's `[B, C, g, g]` features.
-    pub fn features(&self, images: &Tensor) -> Tensor {
-        conv_stack(&self.convs, normalise(images, &self.norm))
-    }
-
-    fn heads(&self, f: &Tensor) -> Heads {
-        let pooled = Tensor::cat(
-            &[
-                f.mean_dim(&[2, 3][..], false, Kind::Float),
-                f.amax(&[2, 3], false),
-            ],
-            1,
-        );
-        let p = self.presence.forward(&pooled);
-        let c = self.categories;
-        Heads {
-            near: p.narrow(1, 0, c),
-            in_view: p.narrow(1, c, c),
-            cells: self.cells.forward(f),
-            depth: self.depth.forward(f).squeeze_dim(1),
-        }
-    }
-
-    fn losses(&self, b: &FrameTensors, w: &LossWeights) -> Losses {
-        let h = self.heads(&self.features(&b.images));
-        let bce = |logits: &Tensor, target: &Tensor| {
-            logits.binary_cross_entropy_with_logits::<Tensor>(target, None, None, Reduction::Mean)
-        };
-        let near = bce(&h.near, &b.near);
-        let in_view = bce(&h.in_view, &b.in_view);
-        let cells =
-            h.cells
-                .cross_entropy_loss::<Tensor>(&b.cells, None, Reduction::Mean, -100, 0.0);
-        let depth = (h.depth.smooth_l1_loss(&b.depth, Reduction::None, 1.0) * &b.depth_mask)
-            .sum(Kind::Float)
-            / b.depth_mask.sum(Kind::Float).clamp_min(1.0);
-        let total = &near * w.near + &in_view * w.in_view + &cells * w.cells + &depth * w.depth;
-        Losses {
-            total,
-            parts: [near, in_view, cells, depth],
-        }
-    }
-
-    /// The trunk as TorchScript: normalised `[B, 3, S, S]` float → `[B, C, g, g]`, its weights
-    /// baked in as constants (so nothing in it can be trained).
-    ///
-    /// # Errors
-    /// libtorch fails to trace.
-    pub fn trace_trunk(&self, side: i64) -> Result<tch::CModule, PretrainError> {
-        let weights: Vec<(Tensor, Option<Tensor>)> = self
-            .convs
-            .iter()
-            .map(|c| {
-                (
-                    c.ws.detach().copy(),
-                    c.bs.as_ref().map(|b| b.detach().copy()),
-                )
-            })
-            .collect();
-        let layers = self.layers.clone();
-        let example = Tensor::zeros(&[1, 3, side, side], (Kind::Float, Device::Cpu));
-        let module = tch::no_grad(|| {
-            tch::CModule::create_by_tracing("Trunk", "forward", &[example], &mut |x| {
-                let y = weights
-                    .iter()
-                    .zip(&layers)
-                    .fold(x[0].shallow_clone(), |y, ((w, b), l)| {
-                        y.conv2d(
-                            w,
-                            b.as_ref(),
-                            &[l.stride, l.stride],
-                            &[l.kernel / 2, l.kernel / 2],
-                            &[1, 1],
-                            1,
-                        )
-                        .relu()
-                    });
-                vec![y]
-            })
-        })?;
-        Ok(module)
-    }
-}
-
-impl EncoderNet {
-    /// The presence and cell heads as TorchScript (the goal detector): the trunk's
-    /// `[B, C, g, g]` features → `[B, 2·N + M·g·g]` (N "within 1 m" logits, N "in view"
-    /// logits, then the M cell-class logit maps flattened class by class), weights baked in.
-    ///
-    /// # Errors
-    /// libtorch fails to trace.
-    pub fn trace_heads(&self, grid: i64) -> Result<tch::CModule, PretrainError> {
-        let c = self.layers.last().map_or(3, |l| l.out_channels);
-        let copy = |t: &Tensor| t.detach().copy();
-        let (pw, pb) = (copy(&self.presence.ws), self.presence.bs.as_ref().map(copy));
-        let (cw, cb) = (copy(&self.cells.ws), self.cells.bs.as_ref().map(copy));
-        let example = Tensor::zeros(&[1, c, grid, grid], (Kind::Float, Device::Cpu));
-        let module = tch::no_grad(|| {
-            tch::CModule::create_by_tracing("Heads", "forward", &[example], &mut |x| {
-                let f = &x[0];
-                let pooled = Tensor::cat(
-                    &[
-                        f.mean_dim(&[2, 3][..], false, Kind::Float),
-                        f.amax(&[2, 3], false),
-                    ],
-                    1,
-                );
-                let presence = pooled.linear(&pw, pb.as_ref());
-                let cells = f.conv2d(&cw, cb.as_ref(), &[1, 1], &[0, 0], &[1, 1], 1);
-                vec![Tensor::cat(&[presence, cells.flatten(1, -1)], 1)]
-            })
-        })?;
-        Ok(module)
-    }
-}
-
 /// One epoch's mean training losses and the held-out loss.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct EpochRow {
@@ -678,7 +396,7 @@ fn save_module(module: &tch::CModule, out: &Path, name: &str) -> Result<String, 
         path: path.clone(),
         error,
     })?;
-    Ok(format!("{:016x}", crate::render::topdown::fnv1a(&bytes)))
+    Ok(format!("{:016x}", crate::hash::fnv1a(&bytes)))
 }
 
 /// The shipped encoder folder (`models/encoder-cpu`), found as [`crate::io::locate`] finds
@@ -871,150 +589,6 @@ pub fn pretrain(
         wall_s: started.elapsed().as_secs_f64(),
     };
     Ok(Pretrained { net, meta })
-}
-
-/// The frames evaluated after every epoch (neither is ever augmented).
-#[derive(Debug, Clone, Copy, Default)]
-struct HeldOut<'a> {
-    /// The report's frames: their loss is recorded, never used to choose.
-    report: Option<&'a FrameTensors>,
-    /// The frames whose loss chooses the epoch kept.
-    early_stop: Option<&'a FrameTensors>,
-}
-
-/// What [`fit`] hands back.
-#[derive(Debug)]
-struct Fitted {
-    history: Vec<EpochRow>,
-    /// The epoch whose parameters `net` holds at the end (with early-stop frames).
-    chosen_epoch: Option<usize>,
-}
-
-/// The epoch with the lowest early-stop loss so far, with a detached copy of its parameters.
-struct Best {
-    loss: f64,
-    epoch: usize,
-    params: Vec<(String, Tensor)>,
-}
-
-impl Best {
-    fn of(vs: &nn::VarStore, loss: f64, epoch: usize) -> Best {
-        let params = vs
-            .variables()
-            .into_iter()
-            .map(|(k, v)| (k, v.detach().copy()))
-            .collect();
-        Best {
-            loss,
-            epoch,
-            params,
-        }
-    }
-
-    /// Puts the saved parameters back into `vs`; returns the epoch.
-    fn restore(self, vs: &nn::VarStore) -> usize {
-        let now = vs.variables();
-        tch::no_grad(|| {
-            for (name, value) in &self.params {
-                now[name].shallow_clone().copy_(value);
-            }
-        });
-        self.epoch
-    }
-}
-
-/// Trains `net` on `data` for up to `cfg.epochs` epochs (Adam, shuffled batches, per-frame
-/// mirroring and [`augment`]ation), taking the held-out losses after each; with early-stop
-/// frames, keeps the parameters of the epoch with the lowest early-stop loss (the earlier one
-/// on a tie) and stops after `cfg.patience` epochs without a new lowest.
-///
-/// # Errors
-/// libtorch cannot build the optimiser.
-fn fit(
-    net: &EncoderNet,
-    cfg: &PretrainConfig,
-    data: &FrameTensors,
-    held_out: HeldOut<'_>,
-    progress: &mut dyn FnMut(usize, usize, f64),
-) -> Result<Fitted, PretrainError> {
-    let mut opt = nn::Adam::default().build(&net.vs, cfg.learning_rate)?;
-    let mut rng = crate::seeding::rng(cfg.seed, "pretrain", 0);
-    let n = data.len();
-    let side = data.images.size()[3];
-    let per_epoch = n.div_ceil(cfg.batch_size);
-    let mut history = Vec::with_capacity(cfg.epochs);
-    let mut best: Option<Best> = None;
-    for epoch in 1..=cfg.epochs {
-        let t0 = std::time::Instant::now();
-        let mut order: Vec<i64> = (0..n as i64).collect();
-        order.shuffle(&mut rng);
-        let (mut sum, mut parts) = (0.0, [0.0; 4]);
-        for (b, chunk) in order.chunks(cfg.batch_size).enumerate() {
-            let batch = train_batch(data, chunk, cfg, side, &mut rng);
-            let l = net.losses(&batch, &cfg.loss_weights);
-            opt.backward_step(&l.total);
-            sum += l.total.double_value(&[]);
-            for (acc, p) in parts.iter_mut().zip(&l.parts) {
-                *acc += p.double_value(&[]);
-            }
-            progress(
-                (epoch - 1) * per_epoch + b + 1,
-                cfg.epochs * per_epoch,
-                sum / (b + 1) as f64,
-            );
-        }
-        let secs = t0.elapsed().as_secs_f64();
-        let loss = |v: &FrameTensors| metrics::mean_loss(net, v, &cfg.loss_weights);
-        let val_loss = held_out.report.map(loss);
-        let early_stop_loss = held_out.early_stop.map(loss);
-        history.push(EpochRow {
-            epoch,
-            train_loss: sum / per_epoch as f64,
-            train_parts: parts.map(|p| p / per_epoch as f64),
-            val_loss,
-            early_stop_loss,
-            frames_per_s: n as f64 / secs.max(1e-9),
-        });
-        let Some(l) = early_stop_loss else { continue };
-        if best.as_ref().is_none_or(|b| l < b.loss) {
-            best = Some(Best::of(&net.vs, l, epoch));
-        }
-        let since = epoch - best.as_ref().map_or(epoch, |b| b.epoch);
-        if cfg.patience > 0 && since >= cfg.patience {
-            break;
-        }
-    }
-    let chosen_epoch = best.map(|b| b.restore(&net.vs));
-    Ok(Fitted {
-        history,
-        chosen_epoch,
-    })
-}
-
-/// The training batch of the frames `chunk`: mirrored with probability ½ each (when
-/// `cfg.flip`), then augmented (when `cfg.augment` is on); the draws come from `rng` in that
-/// order, nothing drawn for what is off.
-fn train_batch<R: Rng>(
-    data: &FrameTensors,
-    chunk: &[i64],
-    cfg: &PretrainConfig,
-    side: i64,
-    rng: &mut R,
-) -> FrameTensors {
-    let flips: Vec<bool> = chunk
-        .iter()
-        .map(|_| cfg.flip && rng.random_bool(0.5))
-        .collect();
-    let flip = Tensor::of_slice(&flips);
-    let batch = data.batch(&Tensor::of_slice(chunk), Some(&flip));
-    if cfg.augment.is_off() {
-        return batch;
-    }
-    let jitters: Vec<Jitter> = chunk.iter().map(|_| cfg.augment.draw(side, rng)).collect();
-    FrameTensors {
-        images: augment::apply(&batch.images, &jitters),
-        ..batch
-    }
 }
 
 /// Writes `trunk.pt`, `encoder.json` and `report.md` into `out` (created if needed); each

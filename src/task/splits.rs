@@ -14,11 +14,11 @@
 use super::episode::{episodes_jsonl, read_episodes, Episode, HouseContext};
 use super::sampling::sample_set;
 use super::TaskKind;
+use crate::hash::fnv1a;
 use crate::house::assets::AssetLibrary;
 use crate::house::generate::generate_numbered;
 use crate::house::io::{load_spec, to_json};
 use crate::house::{HouseConfig, HouseError, HouseSpec, LayoutFamily, Split};
-use crate::render::topdown::fnv1a;
 use rayon::prelude::*;
 use serde::Deserialize;
 use std::collections::BTreeMap;

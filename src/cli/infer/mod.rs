@@ -16,7 +16,6 @@ mod web;
 use super::bad;
 use super::eval::{episodes_and_houses, factory, BASELINE_PREFIX};
 use crate::env::bank::HouseBank;
-use crate::error::ClassifyExt;
 use crate::eval::run::{uniform_only, AgentFactory};
 use crate::eval::source::PolicyRollouts;
 use crate::mjcf::robot::Robot;
@@ -56,9 +55,9 @@ struct SessionArgs {
     /// network.json, or a training run's folder: its newest checkpoint).
     #[arg(long)]
     policy: String,
-    /// objectnav or fleenav.
-    #[arg(long, default_value = "objectnav")]
-    task: String,
+    /// The task.
+    #[arg(long, value_enum, default_value_t = crate::cli::TaskArg::Objectnav)]
+    task: crate::cli::TaskArg,
     /// Episodes: a JSONL file, or a built-in split (val, test, robothor-like, val-mini,
     /// train-easy; NAME@VERSION such as val@1 insists on a version), generated into
     /// `<out>/splits/<name>` on first use. Query i plays episode i (cycling).
@@ -121,9 +120,9 @@ struct SessionArgs {
 /// Arguments of `infer language`.
 #[derive(clap::Args, Debug)]
 struct LanguageArgs {
-    /// objectnav or fleenav.
-    #[arg(long, default_value = "objectnav")]
-    task: String,
+    /// The task.
+    #[arg(long, value_enum, default_value_t = crate::cli::TaskArg::Objectnav)]
+    task: crate::cli::TaskArg,
     /// Use the offline estimator (no network; the default when no --endpoint is given).
     #[arg(long)]
     offline: bool,
@@ -209,7 +208,7 @@ pub fn run(a: Args) -> crate::cli::Result<()> {
         Mode::Demo(s) => session::run(session::Command::Demo, s),
         Mode::Eval(e) => table::run(e),
         Mode::Language(l) => {
-            let task = TaskKind::parse(&l.task).classify()?;
+            let task = TaskKind::from(l.task);
             if l.sentence.trim().is_empty() {
                 return Err(bad("the sentence is empty"));
             }

@@ -25,7 +25,7 @@ pub(in crate::cli) enum Command {
 /// Runs one session (module docs).
 pub(in crate::cli) fn run(command: Command, a: SessionArgs) -> crate::cli::Result<()> {
     // validate the arguments before any work
-    let task = TaskKind::parse(&a.task).classify()?;
+    let task = TaskKind::from(a.task);
     let method = match command {
         Command::Pairwise => Method::Pairwise,
         Command::Group => Method::Group(a.selection.into()),

@@ -29,9 +29,9 @@ pub(in crate::cli) struct EvalArgs {
     /// under ./models with a network.json for the task).
     #[arg(long)]
     policy: Option<String>,
-    /// objectnav or fleenav.
-    #[arg(long, default_value = "objectnav")]
-    task: String,
+    /// The task.
+    #[arg(long, value_enum, default_value_t = crate::cli::TaskArg::Objectnav)]
+    task: crate::cli::TaskArg,
     /// Episodes: a JSONL file, or a built-in split (val, test, robothor-like, val-mini,
     /// train-easy; NAME@VERSION such as val@1 insists on a version), generated into
     /// `<out>/splits/<name>`.
@@ -175,7 +175,7 @@ fn shipped_policy(_task: TaskKind) -> Option<String> {
 
 /// Runs `infer eval`.
 pub(in crate::cli) fn run(a: EvalArgs) -> crate::cli::Result<()> {
-    let task = TaskKind::parse(&a.task).classify()?;
+    let task = TaskKind::from(a.task);
     let space = language_space(task);
     let policy = match a.policy.clone().or_else(|| shipped_policy(task)) {
         Some(p) => p,
