@@ -261,6 +261,16 @@ impl Classify for crate::prefs::PrefsError {
     }
 }
 
+impl Classify for crate::env::EnvError {
+    fn is_bad_input(&self) -> bool {
+        use crate::env::EnvError as E;
+        match self {
+            E::BadEpisode { .. } | E::WrongTask { .. } => true,
+            E::NeedsReset | E::Render(_) | E::Agent(_) => false,
+        }
+    }
+}
+
 impl Classify for crate::prefs::labels::LabelsError {
     fn is_bad_input(&self) -> bool {
         use crate::prefs::labels::LabelsError as E;
@@ -329,16 +339,6 @@ mod with_mujoco {
                 E::Render(e) => e.is_bad_input(),
                 E::Env { .. } => false,
                 E::Io(e) => e.is_bad_input(),
-            }
-        }
-    }
-
-    impl Classify for crate::env::EnvError {
-        fn is_bad_input(&self) -> bool {
-            use crate::env::EnvError as E;
-            match self {
-                E::BadEpisode { .. } | E::WrongTask { .. } => true,
-                E::NeedsReset | E::Render(_) | E::Agent(_) => false,
             }
         }
     }
