@@ -3,6 +3,10 @@
 //!
 //! A ray is `origin + t·dir` for `t ≥ 0`; `dir` need not be a unit vector and every returned `t`
 //! is in units of `dir`'s length. A ray that starts inside a solid hits it at `t = 0`.
+//!
+//! Why our own and not a collision crate or MuJoCo's `mj_ray`: `house` is pure and must not link
+//! MuJoCo (it runs in the generator and in tests without it), and the few shapes it meets (boxes,
+//! MuJoCo primitives) need a few dozen lines, not a geometry library's dependencies.
 
 use super::geometry::{mat_t_vec, quat_to_mat};
 use super::spec::{Aabb, Part, Shape};

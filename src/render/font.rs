@@ -8,6 +8,10 @@
 //!
 //! The glyphs live in `SHEET` as a picture (`#` = ink, `.` = paper) that is parsed at compile
 //! time, so a malformed sheet fails the build rather than a run.
+//!
+//! Why our own font and not a font crate: text drawn with a TrueType rasteriser needs a font file the
+//! project would have to ship (and license), and its anti-aliased pixels vary with the rasteriser's
+//! version; this font gives the same pixels everywhere, which the pinned map and plot tests rely on.
 
 use image::RgbImage;
 

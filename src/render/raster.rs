@@ -6,6 +6,10 @@
 //! the shape. So shapes that share an edge tile without gaps or double coverage, and every
 //! primitive is clipped to the image (coordinates may be huge, negative or NaN; nothing
 //! panics and the work is bounded by the image size).
+//!
+//! Why our own and not a drawing crate: the coverage rule above is exact and documented (no
+//! anti-aliasing), so maps are pixel-for-pixel reproducible and their tests can pin pixels; the
+//! primitives are small, and a drawing crate's anti-aliasing would change pixels between versions.
 
 use image::{Rgb, RgbImage};
 
