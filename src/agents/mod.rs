@@ -261,7 +261,7 @@ impl PolicyAgent {
         if path.join(MODEL_FILE).exists() {
             return path.to_path_buf();
         }
-        crate::train::checkpoint::CheckpointDir::new(path.join("checkpoints"))
+        crate::policy::checkpoint_dir::CheckpointDir::of_run(path)
             .latest()
             .ok()
             .flatten()
@@ -375,7 +375,7 @@ impl Agent for PolicyAgent {
                 .double_value(&[crate::policy::AUX_END_SUCCEEDS]);
             gate_end(&mut probs, 1.0 / (1.0 + (-end_ok).exp()), gate);
         }
-        let picked = crate::train::ppo::sample(&probs, &mut self.rng);
+        let picked = crate::policy::sample_action(&probs, &mut self.rng);
         self.hidden = out.hidden;
         self.prev_action = picked as i64;
         Ok(Action::ALL[picked])

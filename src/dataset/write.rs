@@ -15,13 +15,13 @@ use super::DatasetError;
 use crate::agents::OracleAgent;
 use crate::env::bank::{HouseBank, LoadedHouse};
 use crate::env::nav::{EnvConfig, NavEnv};
-use crate::eval::run::{rollout, uniform_only};
+use crate::env::play;
 use crate::house::Pose;
 use crate::io::{write_atomic, IoError};
 use crate::seeding::{derive, rng};
 use crate::sim::Mode;
 use crate::task::sampling::sample;
-use crate::task::TaskKind;
+use crate::task::{TaskKind, Weights};
 use std::path::Path;
 use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering};
 use std::sync::Arc;
@@ -212,7 +212,7 @@ fn oracle_poses(
 ) -> Result<Vec<(Pose, String)>, DatasetError> {
     let seed = cfg.seed;
     let mut draws = rng(seed, "frames-oracle", first);
-    let config = &uniform_only(TaskKind::ObjectNav)[0];
+    let weights = Weights::uniform(TaskKind::ObjectNav);
     let mut counts = [0; 16];
     let mut out = Vec::with_capacity(wanted);
     let (mut episode, mut failed) = (0u64, 0);
@@ -233,14 +233,14 @@ fn oracle_poses(
         let target = ep.target.clone().unwrap_or_default();
         let s = derive(derive(seed, "frames-rollout", first), "episode", episode);
         episode += 1;
-        let record = rollout(env, &mut OracleAgent::default(), "oracle", config, &ep, s).map_err(
-            |error| DatasetError::Env {
+        play(env, &mut OracleAgent::default(), &weights, &ep, s).map_err(|error| {
+            DatasetError::Env {
                 house: house.ctx.spec.id.clone(),
                 error,
-            },
-        )?;
+            }
+        })?;
         for pose in along_trajectory(
-            &record.trajectory,
+            env.trajectory(),
             wanted - out.len(),
             cfg.oracle_tail as usize,
         ) {

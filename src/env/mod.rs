@@ -17,26 +17,12 @@ use serde::{Deserialize, Serialize};
 use std::collections::BTreeMap;
 
 #[cfg(feature = "mujoco")]
-pub use agent::Agent;
+pub use agent::{play, Agent};
 
 /// The discrete action type shared by every env (the official six, in index order).
 pub use crate::task::action::Action;
-
-/// Per-objective rewards of one step, in the task's objective order (unweighted).
-#[derive(Debug, Clone, PartialEq, Default, Serialize, Deserialize)]
-pub struct RewardVec(pub Vec<f64>);
-
-impl RewardVec {
-    /// Element-wise sum (for episode totals).
-    pub fn add(&mut self, other: &RewardVec) {
-        if self.0.len() < other.0.len() {
-            self.0.resize(other.0.len(), 0.0);
-        }
-        for (a, b) in self.0.iter_mut().zip(&other.0) {
-            *a += b;
-        }
-    }
-}
+/// Per-objective rewards of one step (the task's, carried by [`Step::sub_rewards`]).
+pub use crate::task::RewardVec;
 
 /// The scalar reward `Σ_{k: ŵ_k > 0} ŵ_k r_k + success_reward` (official code: zero-weight
 /// objectives are skipped; `Weights` are already normalised).

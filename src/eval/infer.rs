@@ -27,12 +27,12 @@ use super::record::{read_records, EpisodeRecord, RecordError, RecordWriter};
 use super::run::RunError;
 use super::source::{sub_reward_vector, PolicyRollouts};
 use crate::agents::Agent;
-use crate::prefs::group::{GroupConfig, GroupWarning, Selection};
+use crate::prefs::group::{self, GroupConfig, GroupWarning, Selection};
 use crate::prefs::harness::{score, Score};
 use crate::prefs::labels::{LabelsError, LabelsFile, RunHeader, LABELS_SCHEMA_VERSION};
 use crate::prefs::language::language_space;
 use crate::prefs::pairwise::{self, PairwiseConfig};
-use crate::prefs::session::{self as prefs_session, Answer, Judge, LabelerJudge, Question};
+use crate::prefs::session::{Answer, Judge, LabelerJudge, Question};
 use crate::prefs::simulate::{calibrate, LabelMode, SimulatedLabeler, SimulatedUser};
 use crate::prefs::{demo, PrefSpace, PrefsError, RolloutError, RolloutSource};
 use crate::render::film::{gif, trajectories_map, trajectory_frames};
@@ -569,7 +569,7 @@ pub fn run(
                         selection,
                         ..GroupConfig::new(m, n)
                     };
-                    let out = prefs_session::group(
+                    let out = group::run_session(
                         space,
                         &mut source,
                         judge,
@@ -598,7 +598,7 @@ pub fn run(
                     }
                 }
                 _ => {
-                    let comps = prefs_session::pairwise(
+                    let comps = pairwise::run_session(
                         space,
                         &mut source,
                         judge,

@@ -14,7 +14,7 @@ use super::record::{
 use crate::agents::Agent;
 use crate::env::bank::HouseBank;
 use crate::env::nav::{EnvConfig, NavEnv};
-use crate::env::{Env, EnvError};
+use crate::env::{play, Env, EnvError};
 use crate::task::episode::Episode;
 use crate::task::{TaskKind, Weights};
 use std::collections::BTreeSet;
@@ -82,7 +82,7 @@ pub enum RunError {
     Records(#[from] RecordError),
 }
 
-/// Plays one episode with `agent` under `weights` and returns its record.
+/// Plays one episode with `agent` under `config`'s weights ([`play`]) and returns its record.
 ///
 /// # Errors
 /// The env rejects the episode or fails while stepping.
@@ -94,19 +94,7 @@ pub fn rollout(
     episode: &Episode,
     seed: u64,
 ) -> Result<EpisodeRecord, EnvError> {
-    env.set_weights(config.weights.clone())?;
-    let (mut obs, _) = env.reset(episode, seed)?;
-    agent.reset(seed);
-    let mut total = 0.0;
-    loop {
-        let a = agent.act(env, &obs)?;
-        let s = env.step(a)?;
-        total += s.reward;
-        obs = s.obs;
-        if s.terminated || s.truncated {
-            break;
-        }
-    }
+    let total = play(env, agent, &config.weights, episode, seed)?;
     let m = env.metrics().ok_or(EnvError::NeedsReset)?;
     let task = env.task();
     let sub_rewards = task

@@ -242,6 +242,16 @@ pub fn row_spans(poly: &[[f64; 2]], y: f64) -> Vec<[f64; 2]> {
     xs.chunks_exact(2).map(|c| [c[0], c[1]]).collect()
 }
 
+impl HouseSpec {
+    /// Id of the room whose floor polygon contains (x, y), if any ([`point_in_polygon`]).
+    pub fn room_containing(&self, x: f64, y: f64) -> Option<u32> {
+        self.rooms
+            .iter()
+            .find(|r| point_in_polygon(&r.polygon, x, y))
+            .map(|r| r.id)
+    }
+}
+
 /// Whether the point lies inside the polygon (half-open on the upper and right edges).
 pub fn point_in_polygon(poly: &[[f64; 2]], x: f64, y: f64) -> bool {
     row_spans(poly, y).iter().any(|s| s[0] <= x && x < s[1])

@@ -402,14 +402,6 @@ pub struct HouseSpec {
 }
 
 impl HouseSpec {
-    /// Id of the room whose floor polygon contains (x, y), if any.
-    pub fn room_containing(&self, x: f64, y: f64) -> Option<u32> {
-        self.rooms
-            .iter()
-            .find(|r| super::geometry::point_in_polygon(&r.polygon, x, y))
-            .map(|r| r.id)
-    }
-
     /// Floor bounds `[x_min, y_min, x_max, y_max]` over all rooms.
     pub fn bounds(&self) -> [f64; 4] {
         let mut b = [

@@ -5,7 +5,7 @@
 //! * `meta.json` — [`PolicyMeta`]: task, encoder, K, preset, parameter count.
 //!
 //! Every file is written atomically ([`crate::io::write_atomic`]). A training checkpoint adds
-//! its own files to the same directory (`train::checkpoint`), so any training checkpoint is
+//! its own files to the same directory ([`super::checkpoint_dir`]), so any training checkpoint is
 //! also a policy checkpoint that eval can load.
 
 use super::config::{EncoderKind, NetConfig, Preset};

@@ -16,6 +16,7 @@
 //! is an explicit input ([`PolicyInput::weights`]), never hidden in the observation.
 
 pub mod checkpoint;
+pub mod checkpoint_dir;
 mod config;
 mod encoders;
 mod net;
@@ -30,7 +31,7 @@ pub use config::{
 pub use encoders::weight_input;
 #[cfg(any(test, feature = "mujoco"))]
 pub(crate) use net::seeded;
-pub use net::{ActorCritic, Observed, PolicyInput, PolicyOutput, NO_PREV_ACTION};
+pub use net::{sample_action, ActorCritic, Observed, PolicyInput, PolicyOutput, NO_PREV_ACTION};
 
 use std::path::PathBuf;
 

@@ -14,6 +14,8 @@ use super::encoders::WeightEncoder;
 use super::trunk::{prepare_images, Trunk};
 use super::PolicyError;
 use crate::env::Obs;
+use rand::Rng;
+use rand_chacha::ChaCha8Rng;
 use std::sync::Mutex;
 use tch::nn::{self, Module, RNN};
 use tch::{Device, Kind, Tensor};
@@ -364,6 +366,20 @@ impl ActorCritic {
             .view([rows.len() as i64, k as i64])
             .to_device(self.device()))
     }
+}
+
+/// Samples an action index from the actor's unnormalised probabilities (one uniform draw of
+/// `rng`), as the trainer and a trained agent both do.
+pub fn sample_action(probs: &[f32], rng: &mut ChaCha8Rng) -> usize {
+    let r = rng.random::<f32>() * probs.iter().sum::<f32>();
+    let mut acc = 0.0;
+    for (i, &p) in probs.iter().enumerate() {
+        acc += p;
+        if r < acc {
+            return i;
+        }
+    }
+    probs.iter().rposition(|&p| p > 0.0).unwrap_or(0)
 }
 
 #[cfg(test)]

@@ -37,7 +37,7 @@ use rand::Rng;
 use rand_distr::{Distribution, StandardNormal};
 use serde::{Deserialize, Serialize};
 
-use super::session::{self, LabelerJudge, MemoryLog};
+use super::session::{ask, Answer, AnswerLog, Judge, LabelerJudge, MemoryLog};
 use super::simplex::{
     dot, log_sigmoid, max_abs_diff, on_truncated_simplex, project_truncated, sigmoid, uniform,
 };
@@ -802,7 +802,7 @@ pub fn sample_group<R: Rng + ?Sized>(
 
 /// Runs Algorithm 1 against a rollout source and a labeler: `n_queries` queries, pair `j` of
 /// query `n` in episode `first_episode + n·M + j`, then the constrained estimate
-/// ([`super::session::group`] with the labeler as judge and nothing logged).
+/// ([`run_session`] with the labeler as judge and nothing logged).
 ///
 /// # Errors
 /// Configuration, rollout, labeler and group-sampling errors.
@@ -816,12 +816,48 @@ pub fn run<R: Rng + ?Sized>(
 ) -> Result<GroupOutcome, PrefsError> {
     let mut judge = LabelerJudge(labeler);
     let mut log = MemoryLog::default();
-    session::group(space, source, &mut judge, &mut log, cfg, first_episode, rng)
+    run_session(space, source, &mut judge, &mut log, cfg, first_episode, rng)
+}
+
+/// A group-comparison session (Algorithm 1): per query the estimator's hyperplane and `M` weights from
+/// each group, pair `j` of query `n` in episode `first_episode + n·M + j`, the vote of the
+/// answers, then the constrained estimate. A contradictory vote is kept in the outcome's
+/// warnings ([`GroupWarning::Infeasible`]).
+///
+/// # Errors
+/// Configuration, rollout, judge, log, replay and group-sampling errors.
+pub fn run_session<R: Rng + ?Sized>(
+    space: PrefSpace,
+    source: &mut dyn RolloutSource,
+    judge: &mut dyn Judge,
+    log: &mut dyn AnswerLog,
+    cfg: GroupConfig,
+    first_episode: u64,
+    rng: &mut R,
+) -> Result<GroupOutcome, PrefsError> {
+    let mut est = GroupEstimator::new(space.k(), cfg, rng)?;
+    for n in 0..cfg.n_queries {
+        let q = est.draw_query(source.prompts(), rng)?;
+        let (mut g1, mut g2) = (0, 0);
+        for (j, (w1, w2)) in q.g1.iter().zip(&q.g2).enumerate() {
+            let episode = first_episode + (n * cfg.m + j) as u64;
+            let at = (n, j, cfg.m, cfg.n_queries);
+            match ask(space, source, judge, log, at, episode, w1, w2)?.0 {
+                Answer::A => g1 += 1,
+                Answer::B => g2 += 1,
+                Answer::Equal => {}
+            }
+        }
+        let vote = GroupVote::new(g1, g2, cfg.m, cfg.alpha);
+        est.record(q.hyperplane, vote, rng)?;
+    }
+    Ok(est.estimate(rng))
 }
 
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::prefs::session::tests::{user, Scripted};
     use crate::prefs::simplex::unique_argmax;
     use crate::prefs::simulate::{calibrate, LabelMode, SimulatedLabeler, SimulatedUser};
     use crate::prefs::synthetic::LinearBehaviour;
@@ -1028,5 +1064,58 @@ mod tests {
         let (_, a) = random_run(77, 4, 6);
         let (_, b) = random_run(77, 4, 6);
         assert_eq!(a, b);
+    }
+
+    #[test]
+    fn a_resumed_group_session_equals_the_uninterrupted_one() {
+        let u = user();
+        let mut source = LinearBehaviour::new(TaskKind::ObjectNav, 6);
+        let cfg = GroupConfig {
+            candidates: 3000,
+            pool_size: 400,
+            ..GroupConfig::new(2, 4)
+        };
+        let mut lab = SimulatedLabeler::new(&u, ChaCha8Rng::seed_from_u64(2));
+        let mut full = MemoryLog::default();
+        let mut rng = ChaCha8Rng::seed_from_u64(5);
+        let mut judge = LabelerJudge(&mut lab);
+        let a = run_session(OBJ, &mut source, &mut judge, &mut full, cfg, 0, &mut rng).unwrap();
+        let answers: Vec<Answer> = full.0.values().map(|l| l.answer).collect();
+        assert_eq!(answers.len(), 8);
+        let mut log = MemoryLog::default();
+        let mut rng = ChaCha8Rng::seed_from_u64(5);
+        let mut judge = Scripted(answers[..5].to_vec(), 0);
+        assert!(run_session(OBJ, &mut source, &mut judge, &mut log, cfg, 0, &mut rng).is_err());
+        let mut rng = ChaCha8Rng::seed_from_u64(5);
+        let mut judge = Scripted(answers[5..].to_vec(), 0);
+        let b = run_session(OBJ, &mut source, &mut judge, &mut log, cfg, 0, &mut rng).unwrap();
+        assert_eq!(judge.1, 3);
+        assert_eq!(a, b);
+    }
+
+    #[test]
+    fn equal_answers_count_for_neither_group() {
+        let mut source = LinearBehaviour::new(TaskKind::ObjectNav, 4);
+        let mut rng = ChaCha8Rng::seed_from_u64(3);
+        // M = 3: two "equal" and one A is no group preference
+        let cfg = GroupConfig {
+            candidates: 2000,
+            pool_size: 300,
+            ..GroupConfig::new(3, 1)
+        };
+        let script = vec![Answer::Equal, Answer::A, Answer::Equal];
+        let out = run_session(
+            OBJ,
+            &mut source,
+            &mut Scripted(script, 0),
+            &mut MemoryLog::default(),
+            cfg,
+            0,
+            &mut rng,
+        )
+        .unwrap();
+        assert_eq!(out.queries[0].vote.g1_wins, 1);
+        assert_eq!(out.queries[0].vote.g2_wins, 0);
+        assert_eq!(out.queries[0].vote.label, None);
     }
 }

@@ -25,7 +25,7 @@
 use rand::Rng;
 use serde::{Deserialize, Serialize};
 
-use super::session::{self, LabelerJudge, MemoryLog};
+use super::session::{ask, AnswerLog, Judge, LabelerJudge, MemoryLog};
 use super::simplex::{
     check_lower_bound, dot, log_sigmoid, max_abs_diff, project_truncated, sigmoid,
 };
@@ -228,8 +228,7 @@ pub fn fit(comparisons: &[Comparison], cfg: &PairwiseConfig) -> Result<PairwiseF
 
 /// Asks `labeler` about `n` fresh pairs: per query two Dirichlet(1) weight vectors of `space`
 /// (our reading, `docs/preferences.md#pairwise-comparison`), rolled out in the same episode
-/// `first_episode + query` ([`super::session::pairwise`] with the labeler as judge and nothing
-/// logged).
+/// `first_episode + query` ([`run_session`] with the labeler as judge and nothing logged).
 ///
 /// # Errors
 /// Rollout, labeler and dimension errors.
@@ -243,7 +242,36 @@ pub fn collect<R: Rng + ?Sized>(
 ) -> Result<Vec<Comparison>, PrefsError> {
     let mut judge = LabelerJudge(labeler);
     let mut log = MemoryLog::default();
-    session::pairwise(space, source, &mut judge, &mut log, n, first_episode, rng)
+    run_session(space, source, &mut judge, &mut log, n, first_episode, rng)
+}
+
+/// A pairwise-comparison session: `n` queries, each two Dirichlet(1) weight vectors of `space` drawn from
+/// `rng` and rolled out in episode `first_episode + query`. Returns the comparisons with a
+/// preference (answers "equal" are left out).
+///
+/// # Errors
+/// Rollout, judge, log and replay errors.
+pub fn run_session<R: Rng + ?Sized>(
+    space: PrefSpace,
+    source: &mut dyn RolloutSource,
+    judge: &mut dyn Judge,
+    log: &mut dyn AnswerLog,
+    n: usize,
+    first_episode: u64,
+    rng: &mut R,
+) -> Result<Vec<Comparison>, PrefsError> {
+    let mut out = Vec::with_capacity(n);
+    for q in 0..n {
+        let prompts = source.prompts();
+        let (wa, wb) = (prompts.draw(space.k(), rng), prompts.draw(space.k(), rng));
+        let episode = first_episode + q as u64;
+        let at = (q, 0, 1, n);
+        let (answer, a, b) = ask(space, source, judge, log, at, episode, &wa, &wb)?;
+        if let Some(preferred) = answer.preferred() {
+            out.push(Comparison { a, b, preferred });
+        }
+    }
+    Ok(out)
 }
 
 fn check_config(cfg: &PairwiseConfig, k: usize) -> Result<(), PrefsError> {
@@ -341,6 +369,8 @@ fn mirror_descent(xs: &[Vec<f64>], k: usize, cfg: &PairwiseConfig) -> (Vec<f64>,
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::prefs::session::tests::{user, Scripted};
+    use crate::prefs::session::Answer;
     use crate::prefs::simplex::{on_truncated_simplex, unique_argmax};
     use crate::prefs::simulate::{calibrate, SimulatedLabeler, SimulatedUser};
     use crate::prefs::synthetic::LinearBehaviour;
@@ -542,5 +572,67 @@ mod tests {
             let f = fit(&data, &cfg).unwrap();
             prop_assert!(on_truncated_simplex(&f.weights, lb), "{:?}", f.weights);
         }
+    }
+
+    #[test]
+    fn an_interrupted_pairwise_session_resumes_to_the_same_answers() {
+        let u = user();
+        let mut source = LinearBehaviour::new(TaskKind::ObjectNav, 4);
+        // the uninterrupted session
+        let mut lab = SimulatedLabeler::new(&u, ChaCha8Rng::seed_from_u64(1));
+        let mut full = MemoryLog::default();
+        let mut rng = ChaCha8Rng::seed_from_u64(7);
+        let all = run_session(
+            OBJ,
+            &mut source,
+            &mut LabelerJudge(&mut lab),
+            &mut full,
+            6,
+            0,
+            &mut rng,
+        )
+        .unwrap();
+        assert_eq!(all.len(), 6);
+        let answers: Vec<Answer> = full.0.values().map(|l| l.answer).collect();
+        // a person who answers three questions and quits: three labels are logged
+        let mut log = MemoryLog::default();
+        let mut judge = Scripted(answers[..3].to_vec(), 0);
+        let mut rng = ChaCha8Rng::seed_from_u64(7);
+        let err = run_session(OBJ, &mut source, &mut judge, &mut log, 6, 0, &mut rng).unwrap_err();
+        assert!(matches!(err, PrefsError::Labeler(_)), "{err}");
+        assert_eq!(log.0.len(), 3);
+        // the rerun asks only the other three
+        let mut judge = Scripted(answers[3..].to_vec(), 0);
+        let mut rng = ChaCha8Rng::seed_from_u64(7);
+        let again = run_session(OBJ, &mut source, &mut judge, &mut log, 6, 0, &mut rng).unwrap();
+        assert_eq!(judge.1, 3);
+        assert_eq!(again, all);
+        assert_eq!(log, full);
+        // another seed draws other queries: the log is refused, not silently reused
+        let mut rng = ChaCha8Rng::seed_from_u64(8);
+        let err = run_session(OBJ, &mut source, &mut judge, &mut log, 6, 0, &mut rng).unwrap_err();
+        assert!(
+            matches!(err, PrefsError::Replay { query: 0, pair: 0 }),
+            "{err}"
+        );
+    }
+
+    #[test]
+    fn equal_answers_drop_out_of_the_comparisons() {
+        let mut source = LinearBehaviour::new(TaskKind::ObjectNav, 4);
+        let mut rng = ChaCha8Rng::seed_from_u64(3);
+        let script = vec![Answer::Equal, Answer::A, Answer::Equal];
+        let got = run_session(
+            OBJ,
+            &mut source,
+            &mut Scripted(script, 0),
+            &mut MemoryLog::default(),
+            3,
+            0,
+            &mut rng,
+        )
+        .unwrap();
+        assert_eq!(got.len(), 1);
+        assert_eq!(got[0].preferred, Preferred::A);
     }
 }

@@ -1,5 +1,5 @@
-//! Sessions of questions put to a person (or a simulated one): pairwise comparison and group
-//! comparison (Algorithm 1), with every trajectory identified by the weights that prompted the
+//! Sessions of questions put to a person (or a simulated one), as pairwise comparison and
+//! group comparison (Algorithm 1) ask them, with every trajectory identified by the weights that prompted the
 //! policy and the episode it ran in, so a front end can show it.
 //!
 //! A question goes to a [`Judge`]; the answer goes to an [`AnswerLog`] the moment it is given.
@@ -8,19 +8,17 @@
 //! checks that each logged answer was given about the same episode and weights (else
 //! [`PrefsError::Replay`]), and uses it with its logged sub-reward sums, so only unanswered
 //! questions are asked and the result equals that of an uninterrupted session.
-//! [`crate::prefs::pairwise::collect`] and [`crate::prefs::group::run`] are these sessions with
-//! a [`Labeler`] as judge and a [`MemoryLog`].
+//! The algorithms drive their own sessions through [`ask`] (`pairwise::run_session`,
+//! `group::run_session`, below which this module sits); with a [`Labeler`] as judge and a
+//! [`MemoryLog`] they are `pairwise::collect` and `group::run`.
 //!
 //! A person may answer [`Answer::Equal`] ("no preference"): such a pair is left out of the
 //! pairwise likelihood and counts for neither group in a group vote.
 
 use std::collections::BTreeMap;
 
-use rand::Rng;
 use serde::{Deserialize, Serialize};
 
-use super::group::{GroupConfig, GroupEstimator, GroupOutcome, GroupVote};
-use super::pairwise::Comparison;
 use super::{rollout_in_space, Labeler, PrefSpace, Preferred, PrefsError, RolloutSource};
 
 /// A judge's answer to one question.
@@ -158,7 +156,7 @@ fn same(a: &[f64], b: &[f64]) -> bool {
 /// else the two rollouts, the judge's answer, logged. Returns the answer and both sub-reward
 /// vectors.
 #[allow(clippy::too_many_arguments)]
-fn ask(
+pub(super) fn ask(
     space: PrefSpace,
     source: &mut dyn RolloutSource,
     judge: &mut dyn Judge,
@@ -205,83 +203,14 @@ fn ask(
     Ok((answer, a.r, b.r))
 }
 
-/// Pairwise comparison: `n` queries, each two Dirichlet(1) weight vectors of `space` drawn from
-/// `rng` and rolled out in episode `first_episode + query`. Returns the comparisons with a
-/// preference (answers "equal" are left out).
-///
-/// # Errors
-/// Rollout, judge, log and replay errors.
-pub fn pairwise<R: Rng + ?Sized>(
-    space: PrefSpace,
-    source: &mut dyn RolloutSource,
-    judge: &mut dyn Judge,
-    log: &mut dyn AnswerLog,
-    n: usize,
-    first_episode: u64,
-    rng: &mut R,
-) -> Result<Vec<Comparison>, PrefsError> {
-    let mut out = Vec::with_capacity(n);
-    for q in 0..n {
-        let prompts = source.prompts();
-        let (wa, wb) = (prompts.draw(space.k(), rng), prompts.draw(space.k(), rng));
-        let episode = first_episode + q as u64;
-        let at = (q, 0, 1, n);
-        let (answer, a, b) = ask(space, source, judge, log, at, episode, &wa, &wb)?;
-        if let Some(preferred) = answer.preferred() {
-            out.push(Comparison { a, b, preferred });
-        }
-    }
-    Ok(out)
-}
-
-/// Group comparison (Algorithm 1): per query the estimator's hyperplane and `M` weights from
-/// each group, pair `j` of query `n` in episode `first_episode + n·M + j`, the vote of the
-/// answers, then the constrained estimate. A contradictory vote is kept in the outcome's
-/// warnings ([`crate::prefs::group::GroupWarning::Infeasible`]).
-///
-/// # Errors
-/// Configuration, rollout, judge, log, replay and group-sampling errors.
-pub fn group<R: Rng + ?Sized>(
-    space: PrefSpace,
-    source: &mut dyn RolloutSource,
-    judge: &mut dyn Judge,
-    log: &mut dyn AnswerLog,
-    cfg: GroupConfig,
-    first_episode: u64,
-    rng: &mut R,
-) -> Result<GroupOutcome, PrefsError> {
-    let mut est = GroupEstimator::new(space.k(), cfg, rng)?;
-    for n in 0..cfg.n_queries {
-        let q = est.draw_query(source.prompts(), rng)?;
-        let (mut g1, mut g2) = (0, 0);
-        for (j, (w1, w2)) in q.g1.iter().zip(&q.g2).enumerate() {
-            let episode = first_episode + (n * cfg.m + j) as u64;
-            let at = (n, j, cfg.m, cfg.n_queries);
-            match ask(space, source, judge, log, at, episode, w1, w2)?.0 {
-                Answer::A => g1 += 1,
-                Answer::B => g2 += 1,
-                Answer::Equal => {}
-            }
-        }
-        let vote = GroupVote::new(g1, g2, cfg.m, cfg.alpha);
-        est.record(q.hyperplane, vote, rng)?;
-    }
-    Ok(est.estimate(rng))
-}
-
 #[cfg(test)]
-mod tests {
+pub(super) mod tests {
     use super::*;
-    use crate::prefs::simulate::{LabelMode, SimulatedLabeler, SimulatedUser};
-    use crate::prefs::synthetic::LinearBehaviour;
+    use crate::prefs::simulate::{LabelMode, SimulatedUser};
     use crate::task::TaskKind;
-    use rand::SeedableRng;
-    use rand_chacha::ChaCha8Rng;
-
-    const OBJ: PrefSpace = PrefSpace::Task(TaskKind::ObjectNav);
 
     /// A judge that answers from a script and then gives up (a person closing the session).
-    struct Scripted(Vec<Answer>, usize);
+    pub(in crate::prefs) struct Scripted(pub Vec<Answer>, pub usize);
 
     impl Judge for Scripted {
         fn judge(&mut self, _q: &Question<'_>) -> Result<Answer, PrefsError> {
@@ -291,118 +220,62 @@ mod tests {
         }
     }
 
-    fn user() -> SimulatedUser {
-        SimulatedUser::new(OBJ, vec![0.05, 0.05, 0.05, 0.8, 0.05])
-            .unwrap()
-            .with_mode(LabelMode::Deterministic)
+    /// A deterministic user who cares mostly about the fourth ObjectNav objective.
+    pub(in crate::prefs) fn user() -> SimulatedUser {
+        SimulatedUser::new(
+            PrefSpace::Task(TaskKind::ObjectNav),
+            vec![0.05, 0.05, 0.05, 0.8, 0.05],
+        )
+        .unwrap()
+        .with_mode(LabelMode::Deterministic)
     }
 
     #[test]
-    fn an_interrupted_pairwise_session_resumes_to_the_same_answers() {
-        let u = user();
-        let mut source = LinearBehaviour::new(TaskKind::ObjectNav, 4);
-        // the uninterrupted session
-        let mut lab = SimulatedLabeler::new(&u, ChaCha8Rng::seed_from_u64(1));
-        let mut full = MemoryLog::default();
-        let mut rng = ChaCha8Rng::seed_from_u64(7);
-        let all = pairwise(
-            OBJ,
+    fn a_logged_answer_about_other_weights_is_refused() {
+        let label = Label {
+            query: 0,
+            pair: 0,
+            episode: 3,
+            weights_a: vec![0.5, 0.5],
+            weights_b: vec![0.2, 0.8],
+            r_a: vec![1.0, 2.0],
+            r_b: vec![3.0, 4.0],
+            answer: Answer::B,
+        };
+        let mut log = MemoryLog::default();
+        log.put(label.clone()).unwrap();
+        let mut source = crate::prefs::synthetic::LinearBehaviour::new(TaskKind::ObjectNav, 1);
+        let mut judge = Scripted(Vec::new(), 0);
+        let space = PrefSpace::Task(TaskKind::ObjectNav);
+        // the logged answer is reused without asking
+        let got = ask(
+            space,
             &mut source,
-            &mut LabelerJudge(&mut lab),
-            &mut full,
-            6,
-            0,
-            &mut rng,
+            &mut judge,
+            &mut log,
+            (0, 0, 1, 1),
+            3,
+            &[0.5, 0.5],
+            &[0.2, 0.8],
         )
         .unwrap();
-        assert_eq!(all.len(), 6);
-        let answers: Vec<Answer> = full.0.values().map(|l| l.answer).collect();
-        // a person who answers three questions and quits: three labels are logged
-        let mut log = MemoryLog::default();
-        let mut judge = Scripted(answers[..3].to_vec(), 0);
-        let mut rng = ChaCha8Rng::seed_from_u64(7);
-        let err = pairwise(OBJ, &mut source, &mut judge, &mut log, 6, 0, &mut rng).unwrap_err();
-        assert!(matches!(err, PrefsError::Labeler(_)), "{err}");
-        assert_eq!(log.0.len(), 3);
-        // the rerun asks only the other three
-        let mut judge = Scripted(answers[3..].to_vec(), 0);
-        let mut rng = ChaCha8Rng::seed_from_u64(7);
-        let again = pairwise(OBJ, &mut source, &mut judge, &mut log, 6, 0, &mut rng).unwrap();
-        assert_eq!(judge.1, 3);
-        assert_eq!(again, all);
-        assert_eq!(log, full);
-        // another seed draws other queries: the log is refused, not silently reused
-        let mut rng = ChaCha8Rng::seed_from_u64(8);
-        let err = pairwise(OBJ, &mut source, &mut judge, &mut log, 6, 0, &mut rng).unwrap_err();
+        assert_eq!(got, (Answer::B, vec![1.0, 2.0], vec![3.0, 4.0]));
+        assert_eq!(judge.1, 0);
+        // the same question about another episode is a replay error
+        let err = ask(
+            space,
+            &mut source,
+            &mut judge,
+            &mut log,
+            (0, 0, 1, 1),
+            4,
+            &[0.5, 0.5],
+            &[0.2, 0.8],
+        )
+        .unwrap_err();
         assert!(
             matches!(err, PrefsError::Replay { query: 0, pair: 0 }),
             "{err}"
         );
-    }
-
-    #[test]
-    fn equal_answers_drop_out_of_pairwise_and_group_votes() {
-        let mut source = LinearBehaviour::new(TaskKind::ObjectNav, 4);
-        let mut rng = ChaCha8Rng::seed_from_u64(3);
-        let script = vec![Answer::Equal, Answer::A, Answer::Equal];
-        let got = pairwise(
-            OBJ,
-            &mut source,
-            &mut Scripted(script, 0),
-            &mut MemoryLog::default(),
-            3,
-            0,
-            &mut rng,
-        )
-        .unwrap();
-        assert_eq!(got.len(), 1);
-        assert_eq!(got[0].preferred, Preferred::A);
-        // M = 3: two "equal" and one A is no group preference
-        let cfg = GroupConfig {
-            candidates: 2000,
-            pool_size: 300,
-            ..GroupConfig::new(3, 1)
-        };
-        let script = vec![Answer::Equal, Answer::A, Answer::Equal];
-        let out = group(
-            OBJ,
-            &mut source,
-            &mut Scripted(script, 0),
-            &mut MemoryLog::default(),
-            cfg,
-            0,
-            &mut rng,
-        )
-        .unwrap();
-        assert_eq!(out.queries[0].vote.g1_wins, 1);
-        assert_eq!(out.queries[0].vote.g2_wins, 0);
-        assert_eq!(out.queries[0].vote.label, None);
-    }
-
-    #[test]
-    fn a_resumed_group_session_equals_the_uninterrupted_one() {
-        let u = user();
-        let mut source = LinearBehaviour::new(TaskKind::ObjectNav, 6);
-        let cfg = GroupConfig {
-            candidates: 3000,
-            pool_size: 400,
-            ..GroupConfig::new(2, 4)
-        };
-        let mut lab = SimulatedLabeler::new(&u, ChaCha8Rng::seed_from_u64(2));
-        let mut full = MemoryLog::default();
-        let mut rng = ChaCha8Rng::seed_from_u64(5);
-        let mut judge = LabelerJudge(&mut lab);
-        let a = group(OBJ, &mut source, &mut judge, &mut full, cfg, 0, &mut rng).unwrap();
-        let answers: Vec<Answer> = full.0.values().map(|l| l.answer).collect();
-        assert_eq!(answers.len(), 8);
-        let mut log = MemoryLog::default();
-        let mut rng = ChaCha8Rng::seed_from_u64(5);
-        let mut judge = Scripted(answers[..5].to_vec(), 0);
-        assert!(group(OBJ, &mut source, &mut judge, &mut log, cfg, 0, &mut rng).is_err());
-        let mut rng = ChaCha8Rng::seed_from_u64(5);
-        let mut judge = Scripted(answers[5..].to_vec(), 0);
-        let b = group(OBJ, &mut source, &mut judge, &mut log, cfg, 0, &mut rng).unwrap();
-        assert_eq!(judge.1, 3);
-        assert_eq!(a, b);
     }
 }

@@ -13,8 +13,7 @@ use super::terms::{
     reachability_penalty, HouseExploration, ObjectExploration, PathEfficiencyBest,
     PathEfficiencyGeodesic, TimeEfficiency,
 };
-use super::{Action, TaskKind};
-use crate::env::RewardVec;
+use super::{Action, RewardVec, TaskKind};
 use crate::house::navgrid::DistanceField;
 use crate::house::Pose;
 use serde::{Deserialize, Serialize};

@@ -1,9 +1,12 @@
-//! Loading and checking [`PpoConfig`]: a TOML file (unknown fields are errors) plus
-//! `key=value` overrides in TOML syntax, then a range check of every field; errors name the
-//! file and the field.
+//! Every setting of a training run, [`PpoConfig`] (cleanrl's `Args`: one field per
+//! hyper-parameter with its doc line, the derived sizes computed in one place), and its loading
+//! and checking: a TOML file (unknown fields are errors) plus `key=value` overrides in TOML
+//! syntax, then a range check of every field; errors name the file and the field.
 
-use super::ppo::PpoConfig;
+use super::imitation::{CriticWarmup, ImitationConfig};
 use crate::io::IoError;
+use crate::task::{TaskKind, Weights};
+use serde::{Deserialize, Serialize};
 use std::path::Path;
 use tch::Device;
 
@@ -35,6 +38,186 @@ pub enum ConfigError {
     /// The config file cannot be read.
     #[error(transparent)]
     Io(#[from] IoError),
+}
+
+/// Every PPO setting, with the official values as defaults (TOML; unknown fields are errors).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct PpoConfig {
+    /// Run seed: initial parameters, episodes, weights, mirroring and actions derive from it.
+    pub seed: u64,
+    /// Env steps to train for, all envs together (the paper's ablations: 50 M).
+    pub total_steps: u64,
+    /// Parallel environments (the released scripts: 45).
+    pub num_envs: usize,
+    /// Rollout length (steps per env per update) of each stage.
+    pub rollout_lengths: Vec<usize>,
+    /// Env steps at which each later stage starts (one fewer than `rollout_lengths`).
+    pub stage_boundaries: Vec<u64>,
+    /// Adam learning rate (constant).
+    pub learning_rate: f64,
+    /// Adam β1.
+    pub adam_beta1: f64,
+    /// Adam β2.
+    pub adam_beta2: f64,
+    /// Adam ε (PyTorch's default).
+    pub adam_eps: f64,
+    /// Discount γ.
+    pub gamma: f64,
+    /// GAE λ.
+    pub gae_lambda: f64,
+    /// Surrogate clipping ε, also the value-clipping range.
+    pub clip_coef: f64,
+    /// Clip the value loss around the rollout's values.
+    pub clip_vloss: bool,
+    /// Epochs over each rollout.
+    pub update_epochs: usize,
+    /// Minibatches per epoch; envs are split (whole sequences stay together), so it must
+    /// divide `num_envs`.
+    pub num_minibatches: usize,
+    /// Normalise advantages in each minibatch.
+    pub norm_adv: bool,
+    /// Entropy bonus coefficient.
+    pub ent_coef: f64,
+    /// Value loss coefficient.
+    pub vf_coef: f64,
+    /// Global gradient-norm clip.
+    pub max_grad_norm: f64,
+    /// Stop an update's epochs early once `approx_kl` exceeds this (off when absent).
+    pub target_kl: Option<f64>,
+    /// Train with this weight vector in every episode (the Prioritized EmbCLIP baseline)
+    /// instead of one sampled per episode; renormalised to sum 1.
+    pub fixed_weights: Option<Vec<f64>>,
+    /// Start from the parameters of this checkpoint folder instead of a random
+    /// initialisation (fine-tuning: the network configs must match; Adam's state, the
+    /// episodes, the streams and the step count start afresh). The shipped Prioritized
+    /// EmbCLIP ×10 policies are fine-tuned from the uniform one this way.
+    pub init_from: Option<std::path::PathBuf>,
+    /// Train by imitation of the env's expert (DAgger) instead of PPO ([`ImitationConfig`]).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub imitation: Option<ImitationConfig>,
+    /// PPO: train the critic alone first, then hand over to the actor gradually (PIRLNav;
+    /// for fine-tuning an imitation checkpoint, see [`CriticWarmup`]).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub critic_warmup: Option<CriticWarmup>,
+    /// Weight of the goal-perception losses of a network with `aux_heads` (default 1).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub aux_coef: Option<f64>,
+    /// Mirroring augmentation: flip frames and swap RotateLeft/RotateRight per episode.
+    pub mirror: bool,
+    /// Probability that an episode is mirrored.
+    pub mirror_prob: f64,
+    /// libtorch threads (0: all cores).
+    pub threads: usize,
+    /// Device: `cpu`, `cuda` or `cuda:<n>`.
+    pub device: String,
+    /// Write a checkpoint every this many updates (and at the end).
+    pub checkpoint_interval: u64,
+    /// How many of the newest checkpoints to keep.
+    pub checkpoint_keep: usize,
+}
+
+impl Default for PpoConfig {
+    fn default() -> Self {
+        PpoConfig {
+            seed: 1,
+            total_steps: 50_000_000,
+            num_envs: 45,
+            rollout_lengths: vec![32, 64, 128],
+            stage_boundaries: vec![10_000_000, 20_000_000],
+            learning_rate: 3e-4,
+            adam_beta1: 0.9,
+            adam_beta2: 0.999,
+            adam_eps: 1e-8,
+            gamma: 0.99,
+            gae_lambda: 0.95,
+            clip_coef: 0.1,
+            clip_vloss: true,
+            update_epochs: 4,
+            num_minibatches: 1,
+            norm_adv: true,
+            ent_coef: 0.01,
+            vf_coef: 0.5,
+            max_grad_norm: 0.5,
+            target_kl: None,
+            fixed_weights: None,
+            init_from: None,
+            imitation: None,
+            critic_warmup: None,
+            aux_coef: None,
+            mirror: true,
+            mirror_prob: 0.5,
+            threads: 0,
+            device: "cpu".into(),
+            checkpoint_interval: 100,
+            checkpoint_keep: 3,
+        }
+    }
+}
+
+/// Sizes that follow from the config at a point of training (cleanrl's "computed in runtime"
+/// fields), computed only by [`PpoConfig::sizes_at`].
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct Sizes {
+    /// Steps per env in this update's rollout.
+    pub num_steps: usize,
+    /// Env steps per update (`num_steps × num_envs`).
+    pub batch_size: usize,
+    /// Envs per minibatch.
+    pub minibatch_envs: usize,
+    /// Steps per minibatch.
+    pub minibatch_size: usize,
+}
+
+impl PpoConfig {
+    /// The sizes of the update that starts at `global_step`.
+    pub fn sizes_at(&self, global_step: u64) -> Sizes {
+        let stage = self
+            .stage_boundaries
+            .iter()
+            .take_while(|&&b| global_step >= b)
+            .count();
+        let num_steps = self.rollout_lengths[stage.min(self.rollout_lengths.len() - 1)];
+        let minibatch_envs = self.num_envs / self.num_minibatches;
+        Sizes {
+            num_steps,
+            batch_size: num_steps * self.num_envs,
+            minibatch_envs,
+            minibatch_size: num_steps * minibatch_envs,
+        }
+    }
+
+    /// The weight of the goal-perception losses ([`PpoConfig::aux_coef`], default 1).
+    pub fn aux_weight(&self) -> f64 {
+        self.aux_coef.unwrap_or(1.0)
+    }
+
+    /// [`PpoConfig::fixed_weights`] as weights of `task`.
+    ///
+    /// # Errors
+    /// Weights that do not fit the task.
+    pub fn fixed_weights(&self, task: TaskKind) -> Result<Option<Weights>, ConfigError> {
+        self.fixed_weights
+            .as_ref()
+            .map(|w| {
+                Weights::new(task, w).map_err(|e| ConfigError::OutOfRange {
+                    field: "fixed_weights",
+                    value: format!("{w:?}"),
+                    why: e.to_string(),
+                })
+            })
+            .transpose()
+    }
+
+    /// Number of updates until `total_steps` is reached.
+    pub fn num_updates(&self) -> u64 {
+        let (mut step, mut updates) = (0u64, 0u64);
+        while step < self.total_steps {
+            step += self.sizes_at(step).batch_size as u64;
+            updates += 1;
+        }
+        updates
+    }
 }
 
 impl PpoConfig {

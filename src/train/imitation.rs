@@ -25,7 +25,7 @@
 //!   collapse under a critic that has never seen its returns.
 
 use super::adam::Adam;
-use super::rollout::Storage;
+use super::storage::Storage;
 use crate::policy::{ActorCritic, PolicyInput, PolicyOutput, AUX_LABELS, NUM_ACTIONS};
 use serde::{Deserialize, Serialize};
 use tch::{Kind, Tensor};

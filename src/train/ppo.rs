@@ -17,372 +17,37 @@
 //! * PPO's losses: clipped surrogate, clipped value loss (coef 0.5), entropy bonus (0.01); Adam
 //!   3e-4; global grad-norm clip 0.5; advantage normalisation; 4 epochs × 1 minibatch;
 //!   staged rollout lengths 32 / 64 / 128 switching at 10 M and 20 M env steps.
-//! * Checkpoints ([`super::checkpoint`]) hold everything needed to continue bit-identically:
+//! * Checkpoints ([`crate::policy::checkpoint_dir`]) hold everything needed to continue bit-identically:
 //!   parameters, Adam's state, RNG states, counters, the GRU state and each env's current
 //!   episode with its actions so far. Resuming re-runs those actions on freshly reset envs
 //!   (they must be deterministic given episode, seed and actions) and checks every frame
 //!   against its recorded hash.
 
 use super::adam::{Adam, AdamConfig};
-use super::checkpoint::CheckpointDir;
-use super::config::ConfigError;
-use super::imitation::{
-    aux_loss, imitation_update, is_critic, CriticWarmup, ImitationConfig, ImitationLosses,
-};
+use super::config::{PpoConfig, Sizes};
+use super::imitation::{aux_loss, imitation_update, is_critic, ImitationLosses};
+use super::interface::{EpisodeSource, Flow, TrainError, TrainOptions, TrainSummary, UpdateReport};
 use super::metrics::{columns, MetricsLog, Row};
 use super::plot::training_curves;
 use super::rollout::{collect, Finished, Rollout, StepInput};
 use super::state::{Plan, Run};
-use crate::env::{EnvError, VectorEnv};
+use crate::env::VectorEnv;
 use crate::io::IoError;
 use crate::policy::checkpoint::write_json;
-use crate::policy::{ActorCritic, NetConfig, PolicyError, AUX_LABELS};
+use crate::policy::checkpoint_dir::CheckpointDir;
+use crate::policy::{ActorCritic, NetConfig, AUX_LABELS};
 use crate::seeding;
-use crate::task::{TaskKind, Weights};
+use crate::task::TaskKind;
 use rand::seq::SliceRandom;
-use rand::Rng;
 use rand_chacha::ChaCha8Rng;
 use serde::de::DeserializeOwned;
-use serde::{Deserialize, Serialize};
-use std::path::PathBuf;
+use serde::Serialize;
 use std::time::Instant;
 use tch::{Kind, Tensor};
 
 // ---------------------------------------------------------------------------------------------
-// Hyper-parameters
-// ---------------------------------------------------------------------------------------------
-
-/// Every PPO setting, with the official values as defaults (TOML; unknown fields are errors).
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-#[serde(default, deny_unknown_fields)]
-pub struct PpoConfig {
-    /// Run seed: initial parameters, episodes, weights, mirroring and actions derive from it.
-    pub seed: u64,
-    /// Env steps to train for, all envs together (the paper's ablations: 50 M).
-    pub total_steps: u64,
-    /// Parallel environments (the released scripts: 45).
-    pub num_envs: usize,
-    /// Rollout length (steps per env per update) of each stage.
-    pub rollout_lengths: Vec<usize>,
-    /// Env steps at which each later stage starts (one fewer than `rollout_lengths`).
-    pub stage_boundaries: Vec<u64>,
-    /// Adam learning rate (constant).
-    pub learning_rate: f64,
-    /// Adam β1.
-    pub adam_beta1: f64,
-    /// Adam β2.
-    pub adam_beta2: f64,
-    /// Adam ε (PyTorch's default).
-    pub adam_eps: f64,
-    /// Discount γ.
-    pub gamma: f64,
-    /// GAE λ.
-    pub gae_lambda: f64,
-    /// Surrogate clipping ε, also the value-clipping range.
-    pub clip_coef: f64,
-    /// Clip the value loss around the rollout's values.
-    pub clip_vloss: bool,
-    /// Epochs over each rollout.
-    pub update_epochs: usize,
-    /// Minibatches per epoch; envs are split (whole sequences stay together), so it must
-    /// divide `num_envs`.
-    pub num_minibatches: usize,
-    /// Normalise advantages in each minibatch.
-    pub norm_adv: bool,
-    /// Entropy bonus coefficient.
-    pub ent_coef: f64,
-    /// Value loss coefficient.
-    pub vf_coef: f64,
-    /// Global gradient-norm clip.
-    pub max_grad_norm: f64,
-    /// Stop an update's epochs early once `approx_kl` exceeds this (off when absent).
-    pub target_kl: Option<f64>,
-    /// Train with this weight vector in every episode (the Prioritized EmbCLIP baseline)
-    /// instead of one sampled per episode; renormalised to sum 1.
-    pub fixed_weights: Option<Vec<f64>>,
-    /// Start from the parameters of this checkpoint folder instead of a random
-    /// initialisation (fine-tuning: the network configs must match; Adam's state, the
-    /// episodes, the streams and the step count start afresh). The shipped Prioritized
-    /// EmbCLIP ×10 policies are fine-tuned from the uniform one this way.
-    pub init_from: Option<std::path::PathBuf>,
-    /// Train by imitation of the env's expert (DAgger) instead of PPO ([`ImitationConfig`]).
-    #[serde(skip_serializing_if = "Option::is_none")]
-    pub imitation: Option<ImitationConfig>,
-    /// PPO: train the critic alone first, then hand over to the actor gradually (PIRLNav;
-    /// for fine-tuning an imitation checkpoint, see [`CriticWarmup`]).
-    #[serde(skip_serializing_if = "Option::is_none")]
-    pub critic_warmup: Option<CriticWarmup>,
-    /// Weight of the goal-perception losses of a network with `aux_heads` (default 1).
-    #[serde(skip_serializing_if = "Option::is_none")]
-    pub aux_coef: Option<f64>,
-    /// Mirroring augmentation: flip frames and swap RotateLeft/RotateRight per episode.
-    pub mirror: bool,
-    /// Probability that an episode is mirrored.
-    pub mirror_prob: f64,
-    /// libtorch threads (0: all cores).
-    pub threads: usize,
-    /// Device: `cpu`, `cuda` or `cuda:<n>`.
-    pub device: String,
-    /// Write a checkpoint every this many updates (and at the end).
-    pub checkpoint_interval: u64,
-    /// How many of the newest checkpoints to keep.
-    pub checkpoint_keep: usize,
-}
-
-impl Default for PpoConfig {
-    fn default() -> Self {
-        PpoConfig {
-            seed: 1,
-            total_steps: 50_000_000,
-            num_envs: 45,
-            rollout_lengths: vec![32, 64, 128],
-            stage_boundaries: vec![10_000_000, 20_000_000],
-            learning_rate: 3e-4,
-            adam_beta1: 0.9,
-            adam_beta2: 0.999,
-            adam_eps: 1e-8,
-            gamma: 0.99,
-            gae_lambda: 0.95,
-            clip_coef: 0.1,
-            clip_vloss: true,
-            update_epochs: 4,
-            num_minibatches: 1,
-            norm_adv: true,
-            ent_coef: 0.01,
-            vf_coef: 0.5,
-            max_grad_norm: 0.5,
-            target_kl: None,
-            fixed_weights: None,
-            init_from: None,
-            imitation: None,
-            critic_warmup: None,
-            aux_coef: None,
-            mirror: true,
-            mirror_prob: 0.5,
-            threads: 0,
-            device: "cpu".into(),
-            checkpoint_interval: 100,
-            checkpoint_keep: 3,
-        }
-    }
-}
-
-/// Sizes that follow from the config at a point of training (cleanrl's "computed in runtime"
-/// fields), computed only by [`PpoConfig::sizes_at`].
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub struct Sizes {
-    /// Steps per env in this update's rollout.
-    pub num_steps: usize,
-    /// Env steps per update (`num_steps × num_envs`).
-    pub batch_size: usize,
-    /// Envs per minibatch.
-    pub minibatch_envs: usize,
-    /// Steps per minibatch.
-    pub minibatch_size: usize,
-}
-
-impl PpoConfig {
-    /// The sizes of the update that starts at `global_step`.
-    pub fn sizes_at(&self, global_step: u64) -> Sizes {
-        let stage = self
-            .stage_boundaries
-            .iter()
-            .take_while(|&&b| global_step >= b)
-            .count();
-        let num_steps = self.rollout_lengths[stage.min(self.rollout_lengths.len() - 1)];
-        let minibatch_envs = self.num_envs / self.num_minibatches;
-        Sizes {
-            num_steps,
-            batch_size: num_steps * self.num_envs,
-            minibatch_envs,
-            minibatch_size: num_steps * minibatch_envs,
-        }
-    }
-
-    /// The weight of the goal-perception losses ([`PpoConfig::aux_coef`], default 1).
-    pub fn aux_weight(&self) -> f64 {
-        self.aux_coef.unwrap_or(1.0)
-    }
-
-    /// [`PpoConfig::fixed_weights`] as weights of `task`.
-    ///
-    /// # Errors
-    /// Weights that do not fit the task.
-    pub fn fixed_weights(&self, task: TaskKind) -> Result<Option<Weights>, ConfigError> {
-        self.fixed_weights
-            .as_ref()
-            .map(|w| {
-                Weights::new(task, w).map_err(|e| ConfigError::OutOfRange {
-                    field: "fixed_weights",
-                    value: format!("{w:?}"),
-                    why: e.to_string(),
-                })
-            })
-            .transpose()
-    }
-
-    /// Number of updates until `total_steps` is reached.
-    pub fn num_updates(&self) -> u64 {
-        let (mut step, mut updates) = (0u64, 0u64);
-        while step < self.total_steps {
-            step += self.sizes_at(step).batch_size as u64;
-            updates += 1;
-        }
-        updates
-    }
-}
-
-// ---------------------------------------------------------------------------------------------
-// Interfaces: episodes, options, reports, errors
-// ---------------------------------------------------------------------------------------------
-
-/// Where the trainer gets each env's next episode.
-///
-/// `episode(env, index, seed)` gives episode number `index` (0, 1, …) of env `env`; `seed`
-/// derives from (run seed, env, index). A source with internal state (e.g. least-used target
-/// sampling) saves it in [`EpisodeSource::state`] so a resumed run continues it. Closures
-/// `FnMut(usize, u64, u64) -> E` are stateless sources.
-pub trait EpisodeSource<E> {
-    /// The next episode for env `env`.
-    ///
-    /// # Errors
-    /// The source cannot produce one (an unreadable dataset …).
-    fn episode(&mut self, env: usize, index: u64, seed: u64) -> Result<E, String>;
-
-    /// State to put into checkpoints (`null` for stateless sources).
-    fn state(&self) -> serde_json::Value {
-        serde_json::Value::Null
-    }
-
-    /// Restores [`EpisodeSource::state`] output.
-    ///
-    /// # Errors
-    /// The state is not one this source wrote.
-    fn restore(&mut self, _state: &serde_json::Value) -> Result<(), String> {
-        Ok(())
-    }
-}
-
-impl<E, F: FnMut(usize, u64, u64) -> E> EpisodeSource<E> for F {
-    fn episode(&mut self, env: usize, index: u64, seed: u64) -> Result<E, String> {
-        Ok(self(env, index, seed))
-    }
-}
-
-/// How to run [`train`].
-#[derive(Debug, Clone)]
-pub struct TrainOptions {
-    /// Run directory: `config.toml`, `network.json`, `metrics.csv`, `metrics.jsonl`,
-    /// `curves.png`, `checkpoints/`.
-    pub out_dir: PathBuf,
-    /// Continue from the newest checkpoint in `out_dir` (else `out_dir` must have none).
-    pub resume: bool,
-    /// With `resume`: start every env's current episode again from its beginning (same
-    /// episode, weights and seed, fresh GRU state) instead of replaying its recorded actions.
-    /// For a simulator that changed since the checkpoint was written, where the replay cannot
-    /// reproduce the recorded frames; the run then continues, but is no longer identical to an
-    /// uninterrupted one.
-    pub restart_episodes: bool,
-}
-
-/// What the per-update hook asks for.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub enum Flow {
-    /// Keep training.
-    Continue,
-    /// Write a checkpoint and the plot now and return (e.g. on Ctrl-C).
-    Stop,
-}
-
-/// Passed to the hook after every update.
-#[derive(Debug)]
-pub struct UpdateReport<'a> {
-    /// The update just finished (1-based).
-    pub update: u64,
-    /// Updates planned in all.
-    pub num_updates: u64,
-    /// Env steps so far.
-    pub global_step: u64,
-    /// This update's metrics ([`super::metrics`]).
-    pub metrics: &'a Row,
-}
-
-/// What a finished (or stopped) run left.
-#[derive(Debug, Clone, PartialEq)]
-pub struct TrainSummary {
-    /// Updates done (this run and any resumed one).
-    pub updates: u64,
-    /// Env steps done.
-    pub global_step: u64,
-    /// The last checkpoint.
-    pub checkpoint: PathBuf,
-    /// The training-curve PNG.
-    pub plot: PathBuf,
-    /// The hook stopped the run before `total_steps`.
-    pub stopped: bool,
-}
-
-/// Why training failed.
-#[derive(Debug, thiserror::Error)]
-#[non_exhaustive]
-pub enum TrainError {
-    /// A bad config.
-    #[error(transparent)]
-    Config(#[from] ConfigError),
-    /// The network failed (building, observing, saving, loading).
-    #[error(transparent)]
-    Policy(#[from] PolicyError),
-    /// An env failed.
-    #[error("env: {0}")]
-    Env(#[from] EnvError),
-    /// The episode source failed.
-    #[error("episode {index} of env {env}: {why}")]
-    Episode {
-        /// The env.
-        env: usize,
-        /// The episode index.
-        index: u64,
-        /// The source's message.
-        why: String,
-    },
-    /// The envs, config and network do not fit together.
-    #[error("setup: {0}")]
-    Setup(String),
-    /// A file could not be read or written.
-    #[error(transparent)]
-    Io(#[from] IoError),
-    /// The training curves could not be drawn.
-    #[error(transparent)]
-    Curves(#[from] super::plot::CurveError),
-    /// A run directory that already holds checkpoints, without `resume`.
-    #[error("{0} already holds checkpoints: resume, or use another directory")]
-    ExistingRun(PathBuf),
-    /// Resuming failed.
-    #[error("cannot resume from {dir}: {why}")]
-    Resume {
-        /// The checkpoint (or run directory).
-        dir: PathBuf,
-        /// What went wrong.
-        why: String,
-    },
-}
-
-// ---------------------------------------------------------------------------------------------
 // Algorithm pieces
 // ---------------------------------------------------------------------------------------------
-
-/// Samples an index from unnormalised probabilities.
-pub(crate) fn sample(probs: &[f32], rng: &mut ChaCha8Rng) -> usize {
-    let r = rng.random::<f32>() * probs.iter().sum::<f32>();
-    let mut acc = 0.0;
-    for (i, &p) in probs.iter().enumerate() {
-        acc += p;
-        if r < acc {
-            return i;
-        }
-    }
-    probs.iter().rposition(|&p| p > 0.0).unwrap_or(0)
-}
 
 /// Generalised advantage estimation over `[T, N]` rollouts; `ended[t]` = the episode ended
 /// after step `t` (rewards of truncated steps already include the bootstrap).
@@ -716,7 +381,7 @@ where
         path: out.clone(),
         error,
     })?;
-    let ckpts = CheckpointDir::new(out.join("checkpoints"));
+    let ckpts = CheckpointDir::of_run(out);
     let mut run = start_or_resume(venv, source, &plan, (&mut net, &mut opt), &ckpts, opts)?;
     let toml_text =
         toml::to_string(cfg).map_err(|e| TrainError::Setup(format!("config to TOML: {e}")))?;

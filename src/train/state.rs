@@ -6,11 +6,12 @@
 //! [`super::ppo`].
 
 use super::adam::Adam;
-use super::checkpoint::CheckpointDir;
-use super::ppo::{EpisodeSource, PpoConfig, TrainError};
-use super::rollout::Storage;
+use super::config::PpoConfig;
+use super::interface::{EpisodeSource, TrainError};
+use super::storage::Storage;
 use crate::env::{Action, Info, Obs, RewardVec, Step, VectorEnv};
 use crate::policy::checkpoint::{read_json, write_json};
+use crate::policy::checkpoint_dir::CheckpointDir;
 use crate::policy::{
     json_differences, weight_input, ActorCritic, EncoderKind, NetConfig, PolicyError,
     NO_PREV_ACTION,

@@ -6,11 +6,11 @@
 //! Test runs use a tiny network and a higher learning rate than the paper's so they learn
 //! within seconds on one thread.
 
-use super::checkpoint::CheckpointDir;
 use super::ppo::gae;
 use super::synthetic::{BanditEpisode, WeightBandit};
 use super::*;
 use crate::env::{Env, Obs, SyncVectorEnv};
+use crate::policy::checkpoint_dir::CheckpointDir;
 use crate::policy::{
     weight_input, ActorCritic, ConvLayer, EncoderKind, NetConfig, PolicyOutput, Preset,
     TrunkConfig, CLIP_NORMALISATION,
@@ -374,7 +374,7 @@ fn a_resumed_run_equals_an_uninterrupted_one() {
     let part = train_bandits(&cfg, &net_cfg, &b, envs(), Resume::No, Some(3)).unwrap();
     assert!(part.stopped);
     std::fs::remove_dir_all(&part.checkpoint).unwrap();
-    let ckpts = CheckpointDir::new(b.join("checkpoints"));
+    let ckpts = CheckpointDir::of_run(&b);
     assert_eq!(ckpts.latest().unwrap().unwrap().0, 2);
     // a fresh run refuses the directory; resume continues from update 2
     let e = train_bandits(&cfg, &net_cfg, &b, envs(), Resume::No, None).unwrap_err();
@@ -558,7 +558,7 @@ fn a_failed_save_leaves_the_previous_checkpoint_intact() {
     let net_cfg = tiny_net(EncoderKind::Codebook);
     let first =
         train_bandits(&cfg, &net_cfg, dir.path(), bandits(16, 2), Resume::No, None).unwrap();
-    let ckpts = CheckpointDir::new(dir.path().join("checkpoints"));
+    let ckpts = CheckpointDir::of_run(dir.path());
     let before: Vec<(String, Vec<u8>)> = ["model.ot", "trainer.json", "trainer.ot", "network.json"]
         .iter()
         .map(|f| {

@@ -1,5 +1,7 @@
-//! Training checkpoints on disk: `<run>/checkpoints/update-<NNNNNNNNNN>/`, one directory per
-//! saved update, each complete or absent.
+//! A training run's checkpoints on disk: `<run>/checkpoints/update-<NNNNNNNNNN>/`, one
+//! directory per saved update, each complete or absent. The layout lives with the policy so
+//! that whatever loads a trained policy (an agent, eval) finds a run's newest checkpoint
+//! without depending on the trainer that writes them.
 //!
 //! A checkpoint is written into `.update-<N>.tmp/` (every file through
 //! [`crate::io::write_atomic`], which syncs it), and that directory is renamed to `update-<N>`
@@ -9,11 +11,14 @@
 //! [`CheckpointDir::latest`] is the highest-numbered complete directory.
 //!
 //! Contents: the policy files (`model.ot`, `network.json`, `meta.json`, see
-//! [`crate::policy::checkpoint`]) plus `trainer.json` (counters, RNG states, per-env episode
-//! state; `ppo::TrainerState`) and `trainer.ot` (Adam's moments and steps, the GRU state).
+//! [`super::checkpoint`]) plus the trainer's own: `trainer.json` (counters, RNG states, per-env
+//! episode state) and `trainer.ot` (Adam's moments and steps, the GRU state).
 
 use crate::io::IoError;
 use std::path::{Path, PathBuf};
+
+/// The folder of a run directory that holds its checkpoints.
+pub const CHECKPOINTS: &str = "checkpoints";
 
 /// Prefix of complete checkpoint directories.
 const PREFIX: &str = "update-";
@@ -35,6 +40,11 @@ impl CheckpointDir {
     /// The checkpoints under `root` (created on the first save).
     pub fn new(root: impl Into<PathBuf>) -> CheckpointDir {
         CheckpointDir { root: root.into() }
+    }
+
+    /// The checkpoints of the training run in `run` (its [`CHECKPOINTS`] folder).
+    pub fn of_run(run: &Path) -> CheckpointDir {
+        CheckpointDir::new(run.join(CHECKPOINTS))
     }
 
     /// The directory holding the checkpoints.
