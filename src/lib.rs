@@ -1,8 +1,10 @@
 //! promptnav: a MuJoCo-backed benchmark for promptable, multi-objective embodied navigation.
 //!
-//! Data flows one way: `house` (procedural `HouseSpec`) → `mjcf` (MJCF text with the robot) →
-//! `sim` (compiled world, actions, contacts) → `task` / `env` → `policy` / `train` / `eval` →
-//! `prefs`. See ARCHITECTURE.md.
+//! Data flows one way: `house` (procedural `HouseSpec`) → `mjcf` (MJCF text with the robot) and
+//! `task` (objectives, rewards, episodes, actions) → `sim` (compiled world carrying out the
+//! actions) → `render` → `env` → `policy` → `agents` → `eval` / `dataset` → `pretrain` →
+//! `train`, with `prefs` (pure preference inference) on `task` alone. ARCHITECTURE.md lists the
+//! layers; `tests/it/layering.rs` enforces them.
 #![warn(missing_docs)]
 
 #[cfg(feature = "mujoco")]

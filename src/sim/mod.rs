@@ -1,4 +1,5 @@
-//! Simulation: the compiled `World` of a house, robot poses and (later) action primitives.
+//! Simulation: the compiled `World` of a house, robot poses, and the controllers that carry out
+//! `task`'s discrete actions.
 
 pub mod actions;
 pub mod world;

@@ -14,6 +14,7 @@ mod docs_links;
 mod env;
 mod generate;
 mod infer_session;
+mod layering;
 mod mjcf;
 mod physics;
 mod rendering;
