@@ -1,9 +1,23 @@
 //! Checking a `HouseConfig` before generation, the RoboTHOR-like preset, and the generator's
 //! error type.
 
-use super::doors::{min_wall_for_door, HEADER_M};
 use super::navgrid::ROBOT_HEIGHT_M;
 use super::spec::{HouseConfig, LayoutFamily};
+
+// door sizes that a config must leave room for (the door stage builds with them)
+
+/// Thickness of a door jamb along the wall (m).
+pub const JAMB_M: f64 = 0.05;
+/// Height of the door header above the passage (m).
+pub const HEADER_M: f64 = 0.05;
+/// Solid wall kept between an opening and a wall end, beyond the half thickness (m).
+pub const END_MARGIN_M: f64 = 0.05;
+
+/// Shortest wall segment (m) that can hold a door of passage width `width_m`: the passage, two
+/// jambs, half the wall thickness at each end (where perpendicular walls meet) and a margin.
+pub fn min_wall_for_door(width_m: f64, wall_thickness_m: f64) -> f64 {
+    width_m + 2.0 * JAMB_M + wall_thickness_m + 2.0 * END_MARGIN_M
+}
 
 /// Lowest wall height ProcTHOR's sampled ceiling can take (m): 2.5 + 4.5·Beta(1.25, 5.5).
 pub const MIN_SAMPLED_WALL_HEIGHT_M: f64 = 2.5;

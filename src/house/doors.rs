@@ -21,17 +21,12 @@ use std::collections::BTreeMap;
 use rand::seq::SliceRandom;
 use rand::Rng;
 
+use super::config::{min_wall_for_door, END_MARGIN_M, HEADER_M, JAMB_M};
 use super::generate::Draft;
 use super::geometry::{door_clearances, WallFrame};
 use super::roomspec::SpecNode;
 use super::spec::{Aabb, Door, Opening, OpeningKind, Part, RoomType, Shape};
 
-/// Thickness of a door jamb along the wall (m).
-pub const JAMB_M: f64 = 0.05;
-/// Height of the door header above the passage (m).
-pub const HEADER_M: f64 = 0.05;
-/// Solid wall kept between an opening and a wall end, beyond the half thickness (m).
-pub const END_MARGIN_M: f64 = 0.05;
 /// How far jambs and header stand out of each wall face (m).
 pub const FRAME_PROUD_M: f64 = 0.02;
 /// Thickness of a door leaf (m).
@@ -40,12 +35,6 @@ pub const LEAF_M: f64 = 0.04;
 const LEAF_GAP_M: f64 = 0.005;
 /// Probability that a Kitchen–LivingRoom connection is open-plan (ProcTHOR).
 pub const OPEN_PLAN_P: f64 = 0.75;
-
-/// Shortest wall segment (m) that can hold a door of passage width `width_m`: the passage, two
-/// jambs, half the wall thickness at each end (where perpendicular walls meet) and a margin.
-pub fn min_wall_for_door(width_m: f64, wall_thickness_m: f64) -> f64 {
-    width_m + 2.0 * JAMB_M + wall_thickness_m + 2.0 * END_MARGIN_M
-}
 
 /// An axis-aligned colliding box part filling `b`.
 fn box_part(b: &Aabb, rgba: [f32; 4]) -> Part {

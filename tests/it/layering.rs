@@ -1,27 +1,11 @@
 //! Dependencies run one way: every `crate::…` and `super::…` path in `src/**/*.rs` (in code,
 //! not comments or strings; unit tests included) goes from a top-level module to one on a
 //! lower line of the layer list in ARCHITECTURE.md's "Layers" block, and inside each top-level
-//! module the files (tests left out) form no cycle, apart from the known cycles listed here.
-//! Failures name the file, the line and the offending edge.
+//! module the files (tests left out) form no cycle. Failures name the file, the line and the
+//! offending edge.
 
 use std::collections::{BTreeMap, BTreeSet};
 use std::path::{Path, PathBuf};
-
-/// Cycles among the files of one module that are known and not yet removed, as
-/// `(module, files)`. The test fails when one of them is gone (so the list stays true) as well
-/// as when any other cycle appears.
-const KNOWN_CYCLES: &[(&str, &[&str])] = &[(
-    // the generation stages extend `generate::Draft` and the generator calls them
-    "house",
-    &[
-        "config",
-        "doors",
-        "floorplan",
-        "generate",
-        "roomspec",
-        "walls",
-    ],
-)];
 
 fn root() -> PathBuf {
     PathBuf::from(env!("CARGO_MANIFEST_DIR"))
@@ -541,34 +525,18 @@ fn the_files_of_a_module_form_no_cycle() {
                 .or_insert((file.clone(), u.line, u.text.clone()));
         }
     }
-    let mut found: BTreeSet<(String, Vec<String>)> = BTreeSet::new();
     let mut bad = Vec::new();
     for (m, e) in &edges {
         for scc in cycles(e) {
-            let known = KNOWN_CYCLES
-                .iter()
-                .any(|(km, kf)| km == m && kf.iter().copied().eq(scc.iter().map(String::as_str)));
-            found.insert((m.clone(), scc.clone()));
-            if !known {
-                let mut lines = vec![format!("`{m}`: {} form a cycle:", scc.join(", "))];
-                for ((a, b), (file, line, text)) in e {
-                    if scc.contains(a) && scc.contains(b) {
-                        lines.push(format!(
-                            "  {file}:{line}: `{m}::{a}` uses `{m}::{b}` ({text})"
-                        ));
-                    }
+            let mut lines = vec![format!("`{m}`: {} form a cycle:", scc.join(", "))];
+            for ((a, b), (file, line, text)) in e {
+                if scc.contains(a) && scc.contains(b) {
+                    lines.push(format!(
+                        "  {file}:{line}: `{m}::{a}` uses `{m}::{b}` ({text})"
+                    ));
                 }
-                bad.push(lines.join("\n"));
             }
-        }
-    }
-    for (km, kf) in KNOWN_CYCLES {
-        let k = (km.to_string(), kf.iter().map(|s| s.to_string()).collect());
-        if !found.contains(&k) {
-            bad.push(format!(
-                "the known cycle {km}: {} is gone or changed: update KNOWN_CYCLES and ARCHITECTURE.md",
-                kf.join(", ")
-            ));
+            bad.push(lines.join("\n"));
         }
     }
     assert!(bad.is_empty(), "{}", bad.join("\n"));
