@@ -8,7 +8,7 @@
 //! checks that each logged answer was given about the same episode and weights (else
 //! [`PrefsError::Replay`]), and uses it with its logged sub-reward sums, so only unanswered
 //! questions are asked and the result equals that of an uninterrupted session.
-//! The algorithms drive their own sessions through [`ask`] (`pairwise::run_session`,
+//! The algorithms drive their own sessions through `ask` (`pairwise::run_session`,
 //! `group::run_session`, below which this module sits); with a [`Labeler`] as judge and a
 //! [`MemoryLog`] they are `pairwise::collect` and `group::run`.
 //!

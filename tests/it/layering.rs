@@ -309,7 +309,7 @@ fn uses_of(module: &[String], test_file: bool, src: &str) -> (Vec<Use>, Vec<Stri
                     _ => here.clone(),
                 };
                 let mut e = end;
-                while word == "super" {
+                while word == "super" && b[skip_ws(b, e)..].starts_with(b"::") {
                     let j = skip_ws(b, skip_ws(b, e) + 2);
                     match ident_at(b, j) {
                         Some((s, f)) if s == "super" => {
@@ -427,6 +427,10 @@ fn child_of(
         .cloned()
 }
 
+/// The edges between the files of one module, `(from, to)`, each with where it was first seen:
+/// file, line and path.
+type Edges = BTreeMap<(String, String), (String, usize, String)>;
+
 #[test]
 fn the_files_of_a_module_form_no_cycle() {
     let uses = all_uses();
@@ -507,8 +511,7 @@ fn the_files_of_a_module_form_no_cycle() {
         }
     }
     // edges between the children of each module (code outside tests)
-    let mut edges: BTreeMap<String, BTreeMap<(String, String), (String, usize, String)>> =
-        BTreeMap::new();
+    let mut edges: BTreeMap<String, Edges> = BTreeMap::new();
     for (file, u) in &uses {
         if u.test || u.from.len() < 2 || u.to.len() < 2 || u.from[0] != u.to[0] {
             continue;
