@@ -1,10 +1,10 @@
 //! promptnav: a MuJoCo-backed benchmark for promptable, multi-objective embodied navigation.
 //!
-//! Data flows one way: `house` (procedural `HouseSpec`) → `mjcf` (MJCF text with the robot) and
-//! `task` (objectives, rewards, episodes, actions) → `sim` (compiled world carrying out the
-//! actions) → `render` → `env` → `policy` → `agents` → `eval` / `dataset` → `pretrain` →
-//! `train`, with `prefs` (pure preference inference) on `task` alone. ARCHITECTURE.md lists the
-//! layers; `tests/it/layering.rs` enforces them.
+//! Data flows one way: `house` (procedural `HouseSpec`) → `mjcf` (MJCF text with the robot) →
+//! `task` (objectives, rewards, episodes, actions, splits) → `sim` (compiled world carrying out
+//! the actions) → `render` → `env` → `policy` → `agents` → `eval` / `dataset` → `pretrain` →
+//! `train`, with `prefs` (pure preference inference) on `task` alone, and `bench`, `error` and
+//! `cli` on top. ARCHITECTURE.md lists the layers; `tests/it/layering.rs` enforces them.
 #![warn(missing_docs)]
 
 #[cfg(feature = "mujoco")]
@@ -16,6 +16,7 @@ pub mod cli;
 #[cfg(feature = "mujoco")]
 pub mod dataset;
 pub mod env;
+pub mod error;
 pub mod eval;
 pub mod house;
 pub mod io;

@@ -1,9 +1,10 @@
 //! `promptnav episodes`: sample a fixed episode list from a folder of generated houses.
 
 use super::bad;
+use crate::error::ClassifyExt;
 use crate::house::io::load_spec;
 use crate::task::episode::{episodes_jsonl, HouseContext};
-use crate::task::sampling::sample;
+use crate::task::sampling::sample_set;
 use crate::task::TaskKind;
 use anyhow::Context;
 use rayon::prelude::*;
@@ -27,13 +28,15 @@ pub struct Args {
     /// Id prefix (e.g. the split name).
     #[arg(long, default_value = "ep")]
     prefix: String,
-    /// Output JSONL file.
+    /// Output JSONL file. Episodes name their houses by id only: `eval`, `rollout`, `train`
+    /// and `infer` read the house files from the episodes file's folder unless given
+    /// `--houses`.
     #[arg(long)]
     out: PathBuf,
 }
 
 /// The `house-*.json` files of a folder, sorted.
-pub fn house_files(dir: &Path) -> anyhow::Result<Vec<PathBuf>> {
+pub fn house_files(dir: &Path) -> crate::cli::Result<Vec<PathBuf>> {
     let mut files: Vec<PathBuf> = std::fs::read_dir(dir)
         .with_context(|| format!("cannot read houses folder {}", dir.display()))?
         .filter_map(|e| e.ok().map(|e| e.path()))
@@ -57,23 +60,29 @@ pub fn sample_dir(
     per_house: usize,
     seed: u64,
     prefix: &str,
-) -> anyhow::Result<Vec<crate::task::episode::Episode>> {
+) -> crate::cli::Result<Vec<crate::task::episode::Episode>> {
     let files = house_files(dir)?;
     let contexts: Vec<HouseContext> = files
         .par_iter()
         .map(|f| Ok(HouseContext::new(load_spec(f)?)))
-        .collect::<anyhow::Result<_>>()?;
-    let mut counts = [0u32; 16];
-    let mut rng = crate::seeding::rng(seed, "episodes", 0);
-    Ok(contexts
-        .iter()
-        .flat_map(|c| sample(c, task, per_house, prefix, &mut counts, &mut rng))
-        .collect())
+        .collect::<crate::cli::Result<_>>()?;
+    Ok(sample_set(&contexts, task, per_house, seed, prefix))
+}
+
+/// Whether `file` lies directly in folder `dir` (where a command that is given `file` and
+/// no `--houses` looks for the houses).
+fn same_folder(dir: &Path, file: &Path) -> bool {
+    let parent = file.parent().filter(|p| !p.as_os_str().is_empty());
+    let parent = parent.unwrap_or(Path::new("."));
+    match (dir.canonicalize(), parent.canonicalize()) {
+        (Ok(a), Ok(b)) => a == b,
+        _ => false,
+    }
 }
 
 /// Runs `episodes`.
-pub fn run(a: Args) -> anyhow::Result<()> {
-    let task = TaskKind::parse(&a.task).map_err(|e| bad(e.to_string()))?;
+pub fn run(a: Args) -> crate::cli::Result<()> {
+    let task = TaskKind::parse(&a.task).classify()?;
     if a.per_house == 0 {
         return Err(bad("--per-house must be at least 1"));
     }
@@ -85,5 +94,11 @@ pub fn run(a: Args) -> anyhow::Result<()> {
         task.name(),
         a.out.display()
     );
+    if !same_folder(&a.houses, &a.out) {
+        println!(
+            "their houses are not beside that file: pass --houses {} when playing them",
+            a.houses.display()
+        );
+    }
     Ok(())
 }

@@ -7,6 +7,11 @@
 use std::collections::{BTreeMap, BTreeSet};
 use std::path::{Path, PathBuf};
 
+/// Upward paths another change of the same issue removes, as `(module, path)`: allowed
+/// until then, and an error once no file uses them (so the list only shrinks).
+/// `fnv1a` moves out of `render::topdown` to where every module can reach it.
+const PENDING: &[(&str, &str)] = &[("task", "render::topdown::fnv1a")];
+
 fn root() -> PathBuf {
     PathBuf::from(env!("CARGO_MANIFEST_DIR"))
 }
@@ -389,6 +394,7 @@ fn modules_only_use_lower_layers() {
         "ARCHITECTURE.md's layers must list exactly the top-level modules of src/"
     );
     let mut bad = BTreeSet::new();
+    let mut pending_used = BTreeSet::new();
     for (file, u) in &uses {
         let (Some(from), Some(to)) = (u.from.first(), u.to.first()) else {
             continue;
@@ -396,10 +402,23 @@ fn modules_only_use_lower_layers() {
         if from == to || !layers.contains_key(to) {
             continue;
         }
+        let path = u.to.join("::");
+        if let Some(p) = PENDING.iter().find(|(m, p)| m == from && path == *p) {
+            pending_used.insert(*p);
+            continue;
+        }
         if layers[from] <= layers[to] {
             bad.insert(format!(
                 "{file}:{}: `{from}` uses `{to}` ({}), which is not on a lower layer",
                 u.line, u.text
+            ));
+        }
+    }
+    for p in PENDING {
+        if !pending_used.contains(p) {
+            bad.insert(format!(
+                "`{}` no longer uses `{}`: remove it from PENDING",
+                p.0, p.1
             ));
         }
     }

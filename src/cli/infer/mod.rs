@@ -16,11 +16,12 @@ mod web;
 use super::bad;
 use super::eval::{episodes_and_houses, factory, BASELINE_PREFIX};
 use crate::env::bank::HouseBank;
+use crate::error::ClassifyExt;
 use crate::eval::run::{uniform_only, AgentFactory};
 use crate::eval::source::PolicyRollouts;
 use crate::mjcf::robot::Robot;
 use crate::prefs::group::Selection;
-use crate::prefs::language::{offline_estimate, LlmClient, LlmConfig, LlmError, PromptVariant};
+use crate::prefs::language::{offline_estimate, LlmClient, LlmConfig, PromptVariant};
 use crate::task::TaskKind;
 use std::path::{Path, PathBuf};
 use std::time::Duration;
@@ -58,11 +59,13 @@ struct SessionArgs {
     /// objectnav or fleenav.
     #[arg(long, default_value = "objectnav")]
     task: String,
-    /// Episodes: a JSONL file, or a built-in split (val, test, robothor-like, val-mini),
-    /// generated into `<out>/splits/<name>` on first use. Query i plays episode i (cycling).
+    /// Episodes: a JSONL file, or a built-in split (val, test, robothor-like, val-mini,
+    /// train-easy; NAME@VERSION such as val@1 insists on a version), generated into
+    /// `<out>/splits/<name>` on first use. Query i plays episode i (cycling).
     #[arg(long)]
     episodes: PathBuf,
-    /// Folder of the episodes' houses (default: the episodes file's folder).
+    /// Folder of the episodes' house files (default: the episodes file's own folder, or a
+    /// built-in split's generated houses).
     #[arg(long)]
     houses: Option<PathBuf>,
     /// Run seed (the queries' weights, the rollouts, the simulated user's labels).
@@ -199,14 +202,14 @@ impl From<VariantArg> for PromptVariant {
 }
 
 /// Runs `infer`.
-pub fn run(a: Args) -> anyhow::Result<()> {
+pub fn run(a: Args) -> crate::cli::Result<()> {
     match a.mode {
         Mode::Pairwise(s) => session::run(session::Command::Pairwise, s),
         Mode::Group(s) => session::run(session::Command::Group, s),
         Mode::Demo(s) => session::run(session::Command::Demo, s),
         Mode::Eval(e) => table::run(e),
         Mode::Language(l) => {
-            let task = TaskKind::parse(&l.task).map_err(|e| bad(e.to_string()))?;
+            let task = TaskKind::parse(&l.task).classify()?;
             if l.sentence.trim().is_empty() {
                 return Err(bad("the sentence is empty"));
             }
@@ -216,11 +219,7 @@ pub fn run(a: Args) -> anyhow::Result<()> {
                     let mut cfg = LlmConfig::new(url.clone(), l.model.clone());
                     cfg.api_key_env = (!l.api_key_env.is_empty()).then(|| l.api_key_env.clone());
                     cfg.timeout = Duration::from_secs(l.timeout_s);
-                    // a key the endpoint needs but the environment lacks is bad input
-                    let client = LlmClient::new(cfg).map_err(|e| match e {
-                        LlmError::MissingKey { .. } => bad(e.to_string()),
-                        e => e.into(),
-                    })?;
+                    let client = LlmClient::new(cfg)?;
                     let est = client.estimate(task, v, &l.sentence)?;
                     eprintln!("{}", est.reply.trim());
                     est.weights
@@ -246,7 +245,7 @@ fn policy_rollouts(
     size: &str,
     seed: u64,
     out: &Path,
-) -> anyhow::Result<PolicyRollouts> {
+) -> crate::cli::Result<PolicyRollouts> {
     if policy.starts_with(BASELINE_PREFIX) {
         return Err(bad(format!(
             "--policy '{policy}': a baseline has one checkpoint per fixed configuration; \
@@ -254,8 +253,8 @@ fn policy_rollouts(
         )));
     }
     std::fs::create_dir_all(out)?;
-    let (eps, houses) = episodes_and_houses(episodes, houses, task, &out.join("splits"))?;
-    if eps.is_empty() {
+    let set = episodes_and_houses(episodes, houses, task, &out.join("splits"))?;
+    if set.episodes.is_empty() {
         return Err(bad(format!(
             "--episodes {}: no episodes",
             episodes.display()
@@ -266,12 +265,13 @@ fn policy_rollouts(
     let env_cfg = agents.env_config(size)?;
     let agent = agents.make(policy, &configs[0]).map_err(bad)?;
     let (rollouts, torn) = PolicyRollouts::new(
-        HouseBank::from_dir(&houses, Robot::builtin()),
+        HouseBank::from_dir(&set.houses, Robot::builtin()),
         task,
         env_cfg,
         agent,
         policy,
-        eps,
+        &set.split,
+        set.episodes,
         seed,
         Some(&out.join("rollouts.jsonl")),
     )?;
@@ -282,7 +282,7 @@ fn policy_rollouts(
 }
 
 /// Prints weights on stdout as a JSON list in the task's weight order, rounded to 4 decimals.
-fn print_weights(weights: &crate::task::Weights) -> anyhow::Result<()> {
+fn print_weights(weights: &crate::task::Weights) -> crate::cli::Result<()> {
     let rounded: Vec<f64> = weights
         .as_slice()
         .iter()
