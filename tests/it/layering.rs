@@ -536,7 +536,11 @@ fn the_files_of_a_module_form_no_cycle() {
             continue;
         }
         let m = &u.from[0];
-        let Some(to) = child_of(m, &u.to[1], &children[m], &imports) else {
+        // a module of one file has no files to order (its inline modules do not count)
+        let Some(kids) = children.get(m) else {
+            continue;
+        };
+        let Some(to) = child_of(m, &u.to[1], kids, &imports) else {
             continue;
         };
         if to != u.from[1] {
