@@ -271,6 +271,17 @@ impl Classify for crate::prefs::labels::LabelsError {
     }
 }
 
+// the env contract is pure: its error is classified in every build (tch-only training too)
+impl Classify for crate::env::EnvError {
+    fn is_bad_input(&self) -> bool {
+        use crate::env::EnvError as E;
+        match self {
+            E::BadEpisode { .. } | E::WrongTask { .. } => true,
+            E::NeedsReset | E::Render(_) | E::Agent(_) => false,
+        }
+    }
+}
+
 #[cfg(feature = "mujoco")]
 mod with_mujoco {
     use super::Classify;
@@ -329,16 +340,6 @@ mod with_mujoco {
                 E::Render(e) => e.is_bad_input(),
                 E::Env { .. } => false,
                 E::Io(e) => e.is_bad_input(),
-            }
-        }
-    }
-
-    impl Classify for crate::env::EnvError {
-        fn is_bad_input(&self) -> bool {
-            use crate::env::EnvError as E;
-            match self {
-                E::BadEpisode { .. } | E::WrongTask { .. } => true,
-                E::NeedsReset | E::Render(_) | E::Agent(_) => false,
             }
         }
     }

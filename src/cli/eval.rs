@@ -463,9 +463,6 @@ pub fn report(
     Ok(table)
 }
 
-/// A runner's error for the command line: a records file (or cache) of another episode list
-/// is a wrong `--out`, bad input; the rest are failures while working.
-
 #[allow(clippy::too_many_arguments)]
 fn run_and_report(
     task: TaskKind,
