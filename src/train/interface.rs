@@ -42,7 +42,7 @@ impl<E, F: FnMut(usize, u64, u64) -> E> EpisodeSource<E> for F {
     }
 }
 
-/// How to run [`train`].
+/// How to run [`train`](super::train).
 #[derive(Debug, Clone)]
 pub struct TrainOptions {
     /// Run directory: `config.toml`, `network.json`, `metrics.csv`, `metrics.jsonl`,
