@@ -97,10 +97,17 @@ pub struct Args {
 struct Pool(Vec<Episode>);
 
 impl EpisodeSource<Episode> for Pool {
-    fn episode(&mut self, _env: usize, _index: u64, seed: u64) -> Result<Episode, String> {
+    fn episode(
+        &mut self,
+        _env: usize,
+        _index: u64,
+        seed: u64,
+    ) -> Result<Episode, crate::train::SourceError> {
         let n = self.0.len() as u64;
         if n == 0 {
-            return Err("the episode pool is empty".into());
+            return Err(crate::train::SourceError::NoEpisode(
+                "the episode pool is empty".into(),
+            ));
         }
         let k = crate::seeding::derive(seed, "train-episode", 0) % n;
         Ok(self.0[k as usize].clone())

@@ -17,6 +17,11 @@
 use std::collections::BTreeMap;
 use tch::{nn::VarStore, Kind, Tensor};
 
+/// The variables whose optimiser state a checkpoint lacks, or holds in the wrong shape.
+#[derive(Debug, Clone, PartialEq, Eq, thiserror::Error)]
+#[error("optimiser state missing or misshapen for {}", .0.join(", "))]
+pub struct MissingState(pub Vec<String>);
+
 /// Adam's hyper-parameters.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct AdamConfig {
@@ -165,8 +170,8 @@ impl Adam {
     /// Restores [`Adam::state`] output.
     ///
     /// # Errors
-    /// The names of the variables whose state is missing or has the wrong shape.
-    pub fn load_state(&mut self, named: &BTreeMap<String, Tensor>) -> Result<(), String> {
+    /// [`MissingState`]: the variables whose state is missing or has the wrong shape.
+    pub fn load_state(&mut self, named: &BTreeMap<String, Tensor>) -> Result<(), MissingState> {
         let mut bad = Vec::new();
         tch::no_grad(|| {
             for (name, s) in self.slots.iter_mut() {
@@ -186,7 +191,7 @@ impl Adam {
         if bad.is_empty() {
             Ok(())
         } else {
-            Err(bad.join(", "))
+            Err(MissingState(bad))
         }
     }
 }
@@ -268,6 +273,9 @@ mod tests {
         }
         let mut partial = named;
         partial.remove("v.lin.bias");
-        assert_eq!(again.load_state(&partial).unwrap_err(), "lin.bias");
+        assert_eq!(
+            again.load_state(&partial).unwrap_err(),
+            MissingState(vec!["lin.bias".into()])
+        );
     }
 }

@@ -9,6 +9,18 @@ use crate::io::IoError;
 use crate::policy::PolicyError;
 use std::path::PathBuf;
 
+/// Why an [`EpisodeSource`] failed.
+#[derive(Debug, Clone, PartialEq, Eq, thiserror::Error)]
+#[non_exhaustive]
+pub enum SourceError {
+    /// It has no episode to give (an empty pool, an unreadable dataset …).
+    #[error("no episode: {0}")]
+    NoEpisode(String),
+    /// A checkpoint's saved source state is not one this source wrote.
+    #[error("saved source state not understood: {0}")]
+    State(String),
+}
+
 /// Where the trainer gets each env's next episode.
 ///
 /// `episode(env, index, seed)` gives episode number `index` (0, 1, …) of env `env`; `seed`
@@ -20,7 +32,7 @@ pub trait EpisodeSource<E> {
     ///
     /// # Errors
     /// The source cannot produce one (an unreadable dataset …).
-    fn episode(&mut self, env: usize, index: u64, seed: u64) -> Result<E, String>;
+    fn episode(&mut self, env: usize, index: u64, seed: u64) -> Result<E, SourceError>;
 
     /// State to put into checkpoints (`null` for stateless sources).
     fn state(&self) -> serde_json::Value {
@@ -31,13 +43,13 @@ pub trait EpisodeSource<E> {
     ///
     /// # Errors
     /// The state is not one this source wrote.
-    fn restore(&mut self, _state: &serde_json::Value) -> Result<(), String> {
+    fn restore(&mut self, _state: &serde_json::Value) -> Result<(), SourceError> {
         Ok(())
     }
 }
 
 impl<E, F: FnMut(usize, u64, u64) -> E> EpisodeSource<E> for F {
-    fn episode(&mut self, env: usize, index: u64, seed: u64) -> Result<E, String> {
+    fn episode(&mut self, env: usize, index: u64, seed: u64) -> Result<E, SourceError> {
         Ok(self(env, index, seed))
     }
 }
@@ -109,14 +121,14 @@ pub enum TrainError {
     #[error("env: {0}")]
     Env(#[from] EnvError),
     /// The episode source failed.
-    #[error("episode {index} of env {env}: {why}")]
+    #[error("episode {index} of env {env}: {error}")]
     Episode {
         /// The env.
         env: usize,
         /// The episode index.
         index: u64,
-        /// The source's message.
-        why: String,
+        /// What the source said.
+        error: SourceError,
     },
     /// The envs, config and network do not fit together.
     #[error("setup: {0}")]

@@ -20,5 +20,7 @@ mod tests;
 
 pub use config::{ConfigError, PpoConfig, Sizes};
 pub use imitation::{CriticWarmup, ImitationConfig};
-pub use interface::{EpisodeSource, Flow, TrainError, TrainOptions, TrainSummary, UpdateReport};
+pub use interface::{
+    EpisodeSource, Flow, SourceError, TrainError, TrainOptions, TrainSummary, UpdateReport,
+};
 pub use ppo::train;

@@ -168,7 +168,11 @@ where
     let d = draw(plan.cfg, plan.net, plan.fixed, i, index);
     let episode = source
         .episode(i, index, d.source_seed)
-        .map_err(|why| TrainError::Episode { env: i, index, why })?;
+        .map_err(|error| TrainError::Episode {
+            env: i,
+            index,
+            error,
+        })?;
     let (obs, info) = reset_env(venv, i, &episode, &d)?;
     Ok(Slot {
         index,
@@ -283,9 +287,9 @@ impl<E> Run<E> {
         let (state, hidden, aggregated) = load_checkpoint::<E>(path, plan.cfg, net, opt)?;
         source
             .restore(&state.episode_source)
-            .map_err(|why| TrainError::Resume {
+            .map_err(|e| TrainError::Resume {
                 dir: path.to_path_buf(),
-                why: format!("episode source: {why}"),
+                why: format!("episode source: {e}"),
             })?;
         let (slots, hidden) = if restart_episodes {
             (
@@ -405,7 +409,7 @@ fn load_checkpoint<E: DeserializeOwned>(
         .into_iter()
         .collect();
     opt.load_state(&named)
-        .map_err(|vars| resume_err(format!("optimiser state missing or misshapen for {vars}")))?;
+        .map_err(|e| resume_err(e.to_string()))?;
     let hidden = named
         .get("hidden")
         .filter(|h| h.size() == [cfg.num_envs as i64, net.config().gru_hidden])
