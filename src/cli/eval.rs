@@ -5,11 +5,13 @@
 use super::{bad, progress};
 use crate::env::bank::HouseBank;
 use crate::env::nav::EnvConfig;
+use crate::error::ClassifyExt;
 use crate::eval::configs::{resolve, WeightConfig};
 use crate::eval::merge::{
     episodes_hash, merge_shards, shard_slice, ShardMeta, RECORDS_FILE, SHARD_FILE,
 };
 use crate::eval::pareto::{morl_report, MorlOptions};
+use crate::eval::pictures::write_pictures;
 use crate::eval::plots::pareto_pair_plots;
 use crate::eval::record::{read_records, EpisodeRecord};
 use crate::eval::run::{jobs, run_jobs, AgentFactory, Job};
@@ -30,14 +32,16 @@ pub struct EvalArgs {
     /// "End would succeed" head says at least P.
     #[arg(long = "policy", required = true)]
     policies: Vec<String>,
-    /// objectnav or fleenav.
-    #[arg(long, default_value = "objectnav")]
-    task: String,
-    /// Episodes: a JSONL file, or a built-in split (val, test, robothor-like, val-mini),
-    /// generated into `<out>/splits/<name>` on first use.
+    /// The task.
+    #[arg(long, value_enum, default_value_t = crate::cli::TaskArg::Objectnav)]
+    task: crate::cli::TaskArg,
+    /// Episodes: a JSONL file, or a built-in split (val, test, robothor-like, val-mini,
+    /// train-easy; NAME@VERSION such as val@1 insists on a version), generated into
+    /// `<out>/splits/<name>` on first use.
     #[arg(long)]
     episodes: PathBuf,
-    /// Folder of the episodes' houses (default: the episodes file's folder).
+    /// Folder of the episodes' house files (default: the episodes file's own folder, or a
+    /// built-in split's generated houses).
     #[arg(long)]
     houses: Option<PathBuf>,
     /// Weight configurations: paper, all, or a JSON/TOML file of {name, weights}.
@@ -85,13 +89,16 @@ pub struct RolloutArgs {
     /// random, oracle, explorer, a checkpoint directory, or `baseline:DIR` (as `eval --policy`).
     #[arg(long, alias = "policy")]
     agent: String,
-    /// objectnav or fleenav.
-    #[arg(long, default_value = "objectnav")]
-    task: String,
-    /// Episodes: a JSONL file, or a built-in split (generated next to `--out`).
+    /// The task.
+    #[arg(long, value_enum, default_value_t = crate::cli::TaskArg::Objectnav)]
+    task: crate::cli::TaskArg,
+    /// Episodes: a JSONL file, or a built-in split (val, test, robothor-like, val-mini,
+    /// train-easy; NAME@VERSION such as val@1 insists on a version), generated into
+    /// `splits/<name>` beside `--out`.
     #[arg(long)]
     episodes: PathBuf,
-    /// Folder of the episodes' houses (default: the episodes file's folder).
+    /// Folder of the episodes' house files (default: the episodes file's own folder, or a
+    /// built-in split's generated houses).
     #[arg(long)]
     houses: Option<PathBuf>,
     /// Weight vector, comma separated, in the task's objective order (default uniform).
@@ -119,8 +126,8 @@ fn threads(t: Option<usize>) -> usize {
     t.unwrap_or_else(|| std::thread::available_parallelism().map_or(1, |n| n.get()))
 }
 
-fn load_episodes(path: &Path, task: TaskKind) -> anyhow::Result<Vec<Episode>> {
-    let eps = read_episodes(path).map_err(|e| bad(e.to_string()))?;
+fn load_episodes(path: &Path, task: TaskKind) -> crate::cli::Result<Vec<Episode>> {
+    let eps = read_episodes(path).classify()?;
     if let Some(e) = eps.iter().find(|e| e.task != task) {
         return Err(bad(format!(
             "{}: episode {} is a {} episode, --task is {}",
@@ -133,27 +140,88 @@ fn load_episodes(path: &Path, task: TaskKind) -> anyhow::Result<Vec<Episode>> {
     Ok(eps)
 }
 
+/// An episode list, its label and the folder of its houses.
+#[derive(Debug)]
+pub(super) struct EpisodeSet {
+    /// The label records carry ([`crate::eval::record::EpisodeRecord::split`]): `val@1` for a
+    /// built-in split, `custom:<hash>` for a file.
+    pub split: String,
+    /// The episodes.
+    pub episodes: Vec<Episode>,
+    /// The folder of their house files.
+    pub houses: PathBuf,
+}
+
 /// The episodes and their houses folder: a file (houses beside it unless given), or a built-in
-/// split name materialised under `split_root`.
+/// split (`name` or `name@version`) materialised under `split_root`. Every house the episodes
+/// name must be in the houses folder.
+///
+/// # Errors
+/// Bad input: an unreadable or malformed file, episodes of another task, an unknown split or
+/// version, a split folder of another version, a missing house file. A failure: generating a
+/// split.
 pub(super) fn episodes_and_houses(
     episodes: &Path,
     houses: &Option<PathBuf>,
     task: TaskKind,
     split_root: &Path,
-) -> anyhow::Result<(Vec<Episode>, PathBuf)> {
+) -> crate::cli::Result<EpisodeSet> {
+    use crate::task::splits::{self};
     let name = episodes.to_string_lossy();
-    if !episodes.exists() && crate::task::splits::builtin().contains_key(name.as_ref()) {
-        let (dir, eps) =
-            crate::task::splits::materialise(&name, task, &split_root.join(name.as_ref()))?;
-        return Ok((eps, houses.clone().unwrap_or(dir)));
+    let (set, from) = if !episodes.exists() && splits::is_reference(&name) {
+        let dir = split_root.join(splits::bare_name(&name));
+        let m = splits::materialise(&name, task, &dir)?;
+        let from = match houses {
+            Some(_) => "given by --houses",
+            None => "where the split was generated",
+        };
+        (
+            EpisodeSet {
+                split: m.split,
+                episodes: m.episodes,
+                houses: houses.clone().unwrap_or(m.houses),
+            },
+            from,
+        )
+    } else {
+        let eps = load_episodes(episodes, task)?;
+        let bytes =
+            std::fs::read(episodes).map_err(|e| bad(format!("{}: {e}", episodes.display())))?;
+        let (dir, from) = match houses {
+            Some(h) => (h.clone(), "given by --houses"),
+            None => (
+                episodes
+                    .parent()
+                    .filter(|p| !p.as_os_str().is_empty())
+                    .map_or_else(|| PathBuf::from("."), Path::to_path_buf),
+                "the episodes file's folder, as no --houses was given",
+            ),
+        };
+        (
+            EpisodeSet {
+                split: splits::custom_label(&bytes),
+                episodes: eps,
+                houses: dir,
+            },
+            from,
+        )
+    };
+    if let Some(e) = set
+        .episodes
+        .iter()
+        .find(|e| !set.houses.join(format!("{}.json", e.house)).is_file())
+    {
+        return Err(bad(format!(
+            "--episodes {}: episode {} is in house {}, but {} is not a file (houses are read \
+             from {}, {from}); pass --houses with the folder the episodes were sampled from",
+            episodes.display(),
+            e.id,
+            e.house,
+            set.houses.join(format!("{}.json", e.house)).display(),
+            set.houses.display(),
+        )));
     }
-    let eps = load_episodes(episodes, task)?;
-    let dir = houses.clone().unwrap_or_else(|| {
-        episodes
-            .parent()
-            .map_or_else(|| PathBuf::from("."), Path::to_path_buf)
-    });
-    Ok((eps, dir))
+    Ok(set)
 }
 
 /// How one `--policy` is played.
@@ -208,7 +276,7 @@ impl Agents {
     ///
     /// # Errors
     /// A malformed size; `auto` with checkpoints trained at different sizes.
-    pub(super) fn env_config(&self, size: &str) -> anyhow::Result<EnvConfig> {
+    pub(super) fn env_config(&self, size: &str) -> crate::cli::Result<EnvConfig> {
         if size != "auto" {
             return env_config(size);
         }
@@ -275,7 +343,7 @@ pub(super) fn factory(
     policies: &[String],
     task: TaskKind,
     configs: &[WeightConfig],
-) -> anyhow::Result<Agents> {
+) -> crate::cli::Result<Agents> {
     let mut out = Vec::new();
     let mut input_sizes = Vec::new();
     for p in policies {
@@ -312,7 +380,7 @@ fn checkpoint_source(
     task: TaskKind,
     configs: &[WeightConfig],
     input_sizes: &mut Vec<i64>,
-) -> anyhow::Result<Source> {
+) -> crate::cli::Result<Source> {
     use crate::agents::PolicyAgent;
     let (spec, gate) = match p.rsplit_once(END_GATE) {
         Some((spec, g)) => {
@@ -325,7 +393,7 @@ fn checkpoint_source(
         }
         None => (p, None),
     };
-    let mut check = |dir: &Path| -> anyhow::Result<()> {
+    let mut check = |dir: &Path| -> crate::cli::Result<()> {
         let ckpt = PolicyAgent::checkpoint_dir(dir);
         if !ckpt.join(crate::policy::checkpoint::NETWORK_FILE).exists() {
             return Err(bad(format!(
@@ -351,7 +419,7 @@ fn checkpoint_source(
     Ok(Source::Checkpoint(dir, gate))
 }
 
-pub(super) fn env_config(size: &str) -> anyhow::Result<EnvConfig> {
+pub(super) fn env_config(size: &str) -> crate::cli::Result<EnvConfig> {
     let (width, height) = parse_size(size).map_err(bad)?;
     Ok(EnvConfig {
         width,
@@ -360,7 +428,7 @@ pub(super) fn env_config(size: &str) -> anyhow::Result<EnvConfig> {
     })
 }
 
-fn parse_shard(s: &str) -> anyhow::Result<(usize, usize)> {
+fn parse_shard(s: &str) -> crate::cli::Result<(usize, usize)> {
     let (i, n) = s
         .split_once('/')
         .ok_or_else(|| bad(format!("--shard '{s}' is not I/N")))?;
@@ -379,7 +447,11 @@ fn parse_shard(s: &str) -> anyhow::Result<(usize, usize)> {
 /// Writes the tables, the MORL report and the Pareto plots of `records` into `out`, and
 /// returns the table, whose Markdown `eval` and `merge` print as the run's comparison (for
 /// ObjectNav with the oracle-stop success beside Success and the failure breakdown section).
-pub fn report(records: &[EpisodeRecord], methods: &MethodMap, out: &Path) -> anyhow::Result<Table> {
+pub fn report(
+    records: &[EpisodeRecord],
+    methods: &MethodMap,
+    out: &Path,
+) -> crate::cli::Result<Table> {
     let table = aggregate(records, methods, &TableOptions::default())?;
     table.write(out, "table")?;
     table.summary().write(out, "summary")?;
@@ -397,25 +469,25 @@ fn run_and_report(
     task: TaskKind,
     factory: &dyn AgentFactory,
     configs: &[WeightConfig],
-    episodes: &[Episode],
-    houses: &Path,
+    set: &EpisodeSet,
     env_cfg: EnvConfig,
     seed: u64,
     n_threads: usize,
     records: &Path,
     quiet: bool,
     shard: (usize, usize),
-) -> anyhow::Result<usize> {
-    let all: Vec<Job> = jobs(&factory.policies(), configs, episodes);
+) -> crate::cli::Result<usize> {
+    let all: Vec<Job> = jobs(&factory.policies(), configs, &set.episodes);
     let mine: Vec<Job> = shard_slice(&all, shard.0, shard.1)?
         .into_iter()
         .cloned()
         .collect();
-    let bank = HouseBank::from_dir(houses, Robot::builtin());
+    let bank = HouseBank::from_dir(&set.houses, Robot::builtin());
     let pb = progress(mine.len() as u64, quiet, "episodes");
     let t = std::time::Instant::now();
     let n = run_jobs(
         &mine,
+        &set.split,
         task,
         &bank,
         env_cfg,
@@ -438,12 +510,11 @@ fn run_and_report(
 }
 
 /// Runs `eval`.
-pub fn eval(a: EvalArgs) -> anyhow::Result<()> {
-    let task = TaskKind::parse(&a.task).map_err(|e| bad(e.to_string()))?;
-    let configs = resolve(task, &a.configs).map_err(|e| bad(e.to_string()))?;
+pub fn eval(a: EvalArgs) -> crate::cli::Result<()> {
+    let task = TaskKind::from(a.task);
+    let configs = resolve(task, &a.configs).classify()?;
     std::fs::create_dir_all(&a.out)?;
-    let (episodes, houses) =
-        episodes_and_houses(&a.episodes, &a.houses, task, &a.out.join("splits"))?;
+    let set = episodes_and_houses(&a.episodes, &a.houses, task, &a.out.join("splits"))?;
     let factory = factory(&a.policies, task, &configs)?;
     let env_cfg = factory.env_config(&a.size)?;
     let shard = a
@@ -453,7 +524,7 @@ pub fn eval(a: EvalArgs) -> anyhow::Result<()> {
         .transpose()?
         .unwrap_or((0, 1));
     std::fs::create_dir_all(&a.out)?;
-    let ids: Vec<&str> = episodes.iter().map(|e| e.id.as_str()).collect();
+    let ids: Vec<&str> = set.episodes.iter().map(|e| e.id.as_str()).collect();
     let meta = ShardMeta {
         index: shard.0,
         count: shard.1,
@@ -461,12 +532,18 @@ pub fn eval(a: EvalArgs) -> anyhow::Result<()> {
         policies: factory.policies(),
         configs: configs.iter().map(|c| c.name.clone()).collect(),
         episodes_hash: episodes_hash(&ids),
+        split: set.split.clone(),
     };
     if a.out.join(SHARD_FILE).exists() {
         let old = ShardMeta::read(&a.out)?;
-        if old != meta {
+        let differ = old.run_difference(&meta).or_else(|| {
+            (old.index != meta.index)
+                .then(|| ("index", old.index.to_string(), meta.index.to_string()))
+        });
+        if let Some((field, was, now)) = differ {
             return Err(bad(format!(
-                "{} holds another run ({}); use a new --out folder",
+                "{} holds another run ({}: {field} is {was} there, {now} here); use a new --out \
+                 folder",
                 a.out.display(),
                 a.out.join(SHARD_FILE).display()
             )));
@@ -479,8 +556,7 @@ pub fn eval(a: EvalArgs) -> anyhow::Result<()> {
         task,
         &factory,
         &configs,
-        &episodes,
-        &houses,
+        &set,
         env_cfg,
         a.seed,
         threads(a.threads),
@@ -491,10 +567,11 @@ pub fn eval(a: EvalArgs) -> anyhow::Result<()> {
     let recs = read_records(&records)?.records;
     let policies = factory.policies();
     let table = report(&recs, &methods(policies.iter().map(String::as_str)), &a.out)?;
-    pictures(
+    let bank = HouseBank::from_dir(&set.houses, Robot::builtin());
+    write_pictures(
         &recs,
-        &episodes,
-        &houses,
+        &set.episodes,
+        &bank,
         &a.out.join("pictures"),
         a.pictures,
     )?;
@@ -503,82 +580,9 @@ pub fn eval(a: EvalArgs) -> anyhow::Result<()> {
     Ok(())
 }
 
-/// Trajectory pictures of the first `n` episodes (by id): per policy, a top-down map with the
-/// paths of every configuration, and for the first configuration an egocentric GIF and
-/// filmstrip with the target's and visible objects' boxes.
-pub fn pictures(
-    records: &[EpisodeRecord],
-    episodes: &[Episode],
-    houses: &Path,
-    out: &Path,
-    n: usize,
-) -> anyhow::Result<()> {
-    use crate::render::film::{filmstrip, gif, trajectories_map, trajectory_frames};
-    if n == 0 {
-        return Ok(());
-    }
-    std::fs::create_dir_all(out)?;
-    let bank = HouseBank::from_dir(houses, Robot::builtin());
-    let mut ids: Vec<&str> = episodes.iter().map(|e| e.id.as_str()).collect();
-    ids.sort_unstable();
-    for id in ids.into_iter().take(n) {
-        let Some(ep) = episodes.iter().find(|e| e.id == id) else {
-            continue;
-        };
-        let house = bank.get(&ep.house)?;
-        let mut policies: Vec<&str> = records
-            .iter()
-            .filter(|r| r.episode_id == id)
-            .map(|r| r.policy.as_str())
-            .collect();
-        policies.sort_unstable();
-        policies.dedup();
-        for policy in policies {
-            let mut runs: Vec<&EpisodeRecord> = records
-                .iter()
-                .filter(|r| r.episode_id == id && r.policy == policy && !r.trajectory.is_empty())
-                .collect();
-            runs.sort_by(|a, b| a.config.cmp(&b.config));
-            let Some(first) = runs.first() else {
-                continue;
-            };
-            let stem = format!("{id}-{policy}").replace(['/', ' ', ':'], "_");
-            let lines: Vec<crate::render::film::LabelledRun> = runs
-                .iter()
-                .map(|r| {
-                    (
-                        r.config.clone(),
-                        r.trajectory.clone(),
-                        r.collision_points.clone(),
-                    )
-                })
-                .collect();
-            let targets: Vec<String> = ep.target.iter().cloned().collect();
-            let map = trajectories_map(&house.ctx.spec, &lines, &targets);
-            crate::io::write_png(
-                &out.join(format!("{stem}-map.png")),
-                map.as_raw(),
-                map.width(),
-                map.height(),
-            )?;
-            let goals = house.ctx.object_indices(&ep.goal_ids);
-            let fr = trajectory_frames(&house.world, &first.trajectory, &goals, 160, 24)?;
-            let strip = filmstrip(&fr, 6);
-            crate::io::write_png(
-                &out.join(format!("{stem}-film.png")),
-                strip.as_raw(),
-                strip.width(),
-                strip.height(),
-            )?;
-            crate::io::write_atomic(&out.join(format!("{stem}.gif")), &gif(&fr, 250)?)?;
-        }
-    }
-    Ok(())
-}
-
 /// Runs `merge`.
-pub fn merge(a: MergeArgs) -> anyhow::Result<()> {
-    let merged = merge_shards(&a.dirs).map_err(|e| bad(e.to_string()))?;
+pub fn merge(a: MergeArgs) -> crate::cli::Result<()> {
+    let merged = merge_shards(&a.dirs).classify()?;
     for t in &merged.torn_tails {
         eprintln!("warning: {t}");
     }
@@ -590,8 +594,8 @@ pub fn merge(a: MergeArgs) -> anyhow::Result<()> {
 }
 
 /// Runs `rollout`.
-pub fn rollout(a: RolloutArgs) -> anyhow::Result<()> {
-    let task = TaskKind::parse(&a.task).map_err(|e| bad(e.to_string()))?;
+pub fn rollout(a: RolloutArgs) -> crate::cli::Result<()> {
+    let task = TaskKind::from(a.task);
     let weights = match &a.weights {
         None => Weights::uniform(task),
         Some(w) => super::parse_weights("--weights", w, task)?,
@@ -613,7 +617,7 @@ pub fn rollout(a: RolloutArgs) -> anyhow::Result<()> {
         .parent()
         .map_or_else(|| PathBuf::from("."), Path::to_path_buf)
         .join("splits");
-    let (episodes, houses) = episodes_and_houses(&a.episodes, &a.houses, task, &root)?;
+    let set = episodes_and_houses(&a.episodes, &a.houses, task, &root)?;
     let factory = factory(
         std::slice::from_ref(&a.agent),
         task,
@@ -623,8 +627,7 @@ pub fn rollout(a: RolloutArgs) -> anyhow::Result<()> {
         task,
         &factory,
         &[config],
-        &episodes,
-        &houses,
+        &set,
         factory.env_config(&a.size)?,
         a.seed,
         threads(a.threads),

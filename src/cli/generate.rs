@@ -2,8 +2,12 @@
 //! (MJCF with the robot), `house-XXXXX.png` (top-down map) and `manifest.json`, in parallel.
 
 use super::{bad, progress};
+use crate::error::ClassifyExt;
 use crate::house::{
-    assets::AssetLibrary, generate::generate, io::to_json, HouseConfig, LayoutFamily, Split,
+    assets::AssetLibrary,
+    generate::{generate_numbered, numbered_id},
+    io::to_json,
+    HouseConfig, LayoutFamily, Split,
 };
 use crate::mjcf::{emit, robot::Robot, EmitOptions};
 use crate::render::topdown::{render_topdown, TopDownStyle};
@@ -24,12 +28,12 @@ pub struct Args {
     /// Room count range A..B (1..10), e.g. 1..3 or 5..5.
     #[arg(long)]
     rooms: Option<String>,
-    /// Asset split: train, val or test.
-    #[arg(long, default_value = "train")]
-    split: String,
-    /// Layout family: procthor or robothor-like.
-    #[arg(long, default_value = "procthor")]
-    layout: String,
+    /// Asset split: the house draws only asset variants of this split (or split-agnostic ones).
+    #[arg(long, value_enum, default_value_t = Split::Train)]
+    split: Split,
+    /// Layout family.
+    #[arg(long, value_enum, default_value_t = LayoutFamily::Procthor)]
+    layout: LayoutFamily,
     /// Generator configuration TOML (fields of `HouseConfig`); flags override it.
     #[arg(long)]
     config: Option<PathBuf>,
@@ -45,6 +49,31 @@ pub struct Args {
     /// No progress bar.
     #[arg(long)]
     quiet: bool,
+}
+
+/// `--split` names an asset split by [`Split::name`]; clap lists the choices in `--help`.
+impl clap::ValueEnum for Split {
+    fn value_variants<'a>() -> &'a [Self] {
+        &[Split::Train, Split::Val, Split::Test]
+    }
+
+    fn to_possible_value(&self) -> Option<clap::builder::PossibleValue> {
+        Some(clap::builder::PossibleValue::new(self.name()))
+    }
+}
+
+/// `--layout` names a layout family as house specs spell it; clap lists the choices.
+impl clap::ValueEnum for LayoutFamily {
+    fn value_variants<'a>() -> &'a [Self] {
+        &[LayoutFamily::Procthor, LayoutFamily::RobothorLike]
+    }
+
+    fn to_possible_value(&self) -> Option<clap::builder::PossibleValue> {
+        Some(clap::builder::PossibleValue::new(match self {
+            LayoutFamily::Procthor => "procthor",
+            LayoutFamily::RobothorLike => "robothor-like",
+        }))
+    }
 }
 
 /// One line of `manifest.json`.
@@ -85,7 +114,7 @@ pub fn parse_rooms(s: &str) -> Result<(u32, u32), String> {
     Ok((p(a)?, p(b)?))
 }
 
-fn config_from(a: &Args) -> anyhow::Result<HouseConfig> {
+fn config_from(a: &Args) -> crate::cli::Result<HouseConfig> {
     let mut c = match &a.config {
         Some(p) => {
             let text = std::fs::read_to_string(p)
@@ -100,22 +129,9 @@ fn config_from(a: &Args) -> anyhow::Result<HouseConfig> {
         c.rooms_min = lo;
         c.rooms_max = hi;
     }
-    c.split = match a.split.as_str() {
-        "train" => Split::Train,
-        "val" => Split::Val,
-        "test" => Split::Test,
-        s => return Err(bad(format!("--split '{s}' is not train, val or test"))),
-    };
-    c.layout = match a.layout.as_str() {
-        "procthor" => LayoutFamily::Procthor,
-        "robothor-like" => LayoutFamily::RobothorLike,
-        s => {
-            return Err(bad(format!(
-                "--layout '{s}' is not procthor or robothor-like"
-            )))
-        }
-    };
-    c.validate().map_err(|e| bad(e.to_string()))?;
+    c.split = a.split;
+    c.layout = a.layout;
+    c.validate().classify()?;
     Ok(c)
 }
 
@@ -127,29 +143,30 @@ pub fn make_house(
     lib: &AssetLibrary,
     robot: &Robot,
     maps: bool,
-) -> anyhow::Result<(crate::house::HouseSpec, String, Option<image::RgbImage>)> {
-    let id = format!("house-{index:05}");
-    let house_seed = crate::seeding::derive(seed, "house", index as u64);
-    let spec =
-        generate(&id, house_seed, config, lib).with_context(|| format!("generating {id}"))?;
+) -> crate::cli::Result<(crate::house::HouseSpec, String, Option<image::RgbImage>)> {
+    let spec = generate_numbered(index, seed, config, lib)
+        .with_context(|| format!("generating {}", numbered_id(index)))?;
+    let id = &spec.id;
     let xml = emit(&spec, robot, &EmitOptions::default());
     match crate::sim::compile_check(&xml) {
         Ok(None) => {}
-        Ok(Some(w)) => anyhow::bail!("{id}: MuJoCo warns about the emitted MJCF: {w}"),
-        Err(e) => anyhow::bail!("{id}: emitted MJCF does not compile: {e}"),
+        Ok(Some(w)) => {
+            return Err(anyhow::anyhow!("{id}: MuJoCo warns about the emitted MJCF: {w}").into())
+        }
+        Err(e) => return Err(anyhow::anyhow!("{id}: emitted MJCF does not compile: {e}").into()),
     }
     let map = maps.then(|| render_topdown(&spec, &[], &TopDownStyle::default()));
     Ok((spec, xml, map))
 }
 
 /// Runs `generate`.
-pub fn run(a: Args) -> anyhow::Result<()> {
+pub fn run(a: Args) -> crate::cli::Result<()> {
     if a.count == 0 {
         return Err(bad("--count must be at least 1"));
     }
     let config = config_from(&a)?;
     let custom = match &a.assets {
-        Some(p) => Some(AssetLibrary::from_path(p).map_err(|e| bad(e.to_string()))?),
+        Some(p) => Some(AssetLibrary::from_path(p).classify()?),
         None => None,
     };
     let lib = custom.as_ref().unwrap_or_else(|| AssetLibrary::builtin());
@@ -160,9 +177,9 @@ pub fn run(a: Args) -> anyhow::Result<()> {
     let t = std::time::Instant::now();
     let houses: Vec<ManifestHouse> = (0..a.count)
         .into_par_iter()
-        .map(|i| -> anyhow::Result<ManifestHouse> {
+        .map(|i| -> crate::cli::Result<ManifestHouse> {
             let (spec, xml, map) = make_house(i, a.seed, &config, lib, &robot, !a.no_maps)?;
-            let write = |name: String, bytes: &[u8]| -> anyhow::Result<String> {
+            let write = |name: String, bytes: &[u8]| -> crate::cli::Result<String> {
                 crate::io::write_atomic(&a.out.join(&name), bytes)?;
                 Ok(name)
             };
@@ -194,7 +211,7 @@ pub fn run(a: Args) -> anyhow::Result<()> {
                 map,
             })
         })
-        .collect::<anyhow::Result<_>>()?;
+        .collect::<crate::cli::Result<_>>()?;
     pb.finish_and_clear();
     let manifest = Manifest {
         schema_version: crate::house::SCHEMA_VERSION,
@@ -216,7 +233,7 @@ pub fn run(a: Args) -> anyhow::Result<()> {
     Ok(())
 }
 
-fn write_manifest(path: &Path, m: &Manifest) -> anyhow::Result<()> {
+fn write_manifest(path: &Path, m: &Manifest) -> crate::cli::Result<()> {
     let text = serde_json::to_string_pretty(m)? + "\n";
     crate::io::write_atomic(path, text.as_bytes())?;
     Ok(())

@@ -14,7 +14,7 @@ use super::record::{
 use crate::agents::Agent;
 use crate::env::bank::HouseBank;
 use crate::env::nav::{EnvConfig, NavEnv};
-use crate::env::{Env, EnvError};
+use crate::env::{play, Env, EnvError};
 use crate::task::episode::Episode;
 use crate::task::{TaskKind, Weights};
 use std::collections::BTreeSet;
@@ -82,7 +82,8 @@ pub enum RunError {
     Records(#[from] RecordError),
 }
 
-/// Plays one episode with `agent` under `weights` and returns its record.
+/// Plays one episode of the episode list `split` (its label, as records carry it) with
+/// `agent` under `config`'s weights ([`play`]) and returns its record.
 ///
 /// # Errors
 /// The env rejects the episode or fails while stepping.
@@ -91,22 +92,11 @@ pub fn rollout(
     agent: &mut dyn Agent,
     policy: &str,
     config: &WeightConfig,
+    split: &str,
     episode: &Episode,
     seed: u64,
 ) -> Result<EpisodeRecord, EnvError> {
-    env.set_weights(config.weights.clone())?;
-    let (mut obs, _) = env.reset(episode, seed)?;
-    agent.reset(seed);
-    let mut total = 0.0;
-    loop {
-        let a = agent.act(env, &obs)?;
-        let s = env.step(a)?;
-        total += s.reward;
-        obs = s.obs;
-        if s.terminated || s.truncated {
-            break;
-        }
-    }
+    let total = play(env, agent, &config.weights, episode, seed)?;
     let m = env.metrics().ok_or(EnvError::NeedsReset)?;
     let task = env.task();
     let sub_rewards = task
@@ -127,6 +117,7 @@ pub fn rollout(
         config: config.name.clone(),
         weights: config.weights.as_slice().to_vec(),
         task,
+        split: split.to_string(),
         episode_id: episode.id.clone(),
         house: episode.house.clone(),
         seed,
@@ -174,14 +165,17 @@ pub fn jobs<'a>(
     out
 }
 
-/// Runs `jobs` not yet in `records` on `threads` workers, appending each record as it
-/// finishes; `tick` is called per finished episode. Returns how many were run.
+/// Runs `jobs` (episodes of the episode list labelled `split`) not yet in `records` on
+/// `threads` workers, appending each record as it finishes; `tick` is called per finished
+/// episode. Returns how many were run.
 ///
 /// # Errors
-/// The first failing rollout or records-file error (records already written stay).
+/// The first failing rollout or records-file error (records already written stay); a records
+/// file holding another split's records.
 #[allow(clippy::too_many_arguments)]
 pub fn run_jobs(
     jobs: &[Job],
+    split: &str,
     task: TaskKind,
     bank: &HouseBank,
     env_cfg: EnvConfig,
@@ -191,7 +185,7 @@ pub fn run_jobs(
     records: &Path,
     tick: &(dyn Fn() + Sync),
 ) -> Result<usize, RunError> {
-    let done: BTreeSet<RecordKey> = super::record::completed_keys(records)?;
+    let done: BTreeSet<RecordKey> = super::record::completed_keys(records, split)?;
     let todo: Vec<&Job> = jobs.iter().filter(|j| !done.contains(&j.key())).collect();
     let (mut writer, torn) = RecordWriter::open(records)?;
     if let Some(t) = torn {
@@ -230,6 +224,7 @@ pub fn run_jobs(
                                 agent.as_mut(),
                                 &job.policy,
                                 job.config,
+                                split,
                                 job.episode,
                                 seed,
                             )

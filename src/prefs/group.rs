@@ -1,5 +1,7 @@
-//! Group trajectory comparison with probabilistic rejection (paper §7.3, supplement Algorithm 1,
-//! constants of R12), plus an active query design and the Theorem 1 calculator.
+//! Group trajectory comparison with probabilistic rejection (supplement Algorithm 1,
+//! `docs/preferences.md#group-comparison`, constants of
+//! `docs/decisions.md#group-comparison-constants`), plus an active query design and the
+//! Theorem 1 calculator.
 //!
 //! Query `n` is a pair of hyperplanes with a margin: `G1 = {w ∈ Δ : a·w > b1}`,
 //! `G2 = {w ∈ Δ : a·w < b2}`, `b1 − b2 = 0.5` after scaling `a` ([`MARGIN`]). `M` weights are
@@ -13,10 +15,11 @@
 //! feasible one is kept and refined by projected gradient ascent that only accepts feasible
 //! steps.
 //!
-//! Hyperplanes have directions `e_i − e_j` (R12). The feasible set is tracked by a pool of
-//! points uniform in it ([`FeasibleSet`]: Dirichlet draws filtered by the constraints,
-//! replenished by hit-and-run), and group boundaries are quantiles of the pool's projections
-//! `w_i − w_j`, so each group holds at least 10 % of the feasible volume:
+//! Hyperplanes have directions `e_i − e_j` (`docs/decisions.md#group-comparison-constants`). The
+//! feasible set is tracked by a pool of points uniform in it ([`FeasibleSet`]: Dirichlet draws
+//! filtered by the constraints, replenished by hit-and-run), and group boundaries are quantiles
+//! of the pool's projections `w_i − w_j`, so each group holds at least 10 % of the feasible
+//! volume:
 //! * [`Selection::Random`] (the paper): a random ordered pair `(i, j)`, `b2` at the `q_lo`
 //!   quantile and `b1` at the `q_hi` quantile, `q_lo ~ U(0.1, 0.4)`, `q_hi ~ U(0.6, 0.9)`.
 //! * [`Selection::Active`] (ours): `q ~ U(0.1, 0.4)` and boundaries at the `q` and `1 − q`
@@ -31,18 +34,19 @@
 
 use rand::seq::SliceRandom;
 use rand::Rng;
-use rand_distr::{Distribution, StandardNormal};
 use serde::{Deserialize, Serialize};
 
-use super::session::{self, LabelerJudge, MemoryLog};
-use super::simplex::{
-    dot, log_sigmoid, max_abs_diff, on_truncated_simplex, project_truncated, sigmoid, uniform,
-};
+mod polytope;
+
+pub use polytope::{Constraint, FeasibleSet};
+
+use super::session::{ask, Answer, AnswerLog, Judge, LabelerJudge, MemoryLog};
+use super::simplex::{dot, log_sigmoid, max_abs_diff, project_truncated, sigmoid, uniform};
 use super::{
     check_vector, require_positive, Labeler, PrefSpace, PrefsError, Prompts, RolloutSource,
 };
 
-/// `b1 − b2` after scaling `a` (R12).
+/// `b1 − b2` after scaling `a` (`docs/decisions.md#group-comparison-constants`).
 pub const MARGIN: f64 = 0.5;
 /// The likelihood's slope `c = 1.4 / (b1 − b2)` (supplement A.2).
 pub const DEFAULT_C: f64 = 2.8;
@@ -85,22 +89,6 @@ impl GroupLabel {
             GroupLabel::G1 => 1.0,
             GroupLabel::G2 => -1.0,
         }
-    }
-}
-
-/// A linear constraint `normal·w ≥ offset`.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-pub struct Constraint {
-    /// The normal.
-    pub normal: Vec<f64>,
-    /// The offset.
-    pub offset: f64,
-}
-
-impl Constraint {
-    /// True if `w` satisfies it.
-    pub fn satisfied(&self, w: &[f64]) -> bool {
-        dot(&self.normal, w) >= self.offset
     }
 }
 
@@ -250,129 +238,15 @@ impl GroupVote {
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Serialize, Deserialize)]
 #[serde(rename_all = "lowercase")]
 pub enum Selection {
-    /// A random objective pair and random quantile boundaries (the paper, R12).
+    /// A random objective pair and random quantile boundaries (the paper,
+    /// `docs/decisions.md#group-comparison-constants`).
     Random,
     /// An even split along the pair where the feasible set is widest.
     Active,
 }
 
-/// The feasible set `Δ ∩ {constraints}`, tracked by a pool of points spread uniformly in it.
-#[derive(Debug, Clone)]
-pub struct FeasibleSet {
-    k: usize,
-    constraints: Vec<Constraint>,
-    pool: Vec<Vec<f64>>,
-    target: usize,
-}
-
-/// Fresh Dirichlet draws tried when a new constraint removes the whole pool.
-const RESCUE_DRAWS: usize = 20_000;
-/// Hit-and-run steps per replenished pool point.
-const HIT_AND_RUN_STEPS: usize = 4;
-
+/// The query design over the sampled set: which hyperplane splits it next.
 impl FeasibleSet {
-    /// The whole simplex, tracked by `pool_size` Dirichlet(1) points.
-    pub fn new<R: Rng + ?Sized>(k: usize, pool_size: usize, rng: &mut R) -> Self {
-        FeasibleSet {
-            k,
-            constraints: Vec::new(),
-            pool: (0..pool_size.max(1)).map(|_| uniform(k, rng)).collect(),
-            target: pool_size.max(1),
-        }
-    }
-
-    /// The accumulated constraints.
-    pub fn constraints(&self) -> &[Constraint] {
-        &self.constraints
-    }
-
-    /// The current pool (every point satisfies [`FeasibleSet::contains`]).
-    pub fn pool(&self) -> &[Vec<f64>] {
-        &self.pool
-    }
-
-    /// True if `w` is on the simplex and satisfies every constraint.
-    pub fn contains(&self, w: &[f64]) -> bool {
-        w.len() == self.k
-            && on_truncated_simplex(w, 0.0)
-            && self.constraints.iter().all(|c| c.satisfied(w))
-    }
-
-    /// Adds a constraint and replenishes the pool. If no pool point and none of
-    /// `RESCUE_DRAWS` fresh Dirichlet draws satisfies all constraints, the set is taken to be
-    /// empty: the constraint is not added and `false` is returned.
-    pub fn try_add<R: Rng + ?Sized>(&mut self, c: Constraint, rng: &mut R) -> bool {
-        let mut kept: Vec<Vec<f64>> = self
-            .pool
-            .iter()
-            .filter(|w| c.satisfied(w))
-            .cloned()
-            .collect();
-        if kept.is_empty() {
-            kept = (0..RESCUE_DRAWS)
-                .map(|_| uniform(self.k, rng))
-                .filter(|w| c.satisfied(w) && self.contains(w))
-                .collect();
-            if kept.is_empty() {
-                return false;
-            }
-        }
-        self.constraints.push(c);
-        self.pool = kept;
-        self.replenish(rng);
-        true
-    }
-
-    /// Tops the pool up to its target size by hit-and-run walks from random pool points.
-    fn replenish<R: Rng + ?Sized>(&mut self, rng: &mut R) {
-        while self.pool.len() < self.target {
-            let start = rng.random_range(0..self.pool.len());
-            let mut w = self.pool[start].clone();
-            for _ in 0..HIT_AND_RUN_STEPS {
-                if let Some(next) = self.hit_and_run_step(&w, rng) {
-                    w = next;
-                }
-            }
-            self.pool.push(w);
-        }
-    }
-
-    /// One hit-and-run move inside the set: a random direction in the plane `Σ w = 1`, the
-    /// feasible segment along it, a uniform point on the segment. `None` if rounding put the
-    /// point outside (the walk then stays where it is).
-    fn hit_and_run_step<R: Rng + ?Sized>(&self, w: &[f64], rng: &mut R) -> Option<Vec<f64>> {
-        let mut d: Vec<f64> = (0..self.k).map(|_| StandardNormal.sample(rng)).collect();
-        let mean = d.iter().sum::<f64>() / self.k as f64;
-        d.iter_mut().for_each(|x| *x -= mean);
-        let (mut lo, mut hi) = (f64::NEG_INFINITY, f64::INFINITY);
-        let mut bound = |slope: f64, slack: f64| {
-            // slope·t ≥ −slack
-            if slope > 0.0 {
-                lo = lo.max(-slack / slope);
-            } else if slope < 0.0 {
-                hi = hi.min(-slack / slope);
-            }
-        };
-        for (wi, di) in w.iter().zip(&d) {
-            bound(*di, *wi);
-        }
-        for c in &self.constraints {
-            bound(dot(&c.normal, &d), dot(&c.normal, w) - c.offset);
-        }
-        if !(lo.is_finite() && hi.is_finite() && hi > lo) {
-            return None;
-        }
-        let t = rng.random_range(lo..hi);
-        let mut next: Vec<f64> = w
-            .iter()
-            .zip(&d)
-            .map(|(x, y)| (x + t * y).max(0.0))
-            .collect();
-        let s: f64 = next.iter().sum();
-        next.iter_mut().for_each(|x| *x /= s);
-        self.contains(&next).then_some(next)
-    }
-
     /// The next query's hyperplane (module docs for the two rules).
     ///
     /// # Errors
@@ -382,11 +256,12 @@ impl FeasibleSet {
         selection: Selection,
         rng: &mut R,
     ) -> Result<Hyperplane, PrefsError> {
-        let mut pairs: Vec<(usize, usize)> = (0..self.k)
-            .flat_map(|i| (0..self.k).filter(move |&j| j != i).map(move |j| (i, j)))
+        let k = self.dim();
+        let mut pairs: Vec<(usize, usize)> = (0..k)
+            .flat_map(|i| (0..k).filter(move |&j| j != i).map(move |j| (i, j)))
             .collect();
         let split = |i: usize, j: usize, q_lo: f64, q_hi: f64| {
-            let mut p: Vec<f64> = self.pool.iter().map(|w| w[i] - w[j]).collect();
+            let mut p: Vec<f64> = self.pool().iter().map(|w| w[i] - w[j]).collect();
             (quantile(&mut p, q_lo), quantile(&mut p, q_hi))
         };
         let chosen = match selection {
@@ -414,7 +289,7 @@ impl FeasibleSet {
             value: 0.0,
             reason: "no spread along any objective pair",
         })?;
-        let mut u = vec![0.0; self.k];
+        let mut u = vec![0.0; k];
         u[i] = 1.0;
         u[j] = -1.0;
         Hyperplane::from_split(&u, lo, hi)
@@ -458,7 +333,8 @@ pub struct GroupConfig {
     pub selection: Selection,
     /// Points tracking the feasible set (default 4000).
     pub pool_size: usize,
-    /// Dirichlet candidates of the final maximisation (default 10⁵, R12).
+    /// Dirichlet candidates of the final maximisation (default 10⁵,
+    /// `docs/decisions.md#group-comparison-constants`).
     pub candidates: usize,
     /// Projected-gradient refinement iterations (default 200).
     pub refine_iters: usize,
@@ -634,10 +510,10 @@ impl GroupEstimator {
         vote: GroupVote,
         rng: &mut R,
     ) -> Result<bool, PrefsError> {
-        if hyperplane.a().len() != self.feasible.k {
+        if hyperplane.a().len() != self.feasible.dim() {
             return Err(PrefsError::Dimension {
                 what: "hyperplane normals",
-                expected: self.feasible.k,
+                expected: self.feasible.dim(),
                 got: hyperplane.a().len(),
             });
         }
@@ -684,7 +560,7 @@ impl GroupEstimator {
     pub fn estimate<R: Rng + ?Sized>(&self, rng: &mut R) -> GroupOutcome {
         let pool = self.feasible.pool();
         let (mut best, feasible_candidates) = if self.answered.is_empty() {
-            let k = self.feasible.k;
+            let k = self.feasible.dim();
             let mean: Vec<f64> = (0..k)
                 .map(|i| pool.iter().map(|w| w[i]).sum::<f64>() / pool.len() as f64)
                 .collect();
@@ -692,7 +568,7 @@ impl GroupEstimator {
         } else {
             let mut count = 0;
             let mut best: Option<(f64, Vec<f64>)> = None;
-            let fresh = (0..self.cfg.candidates).map(|_| uniform(self.feasible.k, rng));
+            let fresh = (0..self.cfg.candidates).map(|_| uniform(self.feasible.dim(), rng));
             for w in fresh.chain(pool.iter().cloned()) {
                 if !self.feasible.contains(&w) {
                     continue;
@@ -797,7 +673,7 @@ pub fn sample_group<R: Rng + ?Sized>(
 
 /// Runs Algorithm 1 against a rollout source and a labeler: `n_queries` queries, pair `j` of
 /// query `n` in episode `first_episode + n·M + j`, then the constrained estimate
-/// ([`super::session::group`] with the labeler as judge and nothing logged).
+/// ([`run_session`] with the labeler as judge and nothing logged).
 ///
 /// # Errors
 /// Configuration, rollout, labeler and group-sampling errors.
@@ -811,13 +687,49 @@ pub fn run<R: Rng + ?Sized>(
 ) -> Result<GroupOutcome, PrefsError> {
     let mut judge = LabelerJudge(labeler);
     let mut log = MemoryLog::default();
-    session::group(space, source, &mut judge, &mut log, cfg, first_episode, rng)
+    run_session(space, source, &mut judge, &mut log, cfg, first_episode, rng)
+}
+
+/// A group-comparison session (Algorithm 1): per query the estimator's hyperplane and `M` weights from
+/// each group, pair `j` of query `n` in episode `first_episode + n·M + j`, the vote of the
+/// answers, then the constrained estimate. A contradictory vote is kept in the outcome's
+/// warnings ([`GroupWarning::Infeasible`]).
+///
+/// # Errors
+/// Configuration, rollout, judge, log, replay and group-sampling errors.
+pub fn run_session<R: Rng + ?Sized>(
+    space: PrefSpace,
+    source: &mut dyn RolloutSource,
+    judge: &mut dyn Judge,
+    log: &mut dyn AnswerLog,
+    cfg: GroupConfig,
+    first_episode: u64,
+    rng: &mut R,
+) -> Result<GroupOutcome, PrefsError> {
+    let mut est = GroupEstimator::new(space.k(), cfg, rng)?;
+    for n in 0..cfg.n_queries {
+        let q = est.draw_query(source.prompts(), rng)?;
+        let (mut g1, mut g2) = (0, 0);
+        for (j, (w1, w2)) in q.g1.iter().zip(&q.g2).enumerate() {
+            let episode = first_episode + (n * cfg.m + j) as u64;
+            let at = (n, j, cfg.m, cfg.n_queries);
+            match ask(space, source, judge, log, at, episode, w1, w2)?.0 {
+                Answer::A => g1 += 1,
+                Answer::B => g2 += 1,
+                Answer::Equal => {}
+            }
+        }
+        let vote = GroupVote::new(g1, g2, cfg.m, cfg.alpha);
+        est.record(q.hyperplane, vote, rng)?;
+    }
+    Ok(est.estimate(rng))
 }
 
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::prefs::simplex::unique_argmax;
+    use crate::prefs::session::tests::{user, Scripted};
+    use crate::prefs::simplex::{on_truncated_simplex, unique_argmax};
     use crate::prefs::simulate::{calibrate, LabelMode, SimulatedLabeler, SimulatedUser};
     use crate::prefs::synthetic::LinearBehaviour;
     use crate::seeding::derive_parts;
@@ -1023,5 +935,58 @@ mod tests {
         let (_, a) = random_run(77, 4, 6);
         let (_, b) = random_run(77, 4, 6);
         assert_eq!(a, b);
+    }
+
+    #[test]
+    fn a_resumed_group_session_equals_the_uninterrupted_one() {
+        let u = user();
+        let mut source = LinearBehaviour::new(TaskKind::ObjectNav, 6);
+        let cfg = GroupConfig {
+            candidates: 3000,
+            pool_size: 400,
+            ..GroupConfig::new(2, 4)
+        };
+        let mut lab = SimulatedLabeler::new(&u, ChaCha8Rng::seed_from_u64(2));
+        let mut full = MemoryLog::default();
+        let mut rng = ChaCha8Rng::seed_from_u64(5);
+        let mut judge = LabelerJudge(&mut lab);
+        let a = run_session(OBJ, &mut source, &mut judge, &mut full, cfg, 0, &mut rng).unwrap();
+        let answers: Vec<Answer> = full.0.values().map(|l| l.answer).collect();
+        assert_eq!(answers.len(), 8);
+        let mut log = MemoryLog::default();
+        let mut rng = ChaCha8Rng::seed_from_u64(5);
+        let mut judge = Scripted(answers[..5].to_vec(), 0);
+        assert!(run_session(OBJ, &mut source, &mut judge, &mut log, cfg, 0, &mut rng).is_err());
+        let mut rng = ChaCha8Rng::seed_from_u64(5);
+        let mut judge = Scripted(answers[5..].to_vec(), 0);
+        let b = run_session(OBJ, &mut source, &mut judge, &mut log, cfg, 0, &mut rng).unwrap();
+        assert_eq!(judge.1, 3);
+        assert_eq!(a, b);
+    }
+
+    #[test]
+    fn equal_answers_count_for_neither_group() {
+        let mut source = LinearBehaviour::new(TaskKind::ObjectNav, 4);
+        let mut rng = ChaCha8Rng::seed_from_u64(3);
+        // M = 3: two "equal" and one A is no group preference
+        let cfg = GroupConfig {
+            candidates: 2000,
+            pool_size: 300,
+            ..GroupConfig::new(3, 1)
+        };
+        let script = vec![Answer::Equal, Answer::A, Answer::Equal];
+        let out = run_session(
+            OBJ,
+            &mut source,
+            &mut Scripted(script, 0),
+            &mut MemoryLog::default(),
+            cfg,
+            0,
+            &mut rng,
+        )
+        .unwrap();
+        assert_eq!(out.queries[0].vote.g1_wins, 1);
+        assert_eq!(out.queries[0].vote.g2_wins, 0);
+        assert_eq!(out.queries[0].vote.label, None);
     }
 }

@@ -1,4 +1,4 @@
-//! Episode sampling the official way (`reference/procthor-objectnav.md` §2.5): ObjectNav
+//! Episode sampling the official way (`docs/rewards.md#episode-sampling`): ObjectNav
 //! targets class-balanced over the categories observable in the house (with p = 0.8 the
 //! least-used category so far, else uniform), all observable instances of it as goals; a
 //! uniformly random reachable start lattice point from which a goal view point is reachable;
@@ -56,6 +56,24 @@ fn start_pose<R: Rng>(
         .filter(|&p| ok(p))
         .collect();
     random_lattice_pose(&candidates, rng)
+}
+
+/// Samples `per_house` episodes in every house of `contexts`, in order, with one sampler
+/// (seeded from `seed`) whose ObjectNav class balance runs across the whole set: what
+/// `promptnav episodes` writes and what a built-in split's episodes are.
+pub fn sample_set(
+    contexts: &[HouseContext],
+    task: TaskKind,
+    per_house: usize,
+    seed: u64,
+    prefix: &str,
+) -> Vec<Episode> {
+    let mut counts: TargetCounts = [0; 16];
+    let mut rng = crate::seeding::rng(seed, "episodes", 0);
+    contexts
+        .iter()
+        .flat_map(|c| sample(c, task, per_house, prefix, &mut counts, &mut rng))
+        .collect()
 }
 
 /// Samples `k` episodes in one house; ids are `<prefix>-<house>-<n>`. ObjectNav updates

@@ -6,16 +6,17 @@
 //! [`super::ppo`].
 
 use super::adam::Adam;
-use super::checkpoint::CheckpointDir;
-use super::ppo::{EpisodeSource, PpoConfig, TrainError};
-use super::rollout::Storage;
+use super::config::PpoConfig;
+use super::interface::{EpisodeSource, TrainError};
+use super::storage::Storage;
 use crate::env::{Action, Info, Obs, RewardVec, Step, VectorEnv};
+use crate::hash::fnv1a;
 use crate::policy::checkpoint::{read_json, write_json};
+use crate::policy::checkpoint_dir::CheckpointDir;
 use crate::policy::{
     json_differences, weight_input, ActorCritic, EncoderKind, NetConfig, PolicyError,
     NO_PREV_ACTION,
 };
-use crate::render::topdown::fnv1a;
 use crate::seeding;
 use crate::task::Weights;
 use rand::Rng;
@@ -57,7 +58,8 @@ fn draw(cfg: &PpoConfig, net: &NetConfig, fixed: Option<&Weights>, env: usize, i
     );
     let (weights, input) = match fixed {
         Some(w) => (w.clone(), weight_input(net, w)),
-        // integer mode (§4.2): levels i.i.d. uniform in 0..levels, redrawn if all zero
+        // integer mode (docs/policy-and-training.md#weight-encoders): levels i.i.d. uniform in
+        // 0..levels, redrawn if all zero
         None if net.encoder == EncoderKind::Lookup => loop {
             let levels: Vec<f64> = (0..net.k())
                 .map(|_| rng.random_range(0..net.lookup.levels) as f64)
@@ -166,7 +168,11 @@ where
     let d = draw(plan.cfg, plan.net, plan.fixed, i, index);
     let episode = source
         .episode(i, index, d.source_seed)
-        .map_err(|why| TrainError::Episode { env: i, index, why })?;
+        .map_err(|error| TrainError::Episode {
+            env: i,
+            index,
+            error,
+        })?;
     let (obs, info) = reset_env(venv, i, &episode, &d)?;
     Ok(Slot {
         index,
@@ -281,9 +287,9 @@ impl<E> Run<E> {
         let (state, hidden, aggregated) = load_checkpoint::<E>(path, plan.cfg, net, opt)?;
         source
             .restore(&state.episode_source)
-            .map_err(|why| TrainError::Resume {
+            .map_err(|e| TrainError::Resume {
                 dir: path.to_path_buf(),
-                why: format!("episode source: {why}"),
+                why: format!("episode source: {e}"),
             })?;
         let (slots, hidden) = if restart_episodes {
             (
@@ -403,7 +409,7 @@ fn load_checkpoint<E: DeserializeOwned>(
         .into_iter()
         .collect();
     opt.load_state(&named)
-        .map_err(|vars| resume_err(format!("optimiser state missing or misshapen for {vars}")))?;
+        .map_err(|e| resume_err(e.to_string()))?;
     let hidden = named
         .get("hidden")
         .filter(|h| h.size() == [cfg.num_envs as i64, net.config().gru_hidden])

@@ -5,6 +5,7 @@
 //! replays them. The offline language estimator's row on the six test instructions is added.
 //! Writes `DIR/table3.{md,csv,json}` and, with `--json FILE`, the flat rows.
 
+use crate::error::ClassifyExt;
 use std::path::PathBuf;
 
 use rand::SeedableRng;
@@ -28,13 +29,16 @@ pub(in crate::cli) struct EvalArgs {
     /// under ./models with a network.json for the task).
     #[arg(long)]
     policy: Option<String>,
-    /// objectnav or fleenav.
-    #[arg(long, default_value = "objectnav")]
-    task: String,
-    /// Episodes: a JSONL file or a built-in split (generated into `<out>/splits/<name>`).
+    /// The task.
+    #[arg(long, value_enum, default_value_t = crate::cli::TaskArg::Objectnav)]
+    task: crate::cli::TaskArg,
+    /// Episodes: a JSONL file, or a built-in split (val, test, robothor-like, val-mini,
+    /// train-easy; NAME@VERSION such as val@1 insists on a version), generated into
+    /// `<out>/splits/<name>`.
     #[arg(long, default_value = "val-mini")]
     episodes: PathBuf,
-    /// Folder of the episodes' houses (default: the episodes file's folder).
+    /// Folder of the episodes' house files (default: the episodes file's own folder, or a
+    /// built-in split's generated houses).
     #[arg(long)]
     houses: Option<PathBuf>,
     /// Simulated users.
@@ -58,9 +62,14 @@ pub(in crate::cli) struct EvalArgs {
     /// Group settings `M:N,N,…` separated by `;` (empty = none).
     #[arg(long, default_value = "2:5,10,25;5:2,4,10")]
     group: String,
-    /// Group hyperplane rules: random, active or both (comma separated).
-    #[arg(long, default_value = "random,active")]
-    selection: String,
+    /// Group hyperplane rules (comma separated: random, active or both).
+    #[arg(
+        long,
+        value_enum,
+        value_delimiter = ',',
+        default_value = "random,active"
+    )]
+    selection: Vec<super::SelectionArg>,
     /// Policy rollouts each demonstration is compared with (0 = no demonstration row).
     #[arg(long, default_value_t = 16)]
     demo_rollouts: usize,
@@ -113,7 +122,7 @@ impl RolloutSource for Ticking<'_> {
     }
 }
 
-fn numbers(flag: &str, text: &str) -> anyhow::Result<Vec<usize>> {
+fn numbers(flag: &str, text: &str) -> crate::cli::Result<Vec<usize>> {
     text.split(',')
         .map(str::trim)
         .filter(|s| !s.is_empty())
@@ -127,7 +136,7 @@ fn numbers(flag: &str, text: &str) -> anyhow::Result<Vec<usize>> {
 }
 
 /// `M:N,N;M:N` group settings.
-fn group_settings(text: &str) -> anyhow::Result<Vec<(usize, Vec<usize>)>> {
+fn group_settings(text: &str) -> crate::cli::Result<Vec<(usize, Vec<usize>)>> {
     text.split(';')
         .map(str::trim)
         .filter(|s| !s.is_empty())
@@ -140,18 +149,6 @@ fn group_settings(text: &str) -> anyhow::Result<Vec<(usize, Vec<usize>)>> {
                 [m] => Ok((*m, numbers("--group", ns)?)),
                 _ => Err(bad(format!("--group '{text}': '{part}' needs one M"))),
             }
-        })
-        .collect()
-}
-
-fn selections(text: &str) -> anyhow::Result<Vec<Selection>> {
-    text.split(',')
-        .map(str::trim)
-        .filter(|s| !s.is_empty())
-        .map(|s| match s {
-            "random" => Ok(Selection::Random),
-            "active" => Ok(Selection::Active),
-            o => Err(bad(format!("--selection '{o}' is not random or active"))),
         })
         .collect()
 }
@@ -177,8 +174,8 @@ fn shipped_policy(_task: TaskKind) -> Option<String> {
 }
 
 /// Runs `infer eval`.
-pub(in crate::cli) fn run(a: EvalArgs) -> anyhow::Result<()> {
-    let task = TaskKind::parse(&a.task).map_err(|e| bad(e.to_string()))?;
+pub(in crate::cli) fn run(a: EvalArgs) -> crate::cli::Result<()> {
+    let task = TaskKind::from(a.task);
     let space = language_space(task);
     let policy = match a.policy.clone().or_else(|| shipped_policy(task)) {
         Some(p) => p,
@@ -195,7 +192,7 @@ pub(in crate::cli) fn run(a: EvalArgs) -> anyhow::Result<()> {
     let cfg = HarnessConfig {
         pairwise_ns: numbers("--pairwise", &a.pairwise)?,
         group_settings: group_settings(&a.group)?,
-        selections: selections(&a.selection)?,
+        selections: a.selection.iter().map(|&s| Selection::from(s)).collect(),
         demo_rollouts: (a.demo_rollouts > 0).then_some(a.demo_rollouts),
         group_candidates: a.candidates,
         group_pool_size: a.pool_size,
@@ -249,9 +246,9 @@ pub(in crate::cli) fn run(a: EvalArgs) -> anyhow::Result<()> {
         .map(|u| {
             let mut user =
                 SimulatedUser::prioritized(space, objectives[u % objectives.len()], a.factor)
-                    .map_err(|e| bad(format!("--factor: {e}")))?
+                    .classify_with(|| "--factor")?
                     .with_temperature(a.temperature)
-                    .map_err(|e| bad(format!("--temperature: {e}")))?
+                    .classify_with(|| "--temperature")?
                     .with_mode(if a.deterministic {
                         LabelMode::Deterministic
                     } else {
@@ -262,7 +259,7 @@ pub(in crate::cli) fn run(a: EvalArgs) -> anyhow::Result<()> {
             }
             Ok(user)
         })
-        .collect::<anyhow::Result<Vec<_>>>()?;
+        .collect::<crate::cli::Result<Vec<_>>>()?;
 
     let mut rows = harness::run(source, &users, &cfg)?;
     ticking.bar.finish_and_clear();
