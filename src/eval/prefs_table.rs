@@ -1,12 +1,15 @@
 //! The Table-3 layout of preference-inference results (supplement Table 3,
 //! `docs/preferences.md#table-3-metrics`): one row per
 //! (method, N, M) with Acc, peak, cosine and L1, each a mean over simulated users with its 95 %
-//! bootstrap interval, as Markdown, CSV and JSON, plus flat JSON rows for scripts.
+//! bootstrap interval, as Markdown, CSV and JSON, plus flat JSON rows for scripts. Every format
+//! names the episode list the policy's rollouts were played on (`val@1`, `custom:…`), as the
+//! benchmark's other tables do.
 
 use std::path::{Path, PathBuf};
 
 use serde::Serialize;
 
+use super::tables::split_line;
 use super::text::{csv_line, fixed, json_text, markdown_table, write_files};
 use crate::io::IoError;
 use crate::prefs::harness::Row;
@@ -46,10 +49,12 @@ pub struct FlatRow {
     pub l1_lo: f64,
     /// Upper end.
     pub l1_hi: f64,
+    /// The episode list of the rollouts (`val@1`, `custom:…`).
+    pub split: String,
 }
 
-impl From<&Row> for FlatRow {
-    fn from(r: &Row) -> Self {
+impl FlatRow {
+    fn new(r: &Row, split: &str) -> Self {
         FlatRow {
             method: r.method.clone(),
             n: r.n,
@@ -66,13 +71,14 @@ impl From<&Row> for FlatRow {
             l1: r.l1.mean,
             l1_lo: r.l1.ci_low,
             l1_hi: r.l1.ci_high,
+            split: split.to_string(),
         }
     }
 }
 
-/// Rows as flat JSON (an array, pretty-printed).
-pub fn json_rows(rows: &[Row]) -> String {
-    let flat: Vec<FlatRow> = rows.iter().map(FlatRow::from).collect();
+/// Rows as flat JSON (an array, pretty-printed), each naming `split`.
+pub fn json_rows(rows: &[Row], split: &str) -> String {
+    let flat: Vec<FlatRow> = rows.iter().map(|r| FlatRow::new(r, split)).collect();
     json_text(&flat)
 }
 
@@ -87,8 +93,8 @@ fn cell(i: &Estimate) -> String {
 
 const HEADER: [&str; 7] = ["method", "N", "M", "Acc", "peak", "cosine", "L1"];
 
-/// The Markdown table: mean and `[lo, hi]` per cell.
-pub fn markdown(rows: &[Row]) -> String {
+/// The Markdown table: a line naming `split`, then mean and `[lo, hi]` per cell.
+pub fn markdown(rows: &[Row], split: &str) -> String {
     let header: Vec<String> = HEADER.iter().map(|s| s.to_string()).collect();
     let right = [false, true, true, true, true, true, true];
     let cells: Vec<Vec<String>> = rows
@@ -105,11 +111,11 @@ pub fn markdown(rows: &[Row]) -> String {
             ]
         })
         .collect();
-    markdown_table(&header, &right, &cells)
+    split_line(split) + &markdown_table(&header, &right, &cells)
 }
 
-/// The CSV table: one column per mean and interval end.
-pub fn csv(rows: &[Row]) -> String {
+/// The CSV table: one column per mean and interval end, and last the split.
+pub fn csv(rows: &[Row], split: &str) -> String {
     let mut out = csv_line(
         &[
             "method",
@@ -127,6 +133,7 @@ pub fn csv(rows: &[Row]) -> String {
             "l1",
             "l1_lo",
             "l1_hi",
+            "split",
         ]
         .map(String::from),
     );
@@ -135,23 +142,25 @@ pub fn csv(rows: &[Row]) -> String {
         for i in [&r.acc, &r.peak, &r.cosine, &r.l1] {
             f.extend([i.mean, i.ci_low, i.ci_high].map(|v| fixed(v, 4)));
         }
+        f.push(split.to_string());
         out += &csv_line(&f);
     }
     out
 }
 
-/// Writes `<stem>.md`, `<stem>.csv` and `<stem>.json` (flat rows) into `dir`.
+/// Writes `<stem>.md`, `<stem>.csv` and `<stem>.json` (flat rows) into `dir`, each naming
+/// `split`.
 ///
 /// # Errors
 /// A file cannot be written.
-pub fn write(rows: &[Row], dir: &Path, stem: &str) -> Result<Vec<PathBuf>, IoError> {
+pub fn write(rows: &[Row], split: &str, dir: &Path, stem: &str) -> Result<Vec<PathBuf>, IoError> {
     write_files(
         dir,
         stem,
         &[
-            ("md", &markdown(rows)),
-            ("csv", &csv(rows)),
-            ("json", &json_rows(rows)),
+            ("md", &markdown(rows, split)),
+            ("csv", &csv(rows, split)),
+            ("json", &json_rows(rows, split)),
         ],
     )
 }
@@ -178,32 +187,35 @@ mod tests {
     }
 
     #[test]
-    fn the_three_formats_hold_the_same_row() {
+    fn the_three_formats_hold_the_same_row_and_name_the_split() {
         let rows = [row()];
-        let md = markdown(&rows);
+        let md = markdown(&rows, "val@1");
         assert!(
-            md.starts_with("| method | N | M | Acc | peak | cosine | L1 |"),
+            md.starts_with("Episodes: `val@1`.\n\n| method | N | M | Acc | peak | cosine | L1 |"),
             "{md}"
         );
         assert!(
             md.contains("| group_active | 10 | 5 | 0.900 [0.800, 1.000] |"),
             "{md}"
         );
-        let c = csv(&rows);
+        let c = csv(&rows, "val@1");
         assert_eq!(c.lines().count(), 2);
-        assert!(c
-            .lines()
-            .nth(1)
-            .unwrap()
-            .starts_with("group_active,10,5,0.9000,0.8000,1.0000"));
-        let v: serde_json::Value = serde_json::from_str(&json_rows(&rows)).unwrap();
+        assert!(c.lines().next().unwrap().ends_with(",l1_hi,split"));
+        let line = c.lines().nth(1).unwrap();
+        assert!(line.starts_with("group_active,10,5,0.9000,0.8000,1.0000"));
+        assert!(line.ends_with(",val@1"), "{line}");
+        let v: serde_json::Value = serde_json::from_str(&json_rows(&rows, "val@1")).unwrap();
         let r = &v[0];
         for key in ["method", "n", "m", "acc", "peak", "cosine", "l1"] {
             assert!(r.get(key).is_some(), "{key}");
         }
         assert_eq!(r["acc"].as_f64(), Some(0.9));
+        assert_eq!(r["split"], "val@1");
         let dir = tempfile::tempdir().unwrap();
-        assert_eq!(write(&rows, dir.path(), "table3").unwrap().len(), 3);
+        assert_eq!(
+            write(&rows, "val@1", dir.path(), "table3").unwrap().len(),
+            3
+        );
         assert!(dir.path().join("table3.md").exists());
     }
 }

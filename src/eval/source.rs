@@ -122,6 +122,11 @@ impl PolicyRollouts {
         self.task
     }
 
+    /// The episode list the rollouts are played on (`val@1`, `custom:…`), as records name it.
+    pub fn split(&self) -> &str {
+        &self.split
+    }
+
     /// The policy's name in the records.
     pub fn policy(&self) -> &str {
         &self.policy

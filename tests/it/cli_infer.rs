@@ -666,6 +666,7 @@ fn infer_eval_writes_the_table_3_rows() {
         stdout.contains("| method | N | M | Acc | peak | cosine | L1 |"),
         "{stdout}"
     );
+    assert!(stdout.starts_with("Episodes: `custom:"), "{stdout}");
     let rows: Vec<serde_json::Value> =
         serde_json::from_str(&std::fs::read_to_string(dir.path().join("rows.json")).unwrap())
             .unwrap();
@@ -677,6 +678,8 @@ fn infer_eval_writes_the_table_3_rows() {
             }
             let acc = r["acc"].as_f64().unwrap();
             assert!((0.0..=1.0).contains(&acc), "{r}");
+            // the table names the episode list: here a file, so `custom:` and its hash
+            assert!(r["split"].as_str().unwrap().starts_with("custom:"), "{r}");
             (
                 r["method"].as_str().unwrap(),
                 r["n"].as_u64().unwrap(),

@@ -264,11 +264,12 @@ pub(in crate::cli) fn run(a: EvalArgs) -> crate::cli::Result<()> {
     let mut rows = harness::run(source, &users, &cfg)?;
     ticking.bar.finish_and_clear();
     rows.extend(harness::language_rows(task, a.bootstrap, a.seed));
-    prefs_table::write(&rows, &a.out, "table3")?;
+    let split = rollouts.split().to_string();
+    prefs_table::write(&rows, &split, &a.out, "table3")?;
     if let Some(path) = &a.json {
-        crate::io::write_atomic(path, prefs_table::json_rows(&rows).as_bytes())?;
+        crate::io::write_atomic(path, prefs_table::json_rows(&rows, &split).as_bytes())?;
     }
-    print!("{}", prefs_table::markdown(&rows));
+    print!("{}", prefs_table::markdown(&rows, &split));
     if !a.quiet {
         eprintln!(
             "{} rollouts played this run (the rest replayed from {}); tables in {}",
