@@ -150,16 +150,23 @@ fn render_bad_input_is_a_clear_error_with_no_output() {
 fn no_egl_device_is_a_clear_error_naming_the_packages() {
     let dir = tempfile::tempdir().unwrap();
     let house = house_file(dir.path());
-    // libglvnd finds no EGL vendor library: no EGL device at all
+    let args = [
+        "render",
+        "--house",
+        house.to_str().unwrap(),
+        "--out",
+        "x.png",
+    ];
+    fails_without_egl(&args, dir.path());
+    assert!(!dir.path().join("x.png").exists());
+}
+
+/// Runs the binary with `args` in `cwd` where libglvnd finds no EGL vendor library (no EGL
+/// device at all), and checks it exits 1 naming the Debian packages, without a panic.
+fn fails_without_egl(args: &[&str], cwd: &std::path::Path) {
     let out = std::process::Command::new(super::bin())
-        .args([
-            "render",
-            "--house",
-            house.to_str().unwrap(),
-            "--out",
-            "x.png",
-        ])
-        .current_dir(dir.path())
+        .args(args)
+        .current_dir(cwd)
         .env(
             "__EGL_VENDOR_LIBRARY_FILENAMES",
             "/nonexistent/egl_vendor.json",
@@ -173,28 +180,12 @@ fn no_egl_device_is_a_clear_error_naming_the_packages() {
         "{err}"
     );
     assert!(!err.contains("panicked"), "{err}");
-    assert!(!dir.path().join("x.png").exists());
 }
 
 #[test]
 fn bench_without_an_egl_device_exits_1_naming_the_packages() {
     let dir = tempfile::tempdir().unwrap();
-    let out = std::process::Command::new(super::bin())
-        .args(["bench", "--quick", "--no-python", "--only", "render"])
-        .args(["--json", "bench.json"])
-        .current_dir(dir.path())
-        .env(
-            "__EGL_VENDOR_LIBRARY_FILENAMES",
-            "/nonexistent/egl_vendor.json",
-        )
-        .output()
-        .unwrap();
-    let err = String::from_utf8_lossy(&out.stderr);
-    assert_eq!(out.status.code(), Some(1), "{err}");
-    assert!(
-        err.contains("libegl1 libegl-mesa0 libgl1-mesa-dri"),
-        "{err}"
-    );
-    assert!(!err.contains("panicked"), "{err}");
+    let args = ["bench", "--quick", "--no-python", "--only", "render"];
+    fails_without_egl(&[&args[..], &["--json", "bench.json"]].concat(), dir.path());
     assert!(!dir.path().join("bench.json").exists());
 }
