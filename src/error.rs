@@ -102,18 +102,18 @@ impl<T, E: Classify + StdError + Send + Sync + 'static> ClassifyExt<T> for Resul
     }
 }
 
-/// Every variant is bad input.
-macro_rules! all_input {
-    ($($t:ty),* $(,)?) => {
+/// Errors of one class whatever the variant: `true` bad input, `false` a failure.
+macro_rules! one_class {
+    ($bad:literal: $($t:ty),* $(,)?) => {
         $(impl Classify for $t {
             fn is_bad_input(&self) -> bool {
-                true
+                $bad
             }
         })*
     };
 }
 
-all_input!(
+one_class!(true:
     crate::house::io::SpecError,
     crate::house::assets::AssetError,
     crate::house::config::HouseError,
@@ -124,7 +124,7 @@ all_input!(
 );
 
 #[cfg(feature = "mujoco")]
-all_input!(crate::mjcf::robot::RobotError);
+one_class!(true: crate::mjcf::robot::RobotError);
 
 impl Classify for crate::io::IoError {
     /// Reading or writing a file failed while working; a missing input file the caller named is
@@ -134,19 +134,9 @@ impl Classify for crate::io::IoError {
     }
 }
 
-/// Errors of other crates that reach the CLI: failures while working. (Where they stand for
-/// bad input, the CLI says so in words.)
-macro_rules! all_failure {
-    ($($t:ty),* $(,)?) => {
-        $(impl Classify for $t {
-            fn is_bad_input(&self) -> bool {
-                false
-            }
-        })*
-    };
-}
-
-all_failure!(std::io::Error, serde_json::Error, image::ImageError);
+// Errors of other crates that reach the CLI: failures while working. (Where they stand for
+// bad input, the CLI says so in words.)
+one_class!(false: std::io::Error, serde_json::Error, image::ImageError);
 
 impl Classify for crate::task::splits::SplitError {
     fn is_bad_input(&self) -> bool {

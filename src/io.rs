@@ -40,23 +40,19 @@ pub fn search_roots() -> Vec<PathBuf> {
 }
 
 /// Where the shipped file or folder `path` (such as `models/encoder-cpu/trunk.pt`, as
-/// checkpoints record it) is: `path` itself when it is absolute or exists from the working
-/// directory, else the first of [`search_roots`] that holds it.
+/// checkpoints record it) is: an absolute `path` as it is, a relative one under the first of
+/// [`search_roots`] that holds it (the working directory first).
 ///
 /// # Errors
 /// Found nowhere: the error lists every place looked and names [`HOME_VAR`].
 pub fn locate(path: &Path) -> Result<PathBuf, IoError> {
-    if path.is_absolute() || path.exists() {
-        return if path.exists() {
-            Ok(path.to_path_buf())
-        } else {
-            Err(IoError {
-                path: path.to_path_buf(),
-                error: std::io::Error::new(std::io::ErrorKind::NotFound, "no such file"),
-            })
-        };
-    }
-    let tried: Vec<PathBuf> = search_roots().iter().map(|r| r.join(path)).collect();
+    // joining an absolute path onto a root gives the path itself
+    let roots = if path.is_absolute() {
+        vec![PathBuf::new()]
+    } else {
+        search_roots()
+    };
+    let tried: Vec<PathBuf> = roots.iter().map(|r| r.join(path)).collect();
     if let Some(found) = tried.iter().find(|p| p.exists()) {
         return Ok(found.clone());
     }
