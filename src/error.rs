@@ -148,6 +148,17 @@ impl Classify for crate::task::splits::SplitError {
     }
 }
 
+impl Classify for crate::task::episode_set::EpisodeSetError {
+    fn is_bad_input(&self) -> bool {
+        use crate::task::episode_set::EpisodeSetError as E;
+        match self {
+            E::Split(e) => e.is_bad_input(),
+            E::File(e) => e.is_bad_input(),
+            E::NotFound { .. } | E::WrongTask { .. } | E::MissingHouse { .. } => true,
+        }
+    }
+}
+
 impl Classify for crate::eval::record::RecordError {
     fn is_bad_input(&self) -> bool {
         use crate::eval::record::RecordError as E;

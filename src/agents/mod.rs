@@ -13,7 +13,7 @@ use crate::env::nav::NavEnv;
 use crate::env::{Env, EnvError, Obs};
 use crate::house::navgrid::{DistanceField, NavGrid};
 use crate::house::Pose;
-use crate::task::{Action, TaskKind};
+use crate::task::{Action, TaskKind, Weights};
 use rand::Rng;
 use rand_chacha::ChaCha8Rng;
 
@@ -321,37 +321,25 @@ impl PolicyAgent {
         Ok(self)
     }
 
-    /// The network.
-    pub fn net(&self) -> &crate::policy::ActorCritic {
-        &self.net
-    }
-}
-
-#[cfg(feature = "tch")]
-impl Agent for PolicyAgent {
-    fn name(&self) -> String {
-        self.name.clone()
-    }
-
-    fn reset(&mut self, seed: u64) {
-        self.hidden = self.net.initial_hidden(1);
-        self.prev_action = crate::policy::NO_PREV_ACTION;
-        self.rng = crate::seeding::rng(seed, "policy-agent", 0);
-    }
-
-    fn act(&mut self, env: &mut NavEnv, obs: &Obs) -> Result<Action, EnvError> {
+    /// The action for observation `obs` under `weights`, outside any env (the Python
+    /// package steps its policies this way): one step of the GRU, sampled as in `act`.
+    ///
+    /// # Errors
+    /// Weights of another task; an observation the network cannot take (wrong size, a
+    /// missing target).
+    pub fn act_on(&mut self, obs: &Obs, weights: &Weights) -> Result<Action, EnvError> {
         use crate::policy::{weight_input, PolicyInput, NO_PREV_ACTION};
         use tch::{Kind, Tensor};
         let task = self.net.config().task;
-        if env.task() != task {
+        if weights.task() != task {
             return Err(EnvError::WrongTask {
-                expected: env.task().name(),
-                got: task.name(),
+                expected: task.name(),
+                got: weights.task().name(),
             });
         }
         let policy_err = |e: crate::policy::PolicyError| EnvError::Render(format!("policy: {e}"));
         let observed = self.net.observe(&[obs], &[false]).map_err(policy_err)?;
-        let w = weight_input(self.net.config(), env.weights());
+        let w = weight_input(self.net.config(), weights);
         let weights = self.net.weights_tensor(&[&w]).map_err(policy_err)?;
         let start = f32::from(u8::from(self.prev_action == NO_PREV_ACTION));
         let u = |x: &Tensor| x.unsqueeze(0);
@@ -379,6 +367,36 @@ impl Agent for PolicyAgent {
         self.hidden = out.hidden;
         self.prev_action = picked as i64;
         Ok(Action::ALL[picked])
+    }
+
+    /// The network.
+    pub fn net(&self) -> &crate::policy::ActorCritic {
+        &self.net
+    }
+}
+
+#[cfg(feature = "tch")]
+impl Agent for PolicyAgent {
+    fn name(&self) -> String {
+        self.name.clone()
+    }
+
+    fn reset(&mut self, seed: u64) {
+        self.hidden = self.net.initial_hidden(1);
+        self.prev_action = crate::policy::NO_PREV_ACTION;
+        self.rng = crate::seeding::rng(seed, "policy-agent", 0);
+    }
+
+    fn act(&mut self, env: &mut NavEnv, obs: &Obs) -> Result<Action, EnvError> {
+        let task = self.net.config().task;
+        if env.task() != task {
+            return Err(EnvError::WrongTask {
+                expected: env.task().name(),
+                got: task.name(),
+            });
+        }
+        let weights = env.weights().clone();
+        self.act_on(obs, &weights)
     }
 }
 

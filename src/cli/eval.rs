@@ -18,7 +18,7 @@ use crate::eval::run::{jobs, run_jobs, AgentFactory, Job};
 use crate::eval::tables::{aggregate, MethodMap, Table, TableOptions};
 use crate::mjcf::robot::Robot;
 use crate::render::frames::parse_size;
-use crate::task::episode::{read_episodes, Episode};
+use crate::task::episode_set::EpisodeSet;
 use crate::task::{TaskKind, Weights};
 use std::path::{Path, PathBuf};
 
@@ -126,102 +126,23 @@ fn threads(t: Option<usize>) -> usize {
     t.unwrap_or_else(|| std::thread::available_parallelism().map_or(1, |n| n.get()))
 }
 
-fn load_episodes(path: &Path, task: TaskKind) -> crate::cli::Result<Vec<Episode>> {
-    let eps = read_episodes(path).classify()?;
-    if let Some(e) = eps.iter().find(|e| e.task != task) {
-        return Err(bad(format!(
-            "{}: episode {} is a {} episode, --task is {}",
-            path.display(),
-            e.id,
-            e.task.name(),
-            task.name()
-        )));
-    }
-    Ok(eps)
-}
-
-/// An episode list, its label and the folder of its houses.
-#[derive(Debug)]
-pub(super) struct EpisodeSet {
-    /// The label records carry ([`crate::eval::record::EpisodeRecord::split`]): `val@1` for a
-    /// built-in split, `custom:<hash>` for a file.
-    pub split: String,
-    /// The episodes.
-    pub episodes: Vec<Episode>,
-    /// The folder of their house files.
-    pub houses: PathBuf,
-}
-
-/// The episodes and their houses folder: a file (houses beside it unless given), or a built-in
-/// split (`name` or `name@version`) materialised under `split_root`. Every house the episodes
-/// name must be in the houses folder.
+/// The episodes and their houses folder ([`EpisodeSet::open`]): a file (houses beside it
+/// unless given), or a built-in split materialised under `split_root`.
 ///
 /// # Errors
-/// Bad input: an unreadable or malformed file, episodes of another task, an unknown split or
-/// version, a split folder of another version, a missing house file. A failure: generating a
-/// split.
+/// As [`EpisodeSet::open`].
 pub(super) fn episodes_and_houses(
     episodes: &Path,
     houses: &Option<PathBuf>,
     task: TaskKind,
     split_root: &Path,
 ) -> crate::cli::Result<EpisodeSet> {
-    use crate::task::splits::{self};
-    let name = episodes.to_string_lossy();
-    let (set, from) = if !episodes.exists() && splits::is_reference(&name) {
-        let dir = split_root.join(splits::bare_name(&name));
-        let m = splits::materialise(&name, task, &dir)?;
-        let from = match houses {
-            Some(_) => "given by --houses",
-            None => "where the split was generated",
-        };
-        (
-            EpisodeSet {
-                split: m.split,
-                episodes: m.episodes,
-                houses: houses.clone().unwrap_or(m.houses),
-            },
-            from,
-        )
-    } else {
-        let eps = load_episodes(episodes, task)?;
-        let bytes =
-            std::fs::read(episodes).map_err(|e| bad(format!("{}: {e}", episodes.display())))?;
-        let (dir, from) = match houses {
-            Some(h) => (h.clone(), "given by --houses"),
-            None => (
-                episodes
-                    .parent()
-                    .filter(|p| !p.as_os_str().is_empty())
-                    .map_or_else(|| PathBuf::from("."), Path::to_path_buf),
-                "the episodes file's folder, as no --houses was given",
-            ),
-        };
-        (
-            EpisodeSet {
-                split: splits::custom_label(&bytes),
-                episodes: eps,
-                houses: dir,
-            },
-            from,
-        )
-    };
-    if let Some(e) = set
-        .episodes
-        .iter()
-        .find(|e| !set.houses.join(format!("{}.json", e.house)).is_file())
-    {
-        return Err(bad(format!(
-            "--episodes {}: episode {} is in house {}, but {} is not a file (houses are read \
-             from {}, {from}); pass --houses with the folder the episodes were sampled from",
-            episodes.display(),
-            e.id,
-            e.house,
-            set.houses.join(format!("{}.json", e.house)).display(),
-            set.houses.display(),
-        )));
-    }
-    Ok(set)
+    Ok(EpisodeSet::open(
+        episodes,
+        houses.as_deref(),
+        task,
+        split_root,
+    )?)
 }
 
 /// How one `--policy` is played.

@@ -5,7 +5,7 @@
 use crate::house::io::{load_spec, SpecError};
 use crate::house::HouseSpec;
 use crate::mjcf::robot::Robot;
-use crate::mjcf::EmitOptions;
+use crate::mjcf::{EmitOptions, Quality};
 use crate::sim::{SimError, World};
 use crate::task::episode::HouseContext;
 use std::collections::BTreeMap;
@@ -38,15 +38,23 @@ pub enum BankError {
 pub struct HouseBank {
     dir: Option<PathBuf>,
     robot: Arc<Robot>,
+    quality: Quality,
     houses: Arc<Mutex<BTreeMap<String, Arc<LoadedHouse>>>>,
 }
 
 impl HouseBank {
     /// A bank reading `<dir>/<house id>.json` on demand.
     pub fn from_dir(dir: &Path, robot: Robot) -> HouseBank {
+        HouseBank::from_dir_with_quality(dir, robot, Quality::default())
+    }
+
+    /// A bank reading `<dir>/<house id>.json` on demand and compiling each house with the
+    /// render-quality preset `quality`.
+    pub fn from_dir_with_quality(dir: &Path, robot: Robot, quality: Quality) -> HouseBank {
         HouseBank {
             dir: Some(dir.to_path_buf()),
             robot: Arc::new(robot),
+            quality,
             houses: Arc::default(),
         }
     }
@@ -59,6 +67,7 @@ impl HouseBank {
         let bank = HouseBank {
             dir: None,
             robot: Arc::new(robot),
+            quality: Quality::default(),
             houses: Arc::default(),
         };
         for s in specs {
@@ -74,7 +83,11 @@ impl HouseBank {
     }
 
     fn compile(&self, spec: HouseSpec) -> Result<Arc<LoadedHouse>, BankError> {
-        let world = World::build(spec.clone(), &self.robot, &EmitOptions::default())?;
+        let options = EmitOptions {
+            quality: self.quality,
+            ..EmitOptions::default()
+        };
+        let world = World::build(spec.clone(), &self.robot, &options)?;
         Ok(Arc::new(LoadedHouse {
             ctx: HouseContext::new(spec),
             world,

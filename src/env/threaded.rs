@@ -161,6 +161,81 @@ impl ThreadedVecEnv {
             _ => Err(worker_gone()),
         }
     }
+    /// Carries out one order per env, all envs at once: a step, a reset, or nothing, so
+    /// that the envs whose episode ended can start the next one while the others step (a
+    /// batched env's autoreset).
+    ///
+    /// # Errors
+    /// The first env that fails, in env order.
+    ///
+    /// # Panics
+    /// If `orders.len() != num_envs()`.
+    pub fn carry_out(&mut self, orders: Vec<Order>) -> Result<Vec<Done>, EnvError> {
+        assert_eq!(orders.len(), self.workers.len(), "one order per env");
+        let mut busy = Vec::with_capacity(orders.len());
+        for (w, o) in self.workers.iter().zip(orders) {
+            let cmd = match o {
+                Order::Idle => None,
+                Order::Step(a) => Some(Cmd::Step(a)),
+                Order::Reset {
+                    episode,
+                    weights,
+                    seed,
+                } => Some(Cmd::Reset(episode, weights, seed)),
+            };
+            busy.push(cmd.is_some());
+            if let Some(c) = cmd {
+                w.tx.send(c).map_err(|_| worker_gone())?;
+            }
+        }
+        // every busy worker's reply is taken before an error is returned, so none is left
+        // queued for the next call
+        let replies: Vec<Result<Done, EnvError>> = self
+            .workers
+            .iter()
+            .zip(busy)
+            .map(|(w, busy)| {
+                if !busy {
+                    return Ok(Done::Idle);
+                }
+                match w.rx.recv().map_err(|_| worker_gone())? {
+                    Reply::Step(r) => r.map(|s| Done::Step(Box::new(s))),
+                    Reply::Obs(r) => r.map(|(o, i)| Done::Reset(o, i)),
+                    Reply::Metrics(_) => Err(worker_gone()),
+                }
+            })
+            .collect();
+        replies.into_iter().collect()
+    }
+}
+
+/// What one env of a [`ThreadedVecEnv`] is to do in [`ThreadedVecEnv::carry_out`].
+#[derive(Debug, Clone)]
+pub enum Order {
+    /// Nothing this time.
+    Idle,
+    /// One action.
+    Step(Action),
+    /// Start `episode` with `weights` (as [`VectorEnv::reset`]).
+    Reset {
+        /// The episode.
+        episode: Box<Episode>,
+        /// Its weights.
+        weights: Weights,
+        /// The env's seed.
+        seed: u64,
+    },
+}
+
+/// What an env did for its [`Order`].
+#[derive(Debug, Clone)]
+pub enum Done {
+    /// Nothing was asked.
+    Idle,
+    /// The step.
+    Step(Box<Step>),
+    /// The first observation and its info.
+    Reset(Obs, Info),
 }
 
 impl VectorEnv for ThreadedVecEnv {
@@ -192,13 +267,11 @@ impl VectorEnv for ThreadedVecEnv {
 
     fn step(&mut self, actions: &[Action]) -> Result<Vec<Step>, EnvError> {
         assert_eq!(actions.len(), self.workers.len(), "one action per env");
-        for (w, &a) in self.workers.iter().zip(actions) {
-            w.tx.send(Cmd::Step(a)).map_err(|_| worker_gone())?;
-        }
-        self.workers
-            .iter()
-            .map(|w| match w.rx.recv().map_err(|_| worker_gone())? {
-                Reply::Step(r) => *r,
+        let orders = actions.iter().map(|&a| Order::Step(a)).collect();
+        self.carry_out(orders)?
+            .into_iter()
+            .map(|d| match d {
+                Done::Step(s) => Ok(*s),
                 _ => Err(worker_gone()),
             })
             .collect()

@@ -240,17 +240,16 @@ impl Scene {
         Ok(())
     }
 
-    /// Renders one frame from `pose` (or the start pose) and encodes it as PNG bytes plus, for
-    /// segmentation, a JSON legend.
+    /// Renders one frame from `pose` (or the start pose), unencoded.
     ///
     /// # Errors
     /// A pose outside the house or out of the tilt range, or a rendering failure.
-    pub fn frame_png(
+    pub fn frame(
         &mut self,
         pose: Option<Pose>,
         size: (u32, u32),
         kind: Kind,
-    ) -> Result<(Vec<u8>, Option<String>), JobError> {
+    ) -> Result<Frame, JobError> {
         let pose = pose.unwrap_or(self.world.house.start_pose);
         self.check_pose(pose)?;
         let mut data = self.world.make_data();
@@ -268,6 +267,63 @@ impl Scene {
             }
         };
         let r = &mut self.renderers[idx];
+        Ok(match kind {
+            Kind::Rgb => Frame::Rgb(r.rgb(&mut data, View::Robot)?.to_vec()),
+            Kind::Depth => Frame::Depth(r.depth(&mut data, View::Robot)?.to_vec()),
+            Kind::Seg => {
+                let mut ids = Vec::new();
+                r.segmentation(&mut data, View::Robot, &mut ids)?;
+                let mut index: std::collections::BTreeMap<String, usize> = Default::default();
+                let mut legend: Vec<LegendEntry> = Vec::new();
+                let labels = ids
+                    .iter()
+                    .map(|&g| {
+                        let owner = usize::try_from(g)
+                            .ok()
+                            .and_then(|g| self.world.geom_owner.get(g));
+                        let (name, category) = match owner {
+                            None => return -1,
+                            Some(GeomOwner::Object(i)) => {
+                                let o = &self.world.house.objects[*i];
+                                (o.id.clone(), o.category.clone())
+                            }
+                            Some(GeomOwner::Wall(id)) => (id.clone(), "Wall".to_string()),
+                            Some(GeomOwner::Door(id)) => (id.clone(), "Door".to_string()),
+                            Some(GeomOwner::Floor) => ("floor".to_string(), "Floor".to_string()),
+                            Some(GeomOwner::Ceiling) => {
+                                ("ceiling".to_string(), "Ceiling".to_string())
+                            }
+                            Some(GeomOwner::Robot) => ("robot".to_string(), "Robot".to_string()),
+                        };
+                        let k = *index.entry(name.clone()).or_insert_with(|| {
+                            legend.push(LegendEntry {
+                                rgb: name_colour(&name),
+                                id: name,
+                                category,
+                                pixels: 0,
+                            });
+                            legend.len() - 1
+                        });
+                        legend[k].pixels += 1;
+                        k as i32
+                    })
+                    .collect();
+                Frame::Seg { labels, legend }
+            }
+        })
+    }
+
+    /// Renders one frame from `pose` (or the start pose) and encodes it as PNG bytes plus, for
+    /// segmentation, a JSON legend.
+    ///
+    /// # Errors
+    /// A pose outside the house or out of the tilt range, or a rendering failure.
+    pub fn frame_png(
+        &mut self,
+        pose: Option<Pose>,
+        size: (u32, u32),
+        kind: Kind,
+    ) -> Result<(Vec<u8>, Option<String>), JobError> {
         let (w, h) = size;
         let encode = |img: image::DynamicImage| {
             let mut out = std::io::Cursor::new(Vec::new());
@@ -275,51 +331,27 @@ impl Scene {
                 .map(|_| out.into_inner())
                 .map_err(|e| RenderError::ReadPixels(e.to_string()))
         };
-        Ok(match kind {
-            Kind::Rgb => {
-                let px = r.rgb(&mut data, View::Robot)?.to_vec();
+        Ok(match self.frame(pose, size, kind)? {
+            Frame::Rgb(px) => {
                 let img = image::RgbImage::from_raw(w, h, px).expect("buffer matches size");
                 (encode(img.into())?, None)
             }
-            Kind::Depth => {
-                let mm = depth_to_mm(r.depth(&mut data, View::Robot)?);
-                let img = image::ImageBuffer::<image::Luma<u16>, _>::from_raw(w, h, mm)
-                    .expect("buffer matches size");
+            Frame::Depth(d) => {
+                let img =
+                    image::ImageBuffer::<image::Luma<u16>, _>::from_raw(w, h, depth_to_mm(&d))
+                        .expect("buffer matches size");
                 (encode(img.into())?, None)
             }
-            Kind::Seg => {
-                let mut ids = Vec::new();
-                r.segmentation(&mut data, View::Robot, &mut ids)?;
-                let mut legend = std::collections::BTreeMap::new();
-                let mut px = Vec::with_capacity(ids.len() * 3);
-                for &g in &ids {
-                    let owner = usize::try_from(g)
-                        .ok()
-                        .and_then(|g| self.world.geom_owner.get(g));
-                    let (name, category) = match owner {
-                        None => {
-                            px.extend_from_slice(&[0, 0, 0]);
-                            continue;
-                        }
-                        Some(GeomOwner::Object(i)) => {
-                            let o = &self.world.house.objects[*i];
-                            (o.id.clone(), o.category.clone())
-                        }
-                        Some(GeomOwner::Wall(id)) => (id.clone(), "Wall".to_string()),
-                        Some(GeomOwner::Door(id)) => (id.clone(), "Door".to_string()),
-                        Some(GeomOwner::Floor) => ("floor".to_string(), "Floor".to_string()),
-                        Some(GeomOwner::Ceiling) => ("ceiling".to_string(), "Ceiling".to_string()),
-                        Some(GeomOwner::Robot) => ("robot".to_string(), "Robot".to_string()),
-                    };
-                    let c = name_colour(&name);
-                    px.extend_from_slice(&c);
-                    let e = legend.entry(name).or_insert((category, c, 0usize));
-                    e.2 += 1;
-                }
+            Frame::Seg { labels, mut legend } => {
+                let px: Vec<u8> = labels
+                    .iter()
+                    .flat_map(|&k| usize::try_from(k).map_or([0, 0, 0], |k| legend[k].rgb))
+                    .collect();
+                legend.sort_by(|a, b| a.id.cmp(&b.id));
                 let legend: Vec<serde_json::Value> = legend
                     .into_iter()
-                    .map(|(id, (category, c, pixels))| {
-                        serde_json::json!({"id": id, "category": category, "rgb": c, "pixels": pixels})
+                    .map(|e| {
+                        serde_json::json!({"id": e.id, "category": e.category, "rgb": e.rgb, "pixels": e.pixels})
                     })
                     .collect();
                 let img = image::RgbImage::from_raw(w, h, px).expect("buffer matches size");
@@ -328,6 +360,35 @@ impl Scene {
             }
         })
     }
+}
+
+/// One rendered frame, row-major, top row first.
+#[derive(Debug, Clone, PartialEq)]
+pub enum Frame {
+    /// `height × width × 3` RGB bytes.
+    Rgb(Vec<u8>),
+    /// `height × width` depth in metres along the view axis.
+    Depth(Vec<f32>),
+    /// Segmentation: per pixel the index into `legend` of what it shows, −1 for nothing.
+    Seg {
+        /// Legend indices, `height × width`.
+        labels: Vec<i32>,
+        /// What each index stands for, in order of first appearance (row-major).
+        legend: Vec<LegendEntry>,
+    },
+}
+
+/// One owner shown in a segmentation frame.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct LegendEntry {
+    /// The owner's id (object id, wall or door id, `floor`, `ceiling`, `robot`).
+    pub id: String,
+    /// Its category (object category, `Wall`, `Door`, `Floor`, `Ceiling`, `Robot`).
+    pub category: String,
+    /// Its colour in the PNG encoding ([`name_colour`]).
+    pub rgb: [u8; 3],
+    /// Pixels it covers.
+    pub pixels: usize,
 }
 
 /// Renders one job and writes its file(s).

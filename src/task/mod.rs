@@ -2,6 +2,7 @@
 
 pub mod action;
 pub mod episode;
+pub mod episode_set;
 pub mod expert;
 pub mod metrics;
 pub mod nav;

@@ -1,0 +1,109 @@
+"""Type stubs of the extension module built from crates/promptnav-py (PyO3)."""
+
+from os import PathLike
+from typing import Any, Dict, List, Optional, Sequence, Tuple, Union
+
+import numpy as np
+import numpy.typing as npt
+
+__version__: str
+
+Info = Dict[str, Any]
+
+class VecEnv:
+    """N navigation envs on Rust worker threads (the single env is N = 1)."""
+
+    def __init__(
+        self,
+        task: str,
+        episodes: str,
+        num_envs: int = 1,
+        size: str = "224x224",
+        mode: str = "physics",
+        quality: str = "fast",
+        seed: int = 0,
+        houses: Optional[str] = None,
+        splits_dir: str = ".promptnav/splits",
+        weights: Optional[Sequence[float]] = None,
+    ) -> None: ...
+    @property
+    def num_envs(self) -> int: ...
+    @property
+    def task(self) -> str: ...
+    @property
+    def size(self) -> Tuple[int, int]:
+        """(height, width)."""
+    @property
+    def split(self) -> str: ...
+    @property
+    def num_episodes(self) -> int: ...
+    @property
+    def closed(self) -> bool: ...
+    def episodes_json(self) -> List[str]: ...
+    def reset(
+        self,
+        mask: Optional[Sequence[bool]] = None,
+        seeds: Optional[Sequence[Optional[int]]] = None,
+        episodes: Optional[Sequence[Optional[Union[int, str]]]] = None,
+        weights: Optional[Sequence[Optional[Sequence[float]]]] = None,
+    ) -> Tuple[npt.NDArray[np.uint8], npt.NDArray[np.int64], Info]:
+        """(rgb (N, H, W, 3), goal (N,), info)."""
+    def step(
+        self, actions: npt.NDArray[np.int64], autoreset: bool = True
+    ) -> Tuple[
+        npt.NDArray[np.uint8],
+        npt.NDArray[np.int64],
+        npt.NDArray[np.float64],
+        npt.NDArray[np.bool_],
+        npt.NDArray[np.bool_],
+        Info,
+    ]:
+        """(rgb, goal, rewards (N, K), terminated, truncated, info)."""
+    def close(self) -> None: ...
+
+class Policy:
+    """A trained checkpoint stepped one observation at a time."""
+
+    def __init__(
+        self,
+        path: Union[str, PathLike[str]],
+        task: str = "objectnav",
+        end_gate: Optional[float] = None,
+    ) -> None: ...
+    @property
+    def input_size(self) -> int: ...
+    @property
+    def task(self) -> str: ...
+    def reset(self, seed: int = 0) -> None: ...
+    def act(
+        self,
+        rgb: npt.NDArray[np.uint8],
+        goal: Optional[int] = None,
+        weights: Optional[Sequence[float]] = None,
+    ) -> int: ...
+
+House = Union[Dict[str, Any], str, PathLike[str]]
+
+def generate(
+    seed: int,
+    rooms: Tuple[int, int] = (1, 3),
+    split: str = "train",
+    layout: str = "procthor",
+    index: int = 0,
+) -> Tuple[Dict[str, Any], str]: ...
+def emit(house: House, quality: str = "fast") -> str: ...
+def render(
+    house: House,
+    pose: Optional[Sequence[float]] = None,
+    size: str = "224x224",
+    kind: str = "rgb",
+) -> Union[
+    npt.NDArray[np.uint8],
+    npt.NDArray[np.float32],
+    Tuple[npt.NDArray[np.int32], List[Dict[str, Any]]],
+]:
+    """rgb: uint8 (H, W, 3); depth: float32 (H, W) metres; seg: (labels, legend)."""
+def task_info(task: str) -> Dict[str, List[str]]: ...
+def scalarize(
+    task: str, weights: Sequence[float], sub_rewards: Sequence[float], success_reward: float
+) -> float: ...

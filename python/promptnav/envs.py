@@ -1,0 +1,315 @@
+"""The promptnav navigation tasks as MO-Gymnasium environments.
+
+``ObjectNavEnv`` / ``FleeNavEnv`` are single environments (``gymnasium.make`` /
+``mo_gymnasium.make``); ``ObjectNavVectorEnv`` / ``FleeNavVectorEnv`` are the native batched
+environments ``gymnasium.make_vec`` builds through ``vector_entry_point``. Both drive the same
+Rust vector env (``promptnav._native.VecEnv``; the single env is one with N = 1), so a single
+env and env ``i`` of a batch play the same episodes and return the same values.
+
+The reward is a vector, one entry per objective in the task's weight order
+(``reward_space``, ``reward_dim``): entry k is objective k's sub-reward plus the success reward,
+which every objective shares, so that ``w @ r`` for weights ``w`` on the simplex is the scalar
+reward of the Rust library (``promptnav.scalarize``). The info carries the raw sub-rewards
+(``sub_rewards``), the success reward, the library's scalar (``reward``) for the episode's
+weights, and the episode's metrics on its last step.
+"""
+
+from __future__ import annotations
+
+import os
+from typing import Any, Optional, Sequence, Tuple, Union
+
+import gymnasium as gym
+import numpy as np
+from gymnasium import spaces
+from gymnasium.vector import AutoresetMode, VectorEnv
+from gymnasium.vector.utils import batch_space
+
+from . import _native
+
+Size = Union[int, Tuple[int, int], str]
+
+#: Option keys ``reset`` understands.
+RESET_OPTIONS = ("episode", "weights")
+VECTOR_RESET_OPTIONS = ("episodes", "weights", "reset_mask")
+
+
+def default_splits_dir() -> str:
+    """Where built-in splits are generated: ``$PROMPTNAV_SPLITS``, else
+    ``~/.cache/promptnav/splits``."""
+    return os.environ.get(
+        "PROMPTNAV_SPLITS",
+        os.path.join(os.path.expanduser("~"), ".cache", "promptnav", "splits"),
+    )
+
+
+def size_text(size: Size) -> str:
+    """``WxH`` (the command line's ``--size``) from one side, ``(width, height)`` or ``WxH``."""
+    if isinstance(size, str):
+        return size
+    if isinstance(size, (int, np.integer)):
+        return f"{int(size)}x{int(size)}"
+    w, h = size
+    return f"{int(w)}x{int(h)}"
+
+
+def _spaces(native: "_native.VecEnv") -> Tuple[spaces.Dict, spaces.Discrete, spaces.Box]:
+    task = native.task
+    height, width = native.size
+    info = _native.task_info(task)
+    obs = {"rgb": spaces.Box(0, 255, (height, width, 3), np.uint8)}
+    if task == "objectnav":
+        obs["goal"] = spaces.Discrete(len(info["categories"]))
+    k = len(info["objectives"])
+    reward = spaces.Box(-np.inf, np.inf, (k,), np.float64)
+    return spaces.Dict(obs), spaces.Discrete(len(info["actions"])), reward
+
+
+def _check_options(options: Optional[dict], allowed: Sequence[str]) -> dict:
+    options = dict(options or {})
+    unknown = sorted(set(options) - set(allowed))
+    if unknown:
+        raise ValueError(
+            f"unknown reset option(s) {', '.join(unknown)}: expected {', '.join(allowed)}"
+        )
+    return options
+
+
+def _weights_list(w: Any) -> Optional[list]:
+    if w is None:
+        return None
+    return [float(x) for x in np.asarray(w, dtype=np.float64).reshape(-1)]
+
+
+def _native_env(task: str, num_envs: int, split: Optional[str], episodes: Optional[str],
+                houses: Optional[str], size: Size, action_mode: str, quality: str,
+                seed: int, weights: Any, splits_dir: Optional[str]) -> "_native.VecEnv":
+    if split is not None and episodes is not None:
+        raise ValueError("give split (a built-in split name) or episodes (a file), not both")
+    source = os.fspath(episodes) if episodes is not None else (split or "val-mini")
+    if split is not None and os.path.exists(split):
+        raise ValueError(f"split '{split}' names a file: pass it as episodes=")
+    return _native.VecEnv(
+        task, source, num_envs=num_envs, size=size_text(size), mode=action_mode,
+        quality=quality, seed=seed, houses=None if houses is None else os.fspath(houses),
+        splits_dir=splits_dir or default_splits_dir(), weights=_weights_list(weights))
+
+
+def _one(info: dict, i: int = 0) -> dict:
+    """Env ``i``'s entries of a batched info dict."""
+    out = {}
+    for k, v in info.items():
+        if k.startswith("_") or not info.get("_" + k, np.ones(1, bool))[i]:
+            continue
+        if isinstance(v, dict):
+            out[k] = {n: float(a[i]) for n, a in v.items()}
+        elif isinstance(v, list):
+            out[k] = v[i]
+        else:
+            out[k] = v[i].item() if v.ndim == 1 else v[i].copy()
+    return out
+
+
+class NavEnv(gym.Env):
+    """One promptnav navigation env (see the module doc).
+
+    Args:
+        task: ``objectnav`` or ``fleenav``.
+        split: a built-in episode split (``val-mini``, ``val``, ``test``, ``robothor-like``,
+            ``train-easy``; ``name@version`` insists on a version). Default ``val-mini``.
+        episodes: an episodes JSONL file instead of a split (houses beside it unless
+            ``houses`` is given).
+        houses: the folder of the episodes' house files.
+        size: observation side, ``(width, height)`` or ``"WxH"``, in pixels.
+        action_mode: ``physics`` (MuJoCo dynamics) or ``kinematic`` (AI2-THOR-like teleport
+            with a swept collision check).
+        quality: render preset: ``fast``, ``default`` (MuJoCo's) or ``pretty``.
+        seed: seeds the episode stream until ``reset(seed=...)`` restarts it.
+        weights: the episode weights (on the simplex) until ``reset`` gets others; they set
+            ``info["reward"]`` and are what a weight-conditioned policy is fed.
+        render_mode: ``None`` or ``rgb_array`` (the current observation frame).
+        splits_dir: where built-in splits are generated (default ``default_splits_dir()``).
+    """
+
+    metadata = {"render_modes": ["rgb_array"], "render_fps": 5}
+
+    def __init__(self, task: str = "objectnav", split: Optional[str] = None,
+                 episodes: Optional[str] = None, houses: Optional[str] = None,
+                 size: Size = 224, action_mode: str = "physics", quality: str = "fast",
+                 seed: int = 0, weights: Any = None, render_mode: Optional[str] = None,
+                 splits_dir: Optional[str] = None):
+        if render_mode is not None and render_mode not in self.metadata["render_modes"]:
+            raise ValueError(f"render_mode '{render_mode}': expected None or rgb_array")
+        self._env = _native_env(task, 1, split, episodes, houses, size, action_mode, quality,
+                                seed, weights, splits_dir)
+        self.task = task
+        self.render_mode = render_mode
+        self.observation_space, self.action_space, self.reward_space = _spaces(self._env)
+        self.reward_dim = self.reward_space.shape[0]
+        self.objectives = tuple(_native.task_info(task)["objectives"])
+        self._rgb: Optional[np.ndarray] = None
+
+    @property
+    def split(self) -> str:
+        """The episode list's label (``val-mini@1``, ``custom:<hash>``)."""
+        return self._env.split
+
+    @property
+    def num_episodes(self) -> int:
+        """Number of episodes in the list."""
+        return self._env.num_episodes
+
+    def _obs(self, rgb: np.ndarray, goal: np.ndarray) -> dict:
+        self._rgb = rgb[0]
+        obs = {"rgb": rgb[0]}
+        if self.task == "objectnav":
+            obs["goal"] = np.int64(goal[0])
+        return obs
+
+    def reset(self, *, seed: Optional[int] = None, options: Optional[dict] = None):
+        """Starts an episode: ``options["episode"]`` (index or id; default: the next of the
+        env's seeded stream) with ``options["weights"]`` (default: the previous ones)."""
+        super().reset(seed=seed)
+        opts = _check_options(options, RESET_OPTIONS)
+        rgb, goal, info = self._env.reset(
+            seeds=[seed], episodes=[opts.get("episode")],
+            weights=[_weights_list(opts.get("weights"))])
+        return self._obs(rgb, goal), _one(info)
+
+    def step(self, action):
+        rgb, goal, rewards, term, trunc, info = self._env.step(
+            np.asarray([action], dtype=np.int64).reshape(1), autoreset=False)
+        return self._obs(rgb, goal), rewards[0], bool(term[0]), bool(trunc[0]), _one(info)
+
+    def render(self):
+        if self.render_mode == "rgb_array":
+            return None if self._rgb is None else self._rgb.copy()
+        return None
+
+    def close(self):
+        self._env.close()
+        super().close()
+
+
+class ObjectNavEnv(NavEnv):
+    """``promptnav/ObjectNav-v0``: find an object of the goal category and call End near it."""
+
+    def __init__(self, **kwargs):
+        super().__init__(task="objectnav", **kwargs)
+
+
+class FleeNavEnv(NavEnv):
+    """``promptnav/FleeNav-v0``: get as far from the start as possible, then call End."""
+
+    def __init__(self, **kwargs):
+        super().__init__(task="fleenav", **kwargs)
+
+
+class NavVectorEnv(VectorEnv):
+    """N promptnav envs stepped together in Rust threads, the GIL released (see the module
+    doc). Autoreset: Gymnasium's next-step mode. Observations, rewards ``(N, K)`` and
+    info arrays come straight from the Rust buffers. Arguments as :class:`NavEnv`, plus
+    ``num_envs``; env ``i``'s episode stream starts from ``seed + i``."""
+
+    metadata = {"render_modes": ["rgb_array"], "render_fps": 5,
+                "autoreset_mode": AutoresetMode.NEXT_STEP}
+
+    def __init__(self, num_envs: int = 1, task: str = "objectnav", split: Optional[str] = None,
+                 episodes: Optional[str] = None, houses: Optional[str] = None,
+                 size: Size = 224, action_mode: str = "physics", quality: str = "fast",
+                 seed: int = 0, weights: Any = None, render_mode: Optional[str] = None,
+                 splits_dir: Optional[str] = None):
+        if render_mode is not None and render_mode not in self.metadata["render_modes"]:
+            raise ValueError(f"render_mode '{render_mode}': expected None or rgb_array")
+        self._env = _native_env(task, num_envs, split, episodes, houses, size, action_mode,
+                                quality, seed, weights, splits_dir)
+        self.task = task
+        self.num_envs = num_envs
+        self.render_mode = render_mode
+        self.single_observation_space, self.single_action_space, self.reward_space = _spaces(
+            self._env)
+        self.observation_space = batch_space(self.single_observation_space, num_envs)
+        self.action_space = batch_space(self.single_action_space, num_envs)
+        self.reward_dim = self.reward_space.shape[0]
+        self.objectives = tuple(_native.task_info(task)["objectives"])
+        self._rgb: Optional[np.ndarray] = None
+
+    def _obs(self, rgb: np.ndarray, goal: np.ndarray) -> dict:
+        self._rgb = rgb
+        obs = {"rgb": rgb}
+        if self.task == "objectnav":
+            obs["goal"] = goal
+        return obs
+
+    def reset(self, *, seed: Union[int, Sequence[Optional[int]], None] = None,
+              options: Optional[dict] = None):
+        """Resets every env (or those ``options["reset_mask"]`` selects): env ``i`` with seed
+        ``seed + i`` (or ``seed[i]``), episode ``options["episodes"][i]`` and weights
+        ``options["weights"]`` (one vector for all, or one per env)."""
+        opts = _check_options(options, VECTOR_RESET_OPTIONS)
+        n = self.num_envs
+        if seed is None or isinstance(seed, (int, np.integer)):
+            super().reset(seed=None if seed is None else int(seed))
+            seeds = [None] * n if seed is None else [int(seed) + i for i in range(n)]
+        else:
+            seeds = [None if s is None else int(s) for s in seed]
+        mask = opts.get("reset_mask")
+        episodes = opts.get("episodes")
+        w = opts.get("weights")
+        if w is not None:
+            a = np.asarray(w, dtype=np.float64)
+            weights = [_weights_list(a)] * n if a.ndim == 1 else [_weights_list(r) for r in a]
+        else:
+            weights = None
+        rgb, goal, info = self._env.reset(
+            mask=None if mask is None else [bool(m) for m in np.asarray(mask).reshape(-1)],
+            seeds=seeds, episodes=None if episodes is None else list(episodes),
+            weights=weights)
+        return self._obs(rgb, goal), info
+
+    def step(self, actions):
+        rgb, goal, rewards, term, trunc, info = self._env.step(
+            np.asarray(actions, dtype=np.int64).reshape(-1), autoreset=True)
+        return self._obs(rgb, goal), rewards, term, trunc, info
+
+    def render(self):
+        if self.render_mode == "rgb_array" and self._rgb is not None:
+            return tuple(self._rgb.copy())
+        return None
+
+    def close_extras(self, **kwargs):
+        self._env.close()
+
+
+class ObjectNavVectorEnv(NavVectorEnv):
+    """The native batched ``promptnav/ObjectNav-v0``."""
+
+    def __init__(self, num_envs: int = 1, **kwargs):
+        super().__init__(num_envs=num_envs, task="objectnav", **kwargs)
+
+
+class FleeNavVectorEnv(NavVectorEnv):
+    """The native batched ``promptnav/FleeNav-v0``."""
+
+    def __init__(self, num_envs: int = 1, **kwargs):
+        super().__init__(num_envs=num_envs, task="fleenav", **kwargs)
+
+
+def register() -> None:
+    """Registers ``promptnav/ObjectNav-v0`` and ``promptnav/FleeNav-v0`` (idempotent)."""
+    for name, single, vector in (
+        ("ObjectNav", "ObjectNavEnv", "ObjectNavVectorEnv"),
+        ("FleeNav", "FleeNavEnv", "FleeNavVectorEnv"),
+    ):
+        env_id = f"promptnav/{name}-v0"
+        if env_id in gym.registry:
+            continue
+        gym.register(
+            id=env_id,
+            entry_point=f"promptnav.envs:{single}",
+            vector_entry_point=f"promptnav.envs:{vector}",
+            # the task cuts its own episodes (the step limit), reported as truncation
+            max_episode_steps=None,
+            # Gymnasium's passive checker wants a scalar reward; this is a vector (MO) env
+            disable_env_checker=True,
+        )

@@ -1,0 +1,140 @@
+"""The single envs: registration, spaces, the Gymnasium checker, determinism, and the
+scalarisation contract with MO-Gymnasium's LinearReward."""
+
+import gymnasium as gym
+import mo_gymnasium as mo_gym
+import numpy as np
+import pytest
+from gymnasium.utils.env_checker import check_env
+from mo_gymnasium.wrappers import LinearReward
+
+import promptnav
+from conftest import SIZE
+
+
+def make(splits, task="ObjectNav", **kw):
+    return gym.make(f"promptnav/{task}-v0", size=SIZE, splits_dir=splits, **kw)
+
+
+def test_both_ids_make_with_gymnasium_and_mo_gymnasium(splits):
+    for task, k in (("ObjectNav", 5), ("FleeNav", 4)):
+        env = mo_gym.make(f"promptnav/{task}-v0", size=SIZE, splits_dir=splits)
+        u = env.unwrapped
+        assert isinstance(u, promptnav.NavEnv)
+        assert u.reward_dim == k and u.reward_space.shape == (k,)
+        assert env.action_space == gym.spaces.Discrete(6)
+        rgb = env.observation_space["rgb"]
+        assert rgb.shape == (SIZE, SIZE, 3) and rgb.dtype == np.uint8
+        if task == "ObjectNav":
+            assert env.observation_space["goal"] == gym.spaces.Discrete(16)
+        else:
+            assert "goal" not in env.observation_space.spaces
+        obs, info = env.reset(seed=3)
+        assert env.observation_space.contains(obs)
+        obs, r, term, trunc, info = env.step(0)
+        assert r.shape == (k,) and r.dtype == np.float64
+        assert set(info["sub_rewards"]) == set(u.objectives)
+        env.close()
+        gym_env = make(splits, task)
+        assert isinstance(gym_env.unwrapped, promptnav.NavEnv)
+        gym_env.close()
+
+
+def test_check_env_passes_on_the_linear_reward_env(splits):
+    env = LinearReward(make(splits, render_mode="rgb_array").unwrapped, weight=np.full(5, 0.2))
+    check_env(env)
+    env.close()
+
+
+def test_the_same_seed_gives_the_same_episode_step_for_step(splits):
+    def run(seed):
+        env = make(splits)
+        obs, info = env.reset(seed=seed)
+        frames, rewards = [obs["rgb"]], []
+        rng = np.random.default_rng(7)
+        for _ in range(40):
+            obs, r, term, trunc, info = env.step(int(rng.integers(0, 6)))
+            frames.append(obs["rgb"])
+            rewards.append(r)
+            if term or trunc:
+                obs, info = env.reset()
+                frames.append(obs["rgb"])
+        env.close()
+        return info["episode_index"], np.stack(frames), np.stack(rewards)
+
+    a, b, c = run(11), run(11), run(12)
+    assert a[0] == b[0]
+    np.testing.assert_array_equal(a[1], b[1])
+    np.testing.assert_array_equal(a[2], b[2])
+    # another seed picks other episodes (or at least other frames)
+    assert a[0] != c[0] or not np.array_equal(a[1][:1], c[1][:1])
+
+
+def test_linear_reward_gives_the_rust_scalar(splits):
+    weights = np.array([0.1, 0.2, 0.3, 0.15, 0.25])
+    env = LinearReward(make(splits).unwrapped, weight=weights)
+    env.reset(seed=5, options={"weights": weights})
+    rng = np.random.default_rng(0)
+    for _ in range(120):
+        _, scalar, term, trunc, info = env.step(int(rng.integers(0, 6)))
+        subs = [info["sub_rewards"][o] for o in env.unwrapped.objectives]
+        rust = promptnav.scalarize("objectnav", list(weights), subs, info["success_reward"])
+        # the env's own scalar (the library's, for the episode's weights) and LinearReward's
+        assert scalar == pytest.approx(rust, abs=1e-12)
+        assert info["reward"] == pytest.approx(rust, abs=1e-12)
+        if term or trunc:
+            env.reset(options={"weights": weights})
+    env.close()
+
+
+def test_reset_options_pick_the_episode_and_weights(splits):
+    env = make(splits).unwrapped
+    _, info = env.reset(options={"episode": 3, "weights": [0.0, 0.0, 1.0, 0.0, 0.0]})
+    assert info["episode_index"] == 3
+    np.testing.assert_array_equal(info["weights"], [0, 0, 1, 0, 0])
+    episode_id = info["episode_id"]
+    _, info = env.reset(options={"episode": episode_id})
+    assert info["episode_index"] == 3
+    # weights stay until changed
+    np.testing.assert_array_equal(info["weights"], [0, 0, 1, 0, 0])
+    with pytest.raises(ValueError, match="unknown reset option"):
+        env.reset(options={"epsiode": 1})
+    with pytest.raises(ValueError, match="out of range"):
+        env.reset(options={"episode": 10_000})
+    env.close()
+
+
+def test_render_returns_the_observation_frame(splits):
+    env = make(splits, render_mode="rgb_array")
+    obs, _ = env.reset(seed=1)
+    np.testing.assert_array_equal(env.render(), obs["rgb"])
+    obs, *_ = env.step(1)
+    np.testing.assert_array_equal(env.render(), obs["rgb"])
+    env.close()
+
+
+def test_the_episode_end_carries_the_metrics_and_failure_mode(splits):
+    env = make(splits).unwrapped
+    env.reset(seed=2)
+    _, r, term, trunc, info = env.step(3)  # End at the start: stops wrong (or succeeds)
+    assert term and not trunc
+    assert info["episode_length"] == 1
+    for k in ("spl", "spl_geodesic", "distance_to_goal", "path_length", "goal_seen",
+              "goal_reached", "stopped_wrong", "timed_out"):
+        assert k in info, k
+    assert info["stopped_wrong"] == (info["success"] == 0.0)
+    with pytest.raises(RuntimeError, match="needs reset"):
+        env.step(0)
+    env.close()
+
+
+def test_kinematic_mode_and_quality_are_options(splits):
+    env = make(splits, action_mode="kinematic", quality="pretty").unwrapped
+    env.reset(seed=4)
+    _, _, _, _, info = env.step(0)
+    assert "sub_rewards" in info
+    env.close()
+    with pytest.raises(ValueError, match="action mode"):
+        make(splits, action_mode="teleport")
+    with pytest.raises(ValueError, match="quality"):
+        make(splits, quality="ultra")
