@@ -3,7 +3,8 @@
 # needs (idempotent, quick when done), then runs every test (rendering included: Mesa's EGL
 # works on a CPU; the web-page tests need the chromium that setup installs), checks formatting,
 # lints, the feature combinations ARCHITECTURE.md promises, the API docs, one quick pass of the
-# speed benchmark and the training-record script on a shipped run.
+# speed benchmark, the training-record script on a shipped run, and the Python package (its
+# venv, extension module, lints and pytest suite).
 set -euo pipefail
 cd "$(dirname "$0")/.."
 bash scripts/setup.sh
@@ -36,5 +37,11 @@ awk -F' [|] ' 'NR > 2 && $1 !~ /machine|fine-tuned from/ { sub(/ [|]$/, "", $2);
     exit 1
   }
 done
+# the Python package: .venv with its pinned dependencies and the extension module (maturin),
+# the extension's lints, then pytest (its summary line names the tests that ran)
+bash scripts/python-setup.sh
+PYO3_PYTHON="$PWD/.venv/bin/python" cargo clippy --release -p promptnav-py -- -D warnings
+.venv/bin/python -m pytest -q -p no:cacheprovider tests/python
+
 # the tests last, so the closing line is cargo test's count of the tests that ran
 cargo test --release

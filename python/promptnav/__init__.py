@@ -16,7 +16,7 @@ from __future__ import annotations
 from typing import Any, Dict, Tuple
 
 from . import _native
-from ._native import Policy, emit, scalarize
+from ._native import Policy, emit, episode_seed, scalarize
 from .envs import (
     FleeNavEnv,
     FleeNavVectorEnv,
@@ -40,6 +40,7 @@ __all__ = [
     "Policy",
     "default_splits_dir",
     "emit",
+    "episode_seed",
     "generate",
     "register",
     "render",

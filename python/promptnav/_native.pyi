@@ -59,6 +59,8 @@ class VecEnv:
         Info,
     ]:
         """(rgb, goal, rewards (N, K), terminated, truncated, info)."""
+    def run_actions(self, actions: npt.NDArray[np.int64]) -> float:
+        """Plays (T, N) actions in Rust with next-step autoreset; returns the seconds."""
     def close(self) -> None: ...
 
 class Policy:
@@ -107,3 +109,5 @@ def task_info(task: str) -> Dict[str, List[str]]: ...
 def scalarize(
     task: str, weights: Sequence[float], sub_rewards: Sequence[float], success_reward: float
 ) -> float: ...
+def episode_seed(run_seed: int, episode_id: str) -> int:
+    """The seed `promptnav eval --seed RUN_SEED` plays the episode with."""

@@ -144,6 +144,12 @@ pub fn rollout(
     })
 }
 
+/// The seed an evaluation with run seed `run_seed` plays episode `episode_id` with (the
+/// agent's sampling stream and the env's), whatever the policy and configuration.
+pub fn episode_seed(run_seed: u64, episode_id: &str) -> u64 {
+    crate::seeding::derive_named(run_seed, "eval-episode", episode_id)
+}
+
 /// The jobs of a run, in a fixed order: policies, then configurations, then episodes.
 pub fn jobs<'a>(
     policies: &[String],
@@ -217,8 +223,7 @@ pub fn run_jobs(
                             why,
                         })
                         .and_then(|mut agent| {
-                            let seed =
-                                crate::seeding::derive_named(seed, "eval-episode", &job.episode.id);
+                            let seed = episode_seed(seed, &job.episode.id);
                             rollout(
                                 &mut env,
                                 agent.as_mut(),

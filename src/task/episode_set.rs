@@ -54,9 +54,9 @@ pub enum EpisodeSetError {
     },
     /// An episode's house is not in the houses folder.
     #[error(
-        "--episodes {episodes}: episode {episode} is in house {house}, but {file} is not a file \
-         (houses are read from {dir}, {from}); pass --houses with the folder the episodes were \
-         sampled from"
+        "--episodes {episodes}: episode {episode} is in house {house}, but {dir}/{house}.json is \
+         not a file (houses are read from {dir}, {from}); pass --houses with the folder the \
+         episodes were sampled from"
     )]
     MissingHouse {
         /// What `--episodes` was.
@@ -65,8 +65,6 @@ pub enum EpisodeSetError {
         episode: String,
         /// Its house.
         house: String,
-        /// The house file looked for.
-        file: String,
         /// The houses folder.
         dir: String,
         /// Where that folder came from.
@@ -174,11 +172,6 @@ impl EpisodeSet {
                 episodes: name.into_owned(),
                 episode: e.id.clone(),
                 house: e.house.clone(),
-                file: set
-                    .houses
-                    .join(format!("{}.json", e.house))
-                    .display()
-                    .to_string(),
                 dir: set.houses.display().to_string(),
                 from,
             });

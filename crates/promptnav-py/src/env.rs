@@ -14,7 +14,7 @@
 
 use crate::errors::{bad, check_process, lib_err, to_py};
 use numpy::prelude::*;
-use numpy::{PyArray1, PyReadonlyArray1};
+use numpy::{PyArray1, PyReadonlyArray1, PyReadonlyArray2};
 use promptnav::env::bank::HouseBank;
 use promptnav::env::nav::EnvConfig;
 use promptnav::env::threaded::{Done, Order, ThreadedVecEnv};
@@ -403,6 +403,20 @@ impl VecEnv {
     }
 }
 
+/// An action index in the official order.
+fn parse_action(a: i64) -> PyResult<Action> {
+    usize::try_from(a)
+        .ok()
+        .and_then(Action::from_index)
+        .ok_or_else(|| {
+            bad(format!(
+                "action {a} is not one of the {} actions (0 to {})",
+                Action::ALL.len(),
+                Action::ALL.len() - 1
+            ))
+        })
+}
+
 fn env_err(e: EnvError) -> PyErr {
     lib_err(e)
 }
@@ -688,23 +702,38 @@ impl VecEnv {
         })
     }
 
-    /// Plays `steps` batched steps of uniformly random actions (End included) entirely in
-    /// Rust, with next-step autoreset, and returns the seconds they took: the Rust side of the
-    /// Python speed benchmark, the same work without Python.
-    #[pyo3(signature = (steps, seed=0))]
-    fn run_random(&self, py: Python<'_>, steps: usize, seed: u64) -> PyResult<f64> {
+    /// Plays `actions` (int64, T × N: row t holds each env's action at batch step t)
+    /// entirely in Rust with next-step autoreset (an env whose episode ended is reset instead
+    /// of stepped) and returns the seconds it took: the Rust side of the Python speed
+    /// benchmark, the same work without Python.
+    fn run_actions(&self, py: Python<'_>, actions: PyReadonlyArray2<'_, i64>) -> PyResult<f64> {
         let n = self.n;
+        let shape = actions.shape().to_vec();
+        if shape.len() != 2 || shape[1] != n {
+            return Err(bad(format!(
+                "actions have shape {shape:?}: expected (T, {n})"
+            )));
+        }
+        let rows: Vec<Vec<Action>> = actions
+            .as_array()
+            .rows()
+            .into_iter()
+            .map(|r| {
+                r.iter()
+                    .map(|&a| parse_action(a))
+                    .collect::<PyResult<Vec<_>>>()
+            })
+            .collect::<PyResult<_>>()?;
         self.with_core(|core| {
-            let mut rng = promptnav::seeding::rng(seed, "python-bench", 0);
             let t = std::time::Instant::now();
             py.detach(|| -> Result<(), EnvError> {
-                for _ in 0..steps {
+                for row in &rows {
                     let orders = (0..n)
                         .map(|i| {
                             if core.ended[i] || core.current[i].is_none() {
                                 core.reset_order(i, ResetAsk::next())
                             } else {
-                                Order::Step(Action::ALL[rng.random_range(0..Action::ALL.len())])
+                                Order::Step(row[i])
                             }
                         })
                         .collect();
@@ -788,4 +817,11 @@ pub fn scalarize(
         &promptnav::task::RewardVec(sub_rewards),
         success_reward,
     ))
+}
+
+/// The seed `promptnav eval` / `rollout` with `--seed RUN_SEED` plays episode `episode_id`
+/// with: reset a `Policy` with it to play the episode as the command line does.
+#[pyfunction]
+pub fn episode_seed(run_seed: u64, episode_id: &str) -> u64 {
+    promptnav::eval::run::episode_seed(run_seed, episode_id)
 }

@@ -28,6 +28,7 @@ fn _native(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(house::emit, m)?)?;
     m.add_function(wrap_pyfunction!(env::task_info, m)?)?;
     m.add_function(wrap_pyfunction!(env::scalarize, m)?)?;
+    m.add_function(wrap_pyfunction!(env::episode_seed, m)?)?;
     m.add("__version__", env!("CARGO_PKG_VERSION"))?;
     Ok(())
 }
