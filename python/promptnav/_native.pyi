@@ -25,9 +25,12 @@ class VecEnv:
         houses: Optional[str] = None,
         splits_dir: str = ".promptnav/splits",
         weights: Optional[Sequence[float]] = None,
+        depth: bool = False,
     ) -> None: ...
     @property
     def num_envs(self) -> int: ...
+    @property
+    def depth(self) -> bool: ...
     @property
     def task(self) -> str: ...
     @property
@@ -46,19 +49,18 @@ class VecEnv:
         seeds: Optional[Sequence[Optional[int]]] = None,
         episodes: Optional[Sequence[Optional[Union[int, str]]]] = None,
         weights: Optional[Sequence[Optional[Sequence[float]]]] = None,
-    ) -> Tuple[npt.NDArray[np.uint8], npt.NDArray[np.int64], Info]:
-        """(rgb (N, H, W, 3), goal (N,), info)."""
+    ) -> Tuple[Dict[str, npt.NDArray[Any]], Info]:
+        """(obs, info); obs: rgb (N, H, W, 3) uint8, goal (N,) int64, depth (N, H, W)."""
     def step(
         self, actions: npt.NDArray[np.int64], autoreset: bool = True
     ) -> Tuple[
-        npt.NDArray[np.uint8],
-        npt.NDArray[np.int64],
+        Dict[str, npt.NDArray[Any]],
         npt.NDArray[np.float64],
         npt.NDArray[np.bool_],
         npt.NDArray[np.bool_],
         Info,
     ]:
-        """(rgb, goal, rewards (N, K), terminated, truncated, info)."""
+        """(obs, rewards (N, K), terminated, truncated, info)."""
     def run_actions(self, actions: npt.NDArray[np.int64]) -> float:
         """Plays (T, N) actions in Rust with next-step autoreset; returns the seconds."""
     def close(self) -> None: ...

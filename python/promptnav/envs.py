@@ -60,6 +60,8 @@ def _spaces(native: "_native.VecEnv") -> Tuple[spaces.Dict, spaces.Discrete, spa
     obs = {"rgb": spaces.Box(0, 255, (height, width, 3), np.uint8)}
     if task == "objectnav":
         obs["goal"] = spaces.Discrete(len(info["categories"]))
+    if native.depth:
+        obs["depth"] = spaces.Box(0.0, np.inf, (height, width), np.float32)
     k = len(info["objectives"])
     reward = spaces.Box(-np.inf, np.inf, (k,), np.float64)
     return spaces.Dict(obs), spaces.Discrete(len(info["actions"])), reward
@@ -83,7 +85,8 @@ def _weights_list(w: Any) -> Optional[list]:
 
 def _native_env(task: str, num_envs: int, split: Optional[str], episodes: Optional[str],
                 houses: Optional[str], size: Size, action_mode: str, quality: str,
-                seed: int, weights: Any, splits_dir: Optional[str]) -> "_native.VecEnv":
+                seed: int, weights: Any, splits_dir: Optional[str],
+                depth: bool) -> "_native.VecEnv":
     if split is not None and episodes is not None:
         raise ValueError("give split (a built-in split name) or episodes (a file), not both")
     source = os.fspath(episodes) if episodes is not None else (split or "val-mini")
@@ -92,7 +95,8 @@ def _native_env(task: str, num_envs: int, split: Optional[str], episodes: Option
     return _native.VecEnv(
         task, source, num_envs=num_envs, size=size_text(size), mode=action_mode,
         quality=quality, seed=seed, houses=None if houses is None else os.fspath(houses),
-        splits_dir=splits_dir or default_splits_dir(), weights=_weights_list(weights))
+        splits_dir=splits_dir or default_splits_dir(), weights=_weights_list(weights),
+        depth=bool(depth))
 
 
 def _one(info: dict, i: int = 0) -> dict:
@@ -129,6 +133,7 @@ class NavEnv(gym.Env):
             ``info["reward"]`` and are what a weight-conditioned policy is fed.
         render_mode: ``None`` or ``rgb_array`` (the current observation frame).
         splits_dir: where built-in splits are generated (default ``default_splits_dir()``).
+        depth: also observe ``depth``, float32 (H, W) in metres, from the same render.
     """
 
     metadata = {"render_modes": ["rgb_array"], "render_fps": 5}
@@ -137,11 +142,11 @@ class NavEnv(gym.Env):
                  episodes: Optional[str] = None, houses: Optional[str] = None,
                  size: Size = 224, action_mode: str = "physics", quality: str = "fast",
                  seed: int = 0, weights: Any = None, render_mode: Optional[str] = None,
-                 splits_dir: Optional[str] = None):
+                 splits_dir: Optional[str] = None, depth: bool = False):
         if render_mode is not None and render_mode not in self.metadata["render_modes"]:
             raise ValueError(f"render_mode '{render_mode}': expected None or rgb_array")
         self._env = _native_env(task, 1, split, episodes, houses, size, action_mode, quality,
-                                seed, weights, splits_dir)
+                                seed, weights, splits_dir, depth)
         self.task = task
         self.render_mode = render_mode
         self.observation_space, self.action_space, self.reward_space = _spaces(self._env)
@@ -159,11 +164,13 @@ class NavEnv(gym.Env):
         """Number of episodes in the list."""
         return self._env.num_episodes
 
-    def _obs(self, rgb: np.ndarray, goal: np.ndarray) -> dict:
-        self._rgb = rgb[0]
-        obs = {"rgb": rgb[0]}
+    def _obs(self, batch: dict) -> dict:
+        self._rgb = batch["rgb"][0]
+        obs = {"rgb": self._rgb}
         if self.task == "objectnav":
-            obs["goal"] = np.int64(goal[0])
+            obs["goal"] = np.int64(batch["goal"][0])
+        if "depth" in batch:
+            obs["depth"] = batch["depth"][0]
         return obs
 
     def reset(self, *, seed: Optional[int] = None, options: Optional[dict] = None):
@@ -171,15 +178,15 @@ class NavEnv(gym.Env):
         env's seeded stream) with ``options["weights"]`` (default: the previous ones)."""
         super().reset(seed=seed)
         opts = _check_options(options, RESET_OPTIONS)
-        rgb, goal, info = self._env.reset(
+        batch, info = self._env.reset(
             seeds=[seed], episodes=[opts.get("episode")],
             weights=[_weights_list(opts.get("weights"))])
-        return self._obs(rgb, goal), _one(info)
+        return self._obs(batch), _one(info)
 
     def step(self, action):
-        rgb, goal, rewards, term, trunc, info = self._env.step(
+        batch, rewards, term, trunc, info = self._env.step(
             np.asarray([action], dtype=np.int64).reshape(1), autoreset=False)
-        return self._obs(rgb, goal), rewards[0], bool(term[0]), bool(trunc[0]), _one(info)
+        return self._obs(batch), rewards[0], bool(term[0]), bool(trunc[0]), _one(info)
 
     def render(self):
         if self.render_mode == "rgb_array":
@@ -218,11 +225,11 @@ class NavVectorEnv(VectorEnv):
                  episodes: Optional[str] = None, houses: Optional[str] = None,
                  size: Size = 224, action_mode: str = "physics", quality: str = "fast",
                  seed: int = 0, weights: Any = None, render_mode: Optional[str] = None,
-                 splits_dir: Optional[str] = None):
+                 splits_dir: Optional[str] = None, depth: bool = False):
         if render_mode is not None and render_mode not in self.metadata["render_modes"]:
             raise ValueError(f"render_mode '{render_mode}': expected None or rgb_array")
         self._env = _native_env(task, num_envs, split, episodes, houses, size, action_mode,
-                                quality, seed, weights, splits_dir)
+                                quality, seed, weights, splits_dir, depth)
         self.task = task
         self.num_envs = num_envs
         self.render_mode = render_mode
@@ -234,12 +241,11 @@ class NavVectorEnv(VectorEnv):
         self.objectives = tuple(_native.task_info(task)["objectives"])
         self._rgb: Optional[np.ndarray] = None
 
-    def _obs(self, rgb: np.ndarray, goal: np.ndarray) -> dict:
-        self._rgb = rgb
-        obs = {"rgb": rgb}
-        if self.task == "objectnav":
-            obs["goal"] = goal
-        return obs
+    def _obs(self, batch: dict) -> dict:
+        self._rgb = batch["rgb"]
+        if self.task != "objectnav":
+            del batch["goal"]
+        return batch
 
     def reset(self, *, seed: Union[int, Sequence[Optional[int]], None] = None,
               options: Optional[dict] = None):
@@ -261,16 +267,16 @@ class NavVectorEnv(VectorEnv):
             weights = [_weights_list(a)] * n if a.ndim == 1 else [_weights_list(r) for r in a]
         else:
             weights = None
-        rgb, goal, info = self._env.reset(
+        batch, info = self._env.reset(
             mask=None if mask is None else [bool(m) for m in np.asarray(mask).reshape(-1)],
             seeds=seeds, episodes=None if episodes is None else list(episodes),
             weights=weights)
-        return self._obs(rgb, goal), info
+        return self._obs(batch), info
 
     def step(self, actions):
-        rgb, goal, rewards, term, trunc, info = self._env.step(
+        batch, rewards, term, trunc, info = self._env.step(
             np.asarray(actions, dtype=np.int64).reshape(-1), autoreset=True)
-        return self._obs(rgb, goal), rewards, term, trunc, info
+        return self._obs(batch), rewards, term, trunc, info
 
     def render(self):
         if self.render_mode == "rgb_array" and self._rgb is not None:

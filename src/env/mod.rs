@@ -49,6 +49,9 @@ pub fn scalarize(weights: &Weights, r: &RewardVec, success_reward: f64) -> f64 {
 pub struct Obs {
     /// RGB frame, row-major `(height × width × 3) u8`, top row first.
     pub rgb: Vec<u8>,
+    /// Depth in metres, row-major `height × width`, from the same render, where the env
+    /// observes depth (`EnvConfig::depth`); empty otherwise.
+    pub depth: Vec<f32>,
     /// Frame width (pixels).
     pub width: usize,
     /// Frame height (pixels).

@@ -37,6 +37,8 @@ pub struct EnvConfig {
     pub actions: ActionParams,
     /// Reward constants.
     pub task: TaskConfig,
+    /// Also observe depth (metres, from the same render as the RGB frame). Default off.
+    pub depth: bool,
 }
 
 impl Default for EnvConfig {
@@ -47,6 +49,7 @@ impl Default for EnvConfig {
             mode: Mode::Dynamic,
             actions: ActionParams::default(),
             task: TaskConfig::default(),
+            depth: false,
         }
     }
 }
@@ -312,13 +315,23 @@ impl NavEnv {
 
     fn observe(&mut self) -> Result<Obs, EnvError> {
         let slot = self.slot.as_mut().ok_or(EnvError::NeedsReset)?;
-        let rgb = slot
-            .renderer
-            .rgb(&mut slot.data, View::Robot)
-            .map_err(|e| EnvError::Render(e.to_string()))?
-            .to_vec();
+        let render = |e: crate::render::camera::RenderError| EnvError::Render(e.to_string());
+        let (rgb, depth) = if self.cfg.depth {
+            let (rgb, depth) = slot
+                .renderer
+                .rgb_depth(&mut slot.data, View::Robot)
+                .map_err(render)?;
+            (rgb.to_vec(), depth.to_vec())
+        } else {
+            let rgb = slot
+                .renderer
+                .rgb(&mut slot.data, View::Robot)
+                .map_err(render)?;
+            (rgb.to_vec(), Vec::new())
+        };
         Ok(Obs {
             rgb,
+            depth,
             width: self.cfg.width as usize,
             height: self.cfg.height as usize,
             target: self.target,

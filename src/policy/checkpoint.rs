@@ -135,6 +135,7 @@ mod tests {
 
     fn logits(net: &ActorCritic) -> Tensor {
         let f = Obs {
+            depth: Vec::new(),
             rgb: (0..64 * 64 * 3).map(|i| (i % 251) as u8).collect(),
             width: 64,
             height: 64,

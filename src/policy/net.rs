@@ -424,6 +424,7 @@ mod tests {
             *v = v.wrapping_add((i % 31) as u8);
         }
         Obs {
+            depth: Vec::new(),
             rgb,
             width: size,
             height: size,

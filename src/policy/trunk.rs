@@ -353,6 +353,7 @@ mod tests {
             }
         }
         Obs {
+            depth: Vec::new(),
             rgb,
             width: w,
             height: h,

@@ -104,6 +104,7 @@ impl WeightBandit {
             }
         }
         Obs {
+            depth: Vec::new(),
             rgb,
             width: s,
             height: s,

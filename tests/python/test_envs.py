@@ -138,3 +138,28 @@ def test_kinematic_mode_and_quality_are_options(splits):
         make(splits, action_mode="teleport")
     with pytest.raises(ValueError, match="quality"):
         make(splits, quality="ultra")
+
+
+def test_depth_is_observed_from_the_same_render_as_rgb(splits):
+    import json
+    import os
+
+    env = make(splits, depth=True).unwrapped
+    assert env.observation_space["depth"].shape == (SIZE, SIZE)
+    obs, info = env.reset(seed=6)
+    assert env.observation_space.contains(obs)
+    episode = json.loads(env._env.episodes_json()[info["episode_index"]])
+    start = episode["start"]
+    pose = [start["x"], start["y"], start["yaw_deg"], start["pitch_deg"]]
+    house = os.path.join(splits, "val-mini", "houses", f"{info['house']}.json")
+    # the env's first frame is the frame `promptnav.render` draws from the episode's start
+    np.testing.assert_array_equal(obs["rgb"], promptnav.render(house, pose=pose, size=SIZE))
+    np.testing.assert_allclose(obs["depth"], promptnav.render(house, pose=pose, size=SIZE,
+                                                              kind="depth"), rtol=1e-6)
+    obs, *_ = env.step(1)
+    assert obs["depth"].dtype == np.float32 and obs["depth"].min() > 0
+    env.close()
+    plain = make(splits).unwrapped
+    assert "depth" not in plain.observation_space.spaces
+    assert "depth" not in plain.reset(seed=6)[0]
+    plain.close()

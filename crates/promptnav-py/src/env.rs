@@ -76,6 +76,8 @@ struct Core {
     collisions: Vec<i64>,
     steps: Vec<i64>,
     rgb: Vec<u8>,
+    /// Depth frames (metres), where the env observes depth; else empty.
+    depth: Vec<f32>,
     goal: Vec<i64>,
 }
 
@@ -126,6 +128,10 @@ impl Core {
     fn take_obs(&mut self, i: usize, obs: &Obs) {
         let len = self.frame_len();
         self.rgb[i * len..(i + 1) * len].copy_from_slice(&obs.rgb);
+        if !self.depth.is_empty() {
+            let len = self.width * self.height;
+            self.depth[i * len..(i + 1) * len].copy_from_slice(&obs.depth);
+        }
         self.goal[i] = obs.target.map_or(-1, |t| t as i64);
     }
 
@@ -350,6 +356,7 @@ pub struct VecEnv {
     height: usize,
     split: String,
     episodes: usize,
+    depth: bool,
 }
 
 impl VecEnv {
@@ -362,16 +369,20 @@ impl VecEnv {
         f(core)
     }
 
-    fn frames<'py>(
-        &self,
-        py: Python<'py>,
-        core: &Core,
-    ) -> PyResult<(Bound<'py, PyAny>, Bound<'py, PyAny>)> {
-        let rgb = PyArray1::from_slice(py, &core.rgb)
-            .reshape([self.n, self.height, self.width, 3])?
-            .into_any();
-        let goal = PyArray1::from_slice(py, &core.goal).into_any();
-        Ok((rgb, goal))
+    /// The observation arrays: `rgb` (N, H, W, 3), `goal` (N,) and, where observed,
+    /// `depth` (N, H, W).
+    fn frames<'py>(&self, py: Python<'py>, core: &Core) -> PyResult<Bound<'py, PyDict>> {
+        let d = PyDict::new(py);
+        let rgb =
+            PyArray1::from_slice(py, &core.rgb).reshape([self.n, self.height, self.width, 3])?;
+        d.set_item("rgb", rgb)?;
+        d.set_item("goal", PyArray1::from_slice(py, &core.goal))?;
+        if !core.depth.is_empty() {
+            let depth =
+                PyArray1::from_slice(py, &core.depth).reshape([self.n, self.height, self.width])?;
+            d.set_item("depth", depth)?;
+        }
+        Ok(d)
     }
 
     fn episode_index(&self, core: &Core, e: &Bound<'_, PyAny>) -> PyResult<usize> {
@@ -422,8 +433,7 @@ fn env_err(e: EnvError) -> PyErr {
 }
 
 type Batch<'py> = (
-    Bound<'py, PyAny>,
-    Bound<'py, PyAny>,
+    Bound<'py, PyDict>,
     Bound<'py, PyAny>,
     Bound<'py, PyAny>,
     Bound<'py, PyAny>,
@@ -434,9 +444,9 @@ type Batch<'py> = (
 impl VecEnv {
     /// Makes `num_envs` envs of `task` over the episodes `episodes` (a built-in split name or
     /// an episodes file; built-in splits are generated under `splits_dir`), with frames of
-    /// `size` (`WxH`, as the command line's `--size`).
+    /// `size` (`WxH`, as the command line's `--size`), observing depth too with `depth`.
     #[new]
-    #[pyo3(signature = (task, episodes, num_envs=1, size="224x224", mode="physics", quality="fast", seed=0, houses=None, splits_dir=".promptnav/splits", weights=None))]
+    #[pyo3(signature = (task, episodes, num_envs=1, size="224x224", mode="physics", quality="fast", seed=0, houses=None, splits_dir=".promptnav/splits", weights=None, depth=false))]
     #[allow(clippy::too_many_arguments)]
     fn new(
         py: Python<'_>,
@@ -450,6 +460,7 @@ impl VecEnv {
         houses: Option<&str>,
         splits_dir: &str,
         weights: Option<Vec<f64>>,
+        depth: bool,
     ) -> PyResult<VecEnv> {
         let task = parse_task(task)?;
         if num_envs == 0 {
@@ -495,6 +506,7 @@ impl VecEnv {
             width,
             height,
             mode,
+            depth,
             ..EnvConfig::default()
         };
         let bank = HouseBank::from_dir_with_quality(&set.houses, Robot::builtin(), quality);
@@ -517,6 +529,11 @@ impl VecEnv {
             collisions: vec![0; num_envs],
             steps: vec![0; num_envs],
             rgb: vec![0; num_envs * w * h * 3],
+            depth: if depth {
+                vec![0.0; num_envs * w * h]
+            } else {
+                Vec::new()
+            },
             goal: vec![-1; num_envs],
         };
         Ok(VecEnv {
@@ -528,6 +545,7 @@ impl VecEnv {
             height: h,
             split,
             episodes: count,
+            depth,
         })
     }
 
@@ -547,6 +565,12 @@ impl VecEnv {
     #[getter]
     fn size(&self) -> (usize, usize) {
         (self.height, self.width)
+    }
+
+    /// Whether the observation holds depth.
+    #[getter]
+    fn depth(&self) -> bool {
+        self.depth
     }
 
     /// The episode list's label (`val-mini@1`, `custom:<hash>`).
@@ -573,8 +597,9 @@ impl VecEnv {
     }
 
     /// Resets the envs `mask` selects (all when `None`), each with its seed, episode (index
-    /// or id) and weights where given. Returns `(rgb, goal, info)` for all envs (those not
-    /// reset keep their frames; their info entries are masked out).
+    /// or id) and weights where given. Returns `(obs, info)` for all envs (those not reset
+    /// keep their frames; their info entries are masked out); `obs` holds `rgb`, `goal` and,
+    /// where observed, `depth`.
     #[pyo3(signature = (mask=None, seeds=None, episodes=None, weights=None))]
     fn reset<'py>(
         &self,
@@ -583,7 +608,7 @@ impl VecEnv {
         seeds: Option<Vec<Option<u64>>>,
         episodes: Option<Vec<Option<Bound<'py, PyAny>>>>,
         weights: Option<Vec<Option<Vec<f64>>>>,
-    ) -> PyResult<(Bound<'py, PyAny>, Bound<'py, PyAny>, Bound<'py, PyDict>)> {
+    ) -> PyResult<(Bound<'py, PyDict>, Bound<'py, PyDict>)> {
         let n = self.n;
         let len_ok = |what: &str, l: Option<usize>| match l {
             Some(l) if l != n => Err(bad(format!("{what} has {l} entries, the env has {n} envs"))),
@@ -622,15 +647,14 @@ impl VecEnv {
                 });
             }
             let rows = py.detach(|| core.carry_out(orders)).map_err(env_err)?;
-            let (rgb, goal) = self.frames(py, core)?;
-            Ok((rgb, goal, infos(py, self.task, &rows)?))
+            Ok((self.frames(py, core)?, infos(py, self.task, &rows)?))
         })
     }
 
     /// Steps every env with its action (an int64 array of N indices in the official order).
     /// With `autoreset`, an env whose episode ended at the previous step is reset instead (its
     /// action ignored, reward 0, not done: Gymnasium's next-step autoreset); without, stepping
-    /// it is an error. Returns `(rgb, goal, rewards (N, K), terminated, truncated, info)`.
+    /// it is an error. Returns `(obs, rewards (N, K), terminated, truncated, info)`.
     #[pyo3(signature = (actions, autoreset=true))]
     fn step<'py>(
         &self,
@@ -689,11 +713,9 @@ impl VecEnv {
                 term[i] = r.terminated;
                 trunc[i] = r.truncated;
             }
-            let (rgb, goal) = self.frames(py, core)?;
             let rewards = PyArray1::from_vec(py, rewards).reshape([n, k])?.into_any();
             Ok((
-                rgb,
-                goal,
+                self.frames(py, core)?,
                 rewards,
                 PyArray1::from_vec(py, term).into_any(),
                 PyArray1::from_vec(py, trunc).into_any(),

@@ -115,6 +115,7 @@ impl Policy {
         };
         let obs = Obs {
             rgb: rgb.as_slice()?.to_vec(),
+            depth: Vec::new(),
             width: shape[1],
             height: shape[0],
             target,
