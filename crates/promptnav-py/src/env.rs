@@ -10,7 +10,8 @@
 //! The reward vector: entry k is objective k's sub-reward plus the success reward (which is
 //! shared by every objective), so that `w · r` for weights `w` on the simplex is the library's
 //! `scalarize(w, sub_rewards, success_reward)` — what MO-Gymnasium's `LinearReward` computes.
-//! The raw sub-rewards and the success reward are in the info.
+//! The raw sub-rewards and the success reward are in the info
+//! (`docs/python.md#the-reward-vector`).
 
 use crate::errors::{bad, check_process, lib_err, to_py};
 use numpy::prelude::*;
