@@ -13,7 +13,7 @@ Also: :func:`generate` (a house and its MJCF), :func:`render` (a frame of a hous
 
 from __future__ import annotations
 
-from typing import Any, Dict, Tuple
+from typing import Any, Dict, List, Tuple
 
 from . import _native
 from ._native import Policy, emit, episode_seed, scalarize
@@ -54,7 +54,8 @@ def generate(seed: int, rooms: Tuple[int, int] = (1, 3), split: str = "train",
     """House ``index`` of the set ``promptnav generate --seed SEED --rooms A..B --split SPLIT
     --layout LAYOUT`` writes, as ``(house, mjcf)``: the house spec as a dict and the MJCF text
     (``mujoco.MjModel.from_xml_string(mjcf)`` loads it)."""
-    return _native.generate(seed, rooms=tuple(rooms), split=split, layout=layout, index=index)
+    return _native.generate(seed, rooms=(int(rooms[0]), int(rooms[1])), split=split,
+                            layout=layout, index=index)
 
 
 def render(house: Any, pose: Any = None, size: Any = 224, kind: str = "rgb") -> Any:
@@ -69,7 +70,7 @@ def render(house: Any, pose: Any = None, size: Any = 224, kind: str = "rgb") -> 
                           size=size_text(size), kind=kind)
 
 
-def task_info(task: str) -> Dict[str, list]:
+def task_info(task: str) -> Dict[str, List[str]]:
     """A task's ``objectives`` (weight order), ``actions`` (official order) and target
     ``categories``."""
     return _native.task_info(task)

@@ -1,20 +1,34 @@
 """Type stubs of the extension module built from crates/promptnav-py (PyO3)."""
 
 from os import PathLike
-from typing import Any, Dict, List, Optional, Sequence, Tuple, Union
+from typing import Any, Dict, List, Optional, Sequence, Tuple, Union, final
 
 import numpy as np
 import numpy.typing as npt
 
+__all__ = [
+    "VecEnv",
+    "Policy",
+    "generate",
+    "render",
+    "emit",
+    "task_info",
+    "scalarize",
+    "episode_seed",
+    "__version__",
+]
+
 __version__: str
 
-Info = Dict[str, Any]
+_Info = Dict[str, Any]
+_House = Union[Dict[str, Any], str, PathLike[str]]
 
+@final
 class VecEnv:
     """N navigation envs on Rust worker threads (the single env is N = 1)."""
 
-    def __init__(
-        self,
+    def __new__(
+        cls,
         task: str,
         episodes: str,
         num_envs: int = 1,
@@ -26,7 +40,7 @@ class VecEnv:
         splits_dir: str = ".promptnav/splits",
         weights: Optional[Sequence[float]] = None,
         depth: bool = False,
-    ) -> None: ...
+    ) -> "VecEnv": ...
     @property
     def num_envs(self) -> int: ...
     @property
@@ -49,7 +63,7 @@ class VecEnv:
         seeds: Optional[Sequence[Optional[int]]] = None,
         episodes: Optional[Sequence[Optional[Union[int, str]]]] = None,
         weights: Optional[Sequence[Optional[Sequence[float]]]] = None,
-    ) -> Tuple[Dict[str, npt.NDArray[Any]], Info]:
+    ) -> Tuple[Dict[str, npt.NDArray[Any]], _Info]:
         """(obs, info); obs: rgb (N, H, W, 3) uint8, goal (N,) int64, depth (N, H, W)."""
     def step(
         self, actions: npt.NDArray[np.int64], autoreset: bool = True
@@ -58,22 +72,23 @@ class VecEnv:
         npt.NDArray[np.float64],
         npt.NDArray[np.bool_],
         npt.NDArray[np.bool_],
-        Info,
+        _Info,
     ]:
         """(obs, rewards (N, K), terminated, truncated, info)."""
     def run_actions(self, actions: npt.NDArray[np.int64]) -> float:
         """Plays (T, N) actions in Rust with next-step autoreset; returns the seconds."""
     def close(self) -> None: ...
 
+@final
 class Policy:
     """A trained checkpoint stepped one observation at a time."""
 
-    def __init__(
-        self,
+    def __new__(
+        cls,
         path: Union[str, PathLike[str]],
         task: str = "objectnav",
         end_gate: Optional[float] = None,
-    ) -> None: ...
+    ) -> "Policy": ...
     @property
     def input_size(self) -> int: ...
     @property
@@ -86,18 +101,16 @@ class Policy:
         weights: Optional[Sequence[float]] = None,
     ) -> int: ...
 
-House = Union[Dict[str, Any], str, PathLike[str]]
-
 def generate(
     seed: int,
-    rooms: Tuple[int, int] = (1, 3),
+    rooms: Tuple[int, int] = ...,
     split: str = "train",
     layout: str = "procthor",
     index: int = 0,
 ) -> Tuple[Dict[str, Any], str]: ...
-def emit(house: House, quality: str = "fast") -> str: ...
+def emit(house: _House, quality: str = "fast") -> str: ...
 def render(
-    house: House,
+    house: _House,
     pose: Optional[Sequence[float]] = None,
     size: str = "224x224",
     kind: str = "rgb",

@@ -17,7 +17,7 @@ weights, and the episode's metrics on its last step.
 from __future__ import annotations
 
 import os
-from typing import Any, Optional, Sequence, Tuple, Union
+from typing import Any, Dict, List, Optional, Sequence, Tuple, Union
 
 import gymnasium as gym
 import numpy as np
@@ -28,6 +28,9 @@ from gymnasium.vector.utils import batch_space
 from . import _native
 
 Size = Union[int, Tuple[int, int], str]
+Obs = Dict[str, Any]
+Info = Dict[str, Any]
+Array = np.ndarray[Any, Any]
 
 #: Option keys ``reset`` understands.
 RESET_OPTIONS = ("episode", "weights")
@@ -57,7 +60,7 @@ def _spaces(native: "_native.VecEnv") -> Tuple[spaces.Dict, spaces.Discrete, spa
     task = native.task
     height, width = native.size
     info = _native.task_info(task)
-    obs = {"rgb": spaces.Box(0, 255, (height, width, 3), np.uint8)}
+    obs: Dict[str, spaces.Space[Any]] = {"rgb": spaces.Box(0, 255, (height, width, 3), np.uint8)}
     if task == "objectnav":
         obs["goal"] = spaces.Discrete(len(info["categories"]))
     if native.depth:
@@ -67,7 +70,7 @@ def _spaces(native: "_native.VecEnv") -> Tuple[spaces.Dict, spaces.Discrete, spa
     return spaces.Dict(obs), spaces.Discrete(len(info["actions"])), reward
 
 
-def _check_options(options: Optional[dict], allowed: Sequence[str]) -> dict:
+def _check_options(options: Optional[Dict[str, Any]], allowed: Sequence[str]) -> Dict[str, Any]:
     options = dict(options or {})
     unknown = sorted(set(options) - set(allowed))
     if unknown:
@@ -77,7 +80,7 @@ def _check_options(options: Optional[dict], allowed: Sequence[str]) -> dict:
     return options
 
 
-def _weights_list(w: Any) -> Optional[list]:
+def _weights_list(w: Any) -> Optional[List[float]]:
     if w is None:
         return None
     return [float(x) for x in np.asarray(w, dtype=np.float64).reshape(-1)]
@@ -99,9 +102,9 @@ def _native_env(task: str, num_envs: int, split: Optional[str], episodes: Option
         depth=bool(depth))
 
 
-def _one(info: dict, i: int = 0) -> dict:
+def _one(info: Info, i: int = 0) -> Info:
     """Env ``i``'s entries of a batched info dict."""
-    out = {}
+    out: Info = {}
     for k, v in info.items():
         if k.startswith("_") or not info.get("_" + k, np.ones(1, bool))[i]:
             continue
@@ -114,7 +117,7 @@ def _one(info: dict, i: int = 0) -> dict:
     return out
 
 
-class NavEnv(gym.Env):
+class NavEnv(gym.Env[Obs, Any]):
     """One promptnav navigation env (see the module doc).
 
     Args:
@@ -164,7 +167,7 @@ class NavEnv(gym.Env):
         """Number of episodes in the list."""
         return self._env.num_episodes
 
-    def _obs(self, batch: dict) -> dict:
+    def _obs(self, batch: Obs) -> Obs:
         self._rgb = batch["rgb"][0]
         obs = {"rgb": self._rgb}
         if self.task == "objectnav":
@@ -173,7 +176,8 @@ class NavEnv(gym.Env):
             obs["depth"] = batch["depth"][0]
         return obs
 
-    def reset(self, *, seed: Optional[int] = None, options: Optional[dict] = None):
+    def reset(self, *, seed: Optional[int] = None,
+              options: Optional[Dict[str, Any]] = None) -> Tuple[Obs, Info]:
         """Starts an episode: ``options["episode"]`` (index or id; default: the next of the
         env's seeded stream) with ``options["weights"]`` (default: the previous ones)."""
         super().reset(seed=seed)
@@ -183,17 +187,19 @@ class NavEnv(gym.Env):
             weights=[_weights_list(opts.get("weights"))])
         return self._obs(batch), _one(info)
 
-    def step(self, action):
+    def step(self, action: Any) -> Tuple[Obs, Array, bool, bool, Info]:
+        """One action; the reward is the vector (see the module doc)."""
         batch, rewards, term, trunc, info = self._env.step(
             np.asarray([action], dtype=np.int64).reshape(1), autoreset=False)
         return self._obs(batch), rewards[0], bool(term[0]), bool(trunc[0]), _one(info)
 
-    def render(self):
+    def render(self) -> Optional[Array]:
+        """The current observation frame (``render_mode="rgb_array"``)."""
         if self.render_mode == "rgb_array":
             return None if self._rgb is None else self._rgb.copy()
         return None
 
-    def close(self):
+    def close(self) -> None:
         self._env.close()
         super().close()
 
@@ -201,18 +207,18 @@ class NavEnv(gym.Env):
 class ObjectNavEnv(NavEnv):
     """``promptnav/ObjectNav-v0``: find an object of the goal category and call End near it."""
 
-    def __init__(self, **kwargs):
+    def __init__(self, **kwargs: Any) -> None:
         super().__init__(task="objectnav", **kwargs)
 
 
 class FleeNavEnv(NavEnv):
     """``promptnav/FleeNav-v0``: get as far from the start as possible, then call End."""
 
-    def __init__(self, **kwargs):
+    def __init__(self, **kwargs: Any) -> None:
         super().__init__(task="fleenav", **kwargs)
 
 
-class NavVectorEnv(VectorEnv):
+class NavVectorEnv(VectorEnv[Obs, Array, Array]):
     """N promptnav envs stepped together in Rust threads, the GIL released (see the module
     doc). Autoreset: Gymnasium's next-step mode. Observations, rewards ``(N, K)`` and
     info arrays come straight from the Rust buffers. Arguments as :class:`NavEnv`, plus
@@ -241,19 +247,20 @@ class NavVectorEnv(VectorEnv):
         self.objectives = tuple(_native.task_info(task)["objectives"])
         self._rgb: Optional[np.ndarray] = None
 
-    def _obs(self, batch: dict) -> dict:
+    def _obs(self, batch: Obs) -> Obs:
         self._rgb = batch["rgb"]
         if self.task != "objectnav":
             del batch["goal"]
         return batch
 
-    def reset(self, *, seed: Union[int, Sequence[Optional[int]], None] = None,
-              options: Optional[dict] = None):
+    def reset(self, *, seed: Union[int, List[Optional[int]], None] = None,
+              options: Optional[Dict[str, Any]] = None) -> Tuple[Obs, Info]:
         """Resets every env (or those ``options["reset_mask"]`` selects): env ``i`` with seed
         ``seed + i`` (or ``seed[i]``), episode ``options["episodes"][i]`` and weights
         ``options["weights"]`` (one vector for all, or one per env)."""
         opts = _check_options(options, VECTOR_RESET_OPTIONS)
         n = self.num_envs
+        seeds: List[Optional[int]]
         if seed is None or isinstance(seed, (int, np.integer)):
             super().reset(seed=None if seed is None else int(seed))
             seeds = [None] * n if seed is None else [int(seed) + i for i in range(n)]
@@ -273,31 +280,33 @@ class NavVectorEnv(VectorEnv):
             weights=weights)
         return self._obs(batch), info
 
-    def step(self, actions):
+    def step(self, actions: Any) -> Tuple[Obs, Array, Array, Array, Info]:
+        """One action per env (next-step autoreset)."""
         batch, rewards, term, trunc, info = self._env.step(
             np.asarray(actions, dtype=np.int64).reshape(-1), autoreset=True)
         return self._obs(batch), rewards, term, trunc, info
 
-    def render(self):
+    def render(self) -> Optional[Tuple[Array, ...]]:
+        """Each env's current frame (``render_mode="rgb_array"``)."""
         if self.render_mode == "rgb_array" and self._rgb is not None:
             return tuple(self._rgb.copy())
         return None
 
-    def close_extras(self, **kwargs):
+    def close_extras(self, **kwargs: Any) -> None:
         self._env.close()
 
 
 class ObjectNavVectorEnv(NavVectorEnv):
     """The native batched ``promptnav/ObjectNav-v0``."""
 
-    def __init__(self, num_envs: int = 1, **kwargs):
+    def __init__(self, num_envs: int = 1, **kwargs: Any) -> None:
         super().__init__(num_envs=num_envs, task="objectnav", **kwargs)
 
 
 class FleeNavVectorEnv(NavVectorEnv):
     """The native batched ``promptnav/FleeNav-v0``."""
 
-    def __init__(self, num_envs: int = 1, **kwargs):
+    def __init__(self, num_envs: int = 1, **kwargs: Any) -> None:
         super().__init__(num_envs=num_envs, task="fleenav", **kwargs)
 
 

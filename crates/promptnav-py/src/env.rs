@@ -664,27 +664,17 @@ impl VecEnv {
         autoreset: bool,
     ) -> PyResult<Batch<'py>> {
         let n = self.n;
-        let acts = actions.as_slice()?;
+        let acts: Vec<i64> = actions.as_array().iter().copied().collect();
         if acts.len() != n {
             return Err(bad(format!(
                 "{} actions for {n} envs: give one action per env",
                 acts.len()
             )));
         }
-        let mut parsed = Vec::with_capacity(n);
-        for &a in acts {
-            let act = usize::try_from(a)
-                .ok()
-                .and_then(Action::from_index)
-                .ok_or_else(|| {
-                    bad(format!(
-                        "action {a} is not one of the {} actions (0 to {})",
-                        Action::ALL.len(),
-                        Action::ALL.len() - 1
-                    ))
-                })?;
-            parsed.push(act);
-        }
+        let parsed = acts
+            .iter()
+            .map(|&a| parse_action(a))
+            .collect::<PyResult<Vec<_>>>()?;
         self.with_core(|core| {
             let mut orders = Vec::with_capacity(n);
             let mut was_reset = vec![false; n];

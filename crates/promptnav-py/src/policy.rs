@@ -114,7 +114,8 @@ impl Policy {
             (TaskKind::FleeNav, _) => None,
         };
         let obs = Obs {
-            rgb: rgb.as_slice()?.to_vec(),
+            // any strides (a crop, a view): the pixels in row-major order
+            rgb: rgb.as_array().iter().copied().collect(),
             depth: Vec::new(),
             width: shape[1],
             height: shape[0],
