@@ -1,6 +1,8 @@
 """The native batched env: make_vec reaches it, it matches single envs value for value,
 autoresets on the next step, and MO-Gymnasium's episode statistics work on it."""
 
+import time
+
 import gymnasium as gym
 import numpy as np
 import pytest
@@ -129,3 +131,24 @@ def test_reset_mask_and_per_env_options(splits):
     with pytest.raises(ValueError, match="not one of the 6 actions"):
         envs.step(np.array([0, 9]))
     envs.close()
+
+
+def test_stepping_releases_the_gil(splits):
+    import threading
+
+    envs = promptnav.NavVectorEnv(num_envs=2, size=SIZE, splits_dir=splits)
+    envs.reset(seed=0)
+    actions = np.random.default_rng(0).integers(0, 6, size=(400, 2))
+    worker = threading.Thread(target=envs._env.run_actions, args=(actions,))
+    worker.start()
+    time.sleep(0.05)
+    # while Rust steps (seconds of work), this thread runs Python; a held GIL would stop it
+    spins = 0
+    end = time.perf_counter() + 0.3
+    while time.perf_counter() < end and worker.is_alive():
+        spins += 1
+    alive = worker.is_alive()
+    worker.join()
+    envs.close()
+    assert alive, "the Rust loop ended too soon to tell"
+    assert spins > 10_000, spins
