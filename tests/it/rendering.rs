@@ -188,3 +188,77 @@ fn a_renderer_switched_to_another_house_draws_what_a_fresh_one_does() {
     r.set_model(&first.model).unwrap();
     assert!(frames(&mut r, &first) == before);
 }
+
+#[test]
+fn frustum_culling_changes_no_pixel_of_rgb_depth_or_segmentation() {
+    use promptnav::house::assets::AssetLibrary;
+    use promptnav::house::generate::generate;
+    use promptnav::house::HouseConfig;
+    use rand::{Rng, SeedableRng};
+    let cfg = HouseConfig {
+        rooms_min: 2,
+        rooms_max: 5,
+        ..HouseConfig::default()
+    };
+    let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(5);
+    let (mut frames, mut culled) = (0, 0);
+    for seed in 0..3 {
+        let spec = generate(
+            &format!("cull-{seed}"),
+            900 + seed,
+            &cfg,
+            AssetLibrary::builtin(),
+        )
+        .unwrap();
+        let w = build(spec);
+        let [x0, y0, x1, y1] = w.house.bounds();
+        let mut on = Renderer::new(&w.model, 80, 60).unwrap();
+        let mut off = Renderer::new(&w.model, 80, 60).unwrap();
+        off.set_frustum_culling(false);
+        let mut d = w.make_data();
+        let mut poses = 0;
+        while poses < 10 {
+            let (x, y) = (rng.random_range(x0..x1), rng.random_range(y0..y1));
+            if w.house.room_containing(x, y).is_none() {
+                continue;
+            }
+            poses += 1;
+            let pose = Pose {
+                x,
+                y,
+                yaw_deg: rng.random_range(0.0..360.0),
+                pitch_deg: [-30.0, 0.0, 30.0][rng.random_range(0..3)],
+            };
+            w.set_pose(&mut d, pose);
+            let (a, da) = on.rgb_depth(&mut d, View::Robot).unwrap();
+            let (a, da) = (a.to_vec(), da.to_vec());
+            culled += on.culled();
+            let (b, db) = off.rgb_depth(&mut d, View::Robot).unwrap();
+            let (b, db) = (b.to_vec(), db.to_vec());
+            let differ = |x: &[u8], y: &[u8]| x.iter().zip(y).filter(|(p, q)| p != q).count();
+            assert!(a == b, "rgb: {} bytes differ at {pose:?}", differ(&a, &b));
+            assert!(da == db, "depth differs at {pose:?}");
+            let (mut sa, mut sb) = (Vec::new(), Vec::new());
+            on.segmentation(&mut d, View::Robot, &mut sa).unwrap();
+            off.segmentation(&mut d, View::Robot, &mut sb).unwrap();
+            assert!(sa == sb, "segmentation differs at {pose:?}");
+            assert_eq!(off.culled(), 0);
+            frames += 1;
+        }
+        // a free camera (trajectory pictures) too: its frustum comes from the viewport
+        let view = View::Free {
+            lookat: [(x0 + x1) / 2.0, (y0 + y1) / 2.0, 0.5],
+            distance: 3.0,
+            azimuth: 35.0,
+            elevation: -25.0,
+        };
+        let a = on.rgb(&mut d, view).unwrap().to_vec();
+        culled += on.culled();
+        assert!(a == off.rgb(&mut d, view).unwrap(), "free view differs");
+    }
+    // culling did drop geoms (most of a house is outside a 79° view)
+    assert!(
+        culled > frames * 10,
+        "{culled} geoms culled in {frames} frames"
+    );
+}
