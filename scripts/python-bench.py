@@ -105,7 +105,8 @@ def main() -> None:
         print(f"{key}: {work / py_s:.1f} (Rust, same work: {work / rust_s:.1f}; "
               f"ratio {rust_s / py_s:.3f})", flush=True)
     figures["python_vec_env_envs"] = 8
-    figures["python_bench_cpu"] = cpu_model()
+    # the same key `promptnav bench` writes: a results file names the machine it came from
+    figures["cpu"] = cpu_model()
     out = {}
     if os.path.exists(a.json):
         with open(a.json) as f:

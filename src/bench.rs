@@ -86,7 +86,7 @@ fn fps(frames: u32, mut f: impl FnMut()) -> f64 {
     frames as f64 / t.elapsed().as_secs_f64()
 }
 
-fn python_fps(xml: &str, frames: u32) -> Option<f64> {
+fn python_fps(xml: &str, side: u32, frames: u32) -> Option<f64> {
     let dir = tempfile_dir()?;
     let path = dir.join("bench-house.xml");
     std::fs::write(&path, xml).ok()?;
@@ -94,7 +94,7 @@ fn python_fps(xml: &str, frames: u32) -> Option<f64> {
     let out = std::process::Command::new("bash")
         .arg(script)
         .arg(&path)
-        .args(["224", "224", &frames.to_string()])
+        .args([side.to_string(), side.to_string(), frames.to_string()])
         .output()
         .ok()?;
     let _ = std::fs::remove_dir_all(&dir);
@@ -107,6 +107,18 @@ fn python_fps(xml: &str, frames: u32) -> Option<f64> {
     }
     let v: Value = serde_json::from_slice(&out.stdout).ok()?;
     v["fps"].as_f64()
+}
+
+/// The machine's CPU model (`/proc/cpuinfo`'s first `model name`), so that a results file
+/// says what it was measured on.
+fn cpu_model() -> String {
+    std::fs::read_to_string("/proc/cpuinfo")
+        .ok()
+        .and_then(|t| {
+            t.lines()
+                .find_map(|l| l.strip_prefix("model name").map(|v| v.trim_start_matches([' ', '\t', ':']).trim().to_string()))
+        })
+        .unwrap_or_else(|| "unknown".into())
 }
 
 fn tempfile_dir() -> Option<std::path::PathBuf> {
@@ -137,6 +149,7 @@ pub fn run(
     let lib = AssetLibrary::builtin();
     let threads = rayon::current_num_threads();
     out.insert("threads".into(), json!(threads));
+    out.insert("cpu".into(), json!(cpu_model()));
 
     // typical 5-room houses (rendering, physics, env steps); EGL is checked on them before
     // anything is measured
@@ -183,6 +196,10 @@ pub fn run(
     if opts.wants("render") {
         for (key, (w, h), kind) in [
             ("render_rgb_224_fps", (224, 224), 0),
+            // the same frames with frustum culling off: what culling gains, in this run
+            ("render_rgb_224_fps_unculled", (224, 224), 3),
+            ("render_rgb_64_fps", (64, 64), 0),
+            ("render_rgb_64_fps_unculled", (64, 64), 3),
             ("render_rgb_400x300_fps", (400, 300), 0),
             ("render_depth_224_fps", (224, 224), 1),
             ("render_seg_224_fps", (224, 224), 2),
@@ -192,9 +209,10 @@ pub fn run(
             for world in &worlds {
                 let mut d = world.make_data();
                 let mut r = Renderer::new(&world.model, w, h).expect("EGL renderer");
+                r.set_frustum_culling(kind != 3);
                 let mut seg = Vec::new();
                 total += fps(per_frame, || match kind {
-                    0 => {
+                    0 | 3 => {
                         r.rgb(&mut d, View::Robot).expect("render");
                     }
                     1 => {
@@ -226,8 +244,10 @@ pub fn run(
         log(&format!("physics_steps_per_s = {sps:.0}"));
     }
 
-    // the Python peer on the same MJCF, same camera, same size
+    // the Python peer on the same MJCF, same camera, same size: 224×224 (the paper's frames)
+    // and 64×64 (the training frames), each against ours on that house in the same run
     let (mut py_default, mut py_same) = (Value::Null, Value::Null);
+    let mut py_same_64 = Value::Null;
     if opts.python && opts.wants("python") {
         let ours = emit(&houses[0], &robot, &EmitOptions::default());
         let default = emit(
@@ -238,34 +258,44 @@ pub fn run(
                 ..EmitOptions::default()
             },
         );
-        let mut ours_fps = {
+        let ours_fps = |side: u32| {
             let mut d = worlds[0].make_data();
-            let mut r = Renderer::new(&worlds[0].model, 224, 224).expect("EGL renderer");
-            fps(opts.frames, || {
+            let mut r = Renderer::new(&worlds[0].model, side, side).expect("EGL renderer");
+            let f = fps(opts.frames, || {
                 r.rgb(&mut d, View::Robot).expect("render");
-            })
+            });
+            (f * 10.0).round() / 10.0
         };
-        if let Some(p) = python_fps(&default, opts.frames / 4) {
+        let (ours_224, ours_64) = (ours_fps(224), ours_fps(64));
+        if let Some(p) = python_fps(&default, 224, opts.frames / 4) {
             py_default = round(p);
             out.insert(
                 "speedup_vs_python_default".into(),
-                json!((ours_fps / p * 100.0).round() / 100.0),
+                json!((ours_224 / p * 100.0).round() / 100.0),
             );
         }
-        if let Some(p) = python_fps(&ours, opts.frames) {
+        if let Some(p) = python_fps(&ours, 224, opts.frames) {
             py_same = round(p);
             out.insert(
                 "speedup_vs_python_same".into(),
-                json!((ours_fps / p * 100.0).round() / 100.0),
+                json!((ours_224 / p * 100.0).round() / 100.0),
             );
         }
-        ours_fps = (ours_fps * 10.0).round() / 10.0;
-        out.insert("rust_same_house_224_fps".into(), json!(ours_fps));
-        log(&format!("python_default_224_fps = {py_default}, python_same_224_fps = {py_same}, ours on that house = {ours_fps}"));
+        if let Some(p) = python_fps(&ours, 64, opts.frames) {
+            py_same_64 = round(p);
+            out.insert(
+                "speedup_vs_python_same_64".into(),
+                json!((ours_64 / p * 100.0).round() / 100.0),
+            );
+        }
+        out.insert("rust_same_house_224_fps".into(), json!(ours_224));
+        out.insert("rust_same_house_64_fps".into(), json!(ours_64));
+        log(&format!("python_default_224_fps = {py_default}, python_same_224_fps = {py_same}, ours on that house = {ours_224}; python_same_64_fps = {py_same_64}, ours = {ours_64}"));
     }
     if opts.wants("python") {
         out.insert("python_default_224_fps".into(), py_default);
         out.insert("python_same_224_fps".into(), py_same);
+        out.insert("python_same_64_fps".into(), py_same_64);
     }
     if opts.wants("env") {
         env_steps(opts, &houses, &robot, &mut out, log);
