@@ -75,6 +75,17 @@ class VecEnv:
         _Info,
     ]:
         """(obs, rewards (N, K), terminated, truncated, info)."""
+    def reset_one(
+        self,
+        seed: Optional[int] = None,
+        episode: Optional[Union[int, str]] = None,
+        weights: Optional[Sequence[float]] = None,
+    ) -> Tuple[Dict[str, Any], _Info]:
+        """A single env's reset: obs (rgb (H, W, 3), goal int, depth) and plain info."""
+    def step_one(
+        self, action: int
+    ) -> Tuple[Dict[str, Any], npt.NDArray[np.float64], bool, bool, _Info]:
+        """A single env's step: (obs, reward (K,), terminated, truncated, info)."""
     def run_actions(self, actions: npt.NDArray[np.int64]) -> float:
         """Plays (T, N) actions in Rust with next-step autoreset; returns the seconds."""
     def close(self) -> None: ...

@@ -102,21 +102,6 @@ def _native_env(task: str, num_envs: int, split: Optional[str], episodes: Option
         depth=bool(depth))
 
 
-def _one(info: Info, i: int = 0) -> Info:
-    """Env ``i``'s entries of a batched info dict."""
-    out: Info = {}
-    for k, v in info.items():
-        if k.startswith("_") or not info.get("_" + k, np.ones(1, bool))[i]:
-            continue
-        if isinstance(v, dict):
-            out[k] = {n: float(a[i]) for n, a in v.items()}
-        elif isinstance(v, list):
-            out[k] = v[i]
-        else:
-            out[k] = v[i].item() if v.ndim == 1 else v[i].copy()
-    return out
-
-
 class NavEnv(gym.Env[Obs, Any]):
     """One promptnav navigation env (see the module doc).
 
@@ -167,31 +152,22 @@ class NavEnv(gym.Env[Obs, Any]):
         """Number of episodes in the list."""
         return self._env.num_episodes
 
-    def _obs(self, batch: Obs) -> Obs:
-        self._rgb = batch["rgb"][0]
-        obs = {"rgb": self._rgb}
-        if self.task == "objectnav":
-            obs["goal"] = np.int64(batch["goal"][0])
-        if "depth" in batch:
-            obs["depth"] = batch["depth"][0]
-        return obs
-
     def reset(self, *, seed: Optional[int] = None,
               options: Optional[Dict[str, Any]] = None) -> Tuple[Obs, Info]:
         """Starts an episode: ``options["episode"]`` (index or id; default: the next of the
         env's seeded stream) with ``options["weights"]`` (default: the previous ones)."""
         super().reset(seed=seed)
         opts = _check_options(options, RESET_OPTIONS)
-        batch, info = self._env.reset(
-            seeds=[seed], episodes=[opts.get("episode")],
-            weights=[_weights_list(opts.get("weights"))])
-        return self._obs(batch), _one(info)
+        obs, info = self._env.reset_one(seed=seed, episode=opts.get("episode"),
+                                        weights=_weights_list(opts.get("weights")))
+        self._rgb = obs["rgb"]
+        return obs, info
 
     def step(self, action: Any) -> Tuple[Obs, Array, bool, bool, Info]:
         """One action; the reward is the vector (see the module doc)."""
-        batch, rewards, term, trunc, info = self._env.step(
-            np.asarray([action], dtype=np.int64).reshape(1), autoreset=False)
-        return self._obs(batch), rewards[0], bool(term[0]), bool(trunc[0]), _one(info)
+        obs, reward, term, trunc, info = self._env.step_one(int(action))
+        self._rgb = obs["rgb"]
+        return obs, reward, term, trunc, info
 
     def render(self) -> Optional[Array]:
         """The current observation frame (``render_mode="rgb_array"``)."""

@@ -386,6 +386,53 @@ impl VecEnv {
         Ok(d)
     }
 
+    /// What resetting one env asks for, checked: its seed, episode (index or id) and weights.
+    fn ask(
+        &self,
+        core: &Core,
+        seed: Option<u64>,
+        episode: Option<&Bound<'_, PyAny>>,
+        weights: Option<&[f64]>,
+    ) -> PyResult<ResetAsk> {
+        Ok(ResetAsk {
+            seed,
+            episode: episode.map(|e| self.episode_index(core, e)).transpose()?,
+            weights: weights.map(|w| simplex_weights(self.task, w)).transpose()?,
+        })
+    }
+
+    fn single(&self) -> PyResult<()> {
+        if self.n == 1 {
+            Ok(())
+        } else {
+            Err(bad(format!(
+                "reset_one / step_one are for a single env; this one has {} envs",
+                self.n
+            )))
+        }
+    }
+
+    /// Env 0's observation: `rgb` (H, W, 3), `goal` (an int; ObjectNav) and, where observed,
+    /// `depth` (H, W).
+    fn frame_one<'py>(&self, py: Python<'py>, core: &Core) -> PyResult<Bound<'py, PyDict>> {
+        let d = PyDict::new(py);
+        let (h, w) = (self.height, self.width);
+        d.set_item(
+            "rgb",
+            PyArray1::from_slice(py, &core.rgb).reshape([h, w, 3])?,
+        )?;
+        if self.task == TaskKind::ObjectNav {
+            d.set_item("goal", core.goal[0])?;
+        }
+        if !core.depth.is_empty() {
+            d.set_item(
+                "depth",
+                PyArray1::from_slice(py, &core.depth).reshape([h, w])?,
+            )?;
+        }
+        Ok(d)
+    }
+
     fn episode_index(&self, core: &Core, e: &Bound<'_, PyAny>) -> PyResult<usize> {
         if let Ok(i) = e.extract::<i64>() {
             return usize::try_from(i)
@@ -432,6 +479,94 @@ fn parse_action(a: i64) -> PyResult<Action> {
 fn env_err(e: EnvError) -> PyErr {
     lib_err(e)
 }
+
+/// Resets the envs `asks` names (`None`: left alone), all at once; their info rows.
+fn restart(
+    py: Python<'_>,
+    core: &mut Core,
+    asks: Vec<Option<ResetAsk>>,
+) -> PyResult<Vec<Option<Row>>> {
+    let orders = asks
+        .into_iter()
+        .enumerate()
+        .map(|(i, ask)| match ask {
+            Some(a) => core.reset_order(i, a),
+            None => Order::Idle,
+        })
+        .collect();
+    py.detach(|| core.carry_out(orders)).map_err(env_err)
+}
+
+/// Steps every env with its action, all at once; with `autoreset`, an env whose episode ended
+/// at the previous step is reset instead (reward 0, not done), else stepping it is an error.
+/// Returns the info rows, the rewards (N × K, row-major), `terminated` and `truncated`.
+#[allow(clippy::type_complexity)]
+fn advance(
+    py: Python<'_>,
+    core: &mut Core,
+    actions: &[Action],
+    autoreset: bool,
+) -> PyResult<(Vec<Option<Row>>, Vec<f64>, Vec<bool>, Vec<bool>)> {
+    let n = actions.len();
+    let mut orders = Vec::with_capacity(n);
+    let mut was_reset = vec![false; n];
+    for (i, &a) in actions.iter().enumerate() {
+        if core.ended[i] && autoreset {
+            was_reset[i] = true;
+            orders.push(core.reset_order(i, ResetAsk::next()));
+        } else if core.current[i].is_none() || core.ended[i] {
+            return Err(env_err(EnvError::NeedsReset));
+        } else {
+            orders.push(Order::Step(a));
+        }
+    }
+    let rows = py.detach(|| core.carry_out(orders)).map_err(env_err)?;
+    let k = core.task.k();
+    let mut rewards = vec![0.0; n * k];
+    let mut term = vec![false; n];
+    let mut trunc = vec![false; n];
+    for (i, r) in rows.iter().enumerate() {
+        let Some(r) = r else { continue };
+        if was_reset[i] {
+            continue;
+        }
+        for j in 0..k {
+            rewards[i * k + j] = r.sub_rewards[j] + r.success_reward;
+        }
+        term[i] = r.terminated;
+        trunc[i] = r.truncated;
+    }
+    Ok((rows, rewards, term, trunc))
+}
+
+/// One env's info as plain Python values (the single env's: no arrays, no masks).
+fn info_one<'py>(py: Python<'py>, task: TaskKind, row: &Row) -> PyResult<Bound<'py, PyDict>> {
+    let d = PyDict::new(py);
+    for (k, v) in &row.values {
+        match v {
+            V::F(x) => d.set_item(k, x)?,
+            V::B(b) => d.set_item(k, b)?,
+            V::I(i) => d.set_item(k, i)?,
+            V::S(s) => d.set_item(k, s)?,
+        }
+    }
+    let sub = PyDict::new(py);
+    for (o, v) in task.objectives().iter().zip(&row.sub_rewards) {
+        sub.set_item(o.name(), v)?;
+    }
+    d.set_item("sub_rewards", sub)?;
+    d.set_item("weights", PyArray1::from_slice(py, &row.weights))?;
+    Ok(d)
+}
+
+/// What the single env's `step` returns.
+type One<'py> = (
+    Bound<'py, PyDict>,
+    Bound<'py, PyAny>,
+    bool,
+    bool,
+    Bound<'py, PyDict>,
+);
 
 type Batch<'py> = (
     Bound<'py, PyDict>,
@@ -620,34 +755,20 @@ impl VecEnv {
         len_ok("episodes", episodes.as_ref().map(Vec::len))?;
         len_ok("weights", weights.as_ref().map(Vec::len))?;
         self.with_core(|core| {
-            let mut orders = Vec::with_capacity(n);
             let mut asks = Vec::with_capacity(n);
             for i in 0..n {
                 if !mask.as_ref().is_none_or(|m| m[i]) {
                     asks.push(None);
                     continue;
                 }
-                let episode = match episodes.as_ref().and_then(|e| e[i].as_ref()) {
-                    Some(e) => Some(self.episode_index(core, e)?),
-                    None => None,
-                };
-                let w = match weights.as_ref().and_then(|w| w[i].as_ref()) {
-                    Some(w) => Some(simplex_weights(self.task, w)?),
-                    None => None,
-                };
-                asks.push(Some(ResetAsk {
-                    seed: seeds.as_ref().and_then(|s| s[i]),
-                    episode,
-                    weights: w,
-                }));
+                asks.push(Some(self.ask(
+                    core,
+                    seeds.as_ref().and_then(|s| s[i]),
+                    episodes.as_ref().and_then(|e| e[i].as_ref()),
+                    weights.as_ref().and_then(|w| w[i].as_deref()),
+                )?));
             }
-            for (i, ask) in asks.into_iter().enumerate() {
-                orders.push(match ask {
-                    Some(a) => core.reset_order(i, a),
-                    None => Order::Idle,
-                });
-            }
-            let rows = py.detach(|| core.carry_out(orders)).map_err(env_err)?;
+            let rows = restart(py, core, asks)?;
             Ok((self.frames(py, core)?, infos(py, self.task, &rows)?))
         })
     }
@@ -676,34 +797,8 @@ impl VecEnv {
             .map(|&a| parse_action(a))
             .collect::<PyResult<Vec<_>>>()?;
         self.with_core(|core| {
-            let mut orders = Vec::with_capacity(n);
-            let mut was_reset = vec![false; n];
-            for (i, &a) in parsed.iter().enumerate() {
-                if core.ended[i] && autoreset {
-                    was_reset[i] = true;
-                    orders.push(core.reset_order(i, ResetAsk::next()));
-                } else if core.current[i].is_none() || core.ended[i] {
-                    return Err(env_err(EnvError::NeedsReset));
-                } else {
-                    orders.push(Order::Step(a));
-                }
-            }
-            let rows = py.detach(|| core.carry_out(orders)).map_err(env_err)?;
+            let (rows, rewards, term, trunc) = advance(py, core, &parsed, autoreset)?;
             let k = self.task.k();
-            let mut rewards = vec![0.0; n * k];
-            let mut term = vec![false; n];
-            let mut trunc = vec![false; n];
-            for (i, r) in rows.iter().enumerate() {
-                let Some(r) = r else { continue };
-                if was_reset[i] {
-                    continue;
-                }
-                for j in 0..k {
-                    rewards[i * k + j] = r.sub_rewards[j] + r.success_reward;
-                }
-                term[i] = r.terminated;
-                trunc[i] = r.truncated;
-            }
             let rewards = PyArray1::from_vec(py, rewards).reshape([n, k])?.into_any();
             Ok((
                 self.frames(py, core)?,
@@ -711,6 +806,44 @@ impl VecEnv {
                 PyArray1::from_vec(py, term).into_any(),
                 PyArray1::from_vec(py, trunc).into_any(),
                 infos(py, self.task, &rows)?,
+            ))
+        })
+    }
+
+    /// The single env's `reset` (N = 1): `(obs, info)` with `obs["rgb"]` (H, W, 3), `goal` an
+    /// int and `depth` (H, W) where observed, and the info as plain Python values — what
+    /// `NavEnv.reset` returns, built without per-key arrays.
+    #[pyo3(signature = (seed=None, episode=None, weights=None))]
+    fn reset_one<'py>(
+        &self,
+        py: Python<'py>,
+        seed: Option<u64>,
+        episode: Option<Bound<'py, PyAny>>,
+        weights: Option<Vec<f64>>,
+    ) -> PyResult<(Bound<'py, PyDict>, Bound<'py, PyDict>)> {
+        self.single()?;
+        self.with_core(|core| {
+            let ask = self.ask(core, seed, episode.as_ref(), weights.as_deref())?;
+            let rows = restart(py, core, vec![Some(ask)])?;
+            let row = rows[0].as_ref().expect("env 0 was reset");
+            Ok((self.frame_one(py, core)?, info_one(py, self.task, row)?))
+        })
+    }
+
+    /// The single env's `step` (N = 1, no autoreset): `(obs, reward (K,), terminated,
+    /// truncated, info)` as [`VecEnv::reset_one`] gives them.
+    fn step_one<'py>(&self, py: Python<'py>, action: i64) -> PyResult<One<'py>> {
+        self.single()?;
+        let a = parse_action(action)?;
+        self.with_core(|core| {
+            let (rows, rewards, term, trunc) = advance(py, core, &[a], false)?;
+            let row = rows[0].as_ref().expect("env 0 stepped");
+            Ok((
+                self.frame_one(py, core)?,
+                PyArray1::from_vec(py, rewards).into_any(),
+                term[0],
+                trunc[0],
+                info_one(py, self.task, row)?,
             ))
         })
     }
