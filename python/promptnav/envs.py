@@ -70,6 +70,11 @@ def _spaces(native: "_native.VecEnv") -> Tuple[spaces.Dict, spaces.Discrete, spa
     return spaces.Dict(obs), spaces.Discrete(len(info["actions"])), reward
 
 
+def _objectives(task: str) -> Tuple[str, ...]:
+    """The task's objective names, in weight (and reward-vector) order."""
+    return tuple(_native.task_info(task)["objectives"])
+
+
 def _check_options(options: Optional[Dict[str, Any]], allowed: Sequence[str]) -> Dict[str, Any]:
     options = dict(options or {})
     unknown = sorted(set(options) - set(allowed))
@@ -89,7 +94,9 @@ def _weights_list(w: Any) -> Optional[List[float]]:
 def _native_env(task: str, num_envs: int, split: Optional[str], episodes: Optional[str],
                 houses: Optional[str], size: Size, action_mode: str, quality: str,
                 seed: int, weights: Any, splits_dir: Optional[str],
-                depth: bool) -> "_native.VecEnv":
+                depth: bool, render_mode: Optional[str]) -> "_native.VecEnv":
+    if render_mode not in (None, "rgb_array"):
+        raise ValueError(f"render_mode '{render_mode}': expected None or rgb_array")
     if split is not None and episodes is not None:
         raise ValueError("give split (a built-in split name) or episodes (a file), not both")
     source = os.fspath(episodes) if episodes is not None else (split or "val-mini")
@@ -131,15 +138,12 @@ class NavEnv(gym.Env[Obs, Any]):
                  size: Size = 224, action_mode: str = "physics", quality: str = "fast",
                  seed: int = 0, weights: Any = None, render_mode: Optional[str] = None,
                  splits_dir: Optional[str] = None, depth: bool = False):
-        if render_mode is not None and render_mode not in self.metadata["render_modes"]:
-            raise ValueError(f"render_mode '{render_mode}': expected None or rgb_array")
         self._env = _native_env(task, 1, split, episodes, houses, size, action_mode, quality,
-                                seed, weights, splits_dir, depth)
-        self.task = task
-        self.render_mode = render_mode
+                                seed, weights, splits_dir, depth, render_mode)
+        self.task, self.render_mode = task, render_mode
         self.observation_space, self.action_space, self.reward_space = _spaces(self._env)
         self.reward_dim = self.reward_space.shape[0]
-        self.objectives = tuple(_native.task_info(task)["objectives"])
+        self.objectives = _objectives(task)
         self._rgb: Optional[np.ndarray] = None
 
     @property
@@ -208,19 +212,15 @@ class NavVectorEnv(VectorEnv[Obs, Array, Array]):
                  size: Size = 224, action_mode: str = "physics", quality: str = "fast",
                  seed: int = 0, weights: Any = None, render_mode: Optional[str] = None,
                  splits_dir: Optional[str] = None, depth: bool = False):
-        if render_mode is not None and render_mode not in self.metadata["render_modes"]:
-            raise ValueError(f"render_mode '{render_mode}': expected None or rgb_array")
         self._env = _native_env(task, num_envs, split, episodes, houses, size, action_mode,
-                                quality, seed, weights, splits_dir, depth)
-        self.task = task
-        self.num_envs = num_envs
-        self.render_mode = render_mode
+                                quality, seed, weights, splits_dir, depth, render_mode)
+        self.task, self.num_envs, self.render_mode = task, num_envs, render_mode
         self.single_observation_space, self.single_action_space, self.reward_space = _spaces(
             self._env)
         self.observation_space = batch_space(self.single_observation_space, num_envs)
         self.action_space = batch_space(self.single_action_space, num_envs)
         self.reward_dim = self.reward_space.shape[0]
-        self.objectives = tuple(_native.task_info(task)["objectives"])
+        self.objectives = _objectives(task)
         self._rgb: Optional[np.ndarray] = None
 
     def _obs(self, batch: Obs) -> Obs:
