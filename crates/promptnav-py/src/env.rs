@@ -278,34 +278,19 @@ fn infos<'py>(
         let first = (0..n).find_map(get).expect("a key comes from some row");
         match first {
             V::F(_) => {
-                let v: Vec<f64> = (0..n)
-                    .map(|i| match get(i) {
-                        Some(V::F(x)) => x,
-                        _ => 0.0,
-                    })
-                    .collect();
+                let v = column(n, &get, |v| if let V::F(x) = v { Some(x) } else { None });
                 d.set_item(k, PyArray1::from_vec(py, v))?;
             }
             V::B(_) => {
-                let v: Vec<bool> = (0..n).map(|i| matches!(get(i), Some(V::B(true)))).collect();
+                let v = column(n, &get, |v| if let V::B(x) = v { Some(x) } else { None });
                 d.set_item(k, PyArray1::from_vec(py, v))?;
             }
             V::I(_) => {
-                let v: Vec<i64> = (0..n)
-                    .map(|i| match get(i) {
-                        Some(V::I(x)) => x,
-                        _ => 0,
-                    })
-                    .collect();
+                let v = column(n, &get, |v| if let V::I(x) = v { Some(x) } else { None });
                 d.set_item(k, PyArray1::from_vec(py, v))?;
             }
             V::S(_) => {
-                let v: Vec<String> = (0..n)
-                    .map(|i| match get(i) {
-                        Some(V::S(x)) => x,
-                        _ => String::new(),
-                    })
-                    .collect();
+                let v = column(n, &get, |v| if let V::S(x) = v { Some(x) } else { None });
                 d.set_item(k, PyList::new(py, v)?)?;
             }
         }
@@ -333,6 +318,18 @@ fn infos<'py>(
     d.set_item("weights", PyArray1::from_vec(py, w).reshape([n, k])?)?;
     d.set_item("_weights", PyArray1::from_vec(py, present))?;
     Ok(d)
+}
+
+/// One info key over the envs: each env's value of the key's type, the type's default where
+/// the env has none (its `_key` mask says so).
+fn column<T: Default>(
+    n: usize,
+    get: &dyn Fn(usize) -> Option<V>,
+    pick: impl Fn(V) -> Option<T>,
+) -> Vec<T> {
+    (0..n)
+        .map(|i| get(i).and_then(&pick).unwrap_or_default())
+        .collect()
 }
 
 /// Parses a task name as the command line spells it.
