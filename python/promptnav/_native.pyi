@@ -99,6 +99,7 @@ class Policy:
         path: Union[str, PathLike[str]],
         task: str = "objectnav",
         end_gate: Optional[float] = None,
+        end_head: Optional[float] = None,
     ) -> "Policy": ...
     @property
     def input_size(self) -> int: ...

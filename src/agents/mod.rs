@@ -221,11 +221,11 @@ pub enum PolicyAgentError {
         /// The env's task.
         env: &'static str,
     },
-    /// An End gate for a network without goal heads, or outside (0, 1).
-    #[error("end gate {gate}: {why}")]
+    /// A stop rule for a network without goal heads, or a threshold outside (0, 1).
+    #[error("{rule}: {why}")]
     EndGate {
-        /// The gate asked for.
-        gate: f32,
+        /// The rule asked for.
+        rule: StopRule,
         /// What is wrong.
         why: &'static str,
     },
@@ -242,7 +242,7 @@ pub struct PolicyAgent {
     hidden: tch::Tensor,
     prev_action: i64,
     rng: ChaCha8Rng,
-    end_gate: Option<f32>,
+    stop_rule: Option<StopRule>,
 }
 
 #[cfg(feature = "tch")]
@@ -289,35 +289,37 @@ impl PolicyAgent {
             });
         }
         let hidden = net.initial_hidden(1);
+        let stop_rule = net.config().end_head.map(StopRule::Head);
         Ok(PolicyAgent {
             net,
             name: name.into(),
             hidden,
             prev_action: crate::policy::NO_PREV_ACTION,
             rng: crate::seeding::rng(0, "policy-agent", 0),
-            end_gate: None,
+            stop_rule,
         })
     }
 
-    /// Gates End on the network's own "End would succeed" head (see [`gate_end`]): End is
-    /// sampled only in steps where that head's probability is at least `gate`. A decision
-    /// rule on the policy's outputs, which see only observations; not the paper's policy,
-    /// which samples End like any action.
+    /// Plays End by `rule` on the network's own "End would succeed" head (see [`StopRule`]):
+    /// a decision rule on the policy's outputs, which see only observations; not the paper's
+    /// policy, which samples End like any action. It replaces the rule a checkpoint trained
+    /// with a stop head (`NetConfig::end_head`) brings.
     ///
     /// # Errors
-    /// The network has no goal heads, or `gate` is not in (0, 1).
-    pub fn with_end_gate(mut self, gate: f32) -> Result<PolicyAgent, PolicyAgentError> {
-        let why = if !(gate > 0.0 && gate < 1.0) {
-            Some("must lie in (0, 1)")
+    /// The network has no goal heads, or the rule's threshold is not in (0, 1).
+    pub fn with_stop_rule(mut self, rule: StopRule) -> Result<PolicyAgent, PolicyAgentError> {
+        let p = rule.threshold();
+        let why = if !(p > 0.0 && p < 1.0) {
+            Some("the threshold must lie in (0, 1)")
         } else if !self.net.config().aux_heads {
             Some("the checkpoint has no goal heads (train it with --aux-heads)")
         } else {
             None
         };
         if let Some(why) = why {
-            return Err(PolicyAgentError::EndGate { gate, why });
+            return Err(PolicyAgentError::EndGate { rule, why });
         }
-        self.end_gate = Some(gate);
+        self.stop_rule = Some(rule);
         Ok(self)
     }
 
@@ -357,11 +359,11 @@ impl PolicyAgent {
             )
         });
         let mut probs: Vec<f32> = Vec::from(&out.logits.view([-1]).softmax(-1, Kind::Float));
-        if let (Some(gate), Some(aux)) = (self.end_gate, &out.aux) {
+        if let (Some(rule), Some(aux)) = (self.stop_rule, &out.aux) {
             let end_ok = aux
                 .view([-1])
                 .double_value(&[crate::policy::AUX_END_SUCCEEDS]);
-            gate_end(&mut probs, 1.0 / (1.0 + (-end_ok).exp()), gate);
+            rule.apply(&mut probs, 1.0 / (1.0 + (-end_ok).exp()));
         }
         let picked = crate::policy::sample_action(&probs, &mut self.rng);
         self.hidden = out.hidden;
@@ -400,11 +402,73 @@ impl Agent for PolicyAgent {
     }
 }
 
-/// Removes End from the action distribution `probs` (in [`Action::ALL`] order) when the
-/// probability `end_ok` that End would succeed here is below `gate`; the sampler renormalises.
-pub fn gate_end(probs: &mut [f32], end_ok: f64, gate: f32) {
-    if end_ok < f64::from(gate) {
-        probs[Action::End as usize] = 0.0;
+/// How a checkpoint with goal heads plays End from its "End would succeed" head, whose
+/// probability is `end_ok` in each step.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum StopRule {
+    /// `@end-gate=P`: End is sampled (with the actor's probability) only where `end_ok ≥ P`;
+    /// elsewhere it is removed and the sampler renormalises the other actions.
+    Gate(f32),
+    /// `@end-head=P`: the head alone decides End: End is played exactly where `end_ok ≥ P`,
+    /// and never elsewhere. The actor then only moves the robot (a learned stop classifier,
+    /// as modular ObjectNav agents use).
+    Head(f32),
+}
+
+impl StopRule {
+    /// The `--policy` suffixes naming each rule, followed by the threshold.
+    pub const SUFFIXES: [&'static str; 2] = ["@end-gate=", "@end-head="];
+
+    /// The rule a suffix from [`StopRule::SUFFIXES`] names, at threshold `p`.
+    pub fn from_suffix(suffix: &str, p: f32) -> Option<StopRule> {
+        match suffix {
+            "@end-gate=" => Some(StopRule::Gate(p)),
+            "@end-head=" => Some(StopRule::Head(p)),
+            _ => None,
+        }
+    }
+
+    /// The rule's name in messages.
+    pub fn name(self) -> &'static str {
+        match self {
+            StopRule::Gate(_) => "end gate",
+            StopRule::Head(_) => "end head",
+        }
+    }
+
+    /// The threshold P.
+    pub fn threshold(self) -> f32 {
+        match self {
+            StopRule::Gate(p) | StopRule::Head(p) => p,
+        }
+    }
+
+    /// Applies the rule to the action distribution `probs` (in [`Action::ALL`] order); the
+    /// sampler renormalises.
+    pub fn apply(self, probs: &mut [f32], end_ok: f64) {
+        let open = end_ok >= f64::from(self.threshold());
+        let end = Action::End as usize;
+        match self {
+            StopRule::Gate(_) if !open => probs[end] = 0.0,
+            StopRule::Gate(_) => {}
+            StopRule::Head(_) => {
+                for (i, p) in probs.iter_mut().enumerate() {
+                    let keep = (i == end) == open;
+                    if !keep {
+                        *p = 0.0;
+                    }
+                }
+                if open {
+                    probs[end] = 1.0;
+                }
+            }
+        }
+    }
+}
+
+impl std::fmt::Display for StopRule {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        write!(f, "{} {}", self.name(), self.threshold())
     }
 }
 
@@ -415,11 +479,32 @@ mod tests {
     #[test]
     fn the_end_gate_removes_end_below_its_threshold_only() {
         let mut probs = [0.2, 0.2, 0.2, 0.3, 0.05, 0.05];
-        gate_end(&mut probs, 0.6, 0.5);
+        StopRule::Gate(0.5).apply(&mut probs, 0.6);
         assert_eq!(probs[3], 0.3);
-        gate_end(&mut probs, 0.4, 0.5);
+        StopRule::Gate(0.5).apply(&mut probs, 0.4);
         assert_eq!(probs, [0.2, 0.2, 0.2, 0.0, 0.05, 0.05]);
         assert_eq!(Action::ALL[3], Action::End);
+    }
+
+    #[test]
+    fn the_end_head_plays_end_exactly_at_or_above_its_threshold() {
+        let start = [0.2, 0.2, 0.2, 0.3, 0.05, 0.05];
+        let mut probs = start;
+        StopRule::Head(0.5).apply(&mut probs, 0.5);
+        assert_eq!(probs, [0.0, 0.0, 0.0, 1.0, 0.0, 0.0]);
+        let mut probs = start;
+        StopRule::Head(0.5).apply(&mut probs, 0.49);
+        assert_eq!(probs, [0.2, 0.2, 0.2, 0.0, 0.05, 0.05]);
+        // an actor that gives End no mass still stops where the head says so
+        let mut probs = [0.5, 0.5, 0.0, 0.0, 0.0, 0.0];
+        StopRule::Head(0.3).apply(&mut probs, 0.9);
+        assert_eq!(probs[Action::End as usize], 1.0);
+        for (suffix, rule) in StopRule::SUFFIXES
+            .iter()
+            .zip([StopRule::Gate(0.3), StopRule::Head(0.3)])
+        {
+            assert_eq!(StopRule::from_suffix(suffix, 0.3), Some(rule));
+        }
     }
 
     #[test]
@@ -450,7 +535,7 @@ mod tests {
         assert!(matches!(err, PolicyAgentError::Task { .. }), "{err}");
         assert!(err.to_string().contains("fleenav"), "{err}");
         // an End gate needs the goal heads, and a threshold inside (0, 1)
-        let err = agent.with_end_gate(0.5).unwrap_err();
+        let err = agent.with_stop_rule(StopRule::Gate(0.5)).unwrap_err();
         assert!(err.to_string().contains("no goal heads"), "{err}");
         let mut cfg = NetConfig::preset(Preset::Cpu, TaskKind::ObjectNav, EncoderKind::Codebook);
         cfg.aux_heads = true;
@@ -461,9 +546,21 @@ mod tests {
             .save(&heads)
             .unwrap();
         let load = || PolicyAgent::load(&heads, TaskKind::ObjectNav, "h").unwrap();
-        assert!(load().with_end_gate(0.5).is_ok());
+        assert!(load().with_stop_rule(StopRule::Gate(0.5)).is_ok());
+        assert_eq!(load().stop_rule, None);
+        // a checkpoint trained with a stop head plays with it
+        cfg.end_head = Some(0.4);
+        let headed = dir.path().join("headed");
+        std::fs::create_dir_all(&headed).unwrap();
+        ActorCritic::new(&cfg, tch::Device::Cpu, 1)
+            .unwrap()
+            .save(&headed)
+            .unwrap();
+        let agent = PolicyAgent::load(&headed, TaskKind::ObjectNav, "s").unwrap();
+        assert_eq!(agent.stop_rule, Some(StopRule::Head(0.4)));
+        assert!(load().with_stop_rule(StopRule::Head(0.5)).is_ok());
         for bad in [0.0, 1.0, f32::NAN] {
-            let err = load().with_end_gate(bad).unwrap_err();
+            let err = load().with_stop_rule(StopRule::Head(bad)).unwrap_err();
             assert!(err.to_string().contains("(0, 1)"), "{err}");
         }
     }

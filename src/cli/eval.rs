@@ -29,7 +29,8 @@ pub struct EvalArgs {
     /// run's folder: its newest checkpoint), or `baseline:DIR` with one checkpoint per
     /// configuration in DIR/<configuration name> (shown as Prioritized EmbCLIP). A checkpoint
     /// with goal heads may end in `@end-gate=P`: End is then sampled only where its own
-    /// "End would succeed" head says at least P.
+    /// "End would succeed" head says at least P; or in `@end-head=P`: End is then played
+    /// exactly where that head says at least P (the head decides the stop, the actor moves).
     #[arg(long = "policy", required = true)]
     policies: Vec<String>,
     /// The task.
@@ -150,29 +151,29 @@ pub(super) fn episodes_and_houses(
 enum Source {
     /// `random`, `oracle` or `explorer`.
     Reference,
-    /// A checkpoint directory (or a training run's newest checkpoint), and its End gate.
+    /// A checkpoint directory (or a training run's newest checkpoint), and its stop rule.
     #[cfg(feature = "tch")]
-    Checkpoint(PathBuf, Option<f32>),
+    Checkpoint(PathBuf, Option<StopRule>),
     /// `baseline:DIR`: DIR/<configuration name> per configuration (Prioritized EmbCLIP).
     #[cfg(feature = "tch")]
-    Baseline(PathBuf, Option<f32>),
+    Baseline(PathBuf, Option<StopRule>),
 }
 
-/// The suffix of a policy played with an End gate ([`crate::agents::PolicyAgent::with_end_gate`]).
 #[cfg(feature = "tch")]
-const END_GATE: &str = "@end-gate=";
+use crate::agents::StopRule;
 
-/// The checkpoint at `dir` as the agent `name`, with its End gate.
+/// The checkpoint at `dir` as the agent `name`, with its stop rule
+/// ([`crate::agents::PolicyAgent::with_stop_rule`]).
 #[cfg(feature = "tch")]
 fn load_agent(
     dir: &Path,
     task: TaskKind,
     name: &str,
-    gate: Option<f32>,
+    rule: Option<StopRule>,
 ) -> Result<crate::agents::PolicyAgent, crate::agents::PolicyAgentError> {
     let agent = crate::agents::PolicyAgent::load(dir, task, name)?;
-    match gate {
-        Some(g) => agent.with_end_gate(g),
+    match rule {
+        Some(r) => agent.with_stop_rule(r),
         None => Ok(agent),
     }
 }
@@ -303,14 +304,19 @@ fn checkpoint_source(
     input_sizes: &mut Vec<i64>,
 ) -> crate::cli::Result<Source> {
     use crate::agents::PolicyAgent;
-    let (spec, gate) = match p.rsplit_once(END_GATE) {
-        Some((spec, g)) => {
-            let gate = g.parse::<f32>().map_err(|_| {
+    let suffixed = StopRule::SUFFIXES
+        .iter()
+        .find_map(|suffix| p.rsplit_once(suffix).map(|(spec, g)| (spec, *suffix, g)));
+    let (spec, gate) = match suffixed {
+        Some((spec, suffix, g)) => {
+            let rule = |t| StopRule::from_suffix(suffix, t).expect("one of the SUFFIXES");
+            let threshold = g.parse::<f32>().map_err(|_| {
                 bad(format!(
-                    "--policy '{p}': the end gate '{g}' is not a number"
+                    "--policy '{p}': the {} threshold '{g}' is not a number",
+                    rule(0.5).name()
                 ))
             })?;
-            (spec, Some(gate))
+            (spec, Some(rule(threshold)))
         }
         None => (p, None),
     };

@@ -76,6 +76,12 @@ pub struct Args {
     /// 1 m, in view, the cell map) to the GRU; the `--trunk` folder must have `heads.pt`.
     #[arg(long)]
     goal_detector: bool,
+    /// A stop head: End is played exactly where the network's "End would succeed" head gives
+    /// at least P (needs --aux-heads; PPO only), in the rollouts and whenever the checkpoint
+    /// is played. The actor then only moves the robot; the rule adds no parameters, so a
+    /// fine-tune may add it to an --init-from network trained without it.
+    #[arg(long, value_name = "P")]
+    end_head: Option<f32>,
     /// Continue from the newest checkpoint in --out (a finished run stays as it is).
     #[arg(long)]
     resume: bool,
@@ -191,12 +197,17 @@ pub fn run(a: Args) -> crate::cli::Result<()> {
     let mut net = NetConfig::preset(Preset::Cpu, task, encoder);
     net.aux_heads = a.aux_heads;
     net.goal_detector = a.goal_detector;
+    net.end_head = a.end_head;
     if a.trunk != "scratch" {
         crate::pretrain::use_trunk(&mut net, std::path::Path::new(&a.trunk))
             .classify_with(|| "--trunk")?;
     }
-    net.validate()
-        .map_err(|e| bad(format!("--goal-detector with --trunk {}: {e}", a.trunk)))?;
+    net.validate().map_err(|e| {
+        bad(format!(
+            "--trunk {}, --goal-detector, --end-head: {e}",
+            a.trunk
+        ))
+    })?;
     let set = episodes_and_houses(&a.episodes, &a.houses, task, &a.out.join("splits"))?;
     let (episodes, houses) = (set.episodes, set.houses);
     if episodes.is_empty() {

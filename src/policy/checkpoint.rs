@@ -110,7 +110,9 @@ impl ActorCritic {
     /// [`PolicyError::ConfigMismatch`] naming every field that differs (task, encoder,
     /// sizes …); missing or malformed files.
     pub fn load_parameters(&mut self, dir: &Path) -> Result<(), PolicyError> {
-        let theirs: NetConfig = read_json(&dir.join(NETWORK_FILE))?;
+        let mut theirs: NetConfig = read_json(&dir.join(NETWORK_FILE))?;
+        // the stop head adds no parameters: a fine-tune may start or stop using it
+        theirs.end_head = self.config().end_head;
         let differences = theirs.differences(self.config());
         if !differences.is_empty() {
             return Err(PolicyError::ConfigMismatch {

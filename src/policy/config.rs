@@ -242,6 +242,12 @@ pub struct NetConfig {
     /// `docs/policy-and-training.md#goal-heads`).
     #[serde(default, skip_serializing_if = "std::ops::Not::not")]
     pub goal_detector: bool,
+    /// The stop head: End is played exactly where the "End would succeed" head gives at
+    /// least this probability, and never elsewhere, in training rollouts and whenever the
+    /// checkpoint is played (`agents::StopRule::Head`). The actor then only moves the robot.
+    /// Adds no parameters, so a fine-tune may set it on a network trained without it.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub end_head: Option<f32>,
 }
 
 /// The goal-perception labels the auxiliary heads predict, in output order.
@@ -305,6 +311,7 @@ impl NetConfig {
             prev_action_embedding: false,
             aux_heads: false,
             goal_detector: false,
+            end_head: None,
         }
     }
 
@@ -453,6 +460,15 @@ impl NetConfig {
                         "channels and grid must be positive",
                     );
                 }
+            }
+        }
+        if let Some(p) = self.end_head {
+            if !(p > 0.0 && p < 1.0) || !self.aux_heads {
+                return bad(
+                    "end_head",
+                    p.to_string(),
+                    "needs the goal heads (aux_heads) and a threshold inside (0, 1)",
+                );
             }
         }
         let (_, g) = self.feature_map();

@@ -31,6 +31,7 @@ use super::metrics::{columns, MetricsLog, Row};
 use super::plot::training_curves;
 use super::rollout::{collect, Finished, Rollout, StepInput};
 use super::state::{Plan, Run};
+use super::storage::masked_log_softmax;
 use crate::env::VectorEnv;
 use crate::io::IoError;
 use crate::policy::checkpoint::write_json;
@@ -127,7 +128,8 @@ fn ppo_update(
             let pick = storage.picker(envs);
             let input = storage.input(&pick);
             let out = net.forward(&input.as_input(), &pick(&storage.hidden0, 0));
-            let logp_all = out.logits.log_softmax(-1, Kind::Float);
+            let mask = storage.action_mask.as_ref().map(|m| pick(m, 1));
+            let logp_all = masked_log_softmax(&out.logits, mask.as_ref());
             let newlogprob = logp_all
                 .gather(2, &pick(&storage.actions, 1).unsqueeze(-1), false)
                 .squeeze_dim(-1);
@@ -355,6 +357,13 @@ where
     S: EpisodeSource<V::Episode>,
 {
     cfg.validate()?;
+    if cfg.imitation.is_some() && net_cfg.end_head.is_some() {
+        return Err(TrainError::Setup(
+            "end_head: the stop head decides End in PPO rollouts; imitation learns End from \
+             the expert, so train it without one and set it in the PPO fine-tune"
+                .into(),
+        ));
+    }
     tch::set_num_threads(cfg.thread_count() as i32);
     let device = cfg.device()?;
     let mut net = ActorCritic::new(net_cfg, device, seeding::derive(cfg.seed, "init", 0))?;

@@ -10,11 +10,14 @@
 use super::imitation::{act, aux_labels, label_index};
 use super::interface::{EpisodeSource, TrainError};
 use super::state::{begin_episode, Plan, Run, Slot};
-use super::storage::Storage;
+use super::storage::{masked_log_softmax, Storage};
+use crate::agents::StopRule;
 use crate::env::{Action, Obs, VectorEnv};
-use crate::policy::{sample_action, ActorCritic, PolicyInput, AUX_LABELS, NUM_ACTIONS};
+use crate::policy::{
+    sample_action, ActorCritic, PolicyInput, AUX_END_SUCCEEDS, AUX_LABELS, NUM_ACTIONS,
+};
 use crate::seeding;
-use tch::{Kind, Tensor};
+use tch::Tensor;
 
 /// One step's network input for a set of envs: the observed visual input and goals, the
 /// weight-encoder input, the previous action and the episode-start flag.
@@ -126,6 +129,24 @@ fn teacher_coin(seed: u64, env: usize, index: u64, t: usize) -> f64 {
     (seeding::derive(s, "step", t as u64) >> 11) as f64 / (1u64 << 53) as f64
 }
 
+/// With a stop head (`NetConfig::end_head`), the actions its rule allows each of the `n` envs
+/// `[n, 6]` (1 allowed, 0 not) from the aux logits `aux` (`[n, 2]` flat): End alone where
+/// "End would succeed" is at least the threshold, every action but End elsewhere.
+fn stop_head_mask(net: &ActorCritic, aux: Option<&[f32]>, n: usize) -> Option<Tensor> {
+    let (p, aux) = (net.config().end_head?, aux?);
+    let width = AUX_LABELS.len();
+    let mut mask = vec![1f32; n * NUM_ACTIONS as usize];
+    for (row, logits) in mask.chunks_mut(NUM_ACTIONS as usize).zip(aux.chunks(width)) {
+        let end_ok = 1.0 / (1.0 + (-f64::from(logits[AUX_END_SUCCEEDS as usize])).exp());
+        StopRule::Head(p).apply(row, end_ok);
+    }
+    Some(
+        Tensor::of_slice(&mask)
+            .view([n as i64, NUM_ACTIONS])
+            .to_device(net.device()),
+    )
+}
+
 /// Steps every env `num_steps` times from `input` (the envs' current observations, carried
 /// across updates), carrying out the expert's action instead of the student's with
 /// probability `teacher_forcing`, and returns the filled storage and the finished episodes.
@@ -159,9 +180,14 @@ where
         storage.prev_action.get(step).copy_(&x.prev_action);
         storage.start.get(step).copy_(&x.start);
         let out = x.run(net, &run.hidden);
-        let logp = out.logits.get(0).log_softmax(-1, Kind::Float);
-        let probs: Vec<f32> = Vec::from(&logp.exp());
         let aux: Option<Vec<f32>> = out.aux.as_ref().map(|a| Vec::from(&a.get(0)));
+        // the stop head's rule on each env's actions (none without a stop head)
+        let allowed = stop_head_mask(net, aux.as_deref(), n);
+        if let (Some(m), Some(a)) = (&storage.action_mask, &allowed) {
+            m.get(step).copy_(a);
+        }
+        let logp = masked_log_softmax(&out.logits.get(0), allowed.as_ref());
+        let probs: Vec<f32> = Vec::from(&logp.exp());
         // labels of the states the observations show, and the actions carried out
         let mut expert = Vec::with_capacity(n);
         let mut labels = vec![0f32; n * AUX_LABELS.len()];

@@ -402,6 +402,15 @@ fn load_checkpoint<E: DeserializeOwned>(
             differences.join("; ")
         )));
     }
+    // the network as a whole, the stop head included (which a fine-tune may change)
+    let theirs: NetConfig = read_json(&path.join(crate::policy::checkpoint::NETWORK_FILE))?;
+    let differences = theirs.differences(net.config());
+    if !differences.is_empty() {
+        return Err(resume_err(format!(
+            "network differs: {}",
+            differences.join("; ")
+        )));
+    }
     net.load_parameters(path)?;
     let tensors = path.join(TRAINER_TENSORS);
     let named: BTreeMap<String, Tensor> = Tensor::load_multi_with_device(&tensors, net.device())

@@ -26,10 +26,13 @@ pub(super) struct Storage {
     pub(super) aux_mask: Tensor,
     /// GRU state before the first step.
     pub(super) hidden0: Tensor,
+    /// With a stop head (`NetConfig::end_head`): the actions the rule allowed `[T, N, 6]` (1
+    /// allowed, 0 not), so that PPO's update scores the distribution the actions came from.
+    pub(super) action_mask: Option<Tensor>,
 }
 
 /// The fields of a [`Storage`] by name, in one fixed order (checkpointing aggregated
-/// rollouts).
+/// rollouts); the optional `goal` and `action_mask` follow them when present.
 const FIELDS: [&str; 14] = [
     "visual",
     "weights",
@@ -73,6 +76,9 @@ impl Storage {
         if let Some(g) = &self.goal {
             out.push((format!("{prefix}.goal"), g.shallow_clone()));
         }
+        if let Some(m) = &self.action_mask {
+            out.push((format!("{prefix}.action_mask"), m.shallow_clone()));
+        }
         out
     }
 
@@ -101,6 +107,7 @@ impl Storage {
             aux: get("aux")?,
             aux_mask: get("aux_mask")?,
             hidden0: get("hidden0")?,
+            action_mask: get("action_mask"),
         })
     }
 
@@ -129,6 +136,7 @@ impl Storage {
             aux: c(&self.aux),
             aux_mask: c(&self.aux_mask),
             hidden0: c(&self.hidden0),
+            action_mask: self.action_mask.as_ref().map(c),
         }
     }
 
@@ -159,6 +167,10 @@ impl Storage {
             aux: Tensor::zeros(&[t, n, AUX_LABELS.len() as i64], (Kind::Float, d)),
             aux_mask: f(Kind::Float),
             hidden0: hidden.copy(),
+            action_mask: net
+                .config()
+                .end_head
+                .map(|_| Tensor::ones(&[t, n, crate::policy::NUM_ACTIONS], (Kind::Float, d))),
         }
     }
 
@@ -210,5 +222,17 @@ impl OwnedInput {
             prev_action: &self.prev_action,
             start: &self.start,
         }
+    }
+}
+
+/// Log-probabilities of the actions from `logits` `[…, 6]`, with the actions `mask` (same
+/// shape, 0 = not allowed) rules out given none of the mass (a large negative logit, so that
+/// entropies stay finite).
+pub(super) fn masked_log_softmax(logits: &Tensor, mask: Option<&Tensor>) -> Tensor {
+    match mask {
+        Some(m) => logits
+            .masked_fill(&m.eq(0.0), -1e9)
+            .log_softmax(-1, Kind::Float),
+        None => logits.log_softmax(-1, Kind::Float),
     }
 }

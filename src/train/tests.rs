@@ -894,3 +894,100 @@ fn the_critic_warms_up_alone_before_the_actor_learns() {
     assert_eq!(scales[2], 1.0 / 64.0);
     assert!(scales.windows(2).all(|w| w[0] <= w[1]), "{scales:?}");
 }
+
+#[test]
+fn a_stop_head_decides_end_in_the_rollouts_and_ppo_stays_finite() {
+    let dir = tempfile::tempdir().unwrap();
+    // End (action 3) is the optimum when objective 3 has the largest weight
+    let cfg = PpoConfig {
+        fixed_weights: Some(peaked(3).as_slice().to_vec()),
+        ..quick(2_048, 3e-3)
+    };
+    let with_head = |p: Option<f32>| {
+        let mut n = tiny_net(EncoderKind::None);
+        n.aux_heads = true;
+        n.end_head = p;
+        n
+    };
+    let run = |name: &str, p: Option<f32>| {
+        let out = dir.path().join(name);
+        train_bandits(&cfg, &with_head(p), &out, bandits(16, 2), Resume::No, None).unwrap();
+        rows(&out)
+    };
+    // without the rule PPO learns to play End
+    let free = run("free", None);
+    assert!(free[free.len() - 1]["charts/success"] > 0.7);
+    // a head that never reaches 0.999999 rules End out: never a success
+    let closed = run("closed", Some(0.999_999));
+    // a head always above 1e-6 plays End at every step: always a success
+    let open = run("open", Some(1e-6));
+    for r in &closed {
+        assert_eq!(r["charts/success"], 0.0, "{r:?}");
+        assert!(r["losses/entropy"].is_finite() && r["losses/policy_loss"].is_finite());
+    }
+    for r in &open {
+        assert_eq!(r["charts/success"], 1.0, "{r:?}");
+        // only End is allowed: nothing for the policy gradient, and no entropy
+        assert!(r["losses/entropy"].abs() < 1e-6, "{r:?}");
+    }
+}
+
+#[test]
+fn the_stop_head_is_checked_on_resume_free_in_a_fine_tune_and_refused_in_imitation() {
+    let dir = tempfile::tempdir().unwrap();
+    let mut plain = tiny_net(EncoderKind::Codebook);
+    plain.aux_heads = true;
+    let headed = NetConfig {
+        end_head: Some(0.5),
+        ..plain.clone()
+    };
+    let cfg = quick(128, 3e-3);
+    let src = dir.path().join("src");
+    let source = train_bandits(&cfg, &plain, &src, bandits(16, 2), Resume::No, None).unwrap();
+    // a fine-tune may add the stop head to a network trained without it
+    let tuned = PpoConfig {
+        init_from: Some(source.checkpoint.clone()),
+        ..cfg.clone()
+    };
+    let out = dir.path().join("tuned");
+    train_bandits(&tuned, &headed, &out, bandits(16, 2), Resume::No, None).unwrap();
+    let saved = ActorCritic::load(
+        &CheckpointDir::of_run(&out).latest().unwrap().unwrap().1,
+        Device::Cpu,
+    )
+    .unwrap();
+    assert_eq!(saved.config().end_head, Some(0.5));
+    // but resuming it without (or with another threshold) is refused, naming the field
+    let more = PpoConfig {
+        total_steps: 256,
+        ..tuned
+    };
+    for other in [
+        plain.clone(),
+        NetConfig {
+            end_head: Some(0.7),
+            ..plain.clone()
+        },
+    ] {
+        let e = train_bandits(&more, &other, &out, bandits(16, 2), Resume::Replay, None)
+            .unwrap_err()
+            .to_string();
+        assert!(e.contains("end_head"), "{e}");
+    }
+    train_bandits(&more, &headed, &out, bandits(16, 2), Resume::Replay, None).unwrap();
+    // imitation learns End from the expert: a stop head there is refused
+    let e = train_bandits(
+        &PpoConfig {
+            num_envs: 16,
+            ..quick_imitation(128, 64, 0)
+        },
+        &headed,
+        &dir.path().join("il"),
+        labelled_bandits(16, 2),
+        Resume::No,
+        None,
+    )
+    .unwrap_err()
+    .to_string();
+    assert!(e.contains("end_head"), "{e}");
+}

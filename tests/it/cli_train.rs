@@ -225,24 +225,40 @@ fn imitation_then_ppo_with_goal_heads_and_a_critic_warmup() {
     // gated on its own "End would succeed" head at 0.999999, the policy never calls End here
     let uniform = r#"[{"name": "uniform", "weights": [0.2, 0.2, 0.2, 0.2, 0.2]}]"#;
     std::fs::write(dir.path().join("uniform.json"), uniform).unwrap();
-    let eval = |policy: &str| run(&eval_args(&["ppo", policy], "uniform.json"), dir.path());
-    let (code, _, err) = eval("ppo@end-gate=0.999999");
+    let eval = |policy: &[&str]| run(&eval_args(policy, "uniform.json"), dir.path());
+    let (gate, head) = ("ppo@end-gate=0.999999", "ppo@end-head=0.000001");
+    let (code, _, err) = eval(&["ppo", gate, head]);
     assert_eq!(code, 0, "{err}");
     let records = std::fs::read_to_string(dir.path().join("ev/records.jsonl")).unwrap();
-    let gated: Vec<serde_json::Value> = records
-        .lines()
-        .map(|l| serde_json::from_str::<serde_json::Value>(l).unwrap())
-        .filter(|r| r["policy"] == "ppo@end-gate=0.999999")
-        .collect();
+    let of = |policy: &str| -> Vec<serde_json::Value> {
+        records
+            .lines()
+            .map(|l| serde_json::from_str::<serde_json::Value>(l).unwrap())
+            .filter(|r| r["policy"] == policy)
+            .collect()
+    };
+    let gated = of(gate);
     assert!(!gated.is_empty());
     for r in &gated {
         assert_eq!(r["success"].as_f64(), Some(0.0), "{r}");
         assert_eq!(r["stopped_wrong"], false, "{r}");
     }
-    for bad in ["ppo@end-gate=2", "ppo@end-gate=often"] {
-        let (code, _, err) = eval(bad);
+    // with the head deciding End at 0.000001, every episode ends with End on its first step
+    let headed = of(head);
+    assert!(!headed.is_empty());
+    for r in &headed {
+        assert_eq!(r["episode_length"], 1, "{r}");
+        assert_eq!(r["actions"], serde_json::json!([3]), "{r}");
+    }
+    for (bad, rule) in [
+        ("ppo@end-gate=2", "end gate"),
+        ("ppo@end-gate=often", "end gate"),
+        ("ppo@end-head=1", "end head"),
+        ("ppo@end-head=x", "end head"),
+    ] {
+        let (code, _, err) = eval(&["ppo", bad]);
         assert_eq!(code, 2, "{err}");
-        assert!(err.contains(bad) && err.contains("end gate"), "{err}");
+        assert!(err.contains(bad) && err.contains(rule), "{err}");
     }
     // a fine-tune without the heads does not fit the imitation network
     let mut blind = TRAIN.to_vec();

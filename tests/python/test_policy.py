@@ -62,3 +62,10 @@ def test_policy_inputs_are_checked():
     assert 0 <= policy.act(np.zeros((32, 48, 3), np.uint8), goal=0) < 6
     with pytest.raises(ValueError, match="fleenav"):
         promptnav.Policy(MODEL, task="fleenav")
+    # the stop rules need goal heads, which the shipped model does not have
+    with pytest.raises(ValueError, match="end head 0.5: the checkpoint has no goal heads"):
+        promptnav.Policy(MODEL, end_head=0.5)
+    with pytest.raises(ValueError, match="end gate 0.5: the checkpoint has no goal heads"):
+        promptnav.Policy(MODEL, end_gate=0.5)
+    with pytest.raises(ValueError, match="not both"):
+        promptnav.Policy(MODEL, end_gate=0.5, end_head=0.5)

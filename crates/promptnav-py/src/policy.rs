@@ -6,7 +6,7 @@ use crate::env::{parse_task, simplex_weights};
 use crate::errors::{bad, check_process, lib_err};
 use numpy::prelude::*;
 use numpy::PyReadonlyArray3;
-use promptnav::agents::PolicyAgent;
+use promptnav::agents::{PolicyAgent, StopRule};
 use promptnav::env::Agent;
 use promptnav::env::Obs;
 use promptnav::task::{TaskKind, Weights};
@@ -27,11 +27,28 @@ pub struct Policy {
 impl Policy {
     /// Loads the checkpoint at `path` (a model folder, or a training run's newest
     /// checkpoint) for envs of `task`; `end_gate` gates End on the network's own goal head,
-    /// as `eval --policy PATH@end-gate=P` does.
+    /// as `eval --policy PATH@end-gate=P` does, and `end_head` lets that head alone decide
+    /// End, as `PATH@end-head=P` does (at most one of the two).
     #[new]
-    #[pyo3(signature = (path, task="objectnav", end_gate=None))]
-    fn new(py: Python<'_>, path: PathBuf, task: &str, end_gate: Option<f32>) -> PyResult<Policy> {
+    #[pyo3(signature = (path, task="objectnav", end_gate=None, end_head=None))]
+    fn new(
+        py: Python<'_>,
+        path: PathBuf,
+        task: &str,
+        end_gate: Option<f32>,
+        end_head: Option<f32>,
+    ) -> PyResult<Policy> {
         let task = parse_task(task)?;
+        let rule = match (end_gate, end_head) {
+            (Some(_), Some(_)) => {
+                return Err(pyo3::exceptions::PyValueError::new_err(
+                    "give end_gate or end_head, not both",
+                ))
+            }
+            (Some(p), None) => Some(StopRule::Gate(p)),
+            (None, Some(p)) => Some(StopRule::Head(p)),
+            (None, None) => None,
+        };
         let name = path.display().to_string();
         let dir = PolicyAgent::checkpoint_dir(&path);
         if !dir.exists() {
@@ -43,8 +60,8 @@ impl Policy {
         let agent = py
             .detach(|| {
                 let a = PolicyAgent::load(&path, task, name)?;
-                match end_gate {
-                    Some(g) => a.with_end_gate(g),
+                match rule {
+                    Some(r) => a.with_stop_rule(r),
                     None => Ok(a),
                 }
             })
