@@ -160,7 +160,7 @@ enum Source {
 }
 
 #[cfg(feature = "tch")]
-use crate::agents::StopRule;
+use crate::policy::StopRule;
 
 /// The checkpoint at `dir` as the agent `name`, with its stop rule
 /// ([`crate::agents::PolicyAgent::with_stop_rule`]).

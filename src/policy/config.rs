@@ -463,7 +463,7 @@ impl NetConfig {
             }
         }
         if let Some(p) = self.end_head {
-            if !(p > 0.0 && p < 1.0) || !self.aux_heads {
+            if !(p > 0.0 && p < 1.0 && self.aux_heads) {
                 return bad(
                     "end_head",
                     p.to_string(),

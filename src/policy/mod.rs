@@ -20,6 +20,7 @@ pub mod checkpoint_dir;
 mod config;
 mod encoders;
 mod net;
+mod stop;
 pub(crate) mod trunk;
 
 pub(crate) use config::json_differences;
@@ -32,6 +33,7 @@ pub use encoders::weight_input;
 #[cfg(any(test, feature = "mujoco"))]
 pub(crate) use net::seeded;
 pub use net::{sample_action, ActorCritic, Observed, PolicyInput, PolicyOutput, NO_PREV_ACTION};
+pub use stop::StopRule;
 
 use std::path::PathBuf;
 

@@ -11,10 +11,9 @@ use super::imitation::{act, aux_labels, label_index};
 use super::interface::{EpisodeSource, TrainError};
 use super::state::{begin_episode, Plan, Run, Slot};
 use super::storage::{masked_log_softmax, Storage};
-use crate::agents::StopRule;
 use crate::env::{Action, Obs, VectorEnv};
 use crate::policy::{
-    sample_action, ActorCritic, PolicyInput, AUX_END_SUCCEEDS, AUX_LABELS, NUM_ACTIONS,
+    sample_action, ActorCritic, PolicyInput, StopRule, AUX_END_SUCCEEDS, AUX_LABELS, NUM_ACTIONS,
 };
 use crate::seeding;
 use tch::Tensor;
