@@ -19,6 +19,19 @@ def threads() -> int:
     return len(os.listdir("/proc/self/task"))
 
 
+def baseline(quiet: float = 0.3, timeout: float = 10.0) -> int:
+    """The thread count once it has not changed for `quiet` seconds: threads of a closed env
+    may still be winding down when a test starts."""
+    end = time.time() + timeout
+    count, since = threads(), time.time()
+    while time.time() - since < quiet and time.time() < end:
+        time.sleep(0.02)
+        now = threads()
+        if now != count:
+            count, since = now, time.time()
+    return count
+
+
 @pytest.fixture(autouse=True)
 def warm(splits):
     """Plays and closes one env first, so that the threads that live as long as the process
@@ -31,8 +44,10 @@ def warm(splits):
 
 
 def settle(expected: int, timeout: float = 10.0) -> int:
+    """The thread count once it is at most `expected` (or after `timeout`): a thread that was
+    already winding down when the baseline was counted may be gone, but none may be added."""
     end = time.time() + timeout
-    while threads() != expected and time.time() < end:
+    while threads() > expected and time.time() < end:
         time.sleep(0.05)
     return threads()
 
@@ -42,19 +57,19 @@ def make_vec(splits, n):
 
 
 def test_a_dropped_or_closed_env_leaves_no_thread(splits):
-    base = threads()
+    base = baseline()
     envs = make_vec(splits, 3)
     envs.reset(seed=0)
     # one worker per env (and the renderer's own threads, if it has any)
     assert threads() >= base + 3
     del envs
     gc.collect()
-    assert settle(base) == base
+    assert settle(base) <= base
     env = gym.make("promptnav/ObjectNav-v0", size=SIZE, splits_dir=splits)
     env.reset(seed=0)
     assert threads() >= base + 1
     env.close()
-    assert settle(base) == base
+    assert settle(base) <= base
     with pytest.raises(RuntimeError, match="closed"):
         env.unwrapped._env.reset()
 
@@ -79,7 +94,7 @@ class Callback(gym.Wrapper):
 
 
 def test_an_exception_in_a_user_callback_leaves_the_env_whole(splits):
-    base = threads()
+    base = baseline()
     env = Callback(gym.make("promptnav/ObjectNav-v0", size=SIZE, splits_dir=splits))
     env.reset(seed=1)
     with pytest.raises(Boom):
@@ -88,11 +103,11 @@ def test_an_exception_in_a_user_callback_leaves_the_env_whole(splits):
     # the env is still usable, then closes cleanly
     env.step(1)
     env.close()
-    assert settle(base) == base
+    assert settle(base) <= base
 
 
 def test_keyboard_interrupt_during_step(splits):
-    base = threads()
+    base = baseline()
     envs = make_vec(splits, 2)
     envs.reset(seed=2)
     previous = signal.signal(signal.SIGALRM, signal.default_int_handler)
@@ -111,7 +126,7 @@ def test_keyboard_interrupt_during_step(splits):
     obs, *_ = envs.step(np.array([0, 0]))
     assert obs["rgb"].shape == (2, SIZE, SIZE, 3)
     envs.close()
-    assert settle(base) == base
+    assert settle(base) <= base
 
 
 def test_an_env_used_after_fork_raises_instead_of_hanging(splits):
