@@ -441,23 +441,22 @@ mod tests {
         assert!(err.to_string().contains("no goal heads"), "{err}");
         let mut cfg = NetConfig::preset(Preset::Cpu, TaskKind::ObjectNav, EncoderKind::Codebook);
         cfg.aux_heads = true;
-        let heads = dir.path().join("heads");
-        std::fs::create_dir_all(&heads).unwrap();
-        ActorCritic::new(&cfg, tch::Device::Cpu, 1)
-            .unwrap()
-            .save(&heads)
-            .unwrap();
+        let saved = |cfg: &NetConfig, name: &str| {
+            let path = dir.path().join(name);
+            std::fs::create_dir_all(&path).unwrap();
+            ActorCritic::new(cfg, tch::Device::Cpu, 1)
+                .unwrap()
+                .save(&path)
+                .unwrap();
+            path
+        };
+        let heads = saved(&cfg, "heads");
         let load = || PolicyAgent::load(&heads, TaskKind::ObjectNav, "h").unwrap();
         assert!(load().with_stop_rule(StopRule::Gate(0.5)).is_ok());
         assert_eq!(load().stop_rule, None);
         // a checkpoint trained with a stop head plays with it
         cfg.end_head = Some(0.4);
-        let headed = dir.path().join("headed");
-        std::fs::create_dir_all(&headed).unwrap();
-        ActorCritic::new(&cfg, tch::Device::Cpu, 1)
-            .unwrap()
-            .save(&headed)
-            .unwrap();
+        let headed = saved(&cfg, "headed");
         let agent = PolicyAgent::load(&headed, TaskKind::ObjectNav, "s").unwrap();
         assert_eq!(agent.stop_rule, Some(StopRule::Head(0.4)));
         assert!(load().with_stop_rule(StopRule::Head(0.5)).is_ok());
