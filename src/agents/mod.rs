@@ -363,10 +363,10 @@ impl PolicyAgent {
         });
         let mut probs: Vec<f32> = Vec::from(&out.logits.view([-1]).softmax(-1, Kind::Float));
         if let (Some(rule), Some(aux)) = (self.stop_rule, &out.aux) {
-            let end_ok = aux
+            let end_logit = aux
                 .view([-1])
                 .double_value(&[crate::policy::AUX_END_SUCCEEDS]);
-            rule.apply(&mut probs, 1.0 / (1.0 + (-end_ok).exp()));
+            rule.apply_to_logit(&mut probs, end_logit);
         }
         let picked = crate::policy::sample_action(&probs, &mut self.rng);
         self.hidden = out.hidden;

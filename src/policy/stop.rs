@@ -65,6 +65,12 @@ impl StopRule {
             }
         }
     }
+
+    /// [`StopRule::apply`] from the head's raw logit for "End would succeed" (its
+    /// probability is the logistic of it).
+    pub fn apply_to_logit(self, probs: &mut [f32], end_logit: f64) {
+        self.apply(probs, 1.0 / (1.0 + (-end_logit).exp()));
+    }
 }
 
 impl std::fmt::Display for StopRule {

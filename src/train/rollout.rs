@@ -136,8 +136,7 @@ fn stop_head_mask(net: &ActorCritic, aux: Option<&[f32]>, n: usize) -> Option<Te
     let width = AUX_LABELS.len();
     let mut mask = vec![1f32; n * NUM_ACTIONS as usize];
     for (row, logits) in mask.chunks_mut(NUM_ACTIONS as usize).zip(aux.chunks(width)) {
-        let end_ok = 1.0 / (1.0 + (-f64::from(logits[AUX_END_SUCCEEDS as usize])).exp());
-        StopRule::Head(p).apply(row, end_ok);
+        StopRule::Head(p).apply_to_logit(row, f64::from(logits[AUX_END_SUCCEEDS as usize]));
     }
     Some(
         Tensor::of_slice(&mask)
