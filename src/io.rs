@@ -70,6 +70,15 @@ pub fn locate(path: &Path) -> Result<PathBuf, IoError> {
     })
 }
 
+/// This process's resident set size in MiB (`VmRSS` of `/proc/self/status`); `None` where
+/// the file is missing (not Linux) or has no such line.
+pub fn resident_mib() -> Option<f64> {
+    let status = std::fs::read_to_string("/proc/self/status").ok()?;
+    let line = status.lines().find(|l| l.starts_with("VmRSS:"))?;
+    let kib: f64 = line.split_whitespace().nth(1)?.parse().ok()?;
+    Some(kib / 1024.0)
+}
+
 /// Writes `bytes` to `path` atomically: a temporary file with a name unique to this call in the
 /// same directory, synced, renamed over the destination, then the directory synced so the
 /// rename itself survives a crash. Two threads writing one path cannot collide; the last

@@ -2,6 +2,7 @@
 //! object.
 
 use super::bad;
+use crate::bench::soak::{soak, soak_keys, SoakOptions};
 use crate::bench::{run as run_bench, BenchOptions, SECTIONS};
 use std::path::PathBuf;
 
@@ -22,6 +23,18 @@ pub struct Args {
     /// the others kept.
     #[arg(long, value_delimiter = ',')]
     only: Vec<String>,
+    /// Instead of the speed sections, a soak: random non-End actions through a threaded
+    /// vector env on 40 generated houses in physics mode, counting NaN observations or
+    /// rewards, poses outside every room and MuJoCo warnings, and sampling the resident size
+    /// (`soak_*` keys; with --json they are merged into the existing file).
+    #[arg(long, conflicts_with_all = ["only", "quick", "no_python"])]
+    soak: bool,
+    /// The soak's env steps (all envs together).
+    #[arg(long, value_name = "N", default_value_t = 200_000, requires = "soak")]
+    soak_steps: u64,
+    /// The soak's envs.
+    #[arg(long, value_name = "N", default_value_t = 8, requires = "soak")]
+    soak_envs: usize,
 }
 
 /// Runs `bench`.
@@ -43,8 +56,22 @@ pub fn run(a: Args) -> crate::cli::Result<()> {
     if !a.only.is_empty() {
         opts.only = Some(a.only.clone());
     }
-    let mut results = run_bench(&opts, &|line| eprintln!("bench: {line}"))?;
-    if let (Some(path), false) = (&a.json, a.only.is_empty()) {
+    let log = |line: &str| eprintln!("bench: {line}");
+    let mut results = if a.soak {
+        if a.soak_steps == 0 || a.soak_envs == 0 {
+            return Err(bad("--soak-steps and --soak-envs must be at least 1"));
+        }
+        let so = SoakOptions {
+            steps: a.soak_steps,
+            envs: a.soak_envs,
+            ..SoakOptions::default()
+        };
+        let counts = soak(&so, &log).map_err(|e| anyhow::anyhow!("soak: {e}"))?;
+        soak_keys(&so, &counts)
+    } else {
+        run_bench(&opts, &log)?
+    };
+    if let (Some(path), true) = (&a.json, a.soak || !a.only.is_empty()) {
         if let Ok(text) = std::fs::read_to_string(path) {
             let mut old: serde_json::Map<String, serde_json::Value> = serde_json::from_str(&text)
                 .map_err(|e| {

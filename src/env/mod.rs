@@ -88,13 +88,18 @@ pub struct Info {
 
 /// What the robot's camera shows of an ObjectNav episode's goal instances in one state,
 /// from the segmentation render (ground truth).
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Default, Serialize, Deserialize)]
 pub struct GoalSight {
     /// Pixels of the frame showing a goal instance, at any distance.
     pub pixels: u32,
     /// End here would succeed: a goal instance has a pixel and lies within 1 m
     /// (`docs/decisions.md#visibility`).
     pub end_succeeds: bool,
+    /// Where End would succeed: the x–y distance from the robot to the closest point of the
+    /// nearest goal instance that makes it succeed (`None` where End would fail). A training
+    /// target can ask for a margin inside the success radius with it
+    /// (`PpoConfig::end_label_radius_m`).
+    pub end_distance_m: Option<f64>,
 }
 
 impl GoalSight {

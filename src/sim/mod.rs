@@ -2,6 +2,7 @@
 //! `task`'s discrete actions.
 
 pub mod actions;
+pub mod warnings;
 pub mod world;
 
 pub use actions::{execute, Action, ActionParams, Mode, Outcome};

@@ -103,6 +103,12 @@ pub struct PpoConfig {
     /// Weight of the goal-perception losses of a network with `aux_heads` (default 1).
     #[serde(skip_serializing_if = "Option::is_none")]
     pub aux_coef: Option<f64>,
+    /// The radius of the "End would succeed" head's label: a goal instance with a pixel
+    /// within this x–y distance (metres, in (0, 1]; default 1, the success radius). A smaller
+    /// radius teaches the head a margin inside the success condition, so that a stop head
+    /// (`NetConfig::end_head`) fires nearer the goal; success itself is unchanged.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub end_label_radius_m: Option<f64>,
     /// Mirroring augmentation: flip frames and swap RotateLeft/RotateRight per episode.
     pub mirror: bool,
     /// Probability that an episode is mirrored.
@@ -145,6 +151,7 @@ impl Default for PpoConfig {
             imitation: None,
             critic_warmup: None,
             aux_coef: None,
+            end_label_radius_m: None,
             mirror: true,
             mirror_prob: 0.5,
             threads: 0,
@@ -190,6 +197,13 @@ impl PpoConfig {
     /// The weight of the goal-perception losses ([`PpoConfig::aux_coef`], default 1).
     pub fn aux_weight(&self) -> f64 {
         self.aux_coef.unwrap_or(1.0)
+    }
+
+    /// The "End would succeed" label's radius ([`PpoConfig::end_label_radius_m`], default
+    /// the success radius).
+    pub fn end_label_radius(&self) -> f64 {
+        self.end_label_radius_m
+            .unwrap_or(crate::house::visibility::VISIBILITY_DISTANCE_M)
     }
 
     /// [`PpoConfig::fixed_weights`] as weights of `task`.
@@ -414,6 +428,14 @@ impl PpoConfig {
         at_least_1("checkpoint_keep", self.checkpoint_keep as u64)?;
         if let Some(a) = self.aux_coef {
             non_negative("aux_coef", a)?;
+        }
+        if let Some(r) = self.end_label_radius_m {
+            check(
+                r > 0.0 && r <= crate::house::visibility::VISIBILITY_DISTANCE_M,
+                "end_label_radius_m",
+                r.to_string(),
+                "must be in (0, 1] m: inside the success radius",
+            )?;
         }
         if let Some(il) = &self.imitation {
             at_least_1("imitation.epochs", il.epochs as u64)?;

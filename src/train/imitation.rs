@@ -213,13 +213,15 @@ pub(super) fn label_index(a: Option<crate::env::Action>, mirror: bool) -> i64 {
 }
 
 /// The goal-perception labels of one state in [`AUX_LABELS`] order, `None` where the env
-/// reports no goal sight (FleeNav, synthetic envs).
-pub(super) fn aux_labels(info: &crate::env::Info) -> Option<[f32; AUX_LABELS.len()]> {
+/// reports no goal sight (FleeNav, synthetic envs). "End would succeed" holds where it does
+/// with a goal instance within `end_radius_m` ([`super::PpoConfig::end_label_radius`]).
+pub(super) fn aux_labels(
+    info: &crate::env::Info,
+    end_radius_m: f64,
+) -> Option<[f32; AUX_LABELS.len()]> {
     info.goal.map(|g| {
-        [
-            f32::from(u8::from(g.in_view())),
-            f32::from(u8::from(g.end_succeeds)),
-        ]
+        let end = g.end_succeeds && g.end_distance_m.is_none_or(|d| d <= end_radius_m);
+        [f32::from(u8::from(g.in_view())), f32::from(u8::from(end))]
     })
 }
 
@@ -275,11 +277,21 @@ mod tests {
         assert_eq!(label_index(Some(Action::End), true), 3);
         assert_eq!(label_index(None, false), -1);
         let mut info = Info::default();
-        assert_eq!(aux_labels(&info), None);
+        assert_eq!(aux_labels(&info, 1.0), None);
         info.goal = Some(GoalSight {
             pixels: 7,
             end_succeeds: false,
+            end_distance_m: None,
         });
-        assert_eq!(aux_labels(&info), Some([1.0, 0.0]));
+        assert_eq!(aux_labels(&info, 1.0), Some([1.0, 0.0]));
+        // End would succeed 0.9 m from the goal: a positive at the success radius, a
+        // negative under a 0.8 m margin
+        info.goal = Some(GoalSight {
+            pixels: 7,
+            end_succeeds: true,
+            end_distance_m: Some(0.9),
+        });
+        assert_eq!(aux_labels(&info, 1.0), Some([1.0, 1.0]));
+        assert_eq!(aux_labels(&info, 0.8), Some([1.0, 0.0]));
     }
 }

@@ -15,6 +15,7 @@
 //! | `charts/learning_rate` | Adam's learning rate |
 //! | `charts/SPS` | env steps per second since this process started training |
 //! | `timing/rollout_s`, `timing/update_s` | wall seconds of this update's rollout (envs and policy steps) and of its GAE + PPO epochs |
+//! | `memory/rss_mib` | the training process's resident size after the update (Linux), so that memory growing with steps shows |
 //! | `losses/value_loss` | clipped value loss, ½·max((V−R)², (V_clip−R)²), last minibatch |
 //! | `losses/policy_loss` | clipped surrogate loss, last minibatch |
 //! | `losses/entropy` | mean policy entropy, last minibatch |
@@ -76,6 +77,7 @@ pub fn columns(task: TaskKind) -> Vec<String> {
             "charts/SPS",
             "timing/rollout_s",
             "timing/update_s",
+            "memory/rss_mib",
             "losses/value_loss",
             "losses/policy_loss",
             "losses/entropy",

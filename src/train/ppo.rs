@@ -279,6 +279,9 @@ fn metrics_row(
     put("charts/SPS", sps.floor());
     put("timing/rollout_s", u.rollout_s);
     put("timing/update_s", u.update_s);
+    if let Some(m) = crate::io::resident_mib() {
+        put("memory/rss_mib", (m * 10.0).round() / 10.0);
+    }
     let storage = &u.rollout.storage;
     put(
         "losses/explained_variance",

@@ -223,7 +223,7 @@ where
                     stats.expert_steps += 1;
                 }
             }
-            if let Some(l) = aux_labels(&slot.info) {
+            if let Some(l) = aux_labels(&slot.info, plan.cfg.end_label_radius()) {
                 labels[i * l.len()..(i + 1) * l.len()].copy_from_slice(&l);
                 mask[i] = 1.0;
                 if let Some(a) = &aux {

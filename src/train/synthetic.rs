@@ -89,6 +89,7 @@ impl WeightBandit {
             info.goal = Some(crate::env::GoalSight {
                 pixels: u32::from(best <= 1),
                 end_succeeds: best == 2,
+                end_distance_m: (best == 2).then_some(0.5),
             });
         }
     }

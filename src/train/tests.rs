@@ -141,14 +141,14 @@ fn assert_same_parameters(a: &Path, b: &Path) {
     }
 }
 
-/// The metrics rows of a run without the timing column.
+/// The metrics rows of a run without the timing and memory columns.
 fn metrics_without_sps(dir: &Path) -> Vec<String> {
     let text = std::fs::read_to_string(dir.join(metrics::JSONL_FILE)).unwrap();
     text.lines()
         .map(|l| {
             let mut row: metrics::Row = serde_json::from_str(l).unwrap();
             row.remove("charts/SPS");
-            row.retain(|k, _| !k.starts_with("timing/"));
+            row.retain(|k, _| !k.starts_with("timing/") && !k.starts_with("memory/"));
             serde_json::to_string(&row).unwrap()
         })
         .collect()
@@ -825,6 +825,13 @@ fn a_run_resumed_with_another_phase_expert_or_head_weight_is_refused() {
             ..cfg.clone()
         },
         "aux_coef",
+    );
+    refused(
+        PpoConfig {
+            end_label_radius_m: Some(0.8),
+            ..cfg.clone()
+        },
+        "end_label_radius_m",
     );
     // and the same config resumes
     let s = train_bandits(

@@ -189,3 +189,52 @@ fn bench_without_an_egl_device_exits_1_naming_the_packages() {
     fails_without_egl(&[&args[..], &["--json", "bench.json"]].concat(), dir.path());
     assert!(!dir.path().join("bench.json").exists());
 }
+
+#[test]
+fn bench_soak_finds_nothing_wrong_and_merges_into_the_results_file() {
+    let dir = tempfile::tempdir().unwrap();
+    std::fs::write(
+        dir.path().join("bench.json"),
+        r#"{"cpu": "kept", "render_rgb_64_fps": 1.5}"#,
+    )
+    .unwrap();
+    let args = [
+        "bench",
+        "--soak",
+        "--soak-steps",
+        "1200",
+        "--soak-envs",
+        "2",
+        "--json",
+        "bench.json",
+    ];
+    let (code, _, err) = super::run(&args, dir.path());
+    assert_eq!(code, 0, "{err}");
+    let text = std::fs::read_to_string(dir.path().join("bench.json")).unwrap();
+    let v: serde_json::Value = serde_json::from_str(&text).unwrap();
+    assert_eq!(v["cpu"], "kept", "{v}");
+    assert_eq!(v["render_rgb_64_fps"], 1.5, "{v}");
+    // 600 rounds of 2 envs: each env's first episode runs to its 500-step limit
+    assert_eq!(v["soak_steps"], 1200, "{v}");
+    assert_eq!(v["soak_episodes"], 2, "{v}");
+    assert_eq!(v["soak_poses_checked"], 2 * 501, "{v}");
+    for key in [
+        "soak_nan_observations",
+        "soak_nan_rewards",
+        "soak_poses_outside_rooms",
+        "soak_sim_warnings",
+    ] {
+        assert_eq!(v[key], 0, "{key}: {v}");
+    }
+    assert!(v["soak_rss_mib"][0][1].as_f64().unwrap() > 1.0, "{v}");
+    // bad counts and section mixes are refused
+    for bad in [
+        &["bench", "--soak", "--soak-steps", "0"][..],
+        &["bench", "--soak", "--only", "render"],
+        &["bench", "--soak-steps", "10"],
+    ] {
+        let (code, _, err) = super::run(bad, dir.path());
+        assert_eq!(code, 2, "{bad:?}: {err}");
+    }
+    fails_without_egl(&["bench", "--soak", "--soak-steps", "10"], dir.path());
+}

@@ -272,7 +272,7 @@ fn imitation_then_ppo_with_goal_heads_and_a_critic_warmup() {
 fn train_refuses_bad_input() {
     let dir = tempfile::tempdir().unwrap();
     setup(dir.path());
-    let cases: [(&[&str], &str); 7] = [
+    let cases: [(&[&str], &str); 9] = [
         (&["--init-from", "nowhere"], "init-from nowhere"),
         (
             &["--imitation", "--set", "imitation.epochs=0"],
@@ -286,6 +286,9 @@ fn train_refuses_bad_input() {
         (&["--fixed-weights", "1,2"], "fixed-weights"),
         (&["--fixed-weights", "1,1,nan,1,1"], "fixed-weights"),
         (&["--set", "no_such_key=1"], "no_such_key"),
+        // the label's radius lies inside the success radius
+        (&["--set", "end_label_radius_m=1.2"], "end_label_radius_m"),
+        (&["--set", "end_label_radius_m=0"], "end_label_radius_m"),
     ];
     for (extra, wants) in cases {
         let mut args = TRAIN.to_vec();

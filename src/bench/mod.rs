@@ -12,6 +12,8 @@ use rayon::prelude::*;
 use serde_json::{json, Map, Value};
 use std::time::Instant;
 
+pub mod soak;
+
 /// How much work each measurement does.
 #[derive(Debug, Clone)]
 pub struct BenchOptions {
