@@ -148,6 +148,13 @@ fn box_attrs(
     ]
 }
 
+/// The house lights written into the MJCF: MuJoCo's fixed-function renderer has eight GL
+/// lights and keeps the first for its headlight, so it draws only seven of the model's
+/// lights. An eighth (the generator's sun plus one per room for seven or more rooms) never
+/// lit a pixel and raised `GL_INVALID_ENUM`, which MuJoCo then reported at the next
+/// `mjr_makeContext` ("OpenGL error 0x500"). Frames are the same with it left out (tested).
+pub const DRAWN_LIGHTS: usize = 7;
+
 /// Emits the MJCF document for `house` with `robot` at its start pose (or `opts.robot_pose`).
 pub fn emit(house: &HouseSpec, robot: &Robot, opts: &EmitOptions) -> String {
     let mut w = Writer::new();
@@ -264,7 +271,7 @@ pub fn emit(house: &HouseSpec, robot: &Robot, opts: &EmitOptions) -> String {
     w.close("default");
 
     w.open("worldbody", &[]);
-    for (i, l) in house.lights.iter().enumerate() {
+    for (i, l) in house.lights.iter().take(DRAWN_LIGHTS).enumerate() {
         let d = l.diffuse.map(f64::from);
         w.leaf(
             "light",

@@ -262,3 +262,82 @@ fn frustum_culling_changes_no_pixel_of_rgb_depth_or_segmentation() {
         "{culled} geoms culled in {frames} frames"
     );
 }
+
+/// The MJCF of `h` with its eighth light written in too, after the seven the emitter writes.
+fn with_eighth_light(h: &HouseSpec) -> String {
+    use promptnav::mjcf::{emit, DRAWN_LIGHTS};
+    let xml = emit(h, &Robot::builtin(), &EmitOptions::default());
+    let l = &h.lights[DRAWN_LIGHTS];
+    let seventh = format!("name=\"light_{}\"", DRAWN_LIGHTS - 1);
+    let at = xml.find(&seventh).expect("the seventh light");
+    let end = at + xml[at..].find("/>").unwrap() + 2;
+    let start = xml[..at].rfind('<').unwrap();
+    let (line, p) = (&xml[start..end], l.pos);
+    let pos_at = line.find("pos=\"").unwrap() + 5;
+    let pos_end = pos_at + line[pos_at..].find('"').unwrap();
+    let eighth = format!(
+        "{}{} {} {}{}",
+        &line[..pos_at],
+        p[0],
+        p[1],
+        p[2],
+        &line[pos_end..]
+    )
+    .replace(&seventh, &format!("name=\"light_{DRAWN_LIGHTS}\""));
+    format!("{}{}{}", &xml[..end], eighth, &xml[end..])
+}
+
+#[test]
+fn an_eighth_light_is_left_out_it_never_lit_a_pixel_and_raised_a_gl_error() {
+    use promptnav::house::{assets::AssetLibrary, generate::generate, HouseConfig};
+    use promptnav::mjcf::{emit, DRAWN_LIGHTS};
+    use promptnav::sim::warnings::WarningCount;
+    let config = HouseConfig {
+        rooms_min: 8,
+        rooms_max: 8,
+        ..HouseConfig::default()
+    };
+    let h = generate("eight-rooms", 3, &config, AssetLibrary::builtin()).unwrap();
+    assert_eq!(
+        h.lights.len(),
+        DRAWN_LIGHTS + 1,
+        "a sun and a light per room, capped"
+    );
+    let xml = emit(&h, &Robot::builtin(), &EmitOptions::default());
+    assert_eq!(xml.matches("<light ").count(), DRAWN_LIGHTS);
+    let eight = with_eighth_light(&h);
+    assert_eq!(eight.matches("<light ").count(), DRAWN_LIGHTS + 1);
+    let seven = build(h.clone());
+    let eight = World::from_xml(h.clone(), Robot::builtin().spec, &eight).unwrap();
+    let other = build(fixture::two_rooms());
+    // frames from where each light hangs, four headings: the same with or without the eighth
+    let frames = |w: &World| {
+        let count = WarningCount::start();
+        let mut r = Renderer::new(&w.model, 96, 96).unwrap();
+        let mut all = Vec::new();
+        for l in &h.lights {
+            for yaw_deg in [0.0, 90.0, 180.0, 270.0] {
+                let mut d = w.make_data();
+                let pose = Pose {
+                    x: l.pos[0],
+                    y: l.pos[1],
+                    yaw_deg,
+                    pitch_deg: 0.0,
+                };
+                w.set_pose(&mut d, pose);
+                all.extend_from_slice(r.rgb(&mut d, View::Robot).unwrap());
+            }
+        }
+        // MuJoCo checks glGetError when it uploads the next model
+        r.set_model(&other.model).unwrap();
+        (all, count.count())
+    };
+    let (with_seven, warnings_seven) = frames(&seven);
+    let (with_eight, warnings_eight) = frames(&eight);
+    assert!(with_seven == with_eight, "the eighth light changed a frame");
+    assert_eq!(warnings_seven, 0, "seven lights raise no GL error");
+    assert!(
+        warnings_eight >= 1,
+        "MuJoCo reported the eighth light's GL error"
+    );
+}
