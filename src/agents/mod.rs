@@ -289,7 +289,7 @@ impl PolicyAgent {
             });
         }
         let hidden = net.initial_hidden(1);
-        let stop_rule = net.config().end_head.map(crate::policy::StopRule::Head);
+        let stop_rule = net.config().stop_rule();
         Ok(PolicyAgent {
             net,
             name: name.into(),

@@ -82,6 +82,11 @@ pub struct Args {
     /// fine-tune may add it to an --init-from network trained without it.
     #[arg(long, value_name = "P")]
     end_head: Option<f32>,
+    /// The stop head with two ways to End: End is played where the "End would succeed" head
+    /// gives at least P, and elsewhere the actor may still sample End itself (so a weighting
+    /// that pays for stopping early can). Needs --aux-heads; PPO only.
+    #[arg(long, value_name = "P", conflicts_with = "end_head")]
+    end_override: Option<f32>,
     /// Continue from the newest checkpoint in --out (a finished run stays as it is).
     #[arg(long)]
     resume: bool,
@@ -198,6 +203,7 @@ pub fn run(a: Args) -> crate::cli::Result<()> {
     net.aux_heads = a.aux_heads;
     net.goal_detector = a.goal_detector;
     net.end_head = a.end_head;
+    net.end_override = a.end_override;
     if a.trunk != "scratch" {
         crate::pretrain::use_trunk(&mut net, std::path::Path::new(&a.trunk))
             .classify_with(|| "--trunk")?;

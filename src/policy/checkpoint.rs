@@ -113,6 +113,7 @@ impl ActorCritic {
         let mut theirs: NetConfig = read_json(&dir.join(NETWORK_FILE))?;
         // the stop head adds no parameters: a fine-tune may start or stop using it
         theirs.end_head = self.config().end_head;
+        theirs.end_override = self.config().end_override;
         let differences = theirs.differences(self.config());
         if !differences.is_empty() {
             return Err(PolicyError::ConfigMismatch {

@@ -248,6 +248,11 @@ pub struct NetConfig {
     /// Adds no parameters, so a fine-tune may set it on a network trained without it.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub end_head: Option<f32>,
+    /// The stop head with two ways to End (`agents::StopRule::Override`): End is played
+    /// where the head gives at least this probability, and elsewhere the actor may still
+    /// sample End itself. At most one of `end_head` and `end_override` is set.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub end_override: Option<f32>,
 }
 
 /// The goal-perception labels the auxiliary heads predict, in output order.
@@ -312,7 +317,15 @@ impl NetConfig {
             aux_heads: false,
             goal_detector: false,
             end_head: None,
+            end_override: None,
         }
+    }
+
+    /// The stop rule the checkpoint plays with (`end_head` or `end_override`), if any.
+    pub fn stop_rule(&self) -> Option<super::StopRule> {
+        self.end_head
+            .map(super::StopRule::Head)
+            .or(self.end_override.map(super::StopRule::Override))
     }
 
     /// Number of objectives K.
@@ -462,14 +475,26 @@ impl NetConfig {
                 }
             }
         }
-        if let Some(p) = self.end_head {
-            if !(p > 0.0 && p < 1.0 && self.aux_heads) {
-                return bad(
-                    "end_head",
-                    p.to_string(),
-                    "needs the goal heads (aux_heads) and a threshold inside (0, 1)",
-                );
+        for (field, rule) in [
+            ("end_head", self.end_head),
+            ("end_override", self.end_override),
+        ] {
+            if let Some(p) = rule {
+                if !(p > 0.0 && p < 1.0 && self.aux_heads) {
+                    return bad(
+                        field,
+                        p.to_string(),
+                        "needs the goal heads (aux_heads) and a threshold inside (0, 1)",
+                    );
+                }
             }
+        }
+        if let (Some(_), Some(p)) = (self.end_head, self.end_override) {
+            return bad(
+                "end_override",
+                p.to_string(),
+                "end_head is set too: a checkpoint plays one stop rule",
+            );
         }
         let (_, g) = self.feature_map();
         if g < 1 {
@@ -600,6 +625,20 @@ mod tests {
         let mut p = NetConfig::preset(Preset::Cpu, TaskKind::ObjectNav, EncoderKind::Codebook);
         p.image_size = 0;
         assert!(p.validate().unwrap_err().to_string().contains("image_size"));
+        // a stop rule needs the goal heads, and a checkpoint plays one rule
+        let mut p = NetConfig::preset(Preset::Cpu, TaskKind::ObjectNav, EncoderKind::Codebook);
+        p.end_override = Some(0.5);
+        assert!(p
+            .validate()
+            .unwrap_err()
+            .to_string()
+            .contains("end_override"));
+        p.aux_heads = true;
+        assert!(p.validate().is_ok());
+        assert_eq!(p.stop_rule(), Some(crate::policy::StopRule::Override(0.5)));
+        p.end_head = Some(0.5);
+        let e = p.validate().unwrap_err().to_string();
+        assert!(e.contains("end_override") && e.contains("end_head"), "{e}");
     }
 
     #[test]

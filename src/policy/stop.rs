@@ -14,17 +14,22 @@ pub enum StopRule {
     /// and never elsewhere. The actor then only moves the robot (a learned stop classifier,
     /// as modular ObjectNav agents use).
     Head(f32),
+    /// `@end-override=P`: two ways to End. The head's stop is played where `end_ok ≥ P`, as
+    /// with [`StopRule::Head`]; elsewhere the actor's own distribution is left whole, End
+    /// included, so a weighting that pays for stopping early can still do so.
+    Override(f32),
 }
 
 impl StopRule {
     /// The `--policy` suffixes naming each rule, followed by the threshold.
-    pub const SUFFIXES: [&'static str; 2] = ["@end-gate=", "@end-head="];
+    pub const SUFFIXES: [&'static str; 3] = ["@end-gate=", "@end-head=", "@end-override="];
 
     /// The rule a suffix from [`StopRule::SUFFIXES`] names, at threshold `p`.
     pub fn from_suffix(suffix: &str, p: f32) -> Option<StopRule> {
         match suffix {
             "@end-gate=" => Some(StopRule::Gate(p)),
             "@end-head=" => Some(StopRule::Head(p)),
+            "@end-override=" => Some(StopRule::Override(p)),
             _ => None,
         }
     }
@@ -34,13 +39,14 @@ impl StopRule {
         match self {
             StopRule::Gate(_) => "end gate",
             StopRule::Head(_) => "end head",
+            StopRule::Override(_) => "end override",
         }
     }
 
     /// The threshold P.
     pub fn threshold(self) -> f32 {
         match self {
-            StopRule::Gate(p) | StopRule::Head(p) => p,
+            StopRule::Gate(p) | StopRule::Head(p) | StopRule::Override(p) => p,
         }
     }
 
@@ -52,7 +58,8 @@ impl StopRule {
         match self {
             StopRule::Gate(_) if !open => probs[end] = 0.0,
             StopRule::Gate(_) => {}
-            StopRule::Head(_) => {
+            StopRule::Override(_) if !open => {}
+            StopRule::Head(_) | StopRule::Override(_) => {
                 for (i, p) in probs.iter_mut().enumerate() {
                     let keep = (i == end) == open;
                     if !keep {
@@ -106,11 +113,23 @@ mod tests {
         let mut probs = [0.5, 0.5, 0.0, 0.0, 0.0, 0.0];
         StopRule::Head(0.3).apply(&mut probs, 0.9);
         assert_eq!(probs[Action::End as usize], 1.0);
-        for (suffix, rule) in StopRule::SUFFIXES
-            .iter()
-            .zip([StopRule::Gate(0.3), StopRule::Head(0.3)])
-        {
+        for (suffix, rule) in StopRule::SUFFIXES.iter().zip([
+            StopRule::Gate(0.3),
+            StopRule::Head(0.3),
+            StopRule::Override(0.3),
+        ]) {
             assert_eq!(StopRule::from_suffix(suffix, 0.3), Some(rule));
         }
+    }
+
+    #[test]
+    fn the_end_override_stops_where_the_head_fires_and_leaves_the_actor_whole_elsewhere() {
+        let start = [0.2, 0.2, 0.2, 0.3, 0.05, 0.05];
+        let mut probs = start;
+        StopRule::Override(0.5).apply(&mut probs, 0.7);
+        assert_eq!(probs, [0.0, 0.0, 0.0, 1.0, 0.0, 0.0]);
+        let mut probs = start;
+        StopRule::Override(0.5).apply(&mut probs, 0.2);
+        assert_eq!(probs, start, "the actor's own End stays");
     }
 }

@@ -360,12 +360,16 @@ where
     S: EpisodeSource<V::Episode>,
 {
     cfg.validate()?;
-    if cfg.imitation.is_some() && net_cfg.end_head.is_some() {
-        return Err(TrainError::Setup(
-            "end_head: the stop head decides End in PPO rollouts; imitation learns End from \
+    if cfg.imitation.is_some() && net_cfg.stop_rule().is_some() {
+        let field = if net_cfg.end_head.is_some() {
+            "end_head"
+        } else {
+            "end_override"
+        };
+        return Err(TrainError::Setup(format!(
+            "{field}: the stop head decides End in PPO rollouts; imitation learns End from \
              the expert, so train it without one and set it in the PPO fine-tune"
-                .into(),
-        ));
+        )));
     }
     tch::set_num_threads(cfg.thread_count() as i32);
     let device = cfg.device()?;

@@ -13,7 +13,7 @@ use super::state::{begin_episode, Plan, Run, Slot};
 use super::storage::{masked_log_softmax, Storage};
 use crate::env::{Action, Obs, VectorEnv};
 use crate::policy::{
-    sample_action, ActorCritic, PolicyInput, StopRule, AUX_END_SUCCEEDS, AUX_LABELS, NUM_ACTIONS,
+    sample_action, ActorCritic, PolicyInput, AUX_END_SUCCEEDS, AUX_LABELS, NUM_ACTIONS,
 };
 use crate::seeding;
 use tch::Tensor;
@@ -128,15 +128,16 @@ fn teacher_coin(seed: u64, env: usize, index: u64, t: usize) -> f64 {
     (seeding::derive(s, "step", t as u64) >> 11) as f64 / (1u64 << 53) as f64
 }
 
-/// With a stop head (`NetConfig::end_head`), the actions its rule allows each of the `n` envs
-/// `[n, 6]` (1 allowed, 0 not) from the aux logits `aux` (`[n, 2]` flat): End alone where
-/// "End would succeed" is at least the threshold, every action but End elsewhere.
+/// With a stop head (`NetConfig::stop_rule`), the actions its rule allows each of the `n`
+/// envs `[n, 6]` (1 allowed, 0 not) from the aux logits `aux` (`[n, 2]` flat): End alone where
+/// "End would succeed" is at least the threshold; elsewhere every action but End
+/// (`end_head`) or every action (`end_override`).
 fn stop_head_mask(net: &ActorCritic, aux: Option<&[f32]>, n: usize) -> Option<Tensor> {
-    let (p, aux) = (net.config().end_head?, aux?);
+    let (rule, aux) = (net.config().stop_rule()?, aux?);
     let width = AUX_LABELS.len();
     let mut mask = vec![1f32; n * NUM_ACTIONS as usize];
     for (row, logits) in mask.chunks_mut(NUM_ACTIONS as usize).zip(aux.chunks(width)) {
-        StopRule::Head(p).apply_to_logit(row, f64::from(logits[AUX_END_SUCCEEDS as usize]));
+        rule.apply_to_logit(row, f64::from(logits[AUX_END_SUCCEEDS as usize]));
     }
     Some(
         Tensor::of_slice(&mask)

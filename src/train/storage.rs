@@ -169,7 +169,7 @@ impl Storage {
             hidden0: hidden.copy(),
             action_mask: net
                 .config()
-                .end_head
+                .stop_rule()
                 .map(|_| Tensor::ones(&[t, n, crate::policy::NUM_ACTIONS], (Kind::Float, d))),
         }
     }

@@ -910,29 +910,39 @@ fn a_stop_head_decides_end_in_the_rollouts_and_ppo_stays_finite() {
         fixed_weights: Some(peaked(3).as_slice().to_vec()),
         ..quick(2_048, 3e-3)
     };
-    let with_head = |p: Option<f32>| {
+    let with_head = |p: Option<f32>, two_ways: bool| {
         let mut n = tiny_net(EncoderKind::None);
         n.aux_heads = true;
-        n.end_head = p;
+        if two_ways {
+            n.end_override = p;
+        } else {
+            n.end_head = p;
+        }
         n
     };
-    let run = |name: &str, p: Option<f32>| {
+    let run = |name: &str, p: Option<f32>, two_ways: bool| {
         let out = dir.path().join(name);
-        train_bandits(&cfg, &with_head(p), &out, bandits(16, 2), Resume::No, None).unwrap();
+        let net = with_head(p, two_ways);
+        train_bandits(&cfg, &net, &out, bandits(16, 2), Resume::No, None).unwrap();
         rows(&out)
     };
     // without the rule PPO learns to play End
-    let free = run("free", None);
+    let free = run("free", None, false);
     assert!(free[free.len() - 1]["charts/success"] > 0.7);
+    // an override that never fires leaves the actor's own End: PPO learns it as before
+    let actor_ends = run("override-closed", Some(0.999_999), true);
+    assert!(actor_ends[actor_ends.len() - 1]["charts/success"] > 0.7);
     // a head that never reaches 0.999999 rules End out: never a success
-    let closed = run("closed", Some(0.999_999));
-    // a head always above 1e-6 plays End at every step: always a success
-    let open = run("open", Some(1e-6));
+    let closed = run("closed", Some(0.999_999), false);
+    // a head always above 1e-6 plays End at every step, with or without the actor's own End:
+    // always a success
+    let open = run("open", Some(1e-6), false);
+    let override_open = run("override-open", Some(1e-6), true);
     for r in &closed {
         assert_eq!(r["charts/success"], 0.0, "{r:?}");
         assert!(r["losses/entropy"].is_finite() && r["losses/policy_loss"].is_finite());
     }
-    for r in &open {
+    for r in open.iter().chain(&override_open) {
         assert_eq!(r["charts/success"], 1.0, "{r:?}");
         // only End is allowed: nothing for the policy gradient, and no entropy
         assert!(r["losses/entropy"].abs() < 1e-6, "{r:?}");
@@ -973,6 +983,11 @@ fn the_stop_head_is_checked_on_resume_free_in_a_fine_tune_and_refused_in_imitati
         plain.clone(),
         NetConfig {
             end_head: Some(0.7),
+            ..plain.clone()
+        },
+        // the same threshold with the actor's own End kept is another rule
+        NetConfig {
+            end_override: Some(0.5),
             ..plain.clone()
         },
     ] {
