@@ -459,6 +459,11 @@ mod tests {
         let headed = saved(&cfg, "headed");
         let agent = PolicyAgent::load(&headed, TaskKind::ObjectNav, "s").unwrap();
         assert_eq!(agent.stop_rule, Some(StopRule::Head(0.4)));
+        // and one trained with two ways to End plays with those
+        cfg.end_head = None;
+        cfg.end_override = Some(0.6);
+        let agent = PolicyAgent::load(&saved(&cfg, "override"), TaskKind::ObjectNav, "o").unwrap();
+        assert_eq!(agent.stop_rule, Some(StopRule::Override(0.6)));
         assert!(load().with_stop_rule(StopRule::Head(0.5)).is_ok());
         for bad in [0.0, 1.0, f32::NAN] {
             let err = load().with_stop_rule(StopRule::Head(bad)).unwrap_err();
