@@ -100,6 +100,7 @@ class Policy:
         task: str = "objectnav",
         end_gate: Optional[float] = None,
         end_head: Optional[float] = None,
+        end_override: Optional[float] = None,
     ) -> "Policy": ...
     @property
     def input_size(self) -> int: ...

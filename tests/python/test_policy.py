@@ -67,5 +67,9 @@ def test_policy_inputs_are_checked():
         promptnav.Policy(MODEL, end_head=0.5)
     with pytest.raises(ValueError, match="end gate 0.5: the checkpoint has no goal heads"):
         promptnav.Policy(MODEL, end_gate=0.5)
-    with pytest.raises(ValueError, match="not both"):
+    with pytest.raises(ValueError, match="end override 0.5: the checkpoint has no goal heads"):
+        promptnav.Policy(MODEL, end_override=0.5)
+    with pytest.raises(ValueError, match="not several"):
         promptnav.Policy(MODEL, end_gate=0.5, end_head=0.5)
+    with pytest.raises(ValueError, match="not several"):
+        promptnav.Policy(MODEL, end_head=0.5, end_override=0.5)

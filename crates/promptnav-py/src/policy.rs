@@ -28,28 +28,34 @@ pub struct Policy {
 impl Policy {
     /// Loads the checkpoint at `path` (a model folder, or a training run's newest
     /// checkpoint) for envs of `task`; `end_gate` gates End on the network's own goal head,
-    /// as `eval --policy PATH@end-gate=P` does, and `end_head` lets that head alone decide
-    /// End, as `PATH@end-head=P` does (at most one of the two).
+    /// as `eval --policy PATH@end-gate=P` does, `end_head` lets that head alone decide End,
+    /// as `PATH@end-head=P` does, and `end_override` plays the head's End beside the actor's
+    /// own, as `PATH@end-override=P` does (at most one of the three).
     #[new]
-    #[pyo3(signature = (path, task="objectnav", end_gate=None, end_head=None))]
+    #[pyo3(signature = (path, task="objectnav", end_gate=None, end_head=None, end_override=None))]
     fn new(
         py: Python<'_>,
         path: PathBuf,
         task: &str,
         end_gate: Option<f32>,
         end_head: Option<f32>,
+        end_override: Option<f32>,
     ) -> PyResult<Policy> {
         let task = parse_task(task)?;
-        let rule = match (end_gate, end_head) {
-            (Some(_), Some(_)) => {
-                return Err(pyo3::exceptions::PyValueError::new_err(
-                    "give end_gate or end_head, not both",
-                ))
-            }
-            (Some(p), None) => Some(StopRule::Gate(p)),
-            (None, Some(p)) => Some(StopRule::Head(p)),
-            (None, None) => None,
-        };
+        let rules: Vec<StopRule> = [
+            end_gate.map(StopRule::Gate),
+            end_head.map(StopRule::Head),
+            end_override.map(StopRule::Override),
+        ]
+        .into_iter()
+        .flatten()
+        .collect();
+        if rules.len() > 1 {
+            return Err(pyo3::exceptions::PyValueError::new_err(
+                "give one of end_gate, end_head and end_override, not several",
+            ));
+        }
+        let rule = rules.first().copied();
         let name = path.display().to_string();
         let dir = PolicyAgent::checkpoint_dir(&path);
         if !dir.exists() {
