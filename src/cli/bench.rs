@@ -24,7 +24,7 @@ pub struct Args {
     #[arg(long, value_delimiter = ',')]
     only: Vec<String>,
     /// Instead of the speed sections, a soak: random non-End actions through a threaded
-    /// vector env on 40 generated houses in physics mode, counting NaN observations or
+    /// vector env on generated houses (40 by default) in physics mode, counting NaN observations or
     /// rewards, poses outside every room and MuJoCo warnings, and sampling the resident size
     /// (`soak_*` keys; with --json they are merged into the existing file).
     #[arg(long, conflicts_with_all = ["only", "quick", "no_python"])]
@@ -35,6 +35,10 @@ pub struct Args {
     /// The soak's envs.
     #[arg(long, value_name = "N", default_value_t = 8, requires = "soak")]
     soak_envs: usize,
+    /// The soak's generated houses (four episodes each). Fewer houses let every env meet all
+    /// of them early, so what is left of the memory curve is growth with steps alone.
+    #[arg(long, value_name = "N", default_value_t = 40, requires = "soak")]
+    soak_houses: u32,
 }
 
 /// Runs `bench`.
@@ -58,12 +62,15 @@ pub fn run(a: Args) -> crate::cli::Result<()> {
     }
     let log = |line: &str| eprintln!("bench: {line}");
     let mut results = if a.soak {
-        if a.soak_steps == 0 || a.soak_envs == 0 {
-            return Err(bad("--soak-steps and --soak-envs must be at least 1"));
+        if a.soak_steps == 0 || a.soak_envs == 0 || a.soak_houses == 0 {
+            return Err(bad(
+                "--soak-steps, --soak-envs and --soak-houses must be at least 1",
+            ));
         }
         let so = SoakOptions {
             steps: a.soak_steps,
             envs: a.soak_envs,
+            houses: a.soak_houses,
             ..SoakOptions::default()
         };
         let counts = soak(&so, &log).map_err(|e| anyhow::anyhow!("soak: {e}"))?;

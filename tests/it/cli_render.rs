@@ -205,6 +205,8 @@ fn bench_soak_finds_nothing_wrong_and_merges_into_the_results_file() {
         "1200",
         "--soak-envs",
         "2",
+        "--soak-houses",
+        "3",
         "--json",
         "bench.json",
     ];
@@ -213,6 +215,7 @@ fn bench_soak_finds_nothing_wrong_and_merges_into_the_results_file() {
     let text = std::fs::read_to_string(dir.path().join("bench.json")).unwrap();
     let v: serde_json::Value = serde_json::from_str(&text).unwrap();
     assert_eq!(v["cpu"], "kept", "{v}");
+    assert_eq!(v["soak_houses"], 3, "{v}");
     assert_eq!(v["render_rgb_64_fps"], 1.5, "{v}");
     // 600 rounds of 2 envs: each env's first episode runs to its 500-step limit
     assert_eq!(v["soak_steps"], 1200, "{v}");
@@ -230,6 +233,7 @@ fn bench_soak_finds_nothing_wrong_and_merges_into_the_results_file() {
     // bad counts and section mixes are refused
     for bad in [
         &["bench", "--soak", "--soak-steps", "0"][..],
+        &["bench", "--soak", "--soak-houses", "0"],
         &["bench", "--soak", "--only", "render"],
         &["bench", "--soak-steps", "10"],
     ] {
