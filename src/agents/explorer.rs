@@ -195,7 +195,7 @@ impl Agent for ExplorerAgent {
         let pose = env.pose()?;
         let house = env.house().ok_or(EnvError::NeedsReset)?.clone();
         let sight = env.goal_sight().ok_or(EnvError::NeedsReset)?;
-        if sight.end_succeeds {
+        if sight.end_succeeds() {
             let clear = sight.pixels >= self.cfg.end_min_goal_pixels;
             if clear || self.unclear >= self.cfg.clear_patience {
                 return Ok(Action::End);

@@ -184,7 +184,7 @@ impl Agent for OracleAgent {
                 Ok(follow(&house.ctx.nav, field, pose, step).unwrap_or(Action::End))
             }
             TaskKind::ObjectNav => {
-                if env.goal_sight().is_some_and(|g| g.end_succeeds) {
+                if env.goal_sight().is_some_and(|g| g.end_succeeds()) {
                     return Ok(Action::End);
                 }
                 let field = state.goal_field().ok_or(EnvError::NeedsReset)?;

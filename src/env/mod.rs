@@ -92,9 +92,6 @@ pub struct Info {
 pub struct GoalSight {
     /// Pixels of the frame showing a goal instance, at any distance.
     pub pixels: u32,
-    /// End here would succeed: a goal instance has a pixel and lies within 1 m
-    /// (`docs/decisions.md#visibility`).
-    pub end_succeeds: bool,
     /// Where End would succeed: the x–y distance from the robot to the closest point of the
     /// nearest goal instance that makes it succeed (`None` where End would fail). A training
     /// target can ask for a margin inside the success radius with it
@@ -103,6 +100,12 @@ pub struct GoalSight {
 }
 
 impl GoalSight {
+    /// End here would succeed: a goal instance has a pixel and lies within 1 m
+    /// (`docs/decisions.md#visibility`).
+    pub fn end_succeeds(&self) -> bool {
+        self.end_distance_m.is_some()
+    }
+
     /// A goal instance is in view (at least one pixel, at any distance).
     pub fn in_view(&self) -> bool {
         self.pixels > 0

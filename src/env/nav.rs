@@ -263,21 +263,18 @@ impl NavEnv {
     /// The goal as seen in the current state (ObjectNav; `None` for FleeNav).
     pub fn goal_sight(&self) -> Option<GoalSight> {
         let goals = &self.goals;
-        let slot = self.slot.as_ref();
-        let end_distance_m = slot.and_then(|s| {
-            let p = s.house.world.pose(&s.data);
-            let objects = &s.house.world.house.objects;
-            self.sight
-                .visible
-                .iter()
-                .filter(|v| goals.contains(v))
-                .map(|&g| objects[g].aabb.xy_distance(p.x, p.y))
-                .min_by(f64::total_cmp)
-        });
         (self.task == TaskKind::ObjectNav).then(|| GoalSight {
             pixels: self.sight.goal_pixels,
-            end_succeeds: end_distance_m.is_some(),
-            end_distance_m,
+            end_distance_m: self.slot.as_ref().and_then(|s| {
+                let p = s.house.world.pose(&s.data);
+                let objects = &s.house.world.house.objects;
+                self.sight
+                    .visible
+                    .iter()
+                    .filter(|v| goals.contains(v))
+                    .map(|&g| objects[g].aabb.xy_distance(p.x, p.y))
+                    .min_by(f64::total_cmp)
+            }),
         })
     }
 

@@ -220,7 +220,7 @@ pub(super) fn aux_labels(
     end_radius_m: f64,
 ) -> Option<[f32; AUX_LABELS.len()]> {
     info.goal.map(|g| {
-        let end = g.end_succeeds && g.end_distance_m.is_none_or(|d| d <= end_radius_m);
+        let end = g.end_distance_m.is_some_and(|d| d <= end_radius_m);
         [f32::from(u8::from(g.in_view())), f32::from(u8::from(end))]
     })
 }
@@ -280,7 +280,6 @@ mod tests {
         assert_eq!(aux_labels(&info, 1.0), None);
         info.goal = Some(GoalSight {
             pixels: 7,
-            end_succeeds: false,
             end_distance_m: None,
         });
         assert_eq!(aux_labels(&info, 1.0), Some([1.0, 0.0]));
@@ -288,7 +287,6 @@ mod tests {
         // negative under a 0.8 m margin
         info.goal = Some(GoalSight {
             pixels: 7,
-            end_succeeds: true,
             end_distance_m: Some(0.9),
         });
         assert_eq!(aux_labels(&info, 1.0), Some([1.0, 1.0]));

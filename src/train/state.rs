@@ -99,7 +99,7 @@ impl EpisodeStats {
     /// The totals of an episode whose first state has `info`.
     pub(super) fn starting(info: &Info) -> EpisodeStats {
         EpisodeStats {
-            goal_reached: info.goal.is_some_and(|g| g.end_succeeds),
+            goal_reached: info.goal.is_some_and(|g| g.end_succeeds()),
             ..EpisodeStats::default()
         }
     }
@@ -108,7 +108,7 @@ impl EpisodeStats {
         self.ret += step.reward;
         self.len += 1;
         self.sub.add(&step.sub_rewards);
-        self.goal_reached |= step.info.goal.is_some_and(|g| g.end_succeeds);
+        self.goal_reached |= step.info.goal.is_some_and(|g| g.end_succeeds());
     }
 }
 

@@ -88,7 +88,6 @@ impl WeightBandit {
             info.expert_action = self.running.then(|| WeightBandit::optimal(&self.weights));
             info.goal = Some(crate::env::GoalSight {
                 pixels: u32::from(best <= 1),
-                end_succeeds: best == 2,
                 end_distance_m: (best == 2).then_some(0.5),
             });
         }

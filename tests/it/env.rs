@@ -94,7 +94,7 @@ fn the_goal_sight_and_failure_flags_follow_the_camera() {
         .reset(&episode("Mug", "obj_0000", 1.5, 1.5, 0.0), 0)
         .unwrap();
     let g = info.goal.expect("ObjectNav reports the goal's sight");
-    assert!(g.in_view() && !g.end_succeeds, "{g:?}");
+    assert!(g.in_view() && !g.end_succeeds(), "{g:?}");
     assert_eq!(g.end_distance_m, None, "{g:?}");
     // a full turn in place: the mug leaves the view and comes back
     let mut pixels = Vec::new();
@@ -114,13 +114,13 @@ fn the_goal_sight_and_failure_flags_follow_the_camera() {
         .reset(&episode("Mug", "obj_0000", 2.5, 1.5, 0.0), 0)
         .unwrap();
     let g = info.goal.unwrap();
-    assert!(g.end_succeeds, "{g:?}");
+    assert!(g.end_succeeds(), "{g:?}");
     // the x–y distance to the mug's box: its near face at x = 3.12, 0.62 m ahead
     let d = g.end_distance_m.expect("End would succeed, so a distance");
     assert!((d - 0.62).abs() < 0.02, "{g:?}");
     let s = e.step(Action::RotateLeft).unwrap();
     let g = s.info.goal.unwrap();
-    assert!(!g.end_succeeds || g.pixels > 0, "{g:?}");
+    assert!(!g.end_succeeds() || g.pixels > 0, "{g:?}");
     // facing away, then a timeout: reached (at the start), did not stop
     let cut = EnvConfig {
         width: 96,

@@ -170,7 +170,7 @@ impl Core {
         row.put("elapsed_steps", V::I(self.steps[i]));
         if let Some(g) = info.goal {
             row.put("goal_pixels", V::I(i64::from(g.pixels)));
-            row.put("end_succeeds", V::B(g.end_succeeds));
+            row.put("end_succeeds", V::B(g.end_succeeds()));
         }
     }
 
