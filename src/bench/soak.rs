@@ -136,15 +136,15 @@ pub fn soak(opts: &SoakOptions, log: &dyn Fn(&str)) -> Result<SoakCounts, String
     let weights = Weights::uniform(TaskKind::ObjectNav);
     let mut counts = SoakCounts::default();
     let mut next = 0usize;
-    let mut current = vec![0usize; n];
+    // env i plays episode `k` of the bank, the next one round robin whenever one ends
     let mut start = |v: &mut ThreadedVecEnv, i: usize, counts: &mut SoakCounts| {
-        current[i] = next % episodes.len();
+        let k = next % episodes.len();
         next += 1;
         let (o, _) = v
-            .reset(i, &episodes[current[i]], weights.clone(), 0)
+            .reset(i, &episodes[k], weights.clone(), 0)
             .map_err(|e| e.to_string())?;
         counts.nan_observations += u64::from(obs_has_nan(&o));
-        Ok::<usize, String>(current[i])
+        Ok::<usize, String>(k)
     };
     let mut running: Vec<usize> = Vec::with_capacity(n);
     for i in 0..n {
