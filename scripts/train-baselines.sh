@@ -1,36 +1,52 @@
 #!/usr/bin/env bash
 # Trains the six Prioritized EmbCLIP ObjectNav baselines (one fixed-weight policy per paper
 # configuration: uniform and each objective x10) into RUNS_DIR/<configuration name>, one
-# after another, keeping only each run's newest checkpoint: `uniform` from scratch with the
-# promptable policy's recipe and budget, then each x10 policy fine-tuned from uniform's final
-# checkpoint (`train --init-from`) for TUNE_STEPS more steps with its own weights.
+# after another, keeping only the newest checkpoint of each, with the promptable policy's recipe
+# (models/objectnav-codebook/TRAINING.md) and weights fixed instead of sampled:
+#   1. RUNS_DIR/uniform-phase1: PPO with the goal heads and the frozen goal detector on
+#      models/encoder-cpu-v2, uniform weights, to PHASE1_STEPS (the promptable policy's
+#      branch point, 2 726 400 steps);
+#   2. RUNS_DIR/uniform: the stop-rule fine-tune from phase 1's final checkpoint, the
+#      promptable policy's (two ways to End: `--end-override 0.7`, the 0.75 m label margin,
+#      a critic warm-up), for STOP_STEPS (273 408), so uniform gets the promptable policy's
+#      whole budget (2 999 808 steps);
+#   3. each x10 policy fine-tuned from uniform's final checkpoint (`train --init-from`) for
+#      TUNE_STEPS more steps with its own weights and the same stop rule.
 # Deviation from the paper, which trains all six from scratch on the full budget: that is six
-# promptable-policy budgets, about 20 h on a 2-core machine; fine-tuning costs 1.5 budgets, and
+# promptable-policy budgets, about 50 h on a 2-core machine; fine-tuning costs 1.2 budgets, and
 # gives each x10 policy more experience than the promptable one, not less.
 # Rerunning resumes an interrupted run and skips finished ones. With RUNS_DIR =
 # models/prioritized-embclip (the README's command) the runs are the shipped models themselves,
 # so a committed folder continues in the next session; for another RUNS_DIR,
 # `scripts/ship-run.sh RUNS_DIR/NAME models/prioritized-embclip/NAME` ships each.
 # `eval --policy baseline:models/prioritized-embclip` evaluates the set.
-# Usage: scripts/train-baselines.sh RUNS_DIR [STEPS] [TUNE_STEPS] (defaults 1000000, the
-# shipped promptable policy's budget, and 100000).
+# Usage: scripts/train-baselines.sh RUNS_DIR [PHASE1_STEPS] [STOP_STEPS] [TUNE_STEPS]
+# (defaults 2726400, 273408 and 100000).
 set -euo pipefail
-runs=${1:?usage: train-baselines.sh RUNS_DIR [STEPS] [TUNE_STEPS]}
-steps=${2:-1000000}
-tune_steps=${3:-100000}
+runs=${1:?usage: train-baselines.sh RUNS_DIR [PHASE1_STEPS] [STOP_STEPS] [TUNE_STEPS]}
+phase1_steps=${2:-2726400}
+stop_steps=${3:-273408}
+tune_steps=${4:-100000}
 cd "$(dirname "$0")/.."
 bin=target/release/promptnav
-# name:weights in the task's weight order [TE, PE, HE, S, OE]
-for c in "uniform:1,1,1,1,1" "TE x10:10,1,1,1,1" "PE x10:1,10,1,1,1" "HE x10:1,1,10,1,1" \
-  "S x10:1,1,1,10,1" "OE x10:1,1,1,1,10"; do
-  name=${c%%:*}
-  weights=${c#*:}
-  resume=()
+common=(--task objectnav --trunk models/encoder-cpu-v2 --aux-heads --goal-detector --envs 16
+  --set threads=2 --set checkpoint_interval=25 --set checkpoint_keep=1 --episodes train-easy)
+stop=(--end-override 0.7 --set end_label_radius_m=0.75)
+# runs NAME WEIGHTS ARGS...: trains (or resumes) RUNS_DIR/NAME
+run() {
+  local name=$1 weights=$2
+  shift 2
+  local resume=()
   if [ -d "$runs/$name/checkpoints" ]; then resume=(--resume); fi
-  budget=(--steps "$steps")
-  if [ "$name" != uniform ]; then budget=(--steps "$tune_steps" --init-from "$runs/uniform"); fi
   echo "== $name ($weights)"
-  "$bin" train --task objectnav --fixed-weights "$weights" --envs 16 "${budget[@]}" \
-    --set threads=2 --set checkpoint_interval=25 --set checkpoint_keep=1 \
-    --episodes train-easy --out "$runs/$name" "${resume[@]}"
+  "$bin" train "${common[@]}" --fixed-weights "$weights" "$@" --out "$runs/$name" "${resume[@]}"
+}
+run uniform-phase1 1,1,1,1,1 --steps "$phase1_steps"
+run uniform 1,1,1,1,1 "${stop[@]}" --steps "$stop_steps" --set seed=1 \
+  --set critic_warmup.critic_only_steps=25000 --set critic_warmup.ramp_steps=50000 \
+  --init-from "$runs/uniform-phase1"
+# name:weights in the task's weight order [TE, PE, HE, S, OE]
+for c in "TE x10:10,1,1,1,1" "PE x10:1,10,1,1,1" "HE x10:1,1,10,1,1" "S x10:1,1,1,10,1" \
+  "OE x10:1,1,1,1,10"; do
+  run "${c%%:*}" "${c#*:}" "${stop[@]}" --steps "$tune_steps" --init-from "$runs/uniform"
 done
