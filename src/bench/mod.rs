@@ -585,6 +585,7 @@ fn env_steps(
     use crate::env::bank::HouseBank;
     use crate::env::nav::{EnvConfig, NavEnv};
     use crate::env::threaded::ThreadedVecEnv;
+    use crate::sim::Mode;
     use crate::task::TaskKind;
 
     let bank =
@@ -593,13 +594,20 @@ fn env_steps(
     let steps = opts.frames as usize;
     let cores = std::thread::available_parallelism().map_or(2, |n| n.get());
     let workloads = 4 * cores;
-    for (key, size) in [
-        ("objectnav_steps_per_s_224", 224),
-        ("objectnav_steps_per_s_train", TRAIN_SIZE),
+    for (key, size, mode) in [
+        ("objectnav_steps_per_s_224", 224, Mode::Dynamic),
+        ("objectnav_steps_per_s_train", TRAIN_SIZE, Mode::Dynamic),
+        // AI2-THOR's teleporting actions (`--action-mode kinematic`) on the same work
+        (
+            "objectnav_steps_per_s_train_kinematic",
+            TRAIN_SIZE,
+            Mode::Kinematic,
+        ),
     ] {
         let cfg = EnvConfig {
             width: size,
             height: size,
+            mode,
             ..EnvConfig::default()
         };
         let mut env = NavEnv::new(bank.clone(), TaskKind::ObjectNav, cfg);

@@ -64,6 +64,10 @@ pub struct EvalArgs {
     /// resolution they were trained at), 224x224 for the reference agents alone.
     #[arg(long, default_value = "auto")]
     size: String,
+    /// How actions are carried out: `physics` (MuJoCo controllers, the default) or
+    /// `kinematic` (AI2-THOR semantics, what the paper trained on).
+    #[arg(long, value_enum, default_value_t)]
+    action_mode: crate::cli::ActionModeArg,
     /// Trajectory pictures for this many episodes (top-down map with every configuration's
     /// path, and an egocentric GIF + filmstrip of the first configuration's).
     #[arg(long, default_value_t = 2)]
@@ -118,6 +122,10 @@ pub struct RolloutArgs {
     /// resolution they were trained at), 224x224 for the reference agents alone.
     #[arg(long, default_value = "auto")]
     size: String,
+    /// How actions are carried out: `physics` (MuJoCo controllers, the default) or
+    /// `kinematic` (AI2-THOR semantics, what the paper trained on).
+    #[arg(long, value_enum, default_value_t)]
+    action_mode: crate::cli::ActionModeArg,
     /// No progress bar.
     #[arg(long)]
     quiet: bool,
@@ -443,7 +451,10 @@ pub fn eval(a: EvalArgs) -> crate::cli::Result<()> {
     std::fs::create_dir_all(&a.out)?;
     let set = episodes_and_houses(&a.episodes, &a.houses, task, &a.out.join("splits"))?;
     let factory = factory(&a.policies, task, &configs)?;
-    let env_cfg = factory.env_config(&a.size)?;
+    let env_cfg = EnvConfig {
+        mode: a.action_mode.into(),
+        ..factory.env_config(&a.size)?
+    };
     let shard = a
         .shard
         .as_deref()
@@ -460,6 +471,7 @@ pub fn eval(a: EvalArgs) -> crate::cli::Result<()> {
         configs: configs.iter().map(|c| c.name.clone()).collect(),
         episodes_hash: episodes_hash(&ids),
         split: set.split.clone(),
+        action_mode: (env_cfg.mode != crate::task::action::Mode::Dynamic).then_some(env_cfg.mode),
     };
     if a.out.join(SHARD_FILE).exists() {
         let old = ShardMeta::read(&a.out)?;
@@ -555,7 +567,10 @@ pub fn rollout(a: RolloutArgs) -> crate::cli::Result<()> {
         &factory,
         &[config],
         &set,
-        factory.env_config(&a.size)?,
+        EnvConfig {
+            mode: a.action_mode.into(),
+            ..factory.env_config(&a.size)?
+        },
         a.seed,
         threads(a.threads),
         &a.out,

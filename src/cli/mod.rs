@@ -80,6 +80,28 @@ impl From<TaskArg> for crate::task::TaskKind {
     }
 }
 
+/// `--action-mode`: how actions are carried out, as the command line (and the Python
+/// package's `action_mode`) spells them.
+#[derive(clap::ValueEnum, Clone, Copy, Debug, PartialEq, Eq, Default)]
+pub enum ActionModeArg {
+    /// Closed-loop controllers on the robot's actuators in MuJoCo (the default).
+    #[default]
+    #[value(alias = "dynamic")]
+    Physics,
+    /// AI2-THOR semantics: teleport with a swept collision check; a blocked move fails in
+    /// place.
+    Kinematic,
+}
+
+impl From<ActionModeArg> for crate::task::action::Mode {
+    fn from(m: ActionModeArg) -> Self {
+        match m {
+            ActionModeArg::Physics => crate::task::action::Mode::Dynamic,
+            ActionModeArg::Kinematic => crate::task::action::Mode::Kinematic,
+        }
+    }
+}
+
 /// Bad input described in words (exit code 2).
 pub fn bad(msg: impl Into<String>) -> CliError {
     CliError(anyhow::Error::new(BadInput(msg.into())))

@@ -87,6 +87,11 @@ pub struct Args {
     /// that pays for stopping early can). Needs --aux-heads; PPO only.
     #[arg(long, value_name = "P", conflicts_with = "end_head")]
     end_override: Option<f32>,
+    /// How the envs carry out actions: `physics` (MuJoCo controllers, the default) or
+    /// `kinematic` (AI2-THOR semantics, what the paper trained on); recorded as
+    /// `action_mode` in `config.toml`, so a resume in the other mode is refused.
+    #[arg(long, value_enum)]
+    action_mode: Option<crate::cli::ActionModeArg>,
     /// Continue from the newest checkpoint in --out (a finished run stays as it is).
     #[arg(long)]
     resume: bool,
@@ -182,6 +187,9 @@ pub fn run(a: Args) -> crate::cli::Result<()> {
     if let Some(n) = a.envs {
         overrides.push(format!("num_envs={n}"));
     }
+    if a.action_mode == Some(crate::cli::ActionModeArg::Kinematic) {
+        overrides.push("action_mode=\"kinematic\"".into());
+    }
     if let Some(w) = &fixed {
         let items: Vec<String> = w.iter().map(|x| format!("{x:?}")).collect();
         overrides.push(format!("fixed_weights=[{}]", items.join(", ")));
@@ -223,6 +231,7 @@ pub fn run(a: Args) -> crate::cli::Result<()> {
     let env_cfg = EnvConfig {
         width: side,
         height: side,
+        mode: cfg.action_mode.unwrap_or_default(),
         ..EnvConfig::default()
     };
     let bank = HouseBank::from_dir(&houses, Robot::builtin());

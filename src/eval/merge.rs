@@ -47,6 +47,10 @@ pub struct ShardMeta {
     /// metadata of runs written before split versions.
     #[serde(default)]
     pub split: String,
+    /// How actions were carried out, where not the default physics (`None`): kinematic runs
+    /// never merge or resume with physics ones.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub action_mode: Option<crate::task::action::Mode>,
 }
 
 /// The FNV-1a hash of an episode-id list (ids joined by newlines), as 16 hex digits.
@@ -209,6 +213,7 @@ impl ShardMeta {
             .or_else(|| differ("configs", &self.configs, &other.configs))
             .or_else(|| differ("episodes_hash", &self.episodes_hash, &other.episodes_hash))
             .or_else(|| differ("split", &self.split, &other.split))
+            .or_else(|| differ("action_mode", &self.action_mode, &other.action_mode))
     }
 }
 
@@ -414,6 +419,7 @@ mod tests {
             configs: vec!["uniform".into(), "S x10".into()],
             episodes_hash: episodes_hash(&episodes),
             split: "val@1".into(),
+            action_mode: None,
         };
         (meta, recs)
     }
@@ -552,7 +558,7 @@ mod tests {
     }
 
     #[test]
-    fn shards_of_another_split_version_are_refused() {
+    fn shards_of_another_split_version_or_action_mode_are_refused() {
         let root = tempfile::tempdir().unwrap();
         let (meta, recs) = run();
         let dirs = write_shards(root.path(), &meta, &recs);
@@ -571,6 +577,30 @@ mod tests {
             "{text}"
         );
         assert!(text.contains("val@1") && text.contains("val@2"), "{text}");
+        // shard 2 was played in kinematic mode
+        ShardMeta {
+            index: 2,
+            action_mode: Some(crate::task::action::Mode::Kinematic),
+            ..meta.clone()
+        }
+        .write(&dirs[2])
+        .unwrap();
+        let e = merge_shards(&dirs).unwrap_err();
+        let text = e.to_string();
+        assert!(
+            matches!(
+                e,
+                MergeError::Mismatch {
+                    field: "action_mode",
+                    ..
+                }
+            ),
+            "{text}"
+        );
+        assert!(text.contains("Kinematic"), "{text}");
+        // and a physics run's metadata says nothing about the mode (older files read the same)
+        let physics = std::fs::read_to_string(dirs[0].join(SHARD_FILE)).unwrap();
+        assert!(!physics.contains("action_mode"), "{physics}");
         // its metadata agrees, but a record in it is of val@2
         ShardMeta {
             index: 2,

@@ -13,18 +13,7 @@ use mujoco_rs::prelude::*;
 use mujoco_rs::wrappers::mj_model::traits::ModelType;
 use serde::{Deserialize, Serialize};
 
-pub use crate::task::action::Action;
-
-/// How actions are carried out.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, Default)]
-#[serde(rename_all = "lowercase")]
-pub enum Mode {
-    /// Physically simulated wheels and tilt (default).
-    #[default]
-    Dynamic,
-    /// Teleport with a swept collision check (AI2-THOR semantics).
-    Kinematic,
-}
+pub use crate::task::action::{Action, Mode};
 
 /// Action sizes and controller limits. Defaults are the paper's action sizes.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
@@ -85,6 +74,9 @@ pub struct Outcome {
     pub moved_m: f64,
     /// Simulation steps taken.
     pub sim_steps: u32,
+    /// Of those, the steps taken after the target was first within tolerance, waiting for the
+    /// robot to come to rest (the settle criterion's share of the physics).
+    pub settle_steps: u32,
     /// MuJoCo raised a bad-acceleration (or other) warning; the episode must be truncated.
     pub warning: bool,
 }
@@ -237,6 +229,7 @@ fn dynamic<M: ModelType>(
         }
         d.step();
         out.sim_steps += 1;
+        out.settle_steps += u32::from(done);
         if robot_in_contact(world, d) {
             out.collided = true;
             out.contact_steps += 1;

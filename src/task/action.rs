@@ -3,6 +3,18 @@
 
 use serde::{Deserialize, Serialize};
 
+/// How actions are carried out (by `crate::sim`; named here so that configs and run metadata
+/// can say it in builds without the simulator).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, Default)]
+#[serde(rename_all = "lowercase")]
+pub enum Mode {
+    /// Physically simulated wheels and tilt (default).
+    #[default]
+    Dynamic,
+    /// Teleport with a swept collision check (AI2-THOR semantics).
+    Kinematic,
+}
+
 /// The official six actions, in the official index order.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Serialize, Deserialize)]
 pub enum Action {

@@ -109,6 +109,10 @@ pub struct PpoConfig {
     /// (`NetConfig::end_head`) fires nearer the goal; success itself is unchanged.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub end_label_radius_m: Option<f64>,
+    /// How the envs carry out actions: `kinematic` (AI2-THOR semantics, what the paper
+    /// trained on) or `dynamic` (MuJoCo controllers); absent means dynamic.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub action_mode: Option<crate::task::action::Mode>,
     /// Mirroring augmentation: flip frames and swap RotateLeft/RotateRight per episode.
     pub mirror: bool,
     /// Probability that an episode is mirrored.
@@ -152,6 +156,7 @@ impl Default for PpoConfig {
             critic_warmup: None,
             aux_coef: None,
             end_label_radius_m: None,
+            action_mode: None,
             mirror: true,
             mirror_prob: 0.5,
             threads: 0,

@@ -461,6 +461,22 @@ fn resuming_checks_both_configs_by_field() {
     .unwrap_err();
     let e = e.to_string();
     assert!(e.contains("gamma: checkpoint 0.99, config 0.9"), "{e}");
+    // a run in one action mode never resumes in the other
+    let kinematic = PpoConfig {
+        action_mode: Some(crate::task::action::Mode::Kinematic),
+        ..cfg.clone()
+    };
+    let e = train_bandits(
+        &kinematic,
+        &net_cfg,
+        dir.path(),
+        bandits(16, 2),
+        Resume::Replay,
+        None,
+    )
+    .unwrap_err()
+    .to_string();
+    assert!(e.contains("action_mode"), "{e}");
     // envs that do not reproduce the recorded frames are caught
     let wide = (0..16).map(|_| WeightBandit::new(16, 2)).collect();
     let e = train_bandits(&cfg, &net_cfg, dir.path(), wide, Resume::Replay, None).unwrap_err();

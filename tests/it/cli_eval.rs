@@ -456,3 +456,55 @@ fn split_versions_other_than_the_current_one_are_refused() {
     );
     assert!(!dir.path().join("splits").exists() && !dir.path().join("r.jsonl").exists());
 }
+
+#[test]
+fn kinematic_mode_teleports_on_the_lattice_and_never_resumes_a_physics_run() {
+    let dir = tempfile::tempdir().unwrap();
+    setup(dir.path());
+    let go = |out: &str, mode: &str| {
+        let mut args = BASE.to_vec();
+        args.extend(["--configs", "paper", "--out", out, "--quiet"]);
+        args.extend(["--action-mode", mode]);
+        run(&args, dir.path())
+    };
+    for (out, mode) in [("kin", "kinematic"), ("phys", "physics")] {
+        let (code, _, err) = go(out, mode);
+        assert_eq!(code, 0, "{mode}: {err}");
+    }
+    let records = |out: &str| {
+        read_records(&dir.path().join(out).join("records.jsonl"))
+            .unwrap()
+            .records
+    };
+    // each step's x–y displacement: a kinematic move is exactly 0.25 m or nothing, a
+    // physical one never quite
+    let steps = |out: &str| -> Vec<f64> {
+        records(out)
+            .iter()
+            .flat_map(|r| {
+                r.trajectory
+                    .windows(2)
+                    .map(|w| (w[1][0] - w[0][0]).hypot(w[1][1] - w[0][1]))
+                    .collect::<Vec<_>>()
+            })
+            .collect()
+    };
+    let on_lattice = |d: f64| d < 1e-9 || (d - 0.25).abs() < 1e-9;
+    let kin = steps("kin");
+    assert!(
+        kin.iter().any(|&d| d > 0.2),
+        "the kinematic oracle never moved"
+    );
+    assert!(kin.iter().all(|&d| on_lattice(d)), "{kin:?}");
+    assert!(steps("phys").iter().any(|&d| !on_lattice(d)));
+    // the oracle still reaches every goal when actions teleport
+    for r in records("kin").iter().filter(|r| r.policy == "oracle") {
+        assert_eq!(r.success, 1.0, "{r:?}");
+    }
+    // the folder says how it was played, so the other mode cannot resume into it
+    let meta = std::fs::read_to_string(dir.path().join("kin/shard.json")).unwrap();
+    assert!(meta.contains("\"action_mode\": \"kinematic\""), "{meta}");
+    let (code, _, err) = go("kin", "physics");
+    assert_eq!(code, 2, "{err}");
+    assert!(err.contains("action_mode"), "{err}");
+}
