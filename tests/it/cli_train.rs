@@ -77,6 +77,12 @@ fn train_writes_a_checkpoint_that_eval_plays_and_resume_keeps() {
         std::fs::read_to_string(run_dir.join("metrics.csv")).unwrap(),
         metrics
     );
+    // nor in the other action mode: the run's config says it trained with physics
+    let mut kinematic = args.clone();
+    kinematic.extend(["--action-mode", "kinematic"]);
+    let (code, _, err) = run(&kinematic, dir.path());
+    assert_eq!(code, 2, "{err}");
+    assert!(err.contains("action_mode"), "{err}");
     // by default the network runs the shipped pretrained trunk, frozen, recorded by its path
     let net = std::fs::read_to_string(run_dir.join("network.json")).unwrap();
     assert!(
