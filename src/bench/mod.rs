@@ -339,7 +339,8 @@ fn bench_episodes(houses: &[HouseSpec]) -> Vec<crate::task::episode::Episode> {
 
 /// Training throughput of the `cpu` preset (16 threaded envs, the official PPO settings) on
 /// typical houses: PPO with the shipped pretrained trunk (`train_frames_per_s`) and with the
-/// trunk trained from scratch (`train_frames_per_s_scratch`), and the imitation phase with the
+/// trunk trained from scratch (`train_frames_per_s_scratch`), the first with kinematic actions
+/// (`train_frames_per_s_kinematic`), and the imitation phase with the
 /// pretrained trunk, goal-perception heads and the explorer labelling every step
 /// (`imitation_frames_per_s`): env frames per second end to end after a warm-up update, and
 /// the rollout / update split.
@@ -361,12 +362,15 @@ fn train_throughput(
     let episodes = bench_episodes(houses);
     let n = 16;
     let updates = (opts.train_steps / (n as u64 * 32)).max(2);
+    use crate::task::action::Mode;
     let cases = [
-        ("train_", "", true, false),
-        ("train_", "_scratch", false, false),
-        ("imitation_", "", true, true),
+        ("train_", "", true, false, Mode::Dynamic),
+        ("train_", "_scratch", false, false, Mode::Dynamic),
+        // the same PPO on AI2-THOR's teleporting actions (`train --action-mode kinematic`)
+        ("train_", "_kinematic", true, false, Mode::Kinematic),
+        ("imitation_", "", true, true, Mode::Dynamic),
     ];
-    for (phase, suffix, pretrained, imitation) in cases {
+    for (phase, suffix, pretrained, imitation, mode) in cases {
         // a shipped encoder that cannot be found is reported by `cpu_net` below, by its path
         let trunk =
             pretrained.then(|| crate::pretrain::shipped_encoder().unwrap_or_else(|e| e.path));
@@ -388,6 +392,7 @@ fn train_throughput(
         let env_cfg = EnvConfig {
             width: side,
             height: side,
+            mode,
             ..EnvConfig::default()
         };
         let il = imitation.then(crate::train::ImitationConfig::default);
