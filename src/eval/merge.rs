@@ -562,41 +562,29 @@ mod tests {
         let root = tempfile::tempdir().unwrap();
         let (meta, recs) = run();
         let dirs = write_shards(root.path(), &meta, &recs);
-        // shard 2 says it was played on val@2
-        ShardMeta {
+        // shard 2's metadata differs in one field: the merge names it and both values
+        let refused = |m: ShardMeta| {
+            m.write(&dirs[2]).unwrap();
+            match merge_shards(&dirs).unwrap_err() {
+                e @ MergeError::Mismatch { field, .. } => (field, e.to_string()),
+                e => panic!("not a mismatch: {e}"),
+            }
+        };
+        // played on val@2
+        let (field, text) = refused(ShardMeta {
             index: 2,
             split: "val@2".into(),
             ..meta.clone()
-        }
-        .write(&dirs[2])
-        .unwrap();
-        let e = merge_shards(&dirs).unwrap_err();
-        let text = e.to_string();
-        assert!(
-            matches!(e, MergeError::Mismatch { field: "split", .. }),
-            "{text}"
-        );
+        });
+        assert_eq!(field, "split", "{text}");
         assert!(text.contains("val@1") && text.contains("val@2"), "{text}");
-        // shard 2 was played in kinematic mode
-        ShardMeta {
+        // played in kinematic mode
+        let (field, text) = refused(ShardMeta {
             index: 2,
             action_mode: Some(crate::task::action::Mode::Kinematic),
             ..meta.clone()
-        }
-        .write(&dirs[2])
-        .unwrap();
-        let e = merge_shards(&dirs).unwrap_err();
-        let text = e.to_string();
-        assert!(
-            matches!(
-                e,
-                MergeError::Mismatch {
-                    field: "action_mode",
-                    ..
-                }
-            ),
-            "{text}"
-        );
+        });
+        assert_eq!(field, "action_mode", "{text}");
         assert!(text.contains("Kinematic"), "{text}");
         // and a physics run's metadata says nothing about the mode (older files read the same)
         let physics = std::fs::read_to_string(dirs[0].join(SHARD_FILE)).unwrap();
