@@ -74,8 +74,8 @@ pub struct Outcome {
     pub moved_m: f64,
     /// Simulation steps taken.
     pub sim_steps: u32,
-    /// Of those, the steps taken after the target was first within tolerance, waiting for the
-    /// robot to come to rest (the settle criterion's share of the physics).
+    /// Of those, the steps taken with the target within tolerance, waiting for the robot to
+    /// come to rest (the settle criterion's share of the physics).
     pub settle_steps: u32,
     /// MuJoCo raised a bad-acceleration (or other) warning; the episode must be truncated.
     pub warning: bool,
