@@ -202,11 +202,23 @@ pub(super) struct Agents {
 }
 
 impl Agents {
-    /// The env config for `--size` (`auto` or `WxH`) with these agents.
+    /// The env config for `--size` (`auto` or `WxH`) and `--action-mode` with these agents.
     ///
     /// # Errors
     /// A malformed size; `auto` with checkpoints trained at different sizes.
-    pub(super) fn env_config(&self, size: &str) -> crate::cli::Result<EnvConfig> {
+    pub(super) fn env_config(
+        &self,
+        size: &str,
+        mode: crate::cli::ActionModeArg,
+    ) -> crate::cli::Result<EnvConfig> {
+        let sized = self.sized_env_config(size)?;
+        Ok(EnvConfig {
+            mode: mode.into(),
+            ..sized
+        })
+    }
+
+    fn sized_env_config(&self, size: &str) -> crate::cli::Result<EnvConfig> {
         if size != "auto" {
             return env_config(size);
         }
@@ -451,10 +463,7 @@ pub fn eval(a: EvalArgs) -> crate::cli::Result<()> {
     std::fs::create_dir_all(&a.out)?;
     let set = episodes_and_houses(&a.episodes, &a.houses, task, &a.out.join("splits"))?;
     let factory = factory(&a.policies, task, &configs)?;
-    let env_cfg = EnvConfig {
-        mode: a.action_mode.into(),
-        ..factory.env_config(&a.size)?
-    };
+    let env_cfg = factory.env_config(&a.size, a.action_mode)?;
     let shard = a
         .shard
         .as_deref()
@@ -567,10 +576,7 @@ pub fn rollout(a: RolloutArgs) -> crate::cli::Result<()> {
         &factory,
         &[config],
         &set,
-        EnvConfig {
-            mode: a.action_mode.into(),
-            ..factory.env_config(&a.size)?
-        },
+        factory.env_config(&a.size, a.action_mode)?,
         a.seed,
         threads(a.threads),
         &a.out,
@@ -595,7 +601,10 @@ mod tests {
 
     #[test]
     fn size_auto_is_the_checkpoints_input_size() {
-        let side = |a: &Agents, s: &str| a.env_config(s).map(|c| (c.width, c.height));
+        let side = |a: &Agents, s: &str| {
+            a.env_config(s, crate::cli::ActionModeArg::Physics)
+                .map(|c| (c.width, c.height))
+        };
         assert_eq!(side(&agents(vec![]), "auto").unwrap(), (224, 224));
         assert_eq!(side(&agents(vec![64, 64]), "auto").unwrap(), (64, 64));
         assert_eq!(side(&agents(vec![64]), "96x72").unwrap(), (96, 72));

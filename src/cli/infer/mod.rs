@@ -261,7 +261,7 @@ fn policy_rollouts(
     }
     let configs = uniform_only(task);
     let agents = factory(&[policy.to_string()], task, &configs)?;
-    let env_cfg = agents.env_config(size)?;
+    let env_cfg = agents.env_config(size, crate::cli::ActionModeArg::Physics)?;
     let agent = agents.make(policy, &configs[0]).map_err(bad)?;
     let (rollouts, torn) = PolicyRollouts::new(
         HouseBank::from_dir(&set.houses, Robot::builtin()),
