@@ -62,13 +62,20 @@ def test_policy_inputs_are_checked():
     assert 0 <= policy.act(np.zeros((32, 48, 3), np.uint8), goal=0) < 6
     with pytest.raises(ValueError, match="fleenav"):
         promptnav.Policy(MODEL, task="fleenav")
-    # the stop rules need goal heads, which the shipped model does not have
-    with pytest.raises(ValueError, match="end head 0.5: the checkpoint has no goal heads"):
-        promptnav.Policy(MODEL, end_head=0.5)
-    with pytest.raises(ValueError, match="end gate 0.5: the checkpoint has no goal heads"):
-        promptnav.Policy(MODEL, end_gate=0.5)
-    with pytest.raises(ValueError, match="end override 0.5: the checkpoint has no goal heads"):
-        promptnav.Policy(MODEL, end_override=0.5)
+    # the shipped model has goal heads, so each stop rule plays on its "End would succeed"
+    # head. With a threshold that every output passes, the head's stop is End (3) in the first
+    # step, and the gate is open everywhere, which leaves the policy's own actions.
+    for rule in ("end_head", "end_override"):
+        stopper = promptnav.Policy(MODEL, **{rule: 1e-6})
+        stopper.reset(seed=1)
+        assert stopper.act(rgb, goal=2) == 3, rule
+    gated = promptnav.Policy(MODEL, end_gate=1e-6)
+    gated.reset(seed=1)
+    assert [gated.act(rgb, goal=2) for _ in range(5)] == a
+    for rule in ("end_head", "end_gate", "end_override"):
+        name = rule.replace("_", " ")
+        with pytest.raises(ValueError, match=rf"{name} 1.5: the threshold must lie in \(0, 1\)"):
+            promptnav.Policy(MODEL, **{rule: 1.5})
     with pytest.raises(ValueError, match="not several"):
         promptnav.Policy(MODEL, end_gate=0.5, end_head=0.5)
     with pytest.raises(ValueError, match="not several"):
