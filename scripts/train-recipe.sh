@@ -9,10 +9,13 @@
 # Usage: scripts/train-recipe.sh RUN_DIR IL_STEPS PPO_STEPS [extra `train` arguments…]
 #   e.g. --fixed-weights 1,1,1,1,1 for the uniform Prioritized EmbCLIP baseline (both phases
 #   then train a network without a weight encoder on those weights).
-# Environment: BIN (default target/release/promptnav), TRUNK (default models/encoder-cpu-v2), ENVS (16), THREADS (2), FORCED (teacher
+# Environment: TASK (objectnav, the default, or fleenav, whose expert flees: the oracle's path to
+# the reachable point furthest from the start, then End), BIN (default
+# target/release/promptnav), TRUNK (default models/encoder-cpu-v2), ENVS (16), THREADS (2), FORCED (teacher
 # forcing steps, default IL_STEPS / 5), ANNEAL (default IL_STEPS * 2 / 5), WARM (critic-only
 # steps, default 50000), RAMP (default 100000), KEEP (checkpoints kept, default 2), HEADS (1: goal
-# heads and the trunk's goal detector, the default; 0: neither, for the ablation), AGGREGATE
+# heads and the trunk's goal detector, the ObjectNav default; 0: neither, for the ablation and
+# the FleeNav default, as FleeNav has no goal to perceive), AGGREGATE
 # (rollouts the imitation update trains on, the newest and the ones before it: default 8),
 # IL_EPOCHS (passes over them per update, default 2).
 set -euo pipefail
@@ -30,9 +33,12 @@ anneal=${ANNEAL:-$((il_steps * 2 / 5))}
 warm=${WARM:-50000}
 ramp=${RAMP:-100000}
 keep=${KEEP:-2}
+task=${TASK:-objectnav}
 heads=()
-if [ "${HEADS:-1}" = 1 ]; then heads=(--aux-heads --goal-detector); fi
-common=(--task objectnav --trunk "$trunk" "${heads[@]}" --envs "$envs"
+default_heads=1
+if [ "$task" = fleenav ]; then default_heads=0; fi
+if [ "${HEADS:-$default_heads}" = 1 ]; then heads=(--aux-heads --goal-detector); fi
+common=(--task "$task" --trunk "$trunk" "${heads[@]}" --envs "$envs"
   --set "threads=$threads" --set checkpoint_interval=25 --set "checkpoint_keep=$keep"
   --episodes train-easy "$@")
 resume() { if [ -d "$1/checkpoints" ]; then echo --resume; fi; }

@@ -11,7 +11,8 @@ use promptnav::task::nav::FailureMode;
 use promptnav::task::TaskKind;
 use std::path::Path;
 
-/// Writes the fixture house and a three-episode ObjectNav `episodes.jsonl` into `dir`.
+/// Writes the fixture house, a three-episode ObjectNav `episodes.jsonl` and a two-episode
+/// FleeNav `flee.jsonl` into `dir`.
 pub(super) fn setup(dir: &Path) {
     let mut h = super::two_rooms_with_vase();
     fixture::with_box(
@@ -47,6 +48,17 @@ pub(super) fn setup(dir: &Path) {
         ep(2, "Vase", "obj_0000", 2.0, 2.0, 180.0),
     ];
     std::fs::write(dir.join("episodes.jsonl"), episodes_jsonl(&eps)).unwrap();
+    let flee: Vec<Episode> = eps[..2]
+        .iter()
+        .map(|e| Episode {
+            id: e.id.replace("ep", "flee"),
+            task: TaskKind::FleeNav,
+            target: None,
+            goal_ids: vec![],
+            ..e.clone()
+        })
+        .collect();
+    std::fs::write(dir.join("flee.jsonl"), episodes_jsonl(&flee)).unwrap();
 }
 
 fn sorted_records(path: &Path) -> Vec<String> {

@@ -100,11 +100,61 @@ fn train_writes_a_checkpoint_that_eval_plays_and_resume_keeps() {
     assert_eq!(code, 0, "{err}");
     assert!(dir.path().join("ev/table.md").exists());
     assert!(out.contains("uniform"), "{out}");
-    // a checkpoint for another task is refused
-    let mut flee = eval.to_vec();
-    flee.extend(["--task", "fleenav"]);
-    let (code, _, err) = run(&flee, dir.path());
-    assert_eq!(code, 2, "{err}");
+}
+
+#[test]
+fn a_checkpoint_of_one_task_is_refused_by_the_other_tasks_eval() {
+    let dir = tempfile::tempdir().unwrap();
+    setup(dir.path());
+    let mut objectnav = TRAIN.to_vec();
+    objectnav.extend(["--out", "objectnav"]);
+    let mut fleenav: Vec<&str> = TRAIN
+        .iter()
+        .map(|a| match *a {
+            "objectnav" => "fleenav",
+            "episodes.jsonl" => "flee.jsonl",
+            a => a,
+        })
+        .collect();
+    fleenav.extend(["--out", "fleenav"]);
+    for args in [&objectnav, &fleenav] {
+        let (code, _, err) = run(args, dir.path());
+        assert_eq!(code, 0, "{err}");
+    }
+    // `eval` of the run `policy` on `task`'s own episodes, into its own folder
+    let eval = |policy: &str, task: &str| {
+        let (episodes, out) = if task == "fleenav" {
+            ("flee.jsonl", "ev-fleenav")
+        } else {
+            ("episodes.jsonl", "ev-objectnav")
+        };
+        let args: Vec<&str> = eval_args(&[policy], "paper")
+            .into_iter()
+            .map(|a| match a {
+                "episodes.jsonl" => episodes,
+                "ev" => out,
+                a => a,
+            })
+            .chain(["--task", task])
+            .collect();
+        run(&args, dir.path())
+    };
+    // each checkpoint on the other task's episodes: the episodes are right for the task, so
+    // what is refused is the checkpoint, named with both tasks
+    for (policy, task) in [("objectnav", "fleenav"), ("fleenav", "objectnav")] {
+        let (code, _, err) = eval(policy, task);
+        assert_eq!(code, 2, "{policy} on {task}: {err}");
+        assert!(
+            err.contains(&format!("{policy}/checkpoints")) && err.contains(task),
+            "{policy} on {task}: {err}"
+        );
+        assert!(!err.contains("episode"), "{policy} on {task}: {err}");
+    }
+    // and each plays its own task
+    for task in ["objectnav", "fleenav"] {
+        let (code, _, err) = eval(task, task);
+        assert_eq!(code, 0, "{task}: {err}");
+    }
 }
 
 #[test]
