@@ -338,12 +338,17 @@ fn bench_episodes(houses: &[HouseSpec]) -> Vec<crate::task::episode::Episode> {
 }
 
 /// Training throughput of the `cpu` preset (16 threaded envs, the official PPO settings) on
-/// typical houses: PPO with the shipped pretrained trunk (`train_frames_per_s`) and with the
-/// trunk trained from scratch (`train_frames_per_s_scratch`), the first with kinematic actions
-/// (`train_frames_per_s_kinematic`), and the imitation phase with the
-/// pretrained trunk, goal-perception heads and the explorer labelling every step
-/// (`imitation_frames_per_s`): env frames per second end to end after a warm-up update, and
-/// the rollout / update split.
+/// typical houses: PPO fine-tuning the shipped promptable policy (`train_frames_per_s`), the
+/// same with kinematic actions (`train_frames_per_s_kinematic`), PPO with the trunk trained from
+/// scratch (`train_frames_per_s_scratch`), and the imitation phase with the pretrained trunk,
+/// goal-perception heads and the explorer labelling every step (`imitation_frames_per_s`): env
+/// frames per second end to end after a warm-up update, and the rollout / update split.
+///
+/// The PPO rows start from the shipped checkpoint ([`shipped_promptable`], recorded as
+/// `train_policy`) because an untrained network samples End in one step of six: its episodes
+/// end after a few steps, so its rows measure mostly resets, not the 60–180-step episodes of a
+/// real run. `_scratch` has no such checkpoint (its trunk is trained), so its episodes stay
+/// short; without the shipped model every row falls back to an untrained network.
 #[cfg(feature = "tch")]
 fn train_throughput(
     opts: &BenchOptions,
@@ -363,6 +368,21 @@ fn train_throughput(
     let n = 16;
     let updates = (opts.train_steps / (n as u64 * 32)).max(2);
     use crate::task::action::Mode;
+    let shipped = shipped_promptable().and_then(|ckpt| {
+        crate::policy::checkpoint::read_json::<crate::policy::NetConfig>(
+            &ckpt.join(crate::policy::checkpoint::NETWORK_FILE),
+        )
+        .ok()
+        .map(|net| (ckpt, net))
+    });
+    out.insert(
+        "train_policy".into(),
+        json!(if shipped.is_some() {
+            "shipped promptable policy"
+        } else {
+            "untrained cpu-preset network"
+        }),
+    );
     let cases = [
         ("train_", "", true, false, Mode::Dynamic),
         ("train_", "_scratch", false, false, Mode::Dynamic),
@@ -371,21 +391,29 @@ fn train_throughput(
         ("imitation_", "", true, true, Mode::Dynamic),
     ];
     for (phase, suffix, pretrained, imitation, mode) in cases {
+        let from_shipped = shipped.as_ref().filter(|_| pretrained && !imitation);
         // a shipped encoder that cannot be found is reported by `cpu_net` below, by its path
         let trunk =
             pretrained.then(|| crate::pretrain::shipped_encoder().unwrap_or_else(|e| e.path));
-        let mut net = match crate::pretrain::cpu_net(
-            TaskKind::ObjectNav,
-            EncoderKind::Codebook,
-            trunk.as_deref(),
-        ) {
+        let built = match from_shipped {
+            Some((_, net)) => Ok(net.clone()),
+            None => crate::pretrain::cpu_net(
+                TaskKind::ObjectNav,
+                EncoderKind::Codebook,
+                trunk.as_deref(),
+            )
+            .map(|mut net| {
+                net.aux_heads = imitation;
+                net
+            }),
+        };
+        let net = match built {
             Ok(net) => net,
             Err(e) => {
                 log(&format!("{phase}frames_per_s{suffix}: skipped ({e})"));
                 continue;
             }
         };
-        net.aux_heads = imitation;
         let side = net.image_size as u32;
         let bank =
             HouseBank::from_specs(houses.to_vec(), robot.clone()).expect("typical houses compile");
@@ -413,6 +441,7 @@ fn train_throughput(
             stage_boundaries: vec![],
             checkpoint_interval: 1_000_000,
             imitation: il,
+            init_from: from_shipped.map(|(ckpt, _)| ckpt.clone()),
             ..PpoConfig::default()
         };
         let dir = std::env::temp_dir().join(format!(
@@ -472,18 +501,26 @@ fn train_throughput(
     }
 }
 
+/// The shipped promptable policy's newest checkpoint (`models/objectnav-codebook`), if this
+/// build can find it.
+#[cfg(feature = "tch")]
+fn shipped_promptable() -> Option<std::path::PathBuf> {
+    let run = crate::io::locate(std::path::Path::new(
+        "models/objectnav-codebook/network.json",
+    ))
+    .ok()?;
+    Some(crate::agents::PolicyAgent::checkpoint_dir(run.parent()?))
+}
+
 /// The `cpu`-preset policy `eval` plays: the shipped promptable checkpoint when there is one
-/// (`models/objectnav-codebook`), else a freshly initialised network of the same shape (the
-/// same cost per step) saved into `dir`.
+/// ([`shipped_promptable`]), else a freshly initialised network of the same shape (the same
+/// cost per step) saved into `dir`.
 #[cfg(feature = "tch")]
 fn bench_policy(dir: &std::path::Path) -> Result<(std::path::PathBuf, &'static str), String> {
     use crate::policy::{ActorCritic, EncoderKind};
     use crate::task::TaskKind;
-    let shipped = crate::io::locate(std::path::Path::new(
-        "models/objectnav-codebook/network.json",
-    ));
-    if let Some(dir) = shipped.ok().as_deref().and_then(std::path::Path::parent) {
-        return Ok((dir.to_path_buf(), "shipped promptable policy"));
+    if let Some(ckpt) = shipped_promptable() {
+        return Ok((ckpt, "shipped promptable policy"));
     }
     let trunk = crate::pretrain::shipped_encoder().map_err(|e| e.to_string())?;
     let cfg = crate::pretrain::cpu_net(TaskKind::ObjectNav, EncoderKind::Codebook, Some(&trunk))
