@@ -2,7 +2,8 @@
 # Trains the six Prioritized EmbCLIP ObjectNav baselines (one fixed-weight policy per paper
 # configuration: uniform and each objective x10) into RUNS_DIR/<configuration name>, one
 # after another, keeping only the newest checkpoint of each, with the promptable policy's recipe
-# (models/objectnav-codebook/TRAINING.md) and weights fixed instead of sampled:
+# (scripts/recipe.sh; models/objectnav-codebook/TRAINING.md) and weights fixed instead of
+# sampled:
 #   1. RUNS_DIR/uniform-phase1: PPO with the goal heads and the frozen goal detector on
 #      models/encoder-cpu-v2, uniform weights, to PHASE1_STEPS (the promptable policy's
 #      branch point, 2 726 400 steps);
@@ -24,29 +25,19 @@
 # (defaults 2726400, 273408 and 100000).
 set -euo pipefail
 runs=${1:?usage: train-baselines.sh RUNS_DIR [PHASE1_STEPS] [STOP_STEPS] [TUNE_STEPS]}
-phase1_steps=${2:-2726400}
-stop_steps=${3:-273408}
-tune_steps=${4:-100000}
 cd "$(dirname "$0")/.."
 bin=target/release/promptnav
-common=(--task objectnav --trunk models/encoder-cpu-v2 --aux-heads --goal-detector --envs 16
-  --set threads=2 --set checkpoint_interval=25 --set checkpoint_keep=1 --episodes train-easy)
-stop=(--end-override 0.7 --set end_label_radius_m=0.75)
-# runs NAME WEIGHTS ARGS...: trains (or resumes) RUNS_DIR/NAME
-run() {
-  local name=$1 weights=$2
-  shift 2
-  local resume=()
-  if [ -d "$runs/$name/checkpoints" ]; then resume=(--resume); fi
-  echo "== $name ($weights)"
-  "$bin" train "${common[@]}" --fixed-weights "$weights" "$@" --out "$runs/$name" "${resume[@]}"
-}
-run uniform-phase1 1,1,1,1,1 --steps "$phase1_steps"
-run uniform 1,1,1,1,1 "${stop[@]}" --steps "$stop_steps" --set seed=1 \
-  --set critic_warmup.critic_only_steps=25000 --set critic_warmup.ramp_steps=50000 \
-  --init-from "$runs/uniform-phase1"
+# shellcheck source=scripts/recipe.sh
+source scripts/recipe.sh
+phase1_steps=${2:-$RECIPE_PHASE1_STEPS}
+stop_steps=${3:-$RECIPE_STOP_STEPS}
+tune_steps=${4:-100000}
+recipe_run "$runs/uniform-phase1" --fixed-weights 1,1,1,1,1 --steps "$phase1_steps"
+recipe_run "$runs/uniform" --fixed-weights 1,1,1,1,1 "${recipe_stop[@]}" "${recipe_warmup[@]}" \
+  --steps "$stop_steps" --init-from "$runs/uniform-phase1"
 # name:weights in the task's weight order [TE, PE, HE, S, OE]
 for c in "TE x10:10,1,1,1,1" "PE x10:1,10,1,1,1" "HE x10:1,1,10,1,1" "S x10:1,1,1,10,1" \
   "OE x10:1,1,1,1,10"; do
-  run "${c%%:*}" "${c#*:}" "${stop[@]}" --steps "$tune_steps" --init-from "$runs/uniform"
+  recipe_run "$runs/${c%%:*}" --fixed-weights "${c#*:}" "${recipe_stop[@]}" --steps "$tune_steps" \
+    --init-from "$runs/uniform"
 done

@@ -355,3 +355,34 @@ fn train_refuses_bad_input() {
         assert!(err.contains(wants), "{extra:?}: {err}");
     }
 }
+
+#[test]
+fn an_ablation_run_resumed_with_another_encoder_is_refused_naming_the_field() {
+    let dir = tempfile::tempdir().unwrap();
+    setup(dir.path());
+    let with = |encoder: &'static str, extra: &[&'static str]| {
+        let mut args = TRAIN.to_vec();
+        args.extend(["--encoder", encoder, "--out", "lookup"]);
+        args.extend(extra);
+        args
+    };
+    let (code, _, err) = run(&with("lookup", &[]), dir.path());
+    assert_eq!(code, 0, "{err}");
+    let ckpt = dir.path().join("lookup/checkpoints");
+    let before = checkpoints(&dir.path().join("lookup"));
+    let model = |name: &str| std::fs::read(ckpt.join(name).join("model.ot")).unwrap();
+    let saved = model(&before[0]);
+    // scripts/train-ablation.sh resumes each run folder: one of another encoder is refused,
+    // naming the field and both values, and left as it was
+    let (code, _, err) = run(&with("raw", &["--resume"]), dir.path());
+    assert_eq!(code, 2, "{err}");
+    assert!(
+        err.contains("encoder") && err.contains("lookup") && err.contains("raw"),
+        "{err}"
+    );
+    assert_eq!(checkpoints(&dir.path().join("lookup")), before);
+    assert_eq!(model(&before[0]), saved);
+    // the same encoder resumes (a finished run: nothing to train)
+    let (code, _, err) = run(&with("lookup", &["--resume"]), dir.path());
+    assert_eq!(code, 0, "{err}");
+}
