@@ -9,7 +9,7 @@ fn repo() -> PathBuf {
 }
 
 /// `rollout` of the shipped policy (whose checkpoint names its trunk as the relative
-/// `models/encoder-cpu/trunk.pt`) on the fixture's first episode, run by `bin` from `cwd`.
+/// `models/encoder-cpu-v2/trunk.pt`) on the fixture's first episode, run by `bin` from `cwd`.
 fn rollout(bin: &Path, cwd: &Path, home: Option<&Path>) -> (i32, String) {
     let policy = repo().join("models/objectnav-codebook");
     let mut cmd = Command::new(bin);
@@ -68,7 +68,7 @@ fn a_copied_binary_finds_shipped_files_through_promptnav_home_or_says_where_it_l
 
     let (code, err) = rollout(&copied, dir.path(), None);
     assert_ne!(code, 0, "nothing tells the copy where models/ is");
-    assert!(err.contains("models/encoder-cpu/trunk.pt"), "{err}");
+    assert!(err.contains("models/encoder-cpu-v2/trunk.pt"), "{err}");
     assert!(err.contains("PROMPTNAV_HOME"), "{err}");
     assert!(
         err.contains(&bin_dir.path().display().to_string()),

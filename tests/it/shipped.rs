@@ -1,11 +1,12 @@
 //! The shipped models the main job evaluates: the promptable policy, and the Prioritized
 //! EmbCLIP set with one finished, weight-free checkpoint per paper configuration, trained on
-//! that configuration's weights (`uniform` on the promptable policy's budget, each ×10 policy
-//! fine-tuned from `uniform`'s checkpoint).
+//! that configuration's weights with the promptable policy's two-phase recipe (`uniform` on
+//! the promptable policy's budget and network, each ×10 policy fine-tuned from `uniform`'s
+//! checkpoint).
 
 use promptnav::agents::PolicyAgent;
 use promptnav::eval::configs::paper;
-use promptnav::policy::{ActorCritic, EncoderKind};
+use promptnav::policy::{ActorCritic, EncoderKind, NetConfig};
 use promptnav::task::{TaskKind, Weights};
 use promptnav::train::PpoConfig;
 use std::path::{Path, PathBuf};
@@ -28,6 +29,22 @@ fn finished_checkpoint(run: &Path, cfg: &PpoConfig) -> PathBuf {
     ckpt
 }
 
+/// Where the promptable policy's stop-rule fine-tune branches off its first phase: its source,
+/// `runs/issue13-stophead/source`, is R5 (`runs/issue13-ppo-heads`) at update 5325, a
+/// model-only copy that does not record its step (`runs/issue13-stophead/README.md`).
+const BRANCH_STEP: u64 = 2_726_400;
+
+/// The network fields a baseline shares with the promptable policy: everything but the weight
+/// encoder.
+fn same_network_but_the_encoder(baseline: &NetConfig, promptable: &NetConfig, name: &str) {
+    let strip = |c: &NetConfig| {
+        let mut v = serde_json::to_value(c).unwrap();
+        v.as_object_mut().unwrap().remove("encoder");
+        v
+    };
+    assert_eq!(strip(baseline), strip(promptable), "{name}");
+}
+
 #[test]
 fn the_shipped_baseline_set_has_a_finished_policy_for_each_paper_configuration() {
     let promptable_dir = models().join("objectnav-codebook");
@@ -38,7 +55,18 @@ fn the_shipped_baseline_set_has_a_finished_policy_for_each_paper_configuration()
     )
     .unwrap();
     assert_eq!(net.config().encoder, EncoderKind::Codebook);
+    let promptable_net = net.config().clone();
+    assert!(
+        promptable.init_from.is_some(),
+        "the promptable policy has two phases"
+    );
     let set = models().join("prioritized-embclip");
+    // uniform's first phase: from scratch to the promptable policy's branch point
+    let phase1_dir = set.join("uniform-phase1");
+    let phase1 = config(&phase1_dir);
+    assert_eq!(phase1.init_from, None);
+    assert_eq!(phase1.total_steps, BRANCH_STEP);
+    let phase1_ckpt = finished_checkpoint(&phase1_dir, &phase1);
     let uniform_dir = set.join("uniform");
     let uniform_ckpt = finished_checkpoint(&uniform_dir, &config(&uniform_dir));
     for c in paper(TaskKind::ObjectNav) {
@@ -52,10 +80,19 @@ fn the_shipped_baseline_set_has_a_finished_policy_for_each_paper_configuration()
         }
         let net = ActorCritic::load(&ckpt, tch::Device::Cpu).unwrap();
         assert_eq!(net.config().encoder, EncoderKind::None, "{}", c.name);
-        assert_eq!(net.config().task, TaskKind::ObjectNav);
+        same_network_but_the_encoder(net.config(), &promptable_net, &c.name);
+        assert_eq!(
+            cfg.end_label_radius_m, promptable.end_label_radius_m,
+            "{}",
+            c.name
+        );
         match (c.name.as_str(), &cfg.init_from) {
-            ("uniform", None) => assert_eq!(cfg.total_steps, promptable.total_steps),
-            ("uniform", Some(from)) => panic!("uniform is fine-tuned from {from:?}"),
+            ("uniform", Some(from)) => {
+                assert!(phase1_ckpt.ends_with(from), "uniform: {from:?}");
+                assert_eq!(cfg.total_steps, promptable.total_steps);
+                assert_eq!(cfg.critic_warmup, promptable.critic_warmup);
+            }
+            ("uniform", None) => panic!("uniform has no first phase"),
             (_, Some(from)) => assert!(uniform_ckpt.ends_with(from), "{}: {from:?}", c.name),
             (_, None) => panic!("{} is not fine-tuned from uniform", c.name),
         }
