@@ -65,7 +65,8 @@ pub struct Obs {
 pub struct Info {
     /// Named numbers: each sub-reward (`time_efficiency`, …), the safety parts
     /// (`safety_reachability`, `safety_collision`), `reward` (the scalar), diagnostics, and
-    /// on an episode's last step its `spl` and `spl_geodesic`.
+    /// on an episode's last step its `success` (FleeNav: normalised, as in eval), `spl` and
+    /// `spl_geodesic`.
     pub terms: BTreeMap<String, f64>,
     /// The normalised weights used for the scalar reward.
     pub weights: Vec<f64>,

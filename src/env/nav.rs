@@ -502,6 +502,7 @@ impl Env for NavEnv {
             .insert("visible_objects".into(), self.sight.visible.len() as f64);
         if out.terminated || truncated {
             let m = state.metrics(&house.ctx);
+            info.terms.insert("success".into(), m.success);
             info.terms.insert("spl".into(), m.spl);
             info.terms.insert("spl_geodesic".into(), m.spl_geodesic);
         }

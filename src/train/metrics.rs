@@ -5,7 +5,7 @@
 //! | `update`, `global_step` | update number (1-based) and env steps so far (all envs) |
 //! | `charts/episodic_return` | mean scalar return of the episodes that ended in this update |
 //! | `charts/episodic_length` | their mean length (steps) |
-//! | `charts/success` | their success rate (`Info::success` at the last step) |
+//! | `charts/success` | their mean success (ObjectNav: the success rate; FleeNav: the normalised flee distance, as in eval) |
 //! | `charts/spl` | their mean SPL (Euclidean ℓ*), when the env reports it |
 //! | `charts/oracle_stop_success` | ObjectNav: the share of them in which End would have succeeded at some state |
 //! | `charts/stopped_wrong` | ObjectNav: the share of them that called End where it failed |

@@ -251,7 +251,10 @@ fn metrics_row(
             "charts/episodic_length",
             finished.iter().map(|f| f.len as f64).sum::<f64>() / m,
         );
-        put("charts/success", share(&|f| f.success));
+        put(
+            "charts/success",
+            finished.iter().map(|f| f.success).sum::<f64>() / m,
+        );
         let spl: Vec<f64> = finished.iter().filter_map(|f| f.spl).collect();
         if !spl.is_empty() {
             put("charts/spl", spl.iter().sum::<f64>() / spl.len() as f64);

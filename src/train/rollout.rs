@@ -84,7 +84,9 @@ impl StepInput {
 pub(super) struct Finished {
     pub(super) ret: f64,
     pub(super) len: u64,
-    pub(super) success: bool,
+    /// The episode's success metric: `Info::terms["success"]` on the last step where the env
+    /// reports it (FleeNav: the normalised flee distance), else `Info::success` as 0 or 1.
+    pub(super) success: f64,
     /// SPL when the env reports one (`Info::terms["spl"]` on the last step).
     pub(super) spl: Option<f64>,
     pub(super) sub: Vec<f64>,
@@ -303,7 +305,12 @@ where
                 finished.push(Finished {
                     ret: slot.stats.ret,
                     len: slot.stats.len,
-                    success: s.info.success,
+                    success: s
+                        .info
+                        .terms
+                        .get("success")
+                        .copied()
+                        .unwrap_or(f64::from(u8::from(s.info.success))),
                     spl: s.info.terms.get("spl").copied(),
                     sub: slot.stats.sub.0.clone(),
                     outcome: s

@@ -59,7 +59,8 @@ fn episode(task: TaskKind) -> Episode {
 }
 
 /// Plays `agent` in `bank`'s house from the usual start; returns the metrics and, per step,
-/// the action taken and the goal pixels of the state it was taken in.
+/// the action taken and the goal pixels of the state it was taken in. Checks that the last
+/// step's `success` term is the episode's success (FleeNav: normalised).
 fn play(
     bank: HouseBank,
     agent: &mut dyn Agent,
@@ -84,7 +85,10 @@ fn play(
         let s = env.step(a).unwrap();
         obs = s.obs.clone();
         if s.terminated || s.truncated {
-            return (env.metrics().unwrap(), steps);
+            // the last step reports the episode's success metric, which training logs
+            let m = env.metrics().unwrap();
+            assert_eq!(s.info.terms.get("success"), Some(&m.success), "{m:?}");
+            return (m, steps);
         }
     }
 }
