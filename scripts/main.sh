@@ -7,7 +7,9 @@
 # (models/prioritized-embclip: each configuration played by the policy trained for it) and
 # the reference agents (shortest-path oracle, uniform random), printing the Table-1-style
 # comparison. It also generates a few
-# houses with their top-down maps. Output goes to out/ (override with OUT=...).
+# houses with their top-down maps. Output goes to out/ (override with OUT=...). A rerun
+# resumes an interrupted evaluation; once the shipped models have changed, out/eval holds
+# another run (the checkpoints' fingerprints differ) and is refused: remove it or set OUT.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 bash scripts/setup.sh

@@ -218,6 +218,40 @@ impl Agents {
         })
     }
 
+    /// Per policy, what it plays ([`ShardMeta::policy_fingerprints`]): the FNV-1a of each
+    /// checkpoint's `model.ot` as 16 hex digits, one per configuration (comma-separated) for a
+    /// `baseline:` set, empty for a reference agent.
+    ///
+    /// # Errors
+    /// A checkpoint's `model.ot` cannot be read.
+    pub(super) fn fingerprints(
+        &self,
+        #[cfg_attr(not(feature = "tch"), allow(unused_variables))] configs: &[WeightConfig],
+    ) -> crate::cli::Result<Vec<String>> {
+        #[cfg(feature = "tch")]
+        let of = |dir: &Path| -> crate::cli::Result<String> {
+            let model = crate::agents::PolicyAgent::checkpoint_dir(dir)
+                .join(crate::policy::checkpoint::MODEL_FILE);
+            let bytes =
+                std::fs::read(&model).map_err(|e| bad(format!("{}: {e}", model.display())))?;
+            Ok(format!("{:016x}", crate::hash::fnv1a(&bytes)))
+        };
+        self.policies
+            .iter()
+            .map(|(_, source)| match source {
+                Source::Reference => Ok(String::new()),
+                #[cfg(feature = "tch")]
+                Source::Checkpoint(dir, _) => of(dir),
+                #[cfg(feature = "tch")]
+                Source::Baseline(dir, _) => configs
+                    .iter()
+                    .map(|c| of(&dir.join(&c.name)))
+                    .collect::<crate::cli::Result<Vec<_>>>()
+                    .map(|v| v.join(",")),
+            })
+            .collect()
+    }
+
     fn sized_env_config(&self, size: &str) -> crate::cli::Result<EnvConfig> {
         if size != "auto" {
             return env_config(size);
@@ -481,6 +515,7 @@ pub fn eval(a: EvalArgs) -> crate::cli::Result<()> {
         episodes_hash: episodes_hash(&ids),
         split: set.split.clone(),
         action_mode: (env_cfg.mode != crate::task::action::Mode::Dynamic).then_some(env_cfg.mode),
+        policy_fingerprints: factory.fingerprints(&configs)?,
     };
     if a.out.join(SHARD_FILE).exists() {
         let old = ShardMeta::read(&a.out)?;

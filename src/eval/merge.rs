@@ -51,6 +51,13 @@ pub struct ShardMeta {
     /// never merge or resume with physics ones.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub action_mode: Option<crate::task::action::Mode>,
+    /// Per policy, in `policies` order, what it plays: the FNV-1a of each checkpoint's
+    /// `model.ot` (a `baseline:` set: one per configuration, comma-separated; the reference
+    /// agents: empty). A folder of records played by a retrained checkpoint at the same path
+    /// is then neither resumed nor merged as if it were this one. Empty in the metadata of
+    /// runs written before fingerprints, which therefore differs from any run with a checkpoint.
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub policy_fingerprints: Vec<String>,
 }
 
 /// The FNV-1a hash of an episode-id list (ids joined by newlines), as 16 hex digits.
@@ -214,6 +221,13 @@ impl ShardMeta {
             .or_else(|| differ("episodes_hash", &self.episodes_hash, &other.episodes_hash))
             .or_else(|| differ("split", &self.split, &other.split))
             .or_else(|| differ("action_mode", &self.action_mode, &other.action_mode))
+            .or_else(|| {
+                differ(
+                    "policy_fingerprints",
+                    &self.policy_fingerprints,
+                    &other.policy_fingerprints,
+                )
+            })
     }
 }
 
@@ -420,6 +434,7 @@ mod tests {
             episodes_hash: episodes_hash(&episodes),
             split: "val@1".into(),
             action_mode: None,
+            policy_fingerprints: vec!["00000000000000aa".into(), "bb,cc".into()],
         };
         (meta, recs)
     }
@@ -558,7 +573,7 @@ mod tests {
     }
 
     #[test]
-    fn shards_of_another_split_version_or_action_mode_are_refused() {
+    fn shards_of_another_split_version_action_mode_or_checkpoint_are_refused() {
         let root = tempfile::tempdir().unwrap();
         let (meta, recs) = run();
         let dirs = write_shards(root.path(), &meta, &recs);
@@ -586,6 +601,14 @@ mod tests {
         });
         assert_eq!(field, "action_mode", "{text}");
         assert!(text.contains("Kinematic"), "{text}");
+        // played by a retrained checkpoint at the same path
+        let (field, text) = refused(ShardMeta {
+            index: 2,
+            policy_fingerprints: vec!["00000000000000dd".into(), "bb,cc".into()],
+            ..meta.clone()
+        });
+        assert_eq!(field, "policy_fingerprints", "{text}");
+        assert!(text.contains("aa") && text.contains("dd"), "{text}");
         // and a physics run's metadata says nothing about the mode (older files read the same)
         let physics = std::fs::read_to_string(dirs[0].join(SHARD_FILE)).unwrap();
         assert!(!physics.contains("action_mode"), "{physics}");

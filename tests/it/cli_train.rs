@@ -386,3 +386,44 @@ fn an_ablation_run_resumed_with_another_encoder_is_refused_naming_the_field() {
     let (code, _, err) = run(&with("lookup", &["--resume"]), dir.path());
     assert_eq!(code, 0, "{err}");
 }
+
+#[test]
+fn an_eval_folder_of_a_retrained_checkpoint_at_the_same_path_is_not_resumed() {
+    let dir = tempfile::tempdir().unwrap();
+    setup(dir.path());
+    for (out, seed) in [("run", "seed=1"), ("other", "seed=2")] {
+        let mut args = TRAIN.to_vec();
+        args.extend(["--set", seed, "--out", out]);
+        let (code, _, err) = run(&args, dir.path());
+        assert_eq!(code, 0, "{err}");
+    }
+    let eval = eval_args(&["run"], "paper");
+    let (code, _, err) = run(&eval, dir.path());
+    assert_eq!(code, 0, "{err}");
+    let records = std::fs::read(dir.path().join("ev/records.jsonl")).unwrap();
+    // the same checkpoint again: the finished folder is resumed (nothing left to run)
+    let (code, _, err) = run(&eval, dir.path());
+    assert_eq!(code, 0, "{err}");
+    // "run" retrained: its newest checkpoint now holds other parameters
+    let newest = |d: &str| {
+        dir.path()
+            .join(d)
+            .join("checkpoints")
+            .join(checkpoints(&dir.path().join(d)).pop().unwrap())
+    };
+    std::fs::copy(
+        newest("other").join("model.ot"),
+        newest("run").join("model.ot"),
+    )
+    .unwrap();
+    let (code, _, err) = run(&eval, dir.path());
+    assert_eq!(code, 2, "{err}");
+    assert!(
+        err.contains("holds another run") && err.contains("policy_fingerprints"),
+        "{err}"
+    );
+    assert_eq!(
+        std::fs::read(dir.path().join("ev/records.jsonl")).unwrap(),
+        records
+    );
+}
