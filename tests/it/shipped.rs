@@ -30,8 +30,9 @@ fn finished_checkpoint(run: &Path, cfg: &PpoConfig) -> PathBuf {
 }
 
 /// Where the promptable policy's stop-rule fine-tune branches off its first phase: its source,
-/// `runs/issue13-stophead/source`, is R5 (`runs/issue13-ppo-heads`) at update 5325, a
-/// model-only copy that does not record its step (`runs/issue13-stophead/README.md`).
+/// `runs/issue13-stophead/source`, is the PPO run with goal heads (`runs/issue13-ppo-heads`) at
+/// update 5325, a model-only copy that does not record its step
+/// (`runs/issue13-stophead/README.md`).
 const BRANCH_STEP: u64 = 2_726_400;
 
 /// The network fields a baseline shares with the promptable policy: everything but the weight
