@@ -234,7 +234,7 @@ impl Agents {
                 .join(crate::policy::checkpoint::MODEL_FILE);
             let bytes =
                 std::fs::read(&model).map_err(|e| bad(format!("{}: {e}", model.display())))?;
-            Ok(format!("{:016x}", crate::hash::fnv1a(&bytes)))
+            Ok(crate::hash::fnv1a_hex(&bytes))
         };
         self.policies
             .iter()

@@ -19,7 +19,7 @@ use super::record::{
     first_duplicate, read_records, split_text, EpisodeRecord, RecordError, RecordKey, TornTail,
 };
 use super::tables::{aggregate, MethodMap, Table, TableError, TableOptions};
-use crate::hash::fnv1a;
+use crate::hash::fnv1a_hex;
 use crate::task::TaskKind;
 
 /// Name of a shard's record file.
@@ -63,7 +63,7 @@ pub struct ShardMeta {
 /// The FNV-1a hash of an episode-id list (ids joined by newlines), as 16 hex digits.
 pub fn episodes_hash<S: AsRef<str>>(episode_ids: &[S]) -> String {
     let joined: Vec<&str> = episode_ids.iter().map(AsRef::as_ref).collect();
-    format!("{:016x}", fnv1a(joined.join("\n").as_bytes()))
+    fnv1a_hex(joined.join("\n").as_bytes())
 }
 
 /// Why shards could not be sliced or merged.

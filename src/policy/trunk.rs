@@ -142,7 +142,7 @@ fn load_frozen(
 ) -> Result<tch::CModule, PolicyError> {
     let found = crate::io::locate(path)?;
     let bytes = std::fs::read(&found).map_err(|error| crate::io::IoError { path: found, error })?;
-    let hash = format!("{:016x}", crate::hash::fnv1a(&bytes));
+    let hash = crate::hash::fnv1a_hex(&bytes);
     if let Some(r) = recorded {
         if *r != hash {
             return Err(PolicyError::BadConfig {

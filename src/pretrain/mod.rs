@@ -396,7 +396,7 @@ fn save_module(module: &tch::CModule, out: &Path, name: &str) -> Result<String, 
         path: path.clone(),
         error,
     })?;
-    Ok(format!("{:016x}", crate::hash::fnv1a(&bytes)))
+    Ok(crate::hash::fnv1a_hex(&bytes))
 }
 
 /// The shipped encoder folder (`models/encoder-cpu`), found as [`crate::io::locate`] finds

@@ -517,7 +517,7 @@ fn the_shipped_v2_encoder_keeps_its_lowest_early_stop_epoch_and_matches_its_file
     let meta = EncoderMeta::read(&dir).unwrap();
     let hash = |file| {
         let bytes = std::fs::read(dir.join(file)).unwrap();
-        format!("{:016x}", crate::hash::fnv1a(&bytes))
+        crate::hash::fnv1a_hex(&bytes)
     };
     assert_eq!(meta.trunk_fnv1a, hash(TRUNK_FILE));
     // the goal heads that `train --goal-detector` reads ship beside the trunk
