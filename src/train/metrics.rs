@@ -110,10 +110,18 @@ pub struct MetricsLog {
     rows: Vec<Row>,
 }
 
+/// A row's CSV line. A non-finite value (the NaN of a statistic with no sample in an update)
+/// is an empty cell, as a missing one is: the JSONL cannot hold it either, so the CSV a resume
+/// rewrites from the JSONL is byte for byte the one the uninterrupted run wrote.
 fn csv_line(columns: &[String], row: &Row) -> String {
     let cells: Vec<String> = columns
         .iter()
-        .map(|c| row.get(c).map(f64::to_string).unwrap_or_default())
+        .map(|c| {
+            row.get(c)
+                .filter(|v| v.is_finite())
+                .map(f64::to_string)
+                .unwrap_or_default()
+        })
         .collect();
     format!("{}\n", cells.join(","))
 }
@@ -264,13 +272,21 @@ mod tests {
             if u == 2 {
                 r.insert("charts/episodic_return".into(), -1.5);
             }
+            r.insert("charts/episodic_length".into(), if u == 1 { f64::NAN } else { 3.0 });
             log.append(r).unwrap();
         }
         let csv = std::fs::read_to_string(dir.path().join(CSV_FILE)).unwrap();
         let lines: Vec<&str> = csv.lines().collect();
         assert_eq!(lines.len(), 4);
         assert!(lines[0].starts_with("update,global_step,charts/episodic_return"));
-        assert!(lines[2].starts_with("2,,-1.5,"), "{}", lines[2]);
+        assert!(lines[1].starts_with("1,,,,"), "NaN is an empty cell: {}", lines[1]);
+        assert!(lines[2].starts_with("2,,-1.5,3,"), "{}", lines[2]);
+        // reopening with every row kept (a finished run resumed) rewrites the same bytes
+        MetricsLog::open(dir.path(), cols.clone(), 3).unwrap();
+        assert_eq!(
+            std::fs::read_to_string(dir.path().join(CSV_FILE)).unwrap(),
+            csv
+        );
         let again = MetricsLog::open(dir.path(), cols, 2).unwrap();
         assert_eq!(again.rows().len(), 2);
         assert_eq!(again.rows()[1]["losses/entropy"], 0.2);
