@@ -17,7 +17,8 @@
 # heads and the trunk's goal detector, the ObjectNav default; 0: neither, for the ablation and
 # the FleeNav default, as FleeNav has no goal to perceive), AGGREGATE
 # (rollouts the imitation update trains on, the newest and the ones before it: default 8),
-# IL_EPOCHS (passes over them per update, default 2).
+# IL_EPOCHS (passes over them per update, default 2), IL_OUT and PPO_OUT (the phases' folders,
+# default RUN_DIR/imitation and RUN_DIR/ppo).
 set -euo pipefail
 run=${1:?usage: train-recipe.sh RUN_DIR IL_STEPS PPO_STEPS [train args…]}
 il_steps=${2:?IL_STEPS}
@@ -42,16 +43,18 @@ common=(--task "$task" --trunk "$trunk" "${heads[@]}" --envs "$envs"
   --set "threads=$threads" --set checkpoint_interval=25 --set "checkpoint_keep=$keep"
   --episodes train-easy "$@")
 resume() { if [ -d "$1/checkpoints" ]; then echo --resume; fi; }
+il_out=${IL_OUT:-$run/imitation}
+ppo_out=${PPO_OUT:-$run/ppo}
 
-echo "== imitation ($il_steps steps) into $run/imitation"
+echo "== imitation ($il_steps steps) into $il_out"
 # shellcheck disable=SC2046
 "$bin" train "${common[@]}" --imitation --steps "$il_steps" \
   --set "imitation.teacher_forcing_steps=$forced" --set "imitation.anneal_steps=$anneal" \
   --set "imitation.aggregate=${AGGREGATE:-8}" --set "imitation.epochs=${IL_EPOCHS:-2}" \
-  --out "$run/imitation" $(resume "$run/imitation")
+  --out "$il_out" $(resume "$il_out")
 
-echo "== PPO ($ppo_steps steps) from the imitation run into $run/ppo"
+echo "== PPO ($ppo_steps steps) from the imitation run into $ppo_out"
 # shellcheck disable=SC2046
-"$bin" train "${common[@]}" --init-from "$run/imitation" --steps "$ppo_steps" \
+"$bin" train "${common[@]}" --init-from "$il_out" --steps "$ppo_steps" \
   --set "critic_warmup.critic_only_steps=$warm" --set "critic_warmup.ramp_steps=$ramp" \
-  --out "$run/ppo" $(resume "$run/ppo")
+  --out "$ppo_out" $(resume "$ppo_out")

@@ -45,7 +45,9 @@ pub struct EvalArgs {
     /// built-in split's generated houses).
     #[arg(long)]
     houses: Option<PathBuf>,
-    /// Weight configurations: paper, all, or a JSON/TOML file of {name, weights}.
+    /// Weight configurations: paper (uniform + each objective x10: supplement Tables 1, 2),
+    /// pareto (uniform + x4 ObjectNav / x3 FleeNav: the Pareto figures), all (uniform + both:
+    /// Table 4's 11), or a JSON/TOML file of {name, weights}.
     #[arg(long, default_value = "paper")]
     configs: String,
     /// Output folder (records.jsonl, shard.json, tables, plots).

@@ -103,14 +103,26 @@ pub fn paper(task: TaskKind) -> Vec<WeightConfig> {
     uniform_and(task, &[10.0])
 }
 
+/// The factor of the paper's Pareto figures: ×4 for ObjectNav (its ProcTHOR figure), ×3 for
+/// FleeNav.
+fn figure_factor(task: TaskKind) -> f64 {
+    match task {
+        TaskKind::ObjectNav => 4.0,
+        TaskKind::FleeNav => 3.0,
+    }
+}
+
+/// Uniform plus each table objective at the factor of the paper's Pareto figures (ObjectNav ×4,
+/// Fig. 1; FleeNav ×3, Fig. 2), in table order.
+pub fn pareto(task: TaskKind) -> Vec<WeightConfig> {
+    uniform_and(task, &[figure_factor(task)])
+}
+
 /// Uniform plus ×4 and ×10 per objective (ObjectNav, the 11 of Table 4) or ×3 and ×10 for TE,
 /// HE and S (FleeNav, 7), per `docs/decisions.md#evaluation-configurations`; grouped by objective
 /// in table order.
 pub fn all(task: TaskKind) -> Vec<WeightConfig> {
-    match task {
-        TaskKind::ObjectNav => uniform_and(task, &[4.0, 10.0]),
-        TaskKind::FleeNav => uniform_and(task, &[3.0, 10.0]),
-    }
+    uniform_and(task, &[figure_factor(task), 10.0])
 }
 
 /// `n` Dirichlet(1) weight vectors named `dirichlet-000`, ...; sample i comes from the stream
@@ -173,8 +185,10 @@ pub enum ConfigError {
         /// The file.
         path: PathBuf,
     },
-    /// Not `paper`, `all` or a file that exists.
-    #[error("unknown configuration set '{0}' (expected paper, all, or a .json/.toml file)")]
+    /// Not `paper`, `pareto`, `all` or a file that exists.
+    #[error(
+        "unknown configuration set '{0}' (expected paper, pareto, all, or a .json/.toml file)"
+    )]
     UnknownSet(String),
 }
 
@@ -249,7 +263,7 @@ pub fn from_file(task: TaskKind, path: &Path) -> Result<Vec<WeightConfig>, Confi
     Ok(out)
 }
 
-/// Resolves a configuration set named on a command line: `paper`, `all`, or a path to a
+/// Resolves a configuration set named on a command line: `paper`, `pareto`, `all`, or a path to a
 /// `.json`/`.toml` file ([`from_file`]).
 ///
 /// # Errors
@@ -257,6 +271,7 @@ pub fn from_file(task: TaskKind, path: &Path) -> Result<Vec<WeightConfig>, Confi
 pub fn resolve(task: TaskKind, spec: &str) -> Result<Vec<WeightConfig>, ConfigError> {
     match spec {
         "paper" => Ok(paper(task)),
+        "pareto" => Ok(pareto(task)),
         "all" => Ok(all(task)),
         file if Path::new(file).is_file() => from_file(task, Path::new(file)),
         other => Err(ConfigError::UnknownSet(other.to_string())),
@@ -301,6 +316,22 @@ mod tests {
             ["uniform", "TE x3", "TE x10", "HE x3", "HE x10", "S x3", "S x10"]
         );
         assert_eq!(flee[6].prioritized, Some(Objective::Safety));
+    }
+
+    #[test]
+    fn pareto_sets_are_uniform_and_the_figure_factor() {
+        let on = resolve(TaskKind::ObjectNav, "pareto").unwrap();
+        assert_eq!(
+            names(&on),
+            ["uniform", "TE x4", "PE x4", "HE x4", "OE x4", "S x4"]
+        );
+        // ×4 on PE: 4/8 at index 1 of [TE, PE, HE, S, OE]
+        assert!((on[2].weights.as_slice()[1] - 0.5).abs() < 1e-12);
+        let flee = resolve(TaskKind::FleeNav, "pareto").unwrap();
+        assert_eq!(names(&flee), ["uniform", "TE x3", "HE x3", "S x3"]);
+        // flee keeps the base weight: [1, 1, 3, 1] / 6 for HE
+        assert!((flee[2].weights.as_slice()[2] - 0.5).abs() < 1e-12);
+        assert!((flee[2].weights.as_slice()[0] - 1.0 / 6.0).abs() < 1e-12);
     }
 
     #[test]
