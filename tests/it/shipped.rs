@@ -1,11 +1,11 @@
 //! The shipped models the main job evaluates: the promptable policy, and the Prioritized
-//! EmbCLIP set with one finished, weight-free checkpoint per paper configuration, trained on
-//! that configuration's weights with the promptable policy's two-phase recipe (`uniform` on
-//! the promptable policy's budget and network, each ×10 policy fine-tuned from `uniform`'s
-//! checkpoint).
+//! EmbCLIP set with one finished, weight-free checkpoint per configuration of `eval --configs
+//! all` (uniform, each objective ×4 and ×10), trained on that configuration's weights with the
+//! promptable policy's two-phase recipe (`uniform` on the promptable policy's budget and
+//! network, each prioritised policy fine-tuned from `uniform`'s checkpoint).
 
 use promptnav::agents::PolicyAgent;
-use promptnav::eval::configs::paper;
+use promptnav::eval::configs::all;
 use promptnav::policy::{ActorCritic, EncoderKind, NetConfig};
 use promptnav::task::{TaskKind, Weights};
 use promptnav::train::PpoConfig;
@@ -47,7 +47,7 @@ fn same_network_but_the_encoder(baseline: &NetConfig, promptable: &NetConfig, na
 }
 
 #[test]
-fn the_shipped_baseline_set_has_a_finished_policy_for_each_paper_configuration() {
+fn the_shipped_baseline_set_has_a_finished_policy_for_each_configuration() {
     let promptable_dir = models().join("objectnav-codebook");
     let promptable = config(&promptable_dir);
     let net = ActorCritic::load(
@@ -70,7 +70,7 @@ fn the_shipped_baseline_set_has_a_finished_policy_for_each_paper_configuration()
     let phase1_ckpt = finished_checkpoint(&phase1_dir, &phase1);
     let uniform_dir = set.join("uniform");
     let uniform_ckpt = finished_checkpoint(&uniform_dir, &config(&uniform_dir));
-    for c in paper(TaskKind::ObjectNav) {
+    for c in all(TaskKind::ObjectNav) {
         let dir = set.join(&c.name);
         let cfg = config(&dir);
         let ckpt = finished_checkpoint(&dir, &cfg);
