@@ -272,14 +272,21 @@ mod tests {
             if u == 2 {
                 r.insert("charts/episodic_return".into(), -1.5);
             }
-            r.insert("charts/episodic_length".into(), if u == 1 { f64::NAN } else { 3.0 });
+            r.insert(
+                "charts/episodic_length".into(),
+                if u == 1 { f64::NAN } else { 3.0 },
+            );
             log.append(r).unwrap();
         }
         let csv = std::fs::read_to_string(dir.path().join(CSV_FILE)).unwrap();
         let lines: Vec<&str> = csv.lines().collect();
         assert_eq!(lines.len(), 4);
         assert!(lines[0].starts_with("update,global_step,charts/episodic_return"));
-        assert!(lines[1].starts_with("1,,,,"), "NaN is an empty cell: {}", lines[1]);
+        assert!(
+            lines[1].starts_with("1,,,,"),
+            "NaN is an empty cell: {}",
+            lines[1]
+        );
         assert!(lines[2].starts_with("2,,-1.5,3,"), "{}", lines[2]);
         // reopening with every row kept (a finished run resumed) rewrites the same bytes
         MetricsLog::open(dir.path(), cols.clone(), 3).unwrap();
