@@ -81,6 +81,9 @@ pub struct Info {
     /// ObjectNav: what the camera shows of the goal in the state reached (ground truth, for
     /// failure analysis and as training targets; never part of the observation).
     pub goal: Option<GoalSight>,
+    /// FleeNav: what End would score in the state reached, the normalised flee distance
+    /// (ground truth, a training target like `goal`; never part of the observation).
+    pub flee_fraction: Option<f64>,
     /// The action an expert attached to the env (see `threaded::ThreadedVecEnv::with_expert`)
     /// takes in the state reached; `None` without an expert, after the episode ended, or where
     /// the expert gave up.

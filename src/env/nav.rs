@@ -428,13 +428,15 @@ impl Env for NavEnv {
                 why: e.to_string(),
             }
         })?;
+        let pose = self.record_pose()?;
+        let flee_fraction = state.flee_fraction(pose.x, pose.y);
         self.state = Some(state);
-        self.record_pose()?;
         let obs = self.observe()?;
         let info = Info {
             weights: self.weights.as_slice().to_vec(),
             action_success: true,
             goal: self.goal_sight(),
+            flee_fraction,
             ..Info::default()
         };
         Ok((obs, info))
@@ -488,6 +490,7 @@ impl Env for NavEnv {
             ..Info::default()
         };
         info.goal = goal;
+        info.flee_fraction = state.flee_fraction(pose.x, pose.y);
         for (o, v) in self.task.objectives().iter().zip(&out.sub_rewards.0) {
             info.terms.insert(o.name().to_string(), *v);
         }

@@ -481,6 +481,24 @@ impl NavTask {
         }
     }
 
+    /// FleeNav: what End at (x, y) would score, the normalised flee distance `e / F`
+    /// ([`flee_success`] of an ended episode); `None` for ObjectNav.
+    pub fn flee_fraction(&self, x: f64, y: f64) -> Option<f64> {
+        match &self.kind {
+            Kind::FleeNav {
+                start,
+                far,
+                from_start,
+                ..
+            } => Some(flee_success(
+                true,
+                Self::flee_dist(from_start, *start, x, y),
+                *far,
+            )),
+            Kind::ObjectNav { .. } => None,
+        }
+    }
+
     /// The goal object indices (ObjectNav; empty for FleeNav).
     pub fn goals(&self) -> &[usize] {
         match &self.kind {
@@ -931,6 +949,16 @@ mod tests {
         let m = t.metrics(&c);
         assert_eq!(m.success, 0.0, "normalised distance 0 at the start");
         assert!((m.path_length - 0.5).abs() < 1e-12);
+        // what End would score anywhere: the metric's own value where it ended, 1 at the
+        // furthest point, and the share of the way there on a step that gained 0.25 m
+        assert_eq!(t.flee_fraction(1.0, 1.5), Some(m.success));
+        let far = t.furthest_point().unwrap();
+        assert_eq!(t.flee_fraction(far[0], far[1]), Some(1.0));
+        let f = t.flee_fraction(1.25, 1.5).unwrap();
+        assert!(f > 0.0 && f < 0.5, "{f}");
+        let objectnav = episode(TaskKind::ObjectNav, &["obj_0000"]);
+        let o = NavTask::reset(&c, &objectnav, TaskConfig::default(), &Sight::default()).unwrap();
+        assert_eq!(o.flee_fraction(1.0, 1.5), None);
     }
 
     #[test]

@@ -40,6 +40,10 @@ pub enum ConfigError {
     Io(#[from] IoError),
 }
 
+/// The default FleeNav "End would succeed" threshold ([`PpoConfig::end_label_flee_fraction`]):
+/// ending at 0.8 of the furthest distance or beyond, near the paper's 0.85–0.90 success.
+pub const FLEE_END_LABEL: f64 = 0.8;
+
 /// Every PPO setting, with the official values as defaults (TOML; unknown fields are errors).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(default, deny_unknown_fields)]
@@ -109,6 +113,12 @@ pub struct PpoConfig {
     /// (`NetConfig::end_head`) fires nearer the goal; success itself is unchanged.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub end_label_radius_m: Option<f64>,
+    /// FleeNav: the "End would succeed" head's label holds where End would score at least
+    /// this normalised flee distance (in (0, 1]; default [`FLEE_END_LABEL`]). FleeNav has no
+    /// binary success, so this threshold makes one for the head and a stop rule played from
+    /// it (`NetConfig::end_override`); the goal-in-view label is always false there.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub end_label_flee_fraction: Option<f64>,
     /// How the envs carry out actions: `kinematic` (AI2-THOR semantics, what the paper
     /// trained on) or `dynamic` (MuJoCo controllers); absent means dynamic.
     #[serde(skip_serializing_if = "Option::is_none")]
@@ -156,6 +166,7 @@ impl Default for PpoConfig {
             critic_warmup: None,
             aux_coef: None,
             end_label_radius_m: None,
+            end_label_flee_fraction: None,
             action_mode: None,
             mirror: true,
             mirror_prob: 0.5,
@@ -209,6 +220,12 @@ impl PpoConfig {
     pub fn end_label_radius(&self) -> f64 {
         self.end_label_radius_m
             .unwrap_or(crate::house::visibility::VISIBILITY_DISTANCE_M)
+    }
+
+    /// The FleeNav "End would succeed" label's threshold
+    /// ([`PpoConfig::end_label_flee_fraction`], default [`FLEE_END_LABEL`]).
+    pub fn end_label_flee(&self) -> f64 {
+        self.end_label_flee_fraction.unwrap_or(FLEE_END_LABEL)
     }
 
     /// [`PpoConfig::fixed_weights`] as weights of `task`.
@@ -440,6 +457,14 @@ impl PpoConfig {
                 "end_label_radius_m",
                 r.to_string(),
                 "must be in (0, 1] m: inside the success radius",
+            )?;
+        }
+        if let Some(f) = self.end_label_flee_fraction {
+            check(
+                f > 0.0 && f <= 1.0,
+                "end_label_flee_fraction",
+                f.to_string(),
+                "must be in (0, 1]: a share of the furthest distance",
             )?;
         }
         if let Some(il) = &self.imitation {

@@ -218,11 +218,18 @@ pub(super) fn label_index(a: Option<crate::env::Action>, mirror: bool) -> i64 {
 pub(super) fn aux_labels(
     info: &crate::env::Info,
     end_radius_m: f64,
+    flee_end: f64,
 ) -> Option<[f32; AUX_LABELS.len()]> {
-    info.goal.map(|g| {
-        let end = g.end_distance_m.is_some_and(|d| d <= end_radius_m);
-        [f32::from(u8::from(g.in_view())), f32::from(u8::from(end))]
-    })
+    let end = |yes: bool| f32::from(u8::from(yes));
+    match (info.goal, info.flee_fraction) {
+        (Some(g), _) => Some([
+            end(g.in_view()),
+            end(g.end_distance_m.is_some_and(|d| d <= end_radius_m)),
+        ]),
+        // FleeNav: no goal to see; End "succeeds" where it scores at least `flee_end`
+        (None, Some(f)) => Some([0.0, end(f >= flee_end)]),
+        (None, None) => None,
+    }
 }
 
 /// Runs `input` through `net` without gradients (rollout steps).
@@ -277,19 +284,28 @@ mod tests {
         assert_eq!(label_index(Some(Action::End), true), 3);
         assert_eq!(label_index(None, false), -1);
         let mut info = Info::default();
-        assert_eq!(aux_labels(&info, 1.0), None);
+        assert_eq!(aux_labels(&info, 1.0, 0.8), None);
         info.goal = Some(GoalSight {
             pixels: 7,
             end_distance_m: None,
         });
-        assert_eq!(aux_labels(&info, 1.0), Some([1.0, 0.0]));
+        assert_eq!(aux_labels(&info, 1.0, 0.8), Some([1.0, 0.0]));
         // End would succeed 0.9 m from the goal: a positive at the success radius, a
         // negative under a 0.8 m margin
         info.goal = Some(GoalSight {
             pixels: 7,
             end_distance_m: Some(0.9),
         });
-        assert_eq!(aux_labels(&info, 1.0), Some([1.0, 1.0]));
-        assert_eq!(aux_labels(&info, 0.8), Some([1.0, 0.0]));
+        assert_eq!(aux_labels(&info, 1.0, 0.8), Some([1.0, 1.0]));
+        assert_eq!(aux_labels(&info, 0.8, 0.8), Some([1.0, 0.0]));
+        // FleeNav: never a goal in view; End "succeeds" from the threshold's share of the
+        // furthest distance on
+        let flee = |f: f64| Info {
+            flee_fraction: Some(f),
+            ..Info::default()
+        };
+        assert_eq!(aux_labels(&flee(0.79), 1.0, 0.8), Some([0.0, 0.0]));
+        assert_eq!(aux_labels(&flee(0.8), 1.0, 0.8), Some([0.0, 1.0]));
+        assert_eq!(aux_labels(&flee(0.95), 1.0, 0.9), Some([0.0, 1.0]));
     }
 }

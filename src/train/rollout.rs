@@ -226,7 +226,11 @@ where
                     stats.expert_steps += 1;
                 }
             }
-            if let Some(l) = aux_labels(&slot.info, plan.cfg.end_label_radius()) {
+            if let Some(l) = aux_labels(
+                &slot.info,
+                plan.cfg.end_label_radius(),
+                plan.cfg.end_label_flee(),
+            ) {
                 labels[i * l.len()..(i + 1) * l.len()].copy_from_slice(&l);
                 mask[i] = 1.0;
                 if let Some(a) = &aux {

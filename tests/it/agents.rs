@@ -75,7 +75,9 @@ fn play(
             ..EnvConfig::default()
         },
     );
-    let (mut obs, _) = env.reset(&episode(task), 3).unwrap();
+    let (mut obs, first) = env.reset(&episode(task), 3).unwrap();
+    // FleeNav's info says what End would score (its stop head's target); ObjectNav's never
+    assert_eq!(first.flee_fraction.is_some(), task == TaskKind::FleeNav);
     agent.reset(3);
     let mut steps = Vec::new();
     loop {
@@ -88,6 +90,11 @@ fn play(
             // the last step reports the episode's success metric, which training logs
             let m = env.metrics().unwrap();
             assert_eq!(s.info.terms.get("success"), Some(&m.success), "{m:?}");
+            // and on FleeNav, where End was called, what End would score is what it scored
+            let scored = (task == TaskKind::FleeNav && s.terminated).then_some(m.success);
+            if task == TaskKind::ObjectNav || s.terminated {
+                assert_eq!(s.info.flee_fraction, scored, "{m:?}");
+            }
             return (m, steps);
         }
     }

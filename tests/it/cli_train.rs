@@ -328,7 +328,7 @@ fn imitation_then_ppo_with_goal_heads_and_a_critic_warmup() {
 fn train_refuses_bad_input() {
     let dir = tempfile::tempdir().unwrap();
     setup(dir.path());
-    let cases: [(&[&str], &str); 9] = [
+    let cases: [(&[&str], &str); 11] = [
         (&["--init-from", "nowhere"], "init-from nowhere"),
         (
             &["--imitation", "--set", "imitation.epochs=0"],
@@ -345,6 +345,15 @@ fn train_refuses_bad_input() {
         // the label's radius lies inside the success radius
         (&["--set", "end_label_radius_m=1.2"], "end_label_radius_m"),
         (&["--set", "end_label_radius_m=0"], "end_label_radius_m"),
+        // FleeNav's label threshold is a share of the furthest distance
+        (
+            &["--set", "end_label_flee_fraction=1.5"],
+            "end_label_flee_fraction",
+        ),
+        (
+            &["--set", "end_label_flee_fraction=nan"],
+            "end_label_flee_fraction",
+        ),
     ];
     for (extra, wants) in cases {
         let mut args = TRAIN.to_vec();
