@@ -114,7 +114,7 @@ pub struct PpoConfig {
     #[serde(skip_serializing_if = "Option::is_none")]
     pub end_label_radius_m: Option<f64>,
     /// FleeNav: the "End would succeed" head's label holds where End would score at least
-    /// this normalised flee distance (in (0, 1]; default [`FLEE_END_LABEL`]). FleeNav has no
+    /// this normalised flee distance (in (0, 1]; default 0.8). FleeNav has no
     /// binary success, so this threshold makes one for the head and a stop rule played from
     /// it (`NetConfig::end_override`); the goal-in-view label is always false there.
     #[serde(skip_serializing_if = "Option::is_none")]
@@ -223,7 +223,7 @@ impl PpoConfig {
     }
 
     /// The FleeNav "End would succeed" label's threshold
-    /// ([`PpoConfig::end_label_flee_fraction`], default [`FLEE_END_LABEL`]).
+    /// ([`PpoConfig::end_label_flee_fraction`], default 0.8).
     pub fn end_label_flee(&self) -> f64 {
         self.end_label_flee_fraction.unwrap_or(FLEE_END_LABEL)
     }
