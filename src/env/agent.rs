@@ -12,7 +12,8 @@ use crate::task::{Action, Weights};
 pub trait Agent {
     /// Name used in records (`random`, `oracle`, `policy:<ckpt>`).
     fn name(&self) -> String;
-    /// Called at each episode start with the episode's seed.
+    /// Called at each episode start with the episode's seed; it must clear every trace of
+    /// earlier episodes, since an evaluation worker plays many episodes with one agent.
     fn reset(&mut self, seed: u64);
     /// The next action given the latest observation (the env is mutable only for privileged
     /// queries such as visibility; its weights are `env.weights()`).

@@ -1,5 +1,7 @@
 //! Running an evaluation: every (policy × configuration × episode) rollout, in parallel across
-//! cores (one `NavEnv` per worker thread), each finished episode appended at once to
+//! cores (one `NavEnv` per worker thread, which keeps the agent it last made for its next job
+//! of the same policy and configuration, as loading a checkpoint costs more than a short
+//! episode), each finished episode appended at once to
 //! `records.jsonl` as one atomic line, so an interrupted run resumes where it stopped,
 //! redoing no finished episode and losing none. Records carry everything the tables need; the
 //! file's line order follows completion, tables sort.
@@ -24,7 +26,9 @@ use std::path::Path;
 pub trait AgentFactory: Sync {
     /// Policy names, in the order they are evaluated.
     fn policies(&self) -> Vec<String>;
-    /// A fresh agent for `policy` under `config`.
+    /// A fresh agent for `policy` under `config`. A worker plays every job of that policy
+    /// and configuration it meets in a row with this one agent, reset ([`Agent::reset`]) at
+    /// each episode's start.
     ///
     /// # Errors
     /// The policy cannot be loaded (a message naming the file and what differs).
@@ -208,6 +212,8 @@ pub fn run_jobs(
             let (todo, next, stop) = (&todo, &next, &stop);
             s.spawn(move || {
                 let mut env = NavEnv::new(bank.clone(), task, env_cfg);
+                // the agent of the last job: (policy, configuration name, agent)
+                let mut kept: Option<(String, String, Box<dyn Agent>)> = None;
                 loop {
                     if stop.load(std::sync::atomic::Ordering::Relaxed) {
                         return;
@@ -216,30 +222,24 @@ pub fn run_jobs(
                     let Some(job) = todo.get(k) else {
                         return;
                     };
-                    let result = factory
-                        .make(&job.policy, job.config)
-                        .map_err(|why| RunError::Policy {
+                    let result = kept_agent(&mut kept, factory, job).and_then(|agent| {
+                        let seed = episode_seed(seed, &job.episode.id);
+                        rollout(
+                            &mut env,
+                            agent,
+                            &job.policy,
+                            job.config,
+                            split,
+                            job.episode,
+                            seed,
+                        )
+                        .map_err(|error| RunError::Env {
                             policy: job.policy.clone(),
-                            why,
+                            config: job.config.name.clone(),
+                            episode: job.episode.id.clone(),
+                            error,
                         })
-                        .and_then(|mut agent| {
-                            let seed = episode_seed(seed, &job.episode.id);
-                            rollout(
-                                &mut env,
-                                agent.as_mut(),
-                                &job.policy,
-                                job.config,
-                                split,
-                                job.episode,
-                                seed,
-                            )
-                            .map_err(|error| RunError::Env {
-                                policy: job.policy.clone(),
-                                config: job.config.name.clone(),
-                                episode: job.episode.id.clone(),
-                                error,
-                            })
-                        });
+                    });
                     if tx.send(result).is_err() {
                         return;
                     }
@@ -266,6 +266,31 @@ pub fn run_jobs(
     }
 }
 
+/// The agent for `job`: the one in `kept` when it was made for the same policy and
+/// configuration, else a new one from `factory`, which `kept` then holds.
+fn kept_agent<'k>(
+    kept: &'k mut Option<(String, String, Box<dyn Agent>)>,
+    factory: &dyn AgentFactory,
+    job: &Job,
+) -> Result<&'k mut dyn Agent, RunError> {
+    let same =
+        |(p, c, _): &(String, String, Box<dyn Agent>)| *p == job.policy && *c == job.config.name;
+    let entry = match kept.take() {
+        Some(k) if same(&k) => k,
+        old => {
+            drop(old); // never two networks at once
+            let agent = factory
+                .make(&job.policy, job.config)
+                .map_err(|why| RunError::Policy {
+                    policy: job.policy.clone(),
+                    why,
+                })?;
+            (job.policy.clone(), job.config.name.clone(), agent)
+        }
+    };
+    Ok(kept.insert(entry).2.as_mut())
+}
+
 /// An [`AgentFactory`] for the built-in reference agents (`random`, `oracle`).
 #[derive(Debug, Clone)]
 pub struct ReferenceAgents(pub Vec<String>);
@@ -290,4 +315,115 @@ impl AgentFactory for ReferenceAgents {
 /// Uniform weights for `task` as a one-entry configuration list (for reference agents).
 pub fn uniform_only(task: TaskKind) -> Vec<WeightConfig> {
     vec![WeightConfig::new("uniform", Weights::uniform(task))]
+}
+
+#[cfg(all(test, feature = "tch"))]
+mod tests {
+    use super::*;
+    use crate::agents::{PolicyAgent, RandomAgent};
+    use crate::house::fixture;
+    use crate::mjcf::robot::Robot;
+    use crate::task::episode::HouseContext;
+    use std::collections::BTreeMap;
+    use std::sync::atomic::{AtomicUsize, Ordering};
+
+    /// The shipped FleeNav policy (stateful: a GRU state, its previous action and a sampling
+    /// stream) and the random agent, counting how many agents it made.
+    struct Counting(AtomicUsize);
+
+    impl AgentFactory for Counting {
+        fn policies(&self) -> Vec<String> {
+            vec!["fleenav-codebook".into(), "random".into()]
+        }
+
+        fn make(&self, policy: &str, _config: &WeightConfig) -> Result<Box<dyn Agent>, String> {
+            self.0.fetch_add(1, Ordering::Relaxed);
+            if policy == "random" {
+                return Ok(Box::new(RandomAgent::default()));
+            }
+            let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("models/fleenav-codebook");
+            PolicyAgent::load(&dir, TaskKind::FleeNav, policy)
+                .map(|a| Box::new(a) as Box<dyn Agent>)
+                .map_err(|e| e.to_string())
+        }
+    }
+
+    #[test]
+    fn a_worker_keeps_its_agent_across_jobs_and_plays_as_a_fresh_agent_would() {
+        let house = fixture::two_rooms();
+        let mut rng = crate::seeding::rng(5, "run-test", 0);
+        let episodes = crate::task::sampling::sample(
+            &HouseContext::new(house.clone()),
+            TaskKind::FleeNav,
+            3,
+            "t",
+            &mut [0; 16],
+            &mut rng,
+        );
+        let bank = HouseBank::from_specs(vec![house], Robot::builtin()).unwrap();
+        let mut te = Weights::uniform(TaskKind::FleeNav).as_slice().to_vec();
+        te[1] = 10.0;
+        let configs = vec![
+            WeightConfig::new("uniform", Weights::uniform(TaskKind::FleeNav)),
+            WeightConfig::new("TE x10", Weights::new(TaskKind::FleeNav, &te).unwrap()),
+        ];
+        let factory = Counting(AtomicUsize::new(0));
+        let all = jobs(&factory.policies(), &configs, &episodes);
+        let env_cfg = EnvConfig {
+            width: 64,
+            height: 64,
+            ..EnvConfig::default()
+        };
+        let dir = tempfile::tempdir().unwrap();
+        let records = dir.path().join("records.jsonl");
+        let task = TaskKind::FleeNav;
+        let n = run_jobs(
+            &all,
+            "t",
+            task,
+            &bank,
+            env_cfg,
+            &factory,
+            7,
+            1,
+            &records,
+            &|| {},
+        )
+        .unwrap();
+        assert_eq!(n, 12);
+        assert_eq!(
+            factory.0.load(Ordering::Relaxed),
+            4,
+            "one agent per policy and configuration"
+        );
+        let kept: BTreeMap<RecordKey, String> = crate::eval::record::read_records(&records)
+            .unwrap()
+            .records
+            .iter()
+            .map(|r| {
+                let key = (r.policy.clone(), r.config.clone(), r.episode_id.clone());
+                (key, serde_json::to_string(r).unwrap())
+            })
+            .collect();
+        let mut env = NavEnv::new(bank.clone(), task, env_cfg);
+        for job in &all {
+            let mut fresh = factory.make(&job.policy, job.config).unwrap();
+            let seed = episode_seed(7, &job.episode.id);
+            let r = rollout(
+                &mut env,
+                fresh.as_mut(),
+                &job.policy,
+                job.config,
+                "t",
+                job.episode,
+                seed,
+            )
+            .unwrap();
+            assert!(
+                kept[&job.key()] == serde_json::to_string(&r).unwrap(),
+                "{:?}: a kept agent played differently from a fresh one",
+                job.key()
+            );
+        }
+    }
 }
