@@ -2,7 +2,8 @@
 //! EmbCLIP set with one finished, weight-free checkpoint per configuration of `eval --configs
 //! all` (uniform, each objective ×4 and ×10), trained on that configuration's weights with the
 //! promptable policy's two-phase recipe (`uniform` on the promptable policy's budget and
-//! network, each prioritised policy fine-tuned from `uniform`'s checkpoint).
+//! network, each prioritised policy fine-tuned from `uniform`'s checkpoint); and the promptable
+//! FleeNav policy, PPO fine-tuned from its committed imitation phase.
 
 use promptnav::agents::PolicyAgent;
 use promptnav::eval::configs::all;
@@ -98,4 +99,36 @@ fn the_shipped_baseline_set_has_a_finished_policy_for_each_configuration() {
             (_, None) => panic!("{} is not fine-tuned from uniform", c.name),
         }
     }
+}
+
+#[test]
+fn the_shipped_fleenav_policy_is_finished_promptable_and_warm_started_by_imitation() {
+    let dir = models().join("fleenav-codebook");
+    let cfg = config(&dir);
+    let net = ActorCritic::load(&finished_checkpoint(&dir, &cfg), tch::Device::Cpu).unwrap();
+    assert_eq!(net.config().task, TaskKind::FleeNav);
+    assert_eq!(net.config().encoder, EncoderKind::Codebook);
+    assert_eq!(cfg.fixed_weights, None, "trained on sampled weights");
+    // its first phase: imitation of the flee expert, committed beside its run
+    let from = cfg
+        .init_from
+        .as_ref()
+        .expect("fine-tuned from the imitation phase");
+    let root = Path::new(env!("CARGO_MANIFEST_DIR"));
+    let imitation = ActorCritic::load(&root.join(from), tch::Device::Cpu).unwrap();
+    same_network_but_the_encoder(imitation.config(), net.config(), "imitation");
+    assert_eq!(imitation.config().encoder, EncoderKind::Codebook);
+    let il_run = root
+        .join(from)
+        .parent()
+        .unwrap()
+        .parent()
+        .unwrap()
+        .to_path_buf();
+    let il = config(&il_run);
+    assert!(il.imitation.is_some(), "{il_run:?} is not an imitation run");
+    assert!(cfg.imitation.is_none(), "the second phase is PPO");
+    finished_checkpoint(&il_run, &il);
+    // the whole two-phase budget is the ObjectNav policy's
+    assert_eq!(il.total_steps + cfg.total_steps, 2_999_808);
 }
