@@ -1,7 +1,7 @@
 //! Running an evaluation: every (policy × configuration × episode) rollout, in parallel across
 //! cores (one `NavEnv` per worker thread, which keeps the agent it last made for its next job
-//! of the same policy and configuration, as loading a checkpoint costs more than a short
-//! episode), each finished episode appended at once to
+//! of the same policy and configuration: a checkpoint load costs about as much as three env
+//! steps), each finished episode appended at once to
 //! `records.jsonl` as one atomic line, so an interrupted run resumes where it stopped,
 //! redoing no finished episode and losing none. Records carry everything the tables need; the
 //! file's line order follows completion, tables sort.
