@@ -7,8 +7,9 @@
 # (models/prioritized-embclip: each configuration played by the policy trained for it) and
 # the reference agents (shortest-path oracle, uniform random), printing the Table-1-style
 # comparison. Then the same on val-mini's 24 FleeNav episodes for the shipped promptable FleeNav
-# policy (models/fleenav-codebook) and the reference agents (the flee expert as the oracle),
-# the Table-2-style comparison. It also generates a few
+# policy (models/fleenav-codebook), the shipped FleeNav Prioritized EmbCLIP set
+# (models/prioritized-embclip-fleenav) and the reference agents (the flee expert as the
+# oracle), the Table-2-style comparison. It also generates a few
 # houses with their top-down maps. Output goes to out/ (override with OUT=...). A rerun
 # resumes an interrupted evaluation; once the shipped models have changed, out/eval holds
 # another run (the checkpoints' fingerprints differ) and is refused: remove it or set OUT.
@@ -23,6 +24,6 @@ bin=target/release/promptnav
 "$bin" eval --policy models/objectnav-codebook \
   --policy baseline:models/prioritized-embclip --policy oracle --policy random --task objectnav \
   --episodes val-mini --configs paper --out "$OUT/eval" --quiet
-"$bin" eval --policy models/fleenav-codebook --policy oracle --policy random --task fleenav \
-  --episodes val-mini --configs paper --out "$OUT/eval-fleenav" --quiet
+"$bin" eval --policy models/fleenav-codebook --policy baseline:models/prioritized-embclip-fleenav \
+  --policy oracle --policy random --task fleenav --episodes val-mini --configs paper --out "$OUT/eval-fleenav" --quiet
 echo "main job done: tables, MORL metrics, Pareto plots and trajectory pictures in $OUT/eval and $OUT/eval-fleenav"

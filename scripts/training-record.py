@@ -6,8 +6,9 @@ Usage: scripts/training-record.py [--last N] RUN_DIR [RUN_DIR ...]
 Reads RUN_DIR/metrics.jsonl (one row per PPO update, cleanrl names) and prints Markdown: env
 steps, updates, training wall time (sum of rollout and update seconds), the checkpoint the run
 was fine-tuned from (`init_from` in its config.toml, if any), the machine it runs on (this one:
-models are shipped where they were trained), and episode-weighted means of success, SPL, return
-and episode length over the last N updates (default 40). One run gives a two-column table;
+models are shipped where they were trained), and episode-weighted means of success, SPL (PLOPL
+for a FleeNav run, after `task` in its network.json), return and episode length over the last N
+updates (default 40). One run gives a two-column table;
 several give one row per run.
 """
 import json
@@ -39,6 +40,16 @@ def init_from(run):
         return "-"
 
 
+def path_metric(run):
+    """The name of the `charts/spl` figure: PLOPL for FleeNav, which has no goal to reach."""
+    try:
+        with open(os.path.join(run, "network.json")) as f:
+            task = json.load(f).get("task")
+    except (OSError, ValueError):
+        task = None
+    return "PLOPL" if task == "fleenav" else "SPL"
+
+
 def figures(run, last_n):
     path = os.path.join(run, "metrics.jsonl")
     try:
@@ -62,7 +73,7 @@ def figures(run, last_n):
         ("training wall time (rollouts + updates)", f"{wall / 3600:.2f} h"),
         ("fine-tuned from", init_from(run)),
         ("training success", f"{mean('charts/success'):.3f}"),
-        ("training SPL", f"{mean('charts/spl'):.3f}"),
+        (f"training {path_metric(run)}", f"{mean('charts/spl'):.3f}"),
         ("mean episodic return", f"{mean('charts/episodic_return'):.3f}"),
         ("mean episode length", f"{mean('charts/episodic_length'):.1f}"),
     ]
