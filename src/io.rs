@@ -70,6 +70,26 @@ pub fn locate(path: &Path) -> Result<PathBuf, IoError> {
     })
 }
 
+/// Returns the allocator's free pages to the operating system (glibc's `malloc_trim(0)`, over
+/// every arena), so that a resident size read next counts live memory and not memory freed but
+/// kept for reuse. `false` where the C library is not glibc (nothing is done there).
+pub fn trim_allocator() -> bool {
+    #[cfg(all(target_os = "linux", target_env = "gnu"))]
+    {
+        extern "C" {
+            fn malloc_trim(pad: usize) -> std::os::raw::c_int;
+        }
+        // SAFETY: malloc_trim takes no pointer and only returns free pages of glibc's own
+        // arenas; it is thread-safe (each arena is locked while it is trimmed).
+        unsafe { malloc_trim(0) };
+        true
+    }
+    #[cfg(not(all(target_os = "linux", target_env = "gnu")))]
+    {
+        false
+    }
+}
+
 /// This process's resident set size in MiB (`VmRSS` of `/proc/self/status`); `None` where
 /// the file is missing (not Linux) or has no such line.
 pub fn resident_mib() -> Option<f64> {

@@ -32,6 +32,10 @@ pub struct SoakOptions {
     /// Frame side (the training resolution by default); depth is observed too, so that its
     /// values are checked.
     pub size: u32,
+    /// After each resident-size sample, return the allocator's free pages to the system
+    /// ([`crate::io::trim_allocator`]) and sample again: the second curve is live memory, the
+    /// first includes what the allocator keeps for reuse.
+    pub trim: bool,
 }
 
 impl Default for SoakOptions {
@@ -42,6 +46,7 @@ impl Default for SoakOptions {
             houses: 40,
             sample_every: 10_000,
             size: super::TRAIN_SIZE,
+            trim: false,
         }
     }
 }
@@ -68,6 +73,9 @@ pub struct SoakCounts {
     pub mujoco_warnings: u64,
     /// Resident size samples: (env steps so far, MiB).
     pub rss_mib: Vec<(u64, f64)>,
+    /// With [`SoakOptions::trim`], the resident size right after each sample's trim, at the
+    /// same steps.
+    pub rss_trimmed_mib: Vec<(u64, f64)>,
 }
 
 /// `n` houses of the default generator config (seeds derived from 2, not the train split's).
@@ -154,7 +162,14 @@ pub fn soak(opts: &SoakOptions, log: &dyn Fn(&str)) -> Result<SoakCounts, String
     let sample = |counts: &mut SoakCounts| {
         if let Some(m) = crate::io::resident_mib() {
             counts.rss_mib.push((counts.steps, m));
-            log(&format!("{} steps: resident {m:.1} MiB", counts.steps));
+            let mut line = format!("{} steps: resident {m:.1} MiB", counts.steps);
+            if opts.trim && crate::io::trim_allocator() {
+                if let Some(t) = crate::io::resident_mib() {
+                    counts.rss_trimmed_mib.push((counts.steps, t));
+                    line += &format!(", {t:.1} MiB after trimming the allocator");
+                }
+            }
+            log(&line);
         }
     };
     sample(&mut counts);
@@ -204,18 +219,32 @@ pub fn soak_keys(opts: &SoakOptions, c: &SoakCounts) -> Map<String, Value> {
     );
     out.insert("soak_sim_warnings".into(), json!(c.sim_warnings));
     out.insert("soak_mujoco_warnings".into(), json!(c.mujoco_warnings));
-    let curve: Vec<Value> = c
-        .rss_mib
+    if let Some(last) = rss_curve(&mut out, "soak_rss", &c.rss_mib, c.steps) {
+        out.insert("vec_env_rss_mib".into(), round(last));
+    }
+    rss_curve(&mut out, "soak_rss_trimmed", &c.rss_trimmed_mib, c.steps);
+    out
+}
+
+/// Inserts a resident-size curve as `{prefix}_mib` ([[steps, MiB], …]) and its growth from
+/// the first sample past 10 % of `steps` to the last as `{prefix}_growth_mib`; returns the
+/// last sample (none for an empty curve).
+fn rss_curve(
+    out: &mut Map<String, Value>,
+    prefix: &str,
+    curve: &[(u64, f64)],
+    steps: u64,
+) -> Option<f64> {
+    let (_, last) = *curve.last()?;
+    let points = curve
         .iter()
         .map(|&(s, m)| json!([s, (m * 10.0).round() / 10.0]))
         .collect();
-    out.insert("soak_rss_mib".into(), Value::Array(curve));
-    let settled = c.rss_mib.iter().find(|(s, _)| *s * 10 >= c.steps);
-    if let (Some(&(_, a)), Some(&(_, b))) = (settled, c.rss_mib.last()) {
-        out.insert("vec_env_rss_mib".into(), round(b));
-        out.insert("soak_rss_growth_mib".into(), round(b - a));
+    out.insert(format!("{prefix}_mib"), Value::Array(points));
+    if let Some(&(_, settled)) = curve.iter().find(|(s, _)| *s * 10 >= steps) {
+        out.insert(format!("{prefix}_growth_mib"), round(last - settled));
     }
-    out
+    Some(last)
 }
 
 #[cfg(test)]
@@ -281,5 +310,17 @@ mod tests {
         assert_eq!(k["soak_rss_growth_mib"], json!(2.5));
         assert_eq!(k["vec_env_rss_mib"], json!(102.5));
         assert_eq!(k["soak_rss_mib"].as_array().unwrap().len(), 5);
+        assert!(!k.contains_key("soak_rss_trimmed_mib"), "no trim, no curve");
+        let trimmed = SoakCounts {
+            rss_trimmed_mib: vec![(0, 40.0), (10, 90.0), (100, 90.5)],
+            ..c
+        };
+        let k = soak_keys(&SoakOptions::default(), &trimmed);
+        assert_eq!(k["soak_rss_trimmed_growth_mib"], json!(0.5));
+        assert_eq!(
+            k["soak_rss_trimmed_mib"],
+            json!([[0, 40.0], [10, 90.0], [100, 90.5]])
+        );
+        assert_eq!(k["vec_env_rss_mib"], json!(102.5), "the untrimmed figure");
     }
 }

@@ -39,6 +39,12 @@ pub struct Args {
     /// of them early, so what is left of the memory curve is growth with steps alone.
     #[arg(long, value_name = "N", default_value_t = 40, requires = "soak")]
     soak_houses: u32,
+    /// After each resident-size sample of the soak, return the allocator's free pages to the
+    /// system (glibc's malloc_trim) and sample again (`soak_rss_trimmed_*` keys): what that
+    /// curve keeps is live memory, while the plain curve also holds memory freed but kept
+    /// for reuse.
+    #[arg(long, requires = "soak")]
+    soak_trim: bool,
 }
 
 /// Runs `bench`.
@@ -71,6 +77,7 @@ pub fn run(a: Args) -> crate::cli::Result<()> {
             steps: a.soak_steps,
             envs: a.soak_envs,
             houses: a.soak_houses,
+            trim: a.soak_trim,
             ..SoakOptions::default()
         };
         let counts = soak(&so, &log).map_err(|e| anyhow::anyhow!("soak: {e}"))?;

@@ -207,6 +207,7 @@ fn bench_soak_finds_nothing_wrong_and_merges_into_the_results_file() {
         "2",
         "--soak-houses",
         "3",
+        "--soak-trim",
         "--json",
         "bench.json",
     ];
@@ -230,12 +231,27 @@ fn bench_soak_finds_nothing_wrong_and_merges_into_the_results_file() {
         assert_eq!(v[key], 0, "{key}: {v}");
     }
     assert!(v["soak_rss_mib"][0][1].as_f64().unwrap() > 1.0, "{v}");
+    // --soak-trim: a second sample at the same steps, right after the allocator gave its free
+    // pages back, so never above the first (the env threads are idle between steps)
+    let (plain, trimmed) = (
+        v["soak_rss_mib"].as_array().unwrap(),
+        v["soak_rss_trimmed_mib"].as_array().unwrap(),
+    );
+    assert_eq!(plain.len(), trimmed.len(), "{v}");
+    for (p, t) in plain.iter().zip(trimmed) {
+        assert_eq!(p[0], t[0], "{v}");
+        assert!(
+            t[1].as_f64().unwrap() <= p[1].as_f64().unwrap() + 0.5,
+            "{v}"
+        );
+    }
     // bad counts and section mixes are refused
     for bad in [
         &["bench", "--soak", "--soak-steps", "0"][..],
         &["bench", "--soak", "--soak-houses", "0"],
         &["bench", "--soak", "--only", "render"],
         &["bench", "--soak-steps", "10"],
+        &["bench", "--soak-trim"],
     ] {
         let (code, _, err) = super::run(bad, dir.path());
         assert_eq!(code, 2, "{bad:?}: {err}");
