@@ -6,6 +6,7 @@
 use crate::house::{assets::AssetLibrary, generate::generate, HouseConfig, HouseSpec};
 use crate::mjcf::{emit, robot::Robot, EmitOptions, Quality};
 use crate::render::camera::{Renderer, View};
+use crate::render::cull::RoomCulling;
 use crate::sim::World;
 use mujoco_rs::prelude::MjModel;
 use rayon::prelude::*;
@@ -202,8 +203,11 @@ pub fn run(
             ("render_rgb_224_fps", (224, 224), 0),
             // the same frames with frustum culling off: what culling gains, in this run
             ("render_rgb_224_fps_unculled", (224, 224), 3),
+            // with room and portal culling too (the envs' setting): what it adds, in this run
+            ("render_rgb_224_fps_rooms", (224, 224), 4),
             ("render_rgb_64_fps", (64, 64), 0),
             ("render_rgb_64_fps_unculled", (64, 64), 3),
+            ("render_rgb_64_fps_rooms", (64, 64), 4),
             ("render_rgb_400x300_fps", (400, 300), 0),
             ("render_depth_224_fps", (224, 224), 1),
             ("render_seg_224_fps", (224, 224), 2),
@@ -214,9 +218,12 @@ pub fn run(
                 let mut d = world.make_data();
                 let mut r = Renderer::new(&world.model, w, h).expect("EGL renderer");
                 r.set_frustum_culling(kind != 3);
+                if kind == 4 {
+                    r.set_room_culling(RoomCulling::new(world));
+                }
                 let mut seg = Vec::new();
                 total += fps(per_frame, || match kind {
-                    0 | 3 => {
+                    0 | 3 | 4 => {
                         r.rgb(&mut d, View::Robot).expect("render");
                     }
                     1 => {
@@ -231,6 +238,17 @@ pub fn run(
             out.insert(key.into(), round(v));
             log(&format!("{key} = {v:.1}"));
         }
+        // what the culling keeps, as geoms drawn per robot frame over random poses (a count,
+        // the same on any machine): frustum culling alone, and with room and portal culling
+        let (drawn, drawn_rooms) = geoms_drawn(&worlds, 20);
+        out.insert("render_geoms_drawn_per_frame".into(), round(drawn));
+        out.insert(
+            "render_geoms_drawn_per_frame_rooms".into(),
+            round(drawn_rooms),
+        );
+        log(&format!(
+            "render_geoms_drawn_per_frame = {drawn:.1}, with room culling {drawn_rooms:.1}"
+        ));
     }
 
     // physics: the robot driving in circles in a typical house
@@ -612,6 +630,44 @@ fn eval_throughput(
         }
         Err(e) => log(&format!("eval_episodes_per_min: skipped ({e})")),
     }
+}
+
+/// Mean geoms drawn per 64×64 robot frame over `per_world` seeded random poses (in a room,
+/// any heading, a pitch of the action lattice) of each world: with frustum culling alone, and
+/// with room culling as well.
+fn geoms_drawn(worlds: &[World], per_world: usize) -> (f64, f64) {
+    use rand::{Rng, SeedableRng};
+    let (mut plain, mut rooms, mut frames) = (0, 0, 0);
+    for (i, w) in worlds.iter().enumerate() {
+        let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(i as u64);
+        let mut a = Renderer::new(&w.model, 64, 64).expect("EGL renderer");
+        let mut b = Renderer::new(&w.model, 64, 64).expect("EGL renderer");
+        b.set_room_culling(RoomCulling::new(w));
+        let mut d = w.make_data();
+        let [x0, y0, x1, y1] = w.house.bounds();
+        let mut n = 0;
+        while n < per_world {
+            let (x, y) = (rng.random_range(x0..x1), rng.random_range(y0..y1));
+            if w.house.room_containing(x, y).is_none() {
+                continue;
+            }
+            n += 1;
+            let pose = crate::house::Pose {
+                x,
+                y,
+                yaw_deg: rng.random_range(0.0..360.0),
+                pitch_deg: [-30.0, 0.0, 30.0][rng.random_range(0..3)],
+            };
+            w.set_pose(&mut d, pose);
+            a.rgb(&mut d, View::Robot).expect("render");
+            b.rgb(&mut d, View::Robot).expect("render");
+            plain += a.drawn();
+            rooms += b.drawn();
+            frames += 1;
+        }
+    }
+    let f = frames.max(1) as f64;
+    (plain as f64 / f, rooms as f64 / f)
 }
 
 /// Full ObjectNav steps (dynamic action + RGB + visibility + rewards) with random actions on

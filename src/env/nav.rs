@@ -15,6 +15,7 @@ use super::{scalarize, Env, EnvError, GoalSight, Info, Obs, Step};
 use crate::house::visibility::VISIBILITY_DISTANCE_M;
 use crate::house::{HouseSpec, Pose};
 use crate::render::camera::{Renderer, View};
+use crate::render::cull::RoomCulling;
 use crate::sim::{execute, ActionParams, GeomOwner, Mode};
 use crate::task::episode::Episode;
 use crate::task::nav::{EpisodeMetrics, NavTask, Sight, StepInput, TaskConfig};
@@ -395,7 +396,7 @@ impl Env for NavEnv {
             let render_err =
                 |e: crate::render::camera::RenderError| EnvError::Render(e.to_string());
             // keep the renderer's OpenGL context across houses (a new one recompiles shaders)
-            let renderer = match self.slot.take() {
+            let mut renderer = match self.slot.take() {
                 Some(old) => {
                     let mut r = old.renderer;
                     r.set_model(&house.world.model).map_err(render_err)?;
@@ -404,6 +405,7 @@ impl Env for NavEnv {
                 None => Renderer::new(&house.world.model, self.cfg.width, self.cfg.height)
                     .map_err(render_err)?,
             };
+            renderer.set_room_culling(RoomCulling::new(&house.world));
             let data = house.world.make_data();
             self.slot = Some(Slot {
                 house,

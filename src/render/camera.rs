@@ -9,6 +9,7 @@
 //! Frames are flat row-major buffers, top row first: RGB `(h × w × 3) u8`, depth `(h × w) f32`
 //! in metres along the optical axis, segmentation `(h × w) i32` geom ids (−1 = background).
 
+use super::cull::{cull, RoomCulling};
 use glutin::api::egl::{
     context::PossiblyCurrentContext, device::Device, display::Display, surface::Surface,
 };
@@ -225,10 +226,12 @@ pub struct Renderer {
     height: usize,
     rgb: Vec<u8>,
     depth: Vec<f32>,
-    /// Drop the geoms outside the view frustum before drawing ([`cull_to_frustum`]).
+    /// Drop the geoms outside the view frustum before drawing ([`cull`]).
     cull: bool,
-    /// Geoms the last frame's culling dropped.
-    culled: usize,
+    /// The model's rooms and openings, for culling robot views by room ([`RoomCulling`]).
+    rooms: Option<RoomCulling>,
+    /// Geoms the last frame's culling dropped: outside the frustum, and in rooms out of sight.
+    culled: (usize, usize),
 }
 
 impl Drop for Renderer {
@@ -274,7 +277,8 @@ impl Renderer {
             rgb: vec![0; n * 3],
             depth: vec![0.0; n],
             cull: true,
-            culled: 0,
+            rooms: None,
+            culled: (0, 0),
         })
     }
 
@@ -284,9 +288,27 @@ impl Renderer {
         self.cull = on;
     }
 
-    /// How many geoms frustum culling dropped from the last frame drawn.
+    /// How many geoms culling dropped from the last frame drawn (both tests).
     pub fn culled(&self) -> usize {
-        self.culled
+        self.culled.0 + self.culled.1
+    }
+
+    /// How many of those the room test dropped (geoms inside the frustum, in rooms the
+    /// camera cannot see into).
+    pub fn culled_by_room(&self) -> usize {
+        self.culled.1
+    }
+
+    /// How many geoms the last frame drew (the scene's geoms that culling kept).
+    pub fn drawn(&self) -> usize {
+        self.m.scene.ffi().ngeom.max(0) as usize
+    }
+
+    /// Culls robot views by room as well ([`RoomCulling`], built for the current model), or
+    /// not (`None`, the default). Frames are the same either way (tested pixel for pixel), as
+    /// with [`Renderer::set_frustum_culling`], which must be on for this to act.
+    pub fn set_room_culling(&mut self, rooms: Option<RoomCulling>) {
+        self.rooms = rooms;
     }
 
     /// Switches to another model (another house) at the same size, keeping the OpenGL
@@ -301,6 +323,8 @@ impl Renderer {
         // SAFETY: this renderer's context is current (just above); the old model's resources
         // are freed, when `self.m` is replaced, in that same context.
         self.m = unsafe { ModelGl::new(model, self.width as u32, self.height as u32)? };
+        // the room culling belonged to the previous model's geoms
+        self.rooms = None;
         Ok(())
     }
 
@@ -349,10 +373,12 @@ impl Renderer {
         // SAFETY: the render flags are plain bytes read by mjr_render; no invariant depends on
         // them. Culling only reorders and shortens the scene's own geom array (see its doc).
         unsafe {
+            // rooms only in robot views: a free camera sees over the walls, ceilings hidden
+            let rooms = self.rooms.as_ref().filter(|_| view == View::Robot);
             self.culled = if self.cull {
-                cull_to_frustum(self.m.scene.ffi_mut(), aspect)
+                cull(self.m.scene.ffi_mut(), aspect, rooms)
             } else {
-                0
+                (0, 0)
             };
             let flags = &mut self.m.scene.ffi_mut().flags;
             flags[mjtRndFlag::mjRND_SEGMENT as usize] = segment as u8;
@@ -460,118 +486,6 @@ impl Renderer {
         }));
         Ok(())
     }
-}
-
-/// The camera's frustum as four planes through the eye plus the far plane, in the camera's
-/// frame: `x` right, `y` up, `z` forward (depth).
-struct Frustum {
-    pos: [f32; 3],
-    right: [f32; 3],
-    up: [f32; 3],
-    forward: [f32; 3],
-    /// Unit inward normals of the left, right, bottom and top planes, as (x, z) or (y, z)
-    /// components: a point is inside a plane when `n · (x or y, z) ≥ 0`.
-    sides: [(usize, [f32; 2]); 4],
-    far: f32,
-}
-
-impl Frustum {
-    /// The frustum `mjr_render` draws for `cam` in a viewport of width / height `aspect`.
-    /// MuJoCo's rule: a non-zero `frustum_width` is the half-width at the near plane (a
-    /// camera with a sensor size or a fixed aspect, as the robot's has: 79° horizontally at
-    /// any resolution); zero means the viewport's aspect ratio sets it. The slopes are widened
-    /// by 2 % so that rounding can only keep a geom.
-    fn of(cam: &mujoco_rs::mujoco_c::mjvGLCamera, aspect: f32) -> Frustum {
-        let f = cam.forward;
-        let u = cam.up;
-        let r = [
-            f[1] * u[2] - f[2] * u[1],
-            f[2] * u[0] - f[0] * u[2],
-            f[0] * u[1] - f[1] * u[0],
-        ];
-        let near = cam.frustum_near;
-        let half_w = if cam.frustum_width > 0.0 {
-            cam.frustum_width
-        } else {
-            0.5 * aspect * (cam.frustum_top - cam.frustum_bottom)
-        };
-        // slopes x/z (or y/z) of each side at unit depth
-        const WIDEN: f32 = 1.02;
-        let left = (cam.frustum_center - half_w) / near * WIDEN;
-        let right = (cam.frustum_center + half_w) / near * WIDEN;
-        let bottom = cam.frustum_bottom / near * WIDEN;
-        let top = cam.frustum_top / near * WIDEN;
-        let unit = |a: f32, b: f32| {
-            let l = (a * a + b * b).sqrt();
-            [a / l, b / l]
-        };
-        Frustum {
-            pos: cam.pos,
-            right: r,
-            up: u,
-            forward: f,
-            sides: [
-                // inside the left plane: x ≥ left·z, i.e. (1, −left)·(x, z) ≥ 0
-                (0, unit(1.0, -left)),
-                (0, unit(-1.0, right)),
-                (1, unit(1.0, -bottom)),
-                (1, unit(-1.0, top)),
-            ],
-            far: cam.frustum_far,
-        }
-    }
-
-    /// Whether a sphere may show: `false` only when it lies wholly beyond one plane (or
-    /// wholly behind the eye), which no fragment of what it bounds can then cross.
-    fn may_see(&self, centre: [f32; 3], radius: f32) -> bool {
-        let d = [
-            centre[0] - self.pos[0],
-            centre[1] - self.pos[1],
-            centre[2] - self.pos[2],
-        ];
-        let dot = |a: [f32; 3]| a[0] * d[0] + a[1] * d[1] + a[2] * d[2];
-        let c = [dot(self.right), dot(self.up), dot(self.forward)];
-        // a margin for f32 rounding: culling may only ever err towards drawing
-        let r = radius * 1.001 + 1e-3;
-        if c[2] < -r || c[2] - self.far > r {
-            return false;
-        }
-        self.sides
-            .iter()
-            .all(|&(axis, n)| n[0] * c[axis] + n[1] * c[2] >= -r)
-    }
-}
-
-/// Drops from `scn` every model geom whose bounding sphere (MuJoCo's `geom_rbound` around
-/// the geom's position) lies wholly outside the view frustum, keeping the others in order and
-/// renumbering their segmentation ids to their new places, so that frames are unchanged (no
-/// culled geom can have a fragment in view; shadows and reflections are off). Geoms without a
-/// bounding sphere (planes) and decorations are always kept. Returns the number dropped.
-///
-/// # Safety
-/// `scn` must be a scene filled by `mjv_updateScene` (its `geoms` array holds `ngeom` geoms).
-unsafe fn cull_to_frustum(scn: &mut mujoco_rs::mujoco_c::mjvScene, aspect: f32) -> usize {
-    let cam = &scn.camera[0];
-    if cam.orthographic != 0 || scn.ngeom <= 0 || cam.frustum_near <= 0.0 {
-        return 0;
-    }
-    let frustum = Frustum::of(cam, aspect);
-    let n = scn.ngeom as usize;
-    // SAFETY: the caller guarantees `geoms` holds `ngeom` initialised geoms.
-    let geoms = unsafe { std::slice::from_raw_parts_mut(scn.geoms, n) };
-    let mut kept = 0;
-    for k in 0..n {
-        let g = &geoms[k];
-        let model_geom = g.objtype == MjtObj::mjOBJ_GEOM as i32 && g.modelrbound > 0.0;
-        if !model_geom || frustum.may_see(g.pos, g.modelrbound) {
-            // kept geoms move forward in order; the dropped ones end up past `kept`
-            geoms.swap(kept, k);
-            geoms[kept].segid = kept as i32;
-            kept += 1;
-        }
-    }
-    scn.ngeom = kept as i32;
-    n - kept
 }
 
 fn flip_rows<T: Copy>(buf: &mut [T], rows: usize, row_len: usize) {

@@ -5,6 +5,8 @@
 #[cfg(feature = "mujoco")]
 pub mod camera;
 #[cfg(feature = "mujoco")]
+pub mod cull;
+#[cfg(feature = "mujoco")]
 pub mod film;
 pub mod font;
 pub mod frames;

@@ -263,6 +263,132 @@ fn frustum_culling_changes_no_pixel_of_rgb_depth_or_segmentation() {
     );
 }
 
+#[test]
+fn room_culling_drops_the_next_room_only_when_its_doorway_is_out_of_view() {
+    use promptnav::render::cull::RoomCulling;
+    // two 4 × 3 m rooms side by side, joined by a doorway in the wall x = 4 at y 1–2 m
+    let w = build(fixture::two_rooms());
+    let mut r = Renderer::new(&w.model, 80, 60).unwrap();
+    r.set_room_culling(RoomCulling::new(&w));
+    let mut plain = Renderer::new(&w.model, 80, 60).unwrap();
+    let mut d = w.make_data();
+    let mut look = |x: f64, y: f64, yaw_deg: f64| {
+        w.set_pose(
+            &mut d,
+            Pose {
+                x,
+                y,
+                yaw_deg,
+                pitch_deg: 0.0,
+            },
+        );
+        let a = r.rgb(&mut d, View::Robot).unwrap().to_vec();
+        assert!(
+            a == plain.rgb(&mut d, View::Robot).unwrap(),
+            "frames differ"
+        );
+        (r.culled_by_room(), r.drawn(), plain.drawn())
+    };
+    // from (2, 2.5) facing −y, the view's right edge (39.5° off the axis) meets x = 4 only
+    // within the wall's thickness and the doorway lies 52° or more off the axis: room 2's
+    // floor and ceiling tiles and its walls are in the frustum, yet behind the wall
+    let (by_room, drawn, frustum_only) = look(2.0, 2.5, -90.0);
+    assert!(by_room >= 2, "{by_room} dropped by room");
+    assert_eq!(drawn + by_room, frustum_only);
+    // facing the doorway from room 1, room 2 shows through it: nothing is dropped by room
+    let (by_room, drawn, frustum_only) = look(2.0, 1.5, 0.0);
+    assert_eq!(by_room, 0);
+    assert_eq!(drawn, frustum_only);
+}
+
+#[test]
+fn room_culling_changes_no_pixel_of_rgb_depth_or_segmentation() {
+    use promptnav::house::assets::AssetLibrary;
+    use promptnav::house::generate::generate;
+    use promptnav::house::{HouseConfig, LayoutFamily};
+    use promptnav::render::cull::RoomCulling;
+    use rand::{Rng, SeedableRng};
+    let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(11);
+    let (mut frames, mut by_room) = (0, 0);
+    // many-room houses of both layout families, so that rooms, windows and doorways meet
+    let houses = [
+        (LayoutFamily::Procthor, 4, 8),
+        (LayoutFamily::Procthor, 6, 10),
+        (LayoutFamily::Procthor, 2, 4),
+        (LayoutFamily::RobothorLike, 3, 5),
+    ];
+    for (k, (layout, lo, hi)) in houses.into_iter().enumerate() {
+        let cfg = HouseConfig {
+            rooms_min: lo,
+            rooms_max: hi,
+            layout,
+            ..HouseConfig::default()
+        };
+        let spec = generate(
+            &format!("rooms-{k}"),
+            1700 + k as u64,
+            &cfg,
+            AssetLibrary::builtin(),
+        )
+        .unwrap();
+        let w = build(spec);
+        let [x0, y0, x1, y1] = w.house.bounds();
+        let mut on = Renderer::new(&w.model, 80, 60).unwrap();
+        on.set_room_culling(RoomCulling::new(&w));
+        let mut off = Renderer::new(&w.model, 80, 60).unwrap();
+        let mut d = w.make_data();
+        let mut poses = 0;
+        while poses < 50 {
+            let (x, y) = (rng.random_range(x0..x1), rng.random_range(y0..y1));
+            if w.house.room_containing(x, y).is_none() {
+                continue;
+            }
+            poses += 1;
+            let pose = Pose {
+                x,
+                y,
+                yaw_deg: rng.random_range(0.0..360.0),
+                pitch_deg: [-30.0, 0.0, 30.0, 60.0][rng.random_range(0..4)],
+            };
+            w.set_pose(&mut d, pose);
+            let (a, da) = on.rgb_depth(&mut d, View::Robot).unwrap();
+            let (a, da) = (a.to_vec(), da.to_vec());
+            by_room += on.culled_by_room();
+            let (b, db) = off.rgb_depth(&mut d, View::Robot).unwrap();
+            let (b, db) = (b.to_vec(), db.to_vec());
+            assert_eq!(off.culled_by_room(), 0);
+            let differ = |x: &[u8], y: &[u8]| x.iter().zip(y).filter(|(p, q)| p != q).count();
+            assert!(
+                a == b,
+                "rgb: {} bytes differ at {pose:?} in house {k}",
+                differ(&a, &b)
+            );
+            assert!(da == db, "depth differs at {pose:?} in house {k}");
+            let (mut sa, mut sb) = (Vec::new(), Vec::new());
+            on.segmentation(&mut d, View::Robot, &mut sa).unwrap();
+            off.segmentation(&mut d, View::Robot, &mut sb).unwrap();
+            assert!(sa == sb, "segmentation differs at {pose:?} in house {k}");
+            frames += 1;
+        }
+        // a free camera sees over the walls: no room culling there
+        let view = View::Free {
+            lookat: [(x0 + x1) / 2.0, (y0 + y1) / 2.0, 0.5],
+            distance: 6.0,
+            azimuth: 35.0,
+            elevation: -45.0,
+        };
+        let a = on.rgb(&mut d, view).unwrap().to_vec();
+        assert_eq!(on.culled_by_room(), 0);
+        assert!(a == off.rgb(&mut d, view).unwrap(), "free view differs");
+    }
+    // the room test did drop geoms the frustum kept (most frames face a wall of the camera's
+    // room, where the frustum alone already drops nearly everything else)
+    assert!(
+        by_room > frames * 2,
+        "{by_room} geoms culled by room in {frames} frames"
+    );
+}
+
 /// The MJCF of `h` with its eighth light written in too, after the seven the emitter writes.
 fn with_eighth_light(h: &HouseSpec) -> String {
     use promptnav::mjcf::{emit, DRAWN_LIGHTS};
