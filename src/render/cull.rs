@@ -124,7 +124,7 @@ impl Frustum {
 }
 
 /// Which static geoms show in which cells (each room of a house, and the outside), and the
-/// openings between cells, for culling robot views by room ([`RoomCulling::visible`]). Built
+/// openings between cells, for culling robot views by room (see the module doc). Built
 /// once per house from its spec and compiled model ([`RoomCulling::new`]).
 #[derive(Debug, Clone)]
 pub struct RoomCulling {
