@@ -1,10 +1,12 @@
 //! What frames show: a known object's colour at the centre, segmentation naming it, nothing
 //! behind a wall, the AI2-THOR horizontal field of view, depth in metres.
 
+use mujoco_rs::prelude::{MjData, MjModel};
 use promptnav::house::{fixture, HouseSpec, Pose};
 use promptnav::mjcf::{robot::Robot, EmitOptions};
 use promptnav::render::camera::{Renderer, View};
 use promptnav::sim::{GeomOwner, World};
+use std::sync::Arc;
 
 const RED: [f32; 4] = [0.9, 0.1, 0.1, 1.0];
 
@@ -189,12 +191,54 @@ fn a_renderer_switched_to_another_house_draws_what_a_fresh_one_does() {
     assert!(frames(&mut r, &first) == before);
 }
 
+/// A pose at a uniformly random point of `w`'s rooms, any heading, one of `pitches`.
+fn random_pose_in_a_room(w: &World, rng: &mut impl rand::Rng, pitches: &[f64]) -> Pose {
+    let [x0, y0, x1, y1] = w.house.bounds();
+    loop {
+        let (x, y) = (rng.random_range(x0..x1), rng.random_range(y0..y1));
+        if w.house.room_containing(x, y).is_some() {
+            return Pose {
+                x,
+                y,
+                yaw_deg: rng.random_range(0.0..360.0),
+                pitch_deg: pitches[rng.random_range(0..pitches.len())],
+            };
+        }
+    }
+}
+
+/// A free camera looking at the middle of `w`'s house from `distance` m at `elevation`°.
+fn free_view(w: &World, distance: f64, elevation: f64) -> View {
+    let [x0, y0, x1, y1] = w.house.bounds();
+    View::Free {
+        lookat: [(x0 + x1) / 2.0, (y0 + y1) / 2.0, 0.5],
+        distance,
+        azimuth: 35.0,
+        elevation,
+    }
+}
+
+/// Asserts that two renderers of one model draw the same robot-view RGB, depth and
+/// segmentation of `d` (the first is left with its counts of what it culled).
+fn assert_same_frames(a: &mut Renderer, b: &mut Renderer, d: &mut MjData<Arc<MjModel>>, at: &str) {
+    let (mut sa, mut sb) = (Vec::new(), Vec::new());
+    b.segmentation(d, View::Robot, &mut sb).unwrap();
+    a.segmentation(d, View::Robot, &mut sa).unwrap();
+    assert!(sa == sb, "segmentation differs at {at}");
+    let (rgb, depth) = b.rgb_depth(d, View::Robot).unwrap();
+    let (rgb, depth) = (rgb.to_vec(), depth.to_vec());
+    let (ra, da) = a.rgb_depth(d, View::Robot).unwrap();
+    let differ = ra.iter().zip(&rgb).filter(|(p, q)| p != q).count();
+    assert!(differ == 0, "rgb: {differ} bytes differ at {at}");
+    assert!(da == &depth[..], "depth differs at {at}");
+}
+
 #[test]
 fn frustum_culling_changes_no_pixel_of_rgb_depth_or_segmentation() {
     use promptnav::house::assets::AssetLibrary;
     use promptnav::house::generate::generate;
     use promptnav::house::HouseConfig;
-    use rand::{Rng, SeedableRng};
+    use rand::SeedableRng;
     let cfg = HouseConfig {
         rooms_min: 2,
         rooms_max: 5,
@@ -211,47 +255,20 @@ fn frustum_culling_changes_no_pixel_of_rgb_depth_or_segmentation() {
         )
         .unwrap();
         let w = build(spec);
-        let [x0, y0, x1, y1] = w.house.bounds();
         let mut on = Renderer::new(&w.model, 80, 60).unwrap();
         let mut off = Renderer::new(&w.model, 80, 60).unwrap();
         off.set_frustum_culling(false);
         let mut d = w.make_data();
-        let mut poses = 0;
-        while poses < 10 {
-            let (x, y) = (rng.random_range(x0..x1), rng.random_range(y0..y1));
-            if w.house.room_containing(x, y).is_none() {
-                continue;
-            }
-            poses += 1;
-            let pose = Pose {
-                x,
-                y,
-                yaw_deg: rng.random_range(0.0..360.0),
-                pitch_deg: [-30.0, 0.0, 30.0][rng.random_range(0..3)],
-            };
+        for _ in 0..10 {
+            let pose = random_pose_in_a_room(&w, &mut rng, &[-30.0, 0.0, 30.0]);
             w.set_pose(&mut d, pose);
-            let (a, da) = on.rgb_depth(&mut d, View::Robot).unwrap();
-            let (a, da) = (a.to_vec(), da.to_vec());
+            assert_same_frames(&mut on, &mut off, &mut d, &format!("{pose:?}"));
             culled += on.culled();
-            let (b, db) = off.rgb_depth(&mut d, View::Robot).unwrap();
-            let (b, db) = (b.to_vec(), db.to_vec());
-            let differ = |x: &[u8], y: &[u8]| x.iter().zip(y).filter(|(p, q)| p != q).count();
-            assert!(a == b, "rgb: {} bytes differ at {pose:?}", differ(&a, &b));
-            assert!(da == db, "depth differs at {pose:?}");
-            let (mut sa, mut sb) = (Vec::new(), Vec::new());
-            on.segmentation(&mut d, View::Robot, &mut sa).unwrap();
-            off.segmentation(&mut d, View::Robot, &mut sb).unwrap();
-            assert!(sa == sb, "segmentation differs at {pose:?}");
             assert_eq!(off.culled(), 0);
             frames += 1;
         }
         // a free camera (trajectory pictures) too: its frustum comes from the viewport
-        let view = View::Free {
-            lookat: [(x0 + x1) / 2.0, (y0 + y1) / 2.0, 0.5],
-            distance: 3.0,
-            azimuth: 35.0,
-            elevation: -25.0,
-        };
+        let view = free_view(&w, 3.0, -25.0);
         let a = on.rgb(&mut d, view).unwrap().to_vec();
         culled += on.culled();
         assert!(a == off.rgb(&mut d, view).unwrap(), "free view differs");
@@ -307,7 +324,7 @@ fn room_culling_changes_no_pixel_of_rgb_depth_or_segmentation() {
     use promptnav::house::generate::generate;
     use promptnav::house::{HouseConfig, LayoutFamily};
     use promptnav::render::cull::RoomCulling;
-    use rand::{Rng, SeedableRng};
+    use rand::SeedableRng;
     let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(11);
     let (mut frames, mut by_room) = (0, 0);
     // many-room houses of both layout families, so that rooms, windows and doorways meet
@@ -332,51 +349,20 @@ fn room_culling_changes_no_pixel_of_rgb_depth_or_segmentation() {
         )
         .unwrap();
         let w = build(spec);
-        let [x0, y0, x1, y1] = w.house.bounds();
         let mut on = Renderer::new(&w.model, 80, 60).unwrap();
         on.set_room_culling(RoomCulling::new(&w));
         let mut off = Renderer::new(&w.model, 80, 60).unwrap();
         let mut d = w.make_data();
-        let mut poses = 0;
-        while poses < 50 {
-            let (x, y) = (rng.random_range(x0..x1), rng.random_range(y0..y1));
-            if w.house.room_containing(x, y).is_none() {
-                continue;
-            }
-            poses += 1;
-            let pose = Pose {
-                x,
-                y,
-                yaw_deg: rng.random_range(0.0..360.0),
-                pitch_deg: [-30.0, 0.0, 30.0, 60.0][rng.random_range(0..4)],
-            };
+        for _ in 0..50 {
+            let pose = random_pose_in_a_room(&w, &mut rng, &[-30.0, 0.0, 30.0, 60.0]);
             w.set_pose(&mut d, pose);
-            let (a, da) = on.rgb_depth(&mut d, View::Robot).unwrap();
-            let (a, da) = (a.to_vec(), da.to_vec());
+            assert_same_frames(&mut on, &mut off, &mut d, &format!("{pose:?} in house {k}"));
             by_room += on.culled_by_room();
-            let (b, db) = off.rgb_depth(&mut d, View::Robot).unwrap();
-            let (b, db) = (b.to_vec(), db.to_vec());
             assert_eq!(off.culled_by_room(), 0);
-            let differ = |x: &[u8], y: &[u8]| x.iter().zip(y).filter(|(p, q)| p != q).count();
-            assert!(
-                a == b,
-                "rgb: {} bytes differ at {pose:?} in house {k}",
-                differ(&a, &b)
-            );
-            assert!(da == db, "depth differs at {pose:?} in house {k}");
-            let (mut sa, mut sb) = (Vec::new(), Vec::new());
-            on.segmentation(&mut d, View::Robot, &mut sa).unwrap();
-            off.segmentation(&mut d, View::Robot, &mut sb).unwrap();
-            assert!(sa == sb, "segmentation differs at {pose:?} in house {k}");
             frames += 1;
         }
         // a free camera sees over the walls: no room culling there
-        let view = View::Free {
-            lookat: [(x0 + x1) / 2.0, (y0 + y1) / 2.0, 0.5],
-            distance: 6.0,
-            azimuth: 35.0,
-            elevation: -45.0,
-        };
+        let view = free_view(&w, 6.0, -45.0);
         let a = on.rgb(&mut d, view).unwrap().to_vec();
         assert_eq!(on.culled_by_room(), 0);
         assert!(a == off.rgb(&mut d, view).unwrap(), "free view differs");
