@@ -77,16 +77,17 @@ impl Frustum {
         }
     }
 
+    /// World point `p` in the camera's frame (x right, y up, z forward).
+    fn to_camera(&self, p: [f32; 3]) -> [f32; 3] {
+        let d = [p[0] - self.pos[0], p[1] - self.pos[1], p[2] - self.pos[2]];
+        let dot = |a: [f32; 3]| a[0] * d[0] + a[1] * d[1] + a[2] * d[2];
+        [dot(self.right), dot(self.up), dot(self.forward)]
+    }
+
     /// Whether a sphere may show: `false` only when it lies wholly beyond one plane (or
     /// wholly behind the eye), which no fragment of what it bounds can then cross.
     fn may_see(&self, centre: [f32; 3], radius: f32) -> bool {
-        let d = [
-            centre[0] - self.pos[0],
-            centre[1] - self.pos[1],
-            centre[2] - self.pos[2],
-        ];
-        let dot = |a: [f32; 3]| a[0] * d[0] + a[1] * d[1] + a[2] * d[2];
-        let c = [dot(self.right), dot(self.up), dot(self.forward)];
+        let c = self.to_camera(centre);
         // a margin for f32 rounding: culling may only ever err towards drawing
         let r = radius * 1.001 + 1e-3;
         if c[2] < -r || c[2] - self.far > r {
@@ -100,18 +101,15 @@ impl Frustum {
     /// Whether a box (world axes, `lo`–`hi`) may show: `false` only when all its corners lie
     /// beyond one plane (or behind the eye), which tests tighter than its bounding sphere.
     fn may_see_box(&self, lo: [f32; 3], hi: [f32; 3]) -> bool {
-        let corners: Vec<[f32; 3]> = (0..8)
-            .map(|k| {
-                let p = [
-                    if k & 1 == 0 { lo[0] } else { hi[0] },
-                    if k & 2 == 0 { lo[1] } else { hi[1] },
-                    if k & 4 == 0 { lo[2] } else { hi[2] },
-                ];
-                let d = [p[0] - self.pos[0], p[1] - self.pos[1], p[2] - self.pos[2]];
-                let dot = |a: [f32; 3]| a[0] * d[0] + a[1] * d[1] + a[2] * d[2];
-                [dot(self.right), dot(self.up), dot(self.forward)]
-            })
-            .collect();
+        let corners: [[f32; 3]; 8] = std::array::from_fn(|k| {
+            self.to_camera(std::array::from_fn(|axis| {
+                if k >> axis & 1 == 0 {
+                    lo[axis]
+                } else {
+                    hi[axis]
+                }
+            }))
+        });
         // the same rounding margin as for spheres: culling may only err towards drawing
         let r = 1e-3;
         if corners.iter().all(|c| c[2] < -r) || corners.iter().all(|c| c[2] - self.far > r) {
