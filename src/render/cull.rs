@@ -164,18 +164,7 @@ impl RoomCulling {
                 .position(|r| r.id == id)
                 .map_or(OUTSIDE, |i| 1 << i),
         };
-        // the rooms whose floor meets a footprint [x0, y0, x1, y1]
-        let meets = |fp: [f64; 4]| -> u64 {
-            rooms.iter().enumerate().fold(0, |acc, (i, rects)| {
-                let hit = rects.iter().any(|r| {
-                    fp[0] <= r[2] + SLACK_M
-                        && r[0] <= fp[2] + SLACK_M
-                        && fp[1] <= r[3] + SLACK_M
-                        && r[1] <= fp[3] + SLACK_M
-                });
-                acc | (u64::from(hit) << i)
-            })
-        };
+        let meets = |fp: [f64; 4]| rooms_meeting(&rooms, fp, SLACK_M);
         let geom_cells = world
             .geom_owner
             .iter()
@@ -264,13 +253,7 @@ impl RoomCulling {
         if !(0.0..self.wall_height_m).contains(&z) {
             return u64::MAX;
         }
-        let e = EYE_MARGIN_M;
-        let mut seen = self.rooms.iter().enumerate().fold(0u64, |acc, (i, rects)| {
-            let hit = rects
-                .iter()
-                .any(|r| r[0] - e <= x && x <= r[2] + e && r[1] - e <= y && y <= r[3] + e);
-            acc | (u64::from(hit) << i)
-        });
+        let mut seen = rooms_meeting(&self.rooms, [x, y, x, y], EYE_MARGIN_M);
         if seen == 0 {
             return u64::MAX;
         }
@@ -321,6 +304,20 @@ fn static_footprint(model: &MjModel, g: usize) -> Option<[f64; 4]> {
         (rbound, rbound)
     };
     Some([pos[0] - hx, pos[1] - hy, pos[0] + hx, pos[1] + hy])
+}
+
+/// The cells of the rooms (as rectangles) whose floor comes within `margin` of a footprint
+/// `[x0, y0, x1, y1]` (a point when `x0 = x1`, `y0 = y1`).
+fn rooms_meeting(rooms: &[Vec<[f64; 4]>], fp: [f64; 4], margin: f64) -> u64 {
+    rooms.iter().enumerate().fold(0, |acc, (i, rects)| {
+        let hit = rects.iter().any(|r| {
+            fp[0] <= r[2] + margin
+                && r[0] <= fp[2] + margin
+                && fp[1] <= r[3] + margin
+                && r[1] <= fp[3] + margin
+        });
+        acc | (u64::from(hit) << i)
+    })
 }
 
 /// The room id of a floor or ceiling tile from its name (`floor_r<id>__k<n>`,
