@@ -13,7 +13,13 @@ Also: :func:`generate` (a house and its MJCF), :func:`render` (a frame of a hous
 
 from __future__ import annotations
 
+import os
 from typing import Any, Dict, List, Tuple
+
+# Mesa's llvmpipe rasterises each frame on the thread that renders it, as in the `promptnav`
+# binary (`render::camera::rasterise_on_rendering_thread`: the same pixels, small frames about
+# twice as fast); a value the caller set is kept. Mesa reads it when the first context opens.
+os.environ.setdefault("LP_NUM_THREADS", "0")
 
 from . import _native
 from ._native import Policy, emit, episode_seed, scalarize

@@ -25,6 +25,35 @@ use std::num::NonZero;
 /// Debian packages that provide EGL on a CPU machine.
 pub const EGL_PACKAGES: &str = "libegl1 libegl-mesa0 libgl1-mesa-dri";
 
+/// The environment variable that tells Mesa's llvmpipe (the CPU OpenGL driver) how many
+/// rasteriser threads to start.
+pub const RASTERISER_THREADS_VAR: &str = "LP_NUM_THREADS";
+
+/// What [`RASTERISER_THREADS_VAR`] is to be set to, given its value now: `0` where it is unset,
+/// nothing where someone set it.
+fn rasteriser_threads_default(now: Option<&std::ffi::OsStr>) -> Option<&'static str> {
+    now.is_none().then_some("0")
+}
+
+/// Makes llvmpipe rasterise each frame on the thread that renders it, unless
+/// [`RASTERISER_THREADS_VAR`] is already set.
+///
+/// By default llvmpipe starts one rasteriser thread per core, shared by every context of the
+/// process: each frame is handed to those threads and waited for. At the benchmark's frame
+/// sizes the hand-off costs more than the rasterising. With the variable at `0`, 64 × 64 RGB
+/// frames rendered about twice as fast, and 16-env training 1.1× faster, with the same pixels
+/// (`results/throughput-vs-a2a13d4.md#rasterising-on-the-rendering-thread`). NVIDIA's EGL
+/// driver ignores the variable.
+///
+/// It sets a variable of the process environment, which Mesa reads when the first context
+/// opens, so call it before any other thread starts: the binary does, first thing.
+pub fn rasterise_on_rendering_thread() {
+    if let Some(v) = rasteriser_threads_default(std::env::var_os(RASTERISER_THREADS_VAR).as_deref())
+    {
+        std::env::set_var(RASTERISER_THREADS_VAR, v);
+    }
+}
+
 /// Why rendering failed.
 #[derive(Debug, thiserror::Error)]
 #[non_exhaustive]
@@ -497,7 +526,19 @@ fn flip_rows<T: Copy>(buf: &mut [T], rows: usize, row_len: usize) {
 
 #[cfg(test)]
 mod tests {
-    use super::flip_rows;
+    use super::{flip_rows, rasteriser_threads_default};
+
+    #[test]
+    fn rasteriser_threads_default_to_0_and_keep_a_value_someone_set() {
+        assert_eq!(rasteriser_threads_default(None), Some("0"));
+        for set in ["2", "0", ""] {
+            assert_eq!(
+                rasteriser_threads_default(Some(set.as_ref())),
+                None,
+                "{set:?}"
+            );
+        }
+    }
 
     #[test]
     fn flip_rows_reverses_row_order() {

@@ -216,6 +216,9 @@ fn bench_soak_finds_nothing_wrong_and_merges_into_the_results_file() {
     let text = std::fs::read_to_string(dir.path().join("bench.json")).unwrap();
     let v: serde_json::Value = serde_json::from_str(&text).unwrap();
     assert_eq!(v["cpu"], "kept", "{v}");
+    // the binary rasterises on the rendering thread unless told otherwise
+    let lp = std::env::var("LP_NUM_THREADS").unwrap_or_else(|_| "0".into());
+    assert_eq!(v["llvmpipe_threads"], lp.as_str(), "{v}");
     assert_eq!(v["soak_houses"], 3, "{v}");
     assert_eq!(v["render_rgb_64_fps"], 1.5, "{v}");
     // 600 rounds of 2 envs: each env's first episode runs to its 500-step limit
@@ -257,4 +260,92 @@ fn bench_soak_finds_nothing_wrong_and_merges_into_the_results_file() {
         assert_eq!(code, 2, "{bad:?}: {err}");
     }
     fails_without_egl(&["bench", "--soak", "--soak-steps", "10"], dir.path());
+}
+
+/// Renders `jobs.jsonl` in `dir` into `frames-NAME` with `LP_NUM_THREADS` at `threads` (unset:
+/// the binary's own choice, rasterising on the rendering thread) and returns each frame's bytes
+/// by file name.
+fn render_jobs_with_rasteriser_threads(
+    dir: &std::path::Path,
+    name: &str,
+    threads: Option<&str>,
+) -> std::collections::BTreeMap<String, Vec<u8>> {
+    let out = format!("frames-{name}");
+    let mut cmd = std::process::Command::new(super::bin());
+    cmd.args(["render", "--jobs", "jobs.jsonl", "--out", &out, "--quiet"])
+        .current_dir(dir);
+    match threads {
+        Some(t) => cmd.env("LP_NUM_THREADS", t),
+        None => cmd.env_remove("LP_NUM_THREADS"),
+    };
+    let o = cmd.output().unwrap();
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    std::fs::read_dir(dir.join(&out))
+        .unwrap()
+        .map(|e| {
+            let p = e.unwrap().path();
+            (
+                p.file_name().unwrap().to_string_lossy().into_owned(),
+                std::fs::read(&p).unwrap(),
+            )
+        })
+        .collect()
+}
+
+#[test]
+fn frames_are_the_same_whether_llvmpipe_rasterises_on_its_own_threads_or_the_rendering_thread() {
+    let dir = tempfile::tempdir().unwrap();
+    let (code, _, err) = run(
+        &[
+            "generate",
+            "--count",
+            "1",
+            "--seed",
+            "3",
+            "--rooms",
+            "4..4",
+            "--out",
+            "h",
+            "--no-maps",
+            "--quiet",
+        ],
+        dir.path(),
+    );
+    assert_eq!(code, 0, "{err}");
+    let house = promptnav::house::io::load_spec(&dir.path().join("h/house-00000.json")).unwrap();
+    let s = house.start_pose;
+    let mut jobs = String::new();
+    for kind in ["rgb", "depth", "seg"] {
+        for size in ["64x64", "224x224", "400x300"] {
+            for (k, (yaw, pitch)) in [(0.0, 0.0), (120.0, 30.0), (240.0, -30.0)]
+                .iter()
+                .enumerate()
+            {
+                jobs += &format!(
+                    "{{\"house\": \"h/house-00000.json\", \"pose\": [{}, {}, {}, {pitch}], \
+                     \"size\": \"{size}\", \"kind\": \"{kind}\", \"out\": \"{kind}-{size}-{k}.png\"}}\n",
+                    s.x,
+                    s.y,
+                    s.yaw_deg + yaw
+                );
+            }
+        }
+    }
+    std::fs::write(dir.path().join("jobs.jsonl"), jobs).unwrap();
+    let own = render_jobs_with_rasteriser_threads(dir.path(), "own", None);
+    // 3 kinds × 3 sizes × 3 poses, and a legend beside each segmentation frame
+    assert_eq!(own.len(), 27 + 9, "{:?}", own.keys());
+    for threads in ["1", "2"] {
+        let pool = render_jobs_with_rasteriser_threads(dir.path(), threads, Some(threads));
+        assert_eq!(
+            pool.keys().collect::<Vec<_>>(),
+            own.keys().collect::<Vec<_>>()
+        );
+        for (name, bytes) in &own {
+            assert!(
+                pool[name] == *bytes,
+                "{name} differs with LP_NUM_THREADS={threads}"
+            );
+        }
+    }
 }

@@ -2,6 +2,9 @@
 loads in the official mujoco bindings, and render gives the command line's frames unencoded."""
 
 import json
+import os
+import subprocess
+import sys
 
 import mujoco
 import numpy as np
@@ -77,3 +80,14 @@ def test_render_gives_the_cli_frame(binary, work, kind):
         cli_legend = json.loads(png.with_suffix(".json").read_text())
         assert sorted(legend, key=lambda e: e["id"]) == cli_legend
         assert sum(e["pixels"] for e in legend) == int((labels >= 0).sum())
+
+
+def test_importing_the_package_makes_llvmpipe_rasterise_on_the_rendering_thread_unless_set():
+    probe = "import os, promptnav; print(os.environ['LP_NUM_THREADS'])"
+    for given, expected in ((None, "0"), ("2", "2")):
+        env = {k: v for k, v in os.environ.items() if k != "LP_NUM_THREADS"}
+        if given is not None:
+            env["LP_NUM_THREADS"] = given
+        out = subprocess.run([sys.executable, "-c", probe], env=env, capture_output=True,
+                             text=True, check=True)
+        assert out.stdout.strip() == expected, (given, out.stderr)
