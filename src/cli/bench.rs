@@ -85,14 +85,18 @@ pub fn run(a: Args) -> crate::cli::Result<()> {
     } else {
         run_bench(&opts, &log)?
     };
-    // what llvmpipe rasterised with (`rasterise_on_rendering_thread`; the Python peer inherits
-    // it), "" where unset
-    results.insert(
-        "llvmpipe_threads".into(),
-        std::env::var(crate::render::camera::RASTERISER_THREADS_VAR)
-            .unwrap_or_default()
-            .into(),
-    );
+    // the process settings the figures depend on, "" where unset: what llvmpipe rasterised
+    // with (`rasterise_on_rendering_thread`; the Python peer inherits it) and libgomp's spin
+    // count (`TRAINING_OMP_SPIN_COUNT`)
+    for (key, var) in [
+        (
+            "llvmpipe_threads",
+            crate::render::camera::RASTERISER_THREADS_VAR,
+        ),
+        ("gomp_spincount", crate::cli::OMP_SPIN_VAR),
+    ] {
+        results.insert(key.into(), std::env::var(var).unwrap_or_default().into());
+    }
     if let (Some(path), true) = (&a.json, a.soak || !a.only.is_empty()) {
         if let Ok(text) = std::fs::read_to_string(path) {
             let mut old: serde_json::Map<String, serde_json::Value> = serde_json::from_str(&text)

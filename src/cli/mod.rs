@@ -152,10 +152,69 @@ enum Command {
     Pretrain(pretrain::Args),
 }
 
+/// How many times an idle OpenMP worker of libtorch spins before it sleeps, for the commands
+/// that train (libgomp's `GOMP_SPINCOUNT`; its default is 300 000).
+///
+/// A PPO update runs many small operators, and a short spin keeps the workers awake between
+/// them (without any spin, updates took 4–7× as long). The default spin also runs on through
+/// the rollout's env steps, on a core the env threads need: one worker spun for a quarter of
+/// all training CPU. With this count, a 16-env fine-tune ran 1.21× as fast (six alternating
+/// rounds, each won;
+/// `results/throughput-vs-a2a13d4.md#a-shorter-openmp-spin-for-the-commands-that-train`).
+/// The count changes no number a run computes.
+pub const TRAINING_OMP_SPIN_COUNT: &str = "20000";
+
+/// The environment variable of [`TRAINING_OMP_SPIN_COUNT`].
+pub const OMP_SPIN_VAR: &str = "GOMP_SPINCOUNT";
+
+/// Whether the binary is to run again with [`TRAINING_OMP_SPIN_COUNT`]: a command that trains
+/// (`trains`), and neither the spin count nor `OMP_WAIT_POLICY` set by someone.
+fn needs_omp_spin(
+    trains: bool,
+    spin: Option<&std::ffi::OsStr>,
+    policy: Option<&std::ffi::OsStr>,
+) -> bool {
+    trains && spin.is_none() && policy.is_none()
+}
+
+/// libgomp reads its spin count once, when it is loaded, before `main` runs; so a command that
+/// trains runs the binary again with the spin count set (same arguments, same process id:
+/// `exec`). Returns where it did not, or could not.
+fn respawn_with_training_omp_spin(trains: bool) {
+    use std::os::unix::process::CommandExt;
+    let (spin, policy) = (
+        std::env::var_os(OMP_SPIN_VAR),
+        std::env::var_os("OMP_WAIT_POLICY"),
+    );
+    if !needs_omp_spin(trains, spin.as_deref(), policy.as_deref()) {
+        return;
+    }
+    let Ok(exe) = std::env::current_exe() else {
+        return;
+    };
+    let mut args = std::env::args_os();
+    let mut cmd = std::process::Command::new(exe);
+    if let Some(arg0) = args.next() {
+        cmd.arg0(arg0);
+    }
+    // `exec` returns only if it failed; the command then runs with libgomp's default spin
+    let e = cmd
+        .args(args)
+        .env(OMP_SPIN_VAR, TRAINING_OMP_SPIN_COUNT)
+        .exec();
+    eprintln!(
+        "promptnav: note: could not restart with {OMP_SPIN_VAR}={TRAINING_OMP_SPIN_COUNT} ({e})"
+    );
+}
+
 /// Runs the command line and returns the process exit code.
 pub fn main() -> ExitCode {
     crate::render::camera::rasterise_on_rendering_thread();
     let cli = Cli::parse();
+    let trains = matches!(cli.command, Command::Bench(_));
+    #[cfg(feature = "tch")]
+    let trains = trains || matches!(cli.command, Command::Train(_) | Command::Pretrain(_));
+    respawn_with_training_omp_spin(trains);
     let result = match cli.command {
         Command::Generate(a) => generate::run(a),
         Command::Render(a) => render::run(a),
@@ -222,9 +281,17 @@ pub fn progress(len: u64, quiet: bool, what: &str) -> indicatif::ProgressBar {
 
 #[cfg(test)]
 mod tests {
-    use super::{Cli, TaskArg};
+    use super::{needs_omp_spin, Cli, TaskArg};
     use clap::CommandFactory;
     use clap::Parser;
+
+    #[test]
+    fn only_commands_that_train_restart_for_the_omp_spin_and_only_where_nobody_set_one() {
+        assert!(needs_omp_spin(true, None, None));
+        assert!(!needs_omp_spin(false, None, None));
+        assert!(!needs_omp_spin(true, Some("300000".as_ref()), None));
+        assert!(!needs_omp_spin(true, None, Some("PASSIVE".as_ref())));
+    }
 
     /// Every `--episodes` flag (`eval`, `rollout`, `train`, `infer …`), which takes a file or
     /// a built-in split, lists every built-in split in its help, so the help cannot fall

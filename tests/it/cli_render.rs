@@ -219,6 +219,16 @@ fn bench_soak_finds_nothing_wrong_and_merges_into_the_results_file() {
     // the binary rasterises on the rendering thread unless told otherwise
     let lp = std::env::var("LP_NUM_THREADS").unwrap_or_else(|_| "0".into());
     assert_eq!(v["llvmpipe_threads"], lp.as_str(), "{v}");
+    // and runs again with a shorter OpenMP spin, unless one is set
+    let spin = match (
+        std::env::var("GOMP_SPINCOUNT"),
+        std::env::var("OMP_WAIT_POLICY"),
+    ) {
+        (Ok(s), _) => s,
+        (Err(_), Ok(_)) => String::new(),
+        _ => promptnav::cli::TRAINING_OMP_SPIN_COUNT.into(),
+    };
+    assert_eq!(v["gomp_spincount"], spin.as_str(), "{v}");
     assert_eq!(v["soak_houses"], 3, "{v}");
     assert_eq!(v["render_rgb_64_fps"], 1.5, "{v}");
     // 600 rounds of 2 envs: each env's first episode runs to its 500-step limit
