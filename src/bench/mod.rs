@@ -126,6 +126,26 @@ fn cpu_model() -> String {
         .unwrap_or_else(|| "unknown".into())
 }
 
+/// The share of CPU time the hypervisor took from this machine (`steal`) between two readings
+/// of `/proc/stat`, or `None` where either reading has no `cpu` line or no time passed. On a
+/// shared VM that share makes the same work run slower, so a results file says how much
+/// there was while it was measured.
+pub fn cpu_steal_share(before: &str, after: &str) -> Option<f64> {
+    // user nice system idle iowait irq softirq steal (guest time is inside user and nice)
+    let ticks = |stat: &str| -> Option<(u64, u64)> {
+        let line = stat.lines().find(|l| l.starts_with("cpu "))?;
+        let v: Vec<u64> = line
+            .split_whitespace()
+            .skip(1)
+            .take(8)
+            .map(|x| x.parse().ok())
+            .collect::<Option<_>>()?;
+        (v.len() == 8).then(|| (v[7], v.iter().sum()))
+    };
+    let ((s0, t0), (s1, t1)) = (ticks(before)?, ticks(after)?);
+    (t1 > t0).then(|| s1.saturating_sub(s0) as f64 / (t1 - t0) as f64)
+}
+
 fn tempfile_dir() -> Option<std::path::PathBuf> {
     let d = std::env::temp_dir().join(format!("promptnav-bench-{}", std::process::id()));
     std::fs::create_dir_all(&d).ok()?;
@@ -817,3 +837,23 @@ fn vec_steps(
 
 /// The training resolution of the `cpu` preset used for `objectnav_steps_per_s_train`.
 pub const TRAIN_SIZE: u32 = 64;
+
+#[cfg(test)]
+mod tests {
+    use super::cpu_steal_share;
+
+    #[test]
+    fn steal_share_is_the_steal_ticks_over_all_ticks_between_two_readings() {
+        let before = "cpu  100 0 50 800 10 0 0 40 0 0\ncpu0 50 0 25 400 5 0 0 20 0 0\n";
+        // 200 more ticks, 50 of them stolen
+        let after = "cpu  160 0 60 880 10 0 0 90 0 0\ncpu0 90 0 35 445 5 0 0 45 0 0\n";
+        assert_eq!(cpu_steal_share(before, after), Some(0.25));
+        assert_eq!(cpu_steal_share(before, before), None, "no time passed");
+        assert_eq!(cpu_steal_share("intr 5\n", after), None, "no cpu line");
+        assert_eq!(
+            cpu_steal_share("cpu  1 2 3\n", after),
+            None,
+            "a kernel without steal"
+        );
+    }
+}

@@ -67,6 +67,8 @@ pub fn run(a: Args) -> crate::cli::Result<()> {
         opts.only = Some(a.only.clone());
     }
     let log = |line: &str| eprintln!("bench: {line}");
+    let stat = || std::fs::read_to_string("/proc/stat").unwrap_or_default();
+    let stat_before = stat();
     let mut results = if a.soak {
         if a.soak_steps == 0 || a.soak_envs == 0 || a.soak_houses == 0 {
             return Err(bad(
@@ -85,6 +87,13 @@ pub fn run(a: Args) -> crate::cli::Result<()> {
     } else {
         run_bench(&opts, &log)?
     };
+    // how much CPU time the hypervisor took while it ran (absent where /proc/stat is not)
+    if let Some(share) = crate::bench::cpu_steal_share(&stat_before, &stat()) {
+        results.insert(
+            "cpu_steal_share".into(),
+            ((share * 1000.0).round() / 1000.0).into(),
+        );
+    }
     // the process settings the figures depend on, "" where unset: what llvmpipe rasterised
     // with (`rasterise_on_rendering_thread`; the Python peer inherits it) and libgomp's spin
     // count (`TRAINING_OMP_SPIN_COUNT`)

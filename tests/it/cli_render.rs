@@ -229,6 +229,9 @@ fn bench_soak_finds_nothing_wrong_and_merges_into_the_results_file() {
         _ => promptnav::cli::TRAINING_OMP_SPIN_COUNT.into(),
     };
     assert_eq!(v["gomp_spincount"], spin.as_str(), "{v}");
+    // the share of CPU time the hypervisor took while it ran
+    let steal = v["cpu_steal_share"].as_f64().unwrap();
+    assert!((0.0..=1.0).contains(&steal), "{v}");
     assert_eq!(v["soak_houses"], 3, "{v}");
     assert_eq!(v["render_rgb_64_fps"], 1.5, "{v}");
     // 600 rounds of 2 envs: each env's first episode runs to its 500-step limit
