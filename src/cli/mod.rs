@@ -156,10 +156,10 @@ enum Command {
 /// that train (libgomp's `GOMP_SPINCOUNT`; its default is 300 000).
 ///
 /// A PPO update runs many small operators, and a short spin keeps the workers awake between
-/// them (without any spin, updates took 4–7× as long). The default spin also runs on through
-/// the rollout's env steps, on a core the env threads need: one worker spun for a quarter of
-/// all training CPU. With this count, a 16-env fine-tune ran 1.21× as fast (six alternating
-/// rounds, each won;
+/// them (without any spin, `OMP_WAIT_POLICY=PASSIVE`, updates took 1.4–7× as long). The
+/// default spin also runs on through the rollout's env steps, on a core the env threads need:
+/// one worker spun for a quarter of all training CPU. With this count, a 16-env fine-tune ran
+/// 1.21× as fast (six alternating rounds, each won;
 /// `results/throughput-vs-a2a13d4.md#a-shorter-openmp-spin-for-the-commands-that-train`).
 /// The count changes no number a run computes.
 pub const TRAINING_OMP_SPIN_COUNT: &str = "20000";
