@@ -1,11 +1,11 @@
 //! How many physics steps each action takes in a generated house under uniformly random
 //! actions from its start pose (blocked moves and timeouts included), and how many of them are
 //! spent settling (target within tolerance, robot not yet at rest):
-//! `cargo run --release --example action_steps [HOUSE_JSON] [ACTIONS] [TIMESTEP_S]`
-//! (default: the single-room fixture, 600 actions, the emitter's timestep).
+//! `cargo run --release --example action_steps [HOUSE_JSON] [ACTIONS] [reference|fast]`
+//! (default: the single-room fixture, 600 actions, the reference physics).
 
 use promptnav::house::{fixture, io::load_spec};
-use promptnav::mjcf::{robot::Robot, EmitOptions};
+use promptnav::mjcf::{robot::Robot, EmitOptions, Physics};
 use promptnav::sim::{execute, Action, ActionParams, Mode, World};
 use rand::{Rng, SeedableRng};
 
@@ -17,8 +17,8 @@ fn main() {
     };
     let n: usize = args.get(2).and_then(|s| s.parse().ok()).unwrap_or(600);
     let mut opts = EmitOptions::default();
-    if let Some(ts) = args.get(3).and_then(|s| s.parse().ok()) {
-        opts.timestep_s = ts;
+    if let Some(p) = args.get(3) {
+        opts.physics = Physics::parse(p).expect("physics: reference or fast");
     }
     let start = house.start_pose;
     let w = World::build(house, &Robot::builtin(), &opts).expect("compile");

@@ -40,6 +40,7 @@ class VecEnv:
         splits_dir: str = ".promptnav/splits",
         weights: Optional[Sequence[float]] = None,
         depth: bool = False,
+        physics: str = "reference",
     ) -> "VecEnv": ...
     @property
     def num_envs(self) -> int: ...

@@ -94,7 +94,7 @@ def _weights_list(w: Any) -> Optional[List[float]]:
 def _native_env(task: str, num_envs: int, split: Optional[str], episodes: Optional[str],
                 houses: Optional[str], size: Size, action_mode: str, quality: str,
                 seed: int, weights: Any, splits_dir: Optional[str],
-                depth: bool, render_mode: Optional[str]) -> "_native.VecEnv":
+                depth: bool, render_mode: Optional[str], physics: str) -> "_native.VecEnv":
     if render_mode not in (None, "rgb_array"):
         raise ValueError(f"render_mode '{render_mode}': expected None or rgb_array")
     if split is not None and episodes is not None:
@@ -106,7 +106,7 @@ def _native_env(task: str, num_envs: int, split: Optional[str], episodes: Option
         task, source, num_envs=num_envs, size=size_text(size), mode=action_mode,
         quality=quality, seed=seed, houses=None if houses is None else os.fspath(houses),
         splits_dir=splits_dir or default_splits_dir(), weights=_weights_list(weights),
-        depth=bool(depth))
+        depth=bool(depth), physics=physics)
 
 
 class NavEnv(gym.Env[Obs, Any]):
@@ -129,6 +129,9 @@ class NavEnv(gym.Env[Obs, Any]):
         render_mode: ``None`` or ``rgb_array`` (the current observation frame).
         splits_dir: where built-in splits are generated (default ``default_splits_dir()``).
         depth: also observe ``depth``, float32 (H, W) in metres, from the same render.
+        physics: ``reference`` (a 0.01 s MuJoCo step, the published tables' physics) or
+            ``fast`` (a 0.02 s step with the wheels' rotor inertia: about 2.3x fewer MuJoCo
+            steps per action; ``docs/decisions.md#physics-profiles``).
     """
 
     metadata = {"render_modes": ["rgb_array"], "render_fps": 5}
@@ -137,9 +140,10 @@ class NavEnv(gym.Env[Obs, Any]):
                  episodes: Optional[str] = None, houses: Optional[str] = None,
                  size: Size = 224, action_mode: str = "physics", quality: str = "fast",
                  seed: int = 0, weights: Any = None, render_mode: Optional[str] = None,
-                 splits_dir: Optional[str] = None, depth: bool = False):
+                 splits_dir: Optional[str] = None, depth: bool = False,
+                 physics: str = "reference"):
         self._env = _native_env(task, 1, split, episodes, houses, size, action_mode, quality,
-                                seed, weights, splits_dir, depth, render_mode)
+                                seed, weights, splits_dir, depth, render_mode, physics)
         self.task, self.render_mode = task, render_mode
         self.observation_space, self.action_space, self.reward_space = _spaces(self._env)
         self.reward_dim = self.reward_space.shape[0]
@@ -211,9 +215,10 @@ class NavVectorEnv(VectorEnv[Obs, Array, Array]):
                  episodes: Optional[str] = None, houses: Optional[str] = None,
                  size: Size = 224, action_mode: str = "physics", quality: str = "fast",
                  seed: int = 0, weights: Any = None, render_mode: Optional[str] = None,
-                 splits_dir: Optional[str] = None, depth: bool = False):
+                 splits_dir: Optional[str] = None, depth: bool = False,
+                 physics: str = "reference"):
         self._env = _native_env(task, num_envs, split, episodes, houses, size, action_mode,
-                                quality, seed, weights, splits_dir, depth, render_mode)
+                                quality, seed, weights, splits_dir, depth, render_mode, physics)
         self.task, self.num_envs, self.render_mode = task, num_envs, render_mode
         self.single_observation_space, self.single_action_space, self.reward_space = _spaces(
             self._env)

@@ -4,7 +4,7 @@
 //! Results are one flat JSON object; see the README for the keys.
 
 use crate::house::{assets::AssetLibrary, generate::generate, HouseConfig, HouseSpec};
-use crate::mjcf::{emit, robot::Robot, EmitOptions, Quality};
+use crate::mjcf::{emit, robot::Robot, EmitOptions, Physics, Quality};
 use crate::render::camera::{Renderer, View};
 use crate::render::cull::RoomCulling;
 use crate::sim::World;
@@ -421,14 +421,24 @@ fn train_throughput(
             "untrained cpu-preset network"
         }),
     );
+    let (reference, fast) = (Physics::Reference, Physics::Fast);
     let cases = [
-        ("train_", "", true, false, Mode::Dynamic),
-        ("train_", "_scratch", false, false, Mode::Dynamic),
+        ("train_", "", true, false, Mode::Dynamic, reference),
+        ("train_", "_scratch", false, false, Mode::Dynamic, reference),
         // the same PPO on AI2-THOR's teleporting actions (`train --action-mode kinematic`)
-        ("train_", "_kinematic", true, false, Mode::Kinematic),
-        ("imitation_", "", true, true, Mode::Dynamic),
+        (
+            "train_",
+            "_kinematic",
+            true,
+            false,
+            Mode::Kinematic,
+            reference,
+        ),
+        // and under the fast physics profile (`train --physics fast`)
+        ("train_", "_fast", true, false, Mode::Dynamic, fast),
+        ("imitation_", "", true, true, Mode::Dynamic, reference),
     ];
-    for (phase, suffix, pretrained, imitation, mode) in cases {
+    for (phase, suffix, pretrained, imitation, mode, physics) in cases {
         let from_shipped = shipped.as_ref().filter(|_| pretrained && !imitation);
         // a shipped encoder that cannot be found is reported by `cpu_net` below, by its path
         let trunk =
@@ -453,8 +463,9 @@ fn train_throughput(
             }
         };
         let side = net.image_size as u32;
-        let bank =
-            HouseBank::from_specs(houses.to_vec(), robot.clone()).expect("typical houses compile");
+        let bank = HouseBank::from_specs(houses.to_vec(), robot.clone())
+            .and_then(|b| b.with_physics(physics))
+            .expect("typical houses compile");
         let env_cfg = EnvConfig {
             width: side,
             height: side,
@@ -601,16 +612,17 @@ fn eval_throughput(
         }
     }
     let dir = std::env::temp_dir().join(format!("promptnav-bench-eval-{}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&dir);
-    let result = (|| -> Result<(f64, f64, &'static str), String> {
+    let run = |physics: Physics| -> Result<(f64, f64, &'static str), String> {
+        let _ = std::fs::remove_dir_all(&dir);
         std::fs::create_dir_all(&dir).map_err(|e| e.to_string())?;
         let (ckpt, what) = bench_policy(&dir.join("policy"))?;
         let factory = Policy(ckpt);
         let episodes = bench_episodes(houses);
         let configs = paper(TaskKind::ObjectNav);
         let all = jobs(&factory.policies(), &configs, &episodes);
-        let bank =
-            HouseBank::from_specs(houses.to_vec(), robot.clone()).map_err(|e| e.to_string())?;
+        let bank = HouseBank::from_specs(houses.to_vec(), robot.clone())
+            .and_then(|b| b.with_physics(physics))
+            .map_err(|e| e.to_string())?;
         let threads = std::thread::available_parallelism().map_or(2, |n| n.get());
         tch::set_num_threads(1);
         let records = dir.join("records.jsonl");
@@ -640,15 +652,19 @@ fn eval_throughput(
             .map(|r| f64::from(r.episode_length))
             .sum();
         Ok((n as f64 / secs * 60.0, steps / secs, what))
-    })();
-    let _ = std::fs::remove_dir_all(&dir);
-    match result {
-        Ok((epm, sps, what)) => {
-            out.insert("eval_episodes_per_min".into(), round(epm));
-            out.insert("eval_steps_per_s".into(), round(sps));
-            log(&format!("eval_episodes_per_min = {epm:.1}, eval_steps_per_s = {sps:.1} ({what}, 64x64, every core)"));
+    };
+    // the fast physics profile (`eval --physics fast`) on the same work
+    for (physics, suffix) in [(Physics::Reference, ""), (Physics::Fast, "_fast")] {
+        let result = run(physics);
+        let _ = std::fs::remove_dir_all(&dir);
+        match result {
+            Ok((epm, sps, what)) => {
+                out.insert(format!("eval_episodes_per_min{suffix}"), round(epm));
+                out.insert(format!("eval_steps_per_s{suffix}"), round(sps));
+                log(&format!("eval_episodes_per_min{suffix} = {epm:.1}, eval_steps_per_s{suffix} = {sps:.1} ({what}, 64x64, every core, {physics:?} physics)"));
+            }
+            Err(e) => log(&format!("eval_episodes_per_min{suffix}: skipped ({e})")),
         }
-        Err(e) => log(&format!("eval_episodes_per_min: skipped ({e})")),
     }
 }
 
@@ -712,14 +728,31 @@ fn env_steps(
     let steps = opts.frames as usize;
     let cores = std::thread::available_parallelism().map_or(2, |n| n.get());
     let workloads = 4 * cores;
-    for (key, size, mode) in [
-        ("objectnav_steps_per_s_224", 224, Mode::Dynamic),
-        ("objectnav_steps_per_s_train", TRAIN_SIZE, Mode::Dynamic),
+    let fast = bank
+        .clone()
+        .with_physics(Physics::Fast)
+        .expect("typical houses compile");
+    for (key, size, mode, bank) in [
+        ("objectnav_steps_per_s_224", 224, Mode::Dynamic, &bank),
+        (
+            "objectnav_steps_per_s_train",
+            TRAIN_SIZE,
+            Mode::Dynamic,
+            &bank,
+        ),
         // AI2-THOR's teleporting actions (`--action-mode kinematic`) on the same work
         (
             "objectnav_steps_per_s_train_kinematic",
             TRAIN_SIZE,
             Mode::Kinematic,
+            &bank,
+        ),
+        // the fast physics profile (`--physics fast`) on the same work
+        (
+            "objectnav_steps_per_s_train_fast",
+            TRAIN_SIZE,
+            Mode::Dynamic,
+            &fast,
         ),
     ] {
         let cfg = EnvConfig {

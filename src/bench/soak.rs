@@ -36,6 +36,8 @@ pub struct SoakOptions {
     /// ([`crate::io::trim_allocator`]) and sample again: the second curve is live memory, the
     /// first includes what the allocator keeps for reuse.
     pub trim: bool,
+    /// The physics profile the houses are compiled with.
+    pub physics: crate::mjcf::Physics,
 }
 
 impl Default for SoakOptions {
@@ -47,6 +49,7 @@ impl Default for SoakOptions {
             sample_every: 10_000,
             size: super::TRAIN_SIZE,
             trim: false,
+            physics: crate::mjcf::Physics::Reference,
         }
     }
 }
@@ -131,8 +134,9 @@ pub fn soak(opts: &SoakOptions, log: &dyn Fn(&str)) -> Result<SoakCounts, String
     }
     let by_id: std::collections::HashMap<&str, &HouseSpec> =
         houses.iter().map(|h| (h.id.as_str(), h)).collect();
-    let bank =
-        HouseBank::from_specs(houses.clone(), Robot::builtin()).map_err(|e| e.to_string())?;
+    let bank = HouseBank::from_specs(houses.clone(), Robot::builtin())
+        .and_then(|b| b.with_physics(opts.physics))
+        .map_err(|e| e.to_string())?;
     let cfg = EnvConfig {
         width: opts.size,
         height: opts.size,
@@ -209,6 +213,7 @@ pub fn soak_keys(opts: &SoakOptions, c: &SoakCounts) -> Map<String, Value> {
     out.insert("soak_steps".into(), json!(c.steps));
     out.insert("soak_envs".into(), json!(opts.envs));
     out.insert("soak_houses".into(), json!(opts.houses));
+    out.insert("soak_physics".into(), json!(opts.physics));
     out.insert("soak_episodes".into(), json!(c.episodes));
     out.insert("soak_poses_checked".into(), json!(c.poses));
     out.insert("soak_nan_observations".into(), json!(c.nan_observations));

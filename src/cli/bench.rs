@@ -45,6 +45,9 @@ pub struct Args {
     /// for reuse.
     #[arg(long, requires = "soak")]
     soak_trim: bool,
+    /// The soak's physics profile (`soak_physics` key): `reference` or `fast`.
+    #[arg(long, value_enum, default_value_t, requires = "soak")]
+    soak_physics: crate::cli::PhysicsArg,
 }
 
 /// Runs `bench`.
@@ -80,6 +83,7 @@ pub fn run(a: Args) -> crate::cli::Result<()> {
             envs: a.soak_envs,
             houses: a.soak_houses,
             trim: a.soak_trim,
+            physics: a.soak_physics.into(),
             ..SoakOptions::default()
         };
         let counts = soak(&so, &log).map_err(|e| anyhow::anyhow!("soak: {e}"))?;

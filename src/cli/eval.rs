@@ -70,6 +70,11 @@ pub struct EvalArgs {
     /// `kinematic` (AI2-THOR semantics, what the paper trained on).
     #[arg(long, value_enum, default_value_t)]
     action_mode: crate::cli::ActionModeArg,
+    /// The physics profile: `reference` (the default, the published tables' physics) or
+    /// `fast` (a 0.02 s step with the wheels' rotor inertia); recorded in `shard.json`, so
+    /// records of the two never resume into or merge with each other.
+    #[arg(long, value_enum, default_value_t)]
+    physics: crate::cli::PhysicsArg,
     /// Trajectory pictures for this many episodes (top-down map with every configuration's
     /// path, and an egocentric GIF + filmstrip of the first configuration's).
     #[arg(long, default_value_t = 2)]
@@ -128,6 +133,9 @@ pub struct RolloutArgs {
     /// `kinematic` (AI2-THOR semantics, what the paper trained on).
     #[arg(long, value_enum, default_value_t)]
     action_mode: crate::cli::ActionModeArg,
+    /// The physics profile (`reference`, the default, or `fast`; see `eval --help`).
+    #[arg(long, value_enum, default_value_t)]
+    physics: crate::cli::PhysicsArg,
     /// No progress bar.
     #[arg(long)]
     quiet: bool,
@@ -454,6 +462,7 @@ fn run_and_report(
     configs: &[WeightConfig],
     set: &EpisodeSet,
     env_cfg: EnvConfig,
+    physics: crate::mjcf::Physics,
     seed: u64,
     n_threads: usize,
     records: &Path,
@@ -465,7 +474,9 @@ fn run_and_report(
         .into_iter()
         .cloned()
         .collect();
-    let bank = HouseBank::from_dir(&set.houses, Robot::builtin());
+    let bank = HouseBank::from_dir(&set.houses, Robot::builtin())
+        .with_physics(physics)
+        .classify()?;
     let pb = progress(mine.len() as u64, quiet, "episodes");
     let t = std::time::Instant::now();
     let n = run_jobs(
@@ -517,6 +528,7 @@ pub fn eval(a: EvalArgs) -> crate::cli::Result<()> {
         episodes_hash: episodes_hash(&ids),
         split: set.split.clone(),
         action_mode: (env_cfg.mode != crate::task::action::Mode::Dynamic).then_some(env_cfg.mode),
+        physics: (a.physics != crate::cli::PhysicsArg::Reference).then(|| a.physics.into()),
         policy_fingerprints: factory.fingerprints(&configs)?,
     };
     if a.out.join(SHARD_FILE).exists() {
@@ -543,6 +555,7 @@ pub fn eval(a: EvalArgs) -> crate::cli::Result<()> {
         &configs,
         &set,
         env_cfg,
+        a.physics.into(),
         a.seed,
         threads(a.threads),
         &records,
@@ -614,6 +627,7 @@ pub fn rollout(a: RolloutArgs) -> crate::cli::Result<()> {
         &[config],
         &set,
         factory.env_config(&a.size, a.action_mode)?,
+        a.physics.into(),
         a.seed,
         threads(a.threads),
         &a.out,

@@ -92,6 +92,11 @@ pub struct Args {
     /// `action_mode` in `config.toml`, so a resume in the other mode is refused.
     #[arg(long, value_enum)]
     action_mode: Option<crate::cli::ActionModeArg>,
+    /// The physics profile: `reference` (the default) or `fast` (a 0.02 s step with the
+    /// wheels' rotor inertia, about 2.4× fewer MuJoCo steps per action); recorded as
+    /// `physics` in `config.toml`, so a resume under the other profile is refused.
+    #[arg(long, value_enum)]
+    physics: Option<crate::cli::PhysicsArg>,
     /// Continue from the newest checkpoint in --out (a finished run stays as it is).
     #[arg(long)]
     resume: bool,
@@ -190,6 +195,9 @@ pub fn run(a: Args) -> crate::cli::Result<()> {
     if a.action_mode == Some(crate::cli::ActionModeArg::Kinematic) {
         overrides.push("action_mode=\"kinematic\"".into());
     }
+    if a.physics == Some(crate::cli::PhysicsArg::Fast) {
+        overrides.push("physics=\"fast\"".into());
+    }
     if let Some(w) = &fixed {
         let items: Vec<String> = w.iter().map(|x| format!("{x:?}")).collect();
         overrides.push(format!("fixed_weights=[{}]", items.join(", ")));
@@ -234,7 +242,9 @@ pub fn run(a: Args) -> crate::cli::Result<()> {
         mode: cfg.action_mode.unwrap_or_default(),
         ..EnvConfig::default()
     };
-    let bank = HouseBank::from_dir(&houses, Robot::builtin());
+    let bank = HouseBank::from_dir(&houses, Robot::builtin())
+        .with_physics(cfg.physics.unwrap_or_default())
+        .classify()?;
     let mut venv = match &cfg.imitation {
         Some(il) => {
             let expert = il.expert;

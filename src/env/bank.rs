@@ -5,7 +5,7 @@
 use crate::house::io::{load_spec, SpecError};
 use crate::house::HouseSpec;
 use crate::mjcf::robot::Robot;
-use crate::mjcf::{EmitOptions, Quality};
+use crate::mjcf::{EmitOptions, Physics, Quality};
 use crate::sim::{SimError, World};
 use crate::task::episode::HouseContext;
 use std::collections::BTreeMap;
@@ -39,6 +39,7 @@ pub struct HouseBank {
     dir: Option<PathBuf>,
     robot: Arc<Robot>,
     quality: Quality,
+    physics: Physics,
     houses: Arc<Mutex<BTreeMap<String, Arc<LoadedHouse>>>>,
 }
 
@@ -55,6 +56,7 @@ impl HouseBank {
             dir: Some(dir.to_path_buf()),
             robot: Arc::new(robot),
             quality,
+            physics: Physics::default(),
             houses: Arc::default(),
         }
     }
@@ -68,13 +70,32 @@ impl HouseBank {
             dir: None,
             robot: Arc::new(robot),
             quality: Quality::default(),
+            physics: Physics::default(),
             houses: Arc::default(),
         };
-        for s in specs {
-            let loaded = bank.compile(s)?;
-            bank.lock().insert(loaded.ctx.spec.id.clone(), loaded);
-        }
+        bank.compile_all(specs)?;
         Ok(bank)
+    }
+
+    /// This bank with every house compiled under `physics` (the houses already loaded are
+    /// compiled again; the bank no longer shares its cache with its clones).
+    ///
+    /// # Errors
+    /// A loaded house that does not compile under `physics`.
+    pub fn with_physics(mut self, physics: Physics) -> Result<HouseBank, BankError> {
+        if physics == self.physics {
+            return Ok(self);
+        }
+        self.physics = physics;
+        let specs: Vec<HouseSpec> = self.lock().values().map(|h| h.ctx.spec.clone()).collect();
+        self.houses = Arc::default();
+        self.compile_all(specs)?;
+        Ok(self)
+    }
+
+    /// The physics profile the houses are compiled with.
+    pub fn physics(&self) -> Physics {
+        self.physics
     }
 
     fn lock(&self) -> std::sync::MutexGuard<'_, BTreeMap<String, Arc<LoadedHouse>>> {
@@ -82,9 +103,18 @@ impl HouseBank {
         self.houses.lock().unwrap_or_else(|e| e.into_inner())
     }
 
+    fn compile_all(&self, specs: Vec<HouseSpec>) -> Result<(), BankError> {
+        for s in specs {
+            let loaded = self.compile(s)?;
+            self.lock().insert(loaded.ctx.spec.id.clone(), loaded);
+        }
+        Ok(())
+    }
+
     fn compile(&self, spec: HouseSpec) -> Result<Arc<LoadedHouse>, BankError> {
         let options = EmitOptions {
             quality: self.quality,
+            physics: self.physics,
             ..EmitOptions::default()
         };
         let world = World::build(spec.clone(), &self.robot, &options)?;

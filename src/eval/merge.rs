@@ -51,6 +51,10 @@ pub struct ShardMeta {
     /// never merge or resume with physics ones.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub action_mode: Option<crate::task::action::Mode>,
+    /// The physics profile, where not the reference (`None`): records of the two profiles
+    /// never merge or resume into each other.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub physics: Option<crate::mjcf::Physics>,
     /// Per policy, in `policies` order, what it plays: the FNV-1a of each checkpoint's
     /// `model.ot` (a `baseline:` set: one per configuration, comma-separated; the reference
     /// agents: empty). A folder of records played by a retrained checkpoint at the same path
@@ -221,6 +225,7 @@ impl ShardMeta {
             .or_else(|| differ("episodes_hash", &self.episodes_hash, &other.episodes_hash))
             .or_else(|| differ("split", &self.split, &other.split))
             .or_else(|| differ("action_mode", &self.action_mode, &other.action_mode))
+            .or_else(|| differ("physics", &self.physics, &other.physics))
             .or_else(|| {
                 differ(
                     "policy_fingerprints",
@@ -434,6 +439,7 @@ mod tests {
             episodes_hash: episodes_hash(&episodes),
             split: "val@1".into(),
             action_mode: None,
+            physics: None,
             policy_fingerprints: vec!["00000000000000aa".into(), "bb,cc".into()],
         };
         (meta, recs)
@@ -573,7 +579,7 @@ mod tests {
     }
 
     #[test]
-    fn shards_of_another_split_version_action_mode_or_checkpoint_are_refused() {
+    fn shards_of_another_split_version_action_mode_physics_or_checkpoint_are_refused() {
         let root = tempfile::tempdir().unwrap();
         let (meta, recs) = run();
         let dirs = write_shards(root.path(), &meta, &recs);
@@ -601,6 +607,14 @@ mod tests {
         });
         assert_eq!(field, "action_mode", "{text}");
         assert!(text.contains("Kinematic"), "{text}");
+        // played under the fast physics
+        let (field, text) = refused(ShardMeta {
+            index: 2,
+            physics: Some(crate::mjcf::Physics::Fast),
+            ..meta.clone()
+        });
+        assert_eq!(field, "physics", "{text}");
+        assert!(text.contains("Fast"), "{text}");
         // played by a retrained checkpoint at the same path
         let (field, text) = refused(ShardMeta {
             index: 2,
@@ -609,9 +623,11 @@ mod tests {
         });
         assert_eq!(field, "policy_fingerprints", "{text}");
         assert!(text.contains("aa") && text.contains("dd"), "{text}");
-        // and a physics run's metadata says nothing about the mode (older files read the same)
+        // and a reference-physics run's metadata says nothing about the mode or the physics
+        // (older files read the same)
         let physics = std::fs::read_to_string(dirs[0].join(SHARD_FILE)).unwrap();
         assert!(!physics.contains("action_mode"), "{physics}");
+        assert!(!physics.contains("physics"), "{physics}");
         // its metadata agrees, but a record in it is of val@2
         ShardMeta {
             index: 2,

@@ -47,6 +47,58 @@ impl Quality {
     }
 }
 
+/// How MuJoCo integrates the robot: its time step, and the reflected rotor inertia
+/// (`armature`) of the wheel joints. Recorded by training runs and evaluations, which refuse
+/// to mix profiles (`docs/decisions.md#physics-profiles`).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, serde::Serialize, serde::Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum Physics {
+    /// A 0.01 s step and wheels without rotor inertia: the physics of every table published
+    /// before the fast profile (the default).
+    #[default]
+    Reference,
+    /// A 0.02 s step and wheel armature [`WHEEL_ARMATURE_KG_M2`]: about 2.4× fewer MuJoCo
+    /// steps per action. Under the reference, a wheel's spin-down time constant (inertia
+    /// 2·10⁻⁴ kg·m² over the drive's 0.1 N·m·s damping, 2 ms) is a fifth of the step, and the
+    /// under-resolved wheels let the base lag them by up to 36 % while braking, whatever the
+    /// solver settings; the lag shrinks as the step does. The rotor inertia slows that mode
+    /// enough for a 0.02 s step, and a free move then takes the 0.61–0.64 s that the
+    /// reference converges to at a 0.001 s step (0.80 s at its own).
+    Fast,
+}
+
+/// The wheel joints' armature under [`Physics::Fast`] (kg·m²): ten times a wheel's own
+/// inertia about its axle, the order of a small geared motor's rotor reflected through its
+/// gearbox.
+pub const WHEEL_ARMATURE_KG_M2: f64 = 0.002;
+
+impl Physics {
+    /// MuJoCo's time step (s).
+    pub fn timestep_s(self) -> f64 {
+        match self {
+            Physics::Reference => 0.01,
+            Physics::Fast => 0.02,
+        }
+    }
+
+    /// The wheel joints' armature (kg·m²), `None` for none.
+    pub fn wheel_armature_kg_m2(self) -> Option<f64> {
+        match self {
+            Physics::Reference => None,
+            Physics::Fast => Some(WHEEL_ARMATURE_KG_M2),
+        }
+    }
+
+    /// Parses `reference` or `fast`.
+    pub fn parse(s: &str) -> Option<Physics> {
+        match s {
+            "reference" => Some(Physics::Reference),
+            "fast" => Some(Physics::Fast),
+            _ => None,
+        }
+    }
+}
+
 /// Options for [`emit`].
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct EmitOptions {
@@ -56,8 +108,8 @@ pub struct EmitOptions {
     pub offscreen: (u32, u32),
     /// Robot pose; `None` uses the house's start pose.
     pub robot_pose: Option<Pose>,
-    /// Physics time step (s).
-    pub timestep_s: f64,
+    /// Time step and drive-train inertia.
+    pub physics: Physics,
 }
 
 impl Default for EmitOptions {
@@ -66,7 +118,7 @@ impl Default for EmitOptions {
             quality: Quality::Fast,
             offscreen: (400, 300),
             robot_pose: None,
-            timestep_s: 0.01,
+            physics: Physics::Reference,
         }
     }
 }
@@ -170,7 +222,7 @@ pub fn emit(house: &HouseSpec, robot: &Robot, opts: &EmitOptions) -> String {
     w.leaf(
         "option",
         &[
-            ("timestep", num(opts.timestep_s)),
+            ("timestep", num(opts.physics.timestep_s())),
             ("integrator", "implicitfast".into()),
         ],
     );
@@ -362,7 +414,13 @@ pub fn emit(house: &HouseSpec, robot: &Robot, opts: &EmitOptions) -> String {
         }
     }
     let pose = opts.robot_pose.unwrap_or(house.start_pose);
-    robot.write_body(&mut w, pose.x, pose.y, pose.yaw_deg);
+    robot.write_body(
+        &mut w,
+        pose.x,
+        pose.y,
+        pose.yaw_deg,
+        opts.physics.wheel_armature_kg_m2(),
+    );
     w.close("worldbody");
     robot.write_actuators(&mut w);
     w.close("mujoco");
@@ -387,5 +445,39 @@ mod tests {
         assert_eq!(r, vec![[0.0, 0.0, 4.0, 2.0], [0.0, 2.0, 2.0, 3.0]]);
         let area: f64 = r.iter().map(|q| (q[2] - q[0]) * (q[3] - q[1])).sum();
         assert_eq!(area, 10.0);
+    }
+
+    #[test]
+    fn the_fast_profile_doubles_the_step_and_gives_only_the_wheels_armature() {
+        let house = crate::house::fixture::single_room();
+        let robot = Robot::builtin();
+        let xml = |physics| {
+            emit(
+                &house,
+                &robot,
+                &EmitOptions {
+                    physics,
+                    ..EmitOptions::default()
+                },
+            )
+        };
+        let (reference, fast) = (xml(Physics::Reference), xml(Physics::Fast));
+        assert!(reference.contains(r#"timestep="0.01""#), "{reference}");
+        assert!(!reference.contains("armature"), "{reference}");
+        assert!(fast.contains(r#"timestep="0.02""#), "{fast}");
+        let armed: Vec<&str> = fast.lines().filter(|l| l.contains("armature")).collect();
+        assert_eq!(armed.len(), 2, "{armed:?}");
+        assert!(
+            armed
+                .iter()
+                .all(|l| l.contains("wheel_joint") && l.contains(r#"armature="0.002""#)),
+            "{armed:?}"
+        );
+        // nothing else differs
+        let strip = |s: &str| {
+            s.replace(r#" armature="0.002""#, "")
+                .replace(r#"timestep="0.02""#, r#"timestep="0.01""#)
+        };
+        assert_eq!(strip(&fast), reference);
     }
 }

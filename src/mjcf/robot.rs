@@ -299,11 +299,20 @@ impl Robot {
     }
 
     /// Writes the robot's body tree into `<worldbody>`, its base at floor position (x, y) with
-    /// heading `yaw_deg`, and its camera named `robot_camera`.
-    pub fn write_body(&self, w: &mut Writer, x: f64, y: f64, yaw_deg: f64) {
+    /// heading `yaw_deg`, its continuous (wheel) joints with `wheel_armature` (kg·m²) where
+    /// given, and its camera named `robot_camera`.
+    pub fn write_body(
+        &self,
+        w: &mut Writer,
+        x: f64,
+        y: f64,
+        yaw_deg: f64,
+        wheel_armature: Option<f64>,
+    ) {
         let pos = nums(&[x, y, 0.0]);
         let quat = nums(&yaw_quat(yaw_deg));
-        self.write_link(w, &self.root, vec![("pos", pos), ("quat", quat)], None);
+        let attrs = vec![("pos", pos), ("quat", quat)];
+        self.write_link(w, &self.root, attrs, None, wheel_armature);
     }
 
     fn write_link(
@@ -312,6 +321,7 @@ impl Robot {
         name: &str,
         mut attrs: Vec<(&'static str, String)>,
         joint: Option<&urdf_rs::Joint>,
+        wheel_armature: Option<f64>,
     ) {
         let Some(link) = self.urdf.links.iter().find(|l| l.name == name) else {
             return;
@@ -332,6 +342,11 @@ impl Robot {
                 }
                 if let Some(d) = &j.dynamics {
                     a.push(("damping", num(d.damping)));
+                }
+                if let Some(arm) = wheel_armature {
+                    if j.joint_type == urdf_rs::JointType::Continuous {
+                        a.push(("armature", num(arm)));
+                    }
                 }
                 w.leaf("joint", &a);
             }
@@ -399,7 +414,13 @@ impl Robot {
             );
         }
         for j in self.urdf.joints.iter().filter(|j| j.parent.link == name) {
-            self.write_link(w, &j.child.link, pose_attrs(&j.origin), Some(j));
+            self.write_link(
+                w,
+                &j.child.link,
+                pose_attrs(&j.origin),
+                Some(j),
+                wheel_armature,
+            );
         }
         w.close("body");
     }

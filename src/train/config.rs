@@ -123,6 +123,11 @@ pub struct PpoConfig {
     /// trained on) or `dynamic` (MuJoCo controllers); absent means dynamic.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub action_mode: Option<crate::task::action::Mode>,
+    /// The physics profile the houses are compiled with (`crate::mjcf::Physics`): `fast` or
+    /// `reference`; absent means reference, so runs from before the profiles resume as they
+    /// were.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub physics: Option<crate::mjcf::Physics>,
     /// Mirroring augmentation: flip frames and swap RotateLeft/RotateRight per episode.
     pub mirror: bool,
     /// Probability that an episode is mirrored.
@@ -168,6 +173,7 @@ impl Default for PpoConfig {
             end_label_radius_m: None,
             end_label_flee_fraction: None,
             action_mode: None,
+            physics: None,
             mirror: true,
             mirror_prob: 0.5,
             threads: 0,

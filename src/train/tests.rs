@@ -477,6 +477,22 @@ fn resuming_checks_both_configs_by_field() {
     .unwrap_err()
     .to_string();
     assert!(e.contains("action_mode"), "{e}");
+    // nor under the other physics
+    let fast = PpoConfig {
+        physics: Some(crate::mjcf::Physics::Fast),
+        ..cfg.clone()
+    };
+    let e = train_bandits(
+        &fast,
+        &net_cfg,
+        dir.path(),
+        bandits(16, 2),
+        Resume::Replay,
+        None,
+    )
+    .unwrap_err()
+    .to_string();
+    assert!(e.contains("physics"), "{e}");
     // envs that do not reproduce the recorded frames are caught
     let wide = (0..16).map(|_| WeightBandit::new(16, 2)).collect();
     let e = train_bandits(&cfg, &net_cfg, dir.path(), wide, Resume::Replay, None).unwrap_err();

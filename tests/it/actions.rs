@@ -176,3 +176,106 @@ fn a_mujoco_warning_is_reported_not_hidden() {
     assert!(o.warning, "{o:?}");
     assert!(!o.success);
 }
+
+/// The fast physics profile against the reference, action by action: both start every action
+/// of a seeded random stream (End excluded, MoveAhead twice as likely) from the same pose at
+/// rest, the pose the reference reached, in two generated houses, and must end within the
+/// tolerances `docs/decisions.md#physics-profiles` states. Measured when written: success
+/// agreed on 299 of 300 actions and the collision flag on 286; free actions ended within 4.5 mm
+/// and 0.35° of each other; blocked moves slid 0.09 m and turned 16.7° on average, against
+/// 0.03 m and 7.8°; the fast profile took 2.2× fewer MuJoCo steps.
+#[test]
+fn fast_physics_ends_actions_where_the_reference_does() {
+    use promptnav::house::{assets::AssetLibrary, generate::generate, HouseConfig};
+    use promptnav::mjcf::Physics;
+    use rand::{Rng, SeedableRng};
+    let p = ActionParams::default();
+    let (mut n, mut same_success, mut same_collided) = (0, 0, 0);
+    let (mut steps_ref, mut steps_fast) = (0u64, 0u64);
+    // free actions (both succeeded without contact): the largest position and heading gap
+    let (mut gap_m, mut gap_deg) = (0.0f64, 0.0f64);
+    // moves the reference found blocked: count, distance moved and heading change, per profile
+    let (mut blocked, mut moved, mut turned) = (0.0, [0.0; 2], [0.0; 2]);
+    let angle = |a: f64, b: f64| ((a - b + 180.0).rem_euclid(360.0) - 180.0).abs();
+    for seed in [3u64, 11] {
+        let house = generate(
+            &format!("h{seed}"),
+            seed,
+            &HouseConfig::default(),
+            AssetLibrary::builtin(),
+        )
+        .unwrap();
+        let build = |physics| {
+            let opts = EmitOptions {
+                physics,
+                ..EmitOptions::default()
+            };
+            World::build(house.clone(), &Robot::builtin(), &opts).unwrap()
+        };
+        let (wr, wf) = (build(Physics::Reference), build(Physics::Fast));
+        let (mut dr, mut df) = (wr.make_data(), wf.make_data());
+        let mut rng = rand::rngs::StdRng::seed_from_u64(seed);
+        let mut pose = house.start_pose;
+        for _ in 0..150 {
+            let a = [
+                Action::MoveAhead,
+                Action::MoveAhead,
+                Action::RotateLeft,
+                Action::RotateRight,
+                Action::LookUp,
+                Action::LookDown,
+            ][rng.random_range(0..6)];
+            wr.reset_data(&mut dr, pose);
+            wf.reset_data(&mut df, pose);
+            let or = execute(&wr, &mut dr, a, Mode::Dynamic, &p);
+            let of = execute(&wf, &mut df, a, Mode::Dynamic, &p);
+            assert!(!or.warning && !of.warning, "{a:?} {or:?} {of:?}");
+            let (qr, qf) = (wr.pose(&dr), wf.pose(&df));
+            n += 1;
+            same_success += u32::from(or.success == of.success);
+            same_collided += u32::from(or.collided == of.collided);
+            steps_ref += u64::from(or.sim_steps);
+            steps_fast += u64::from(of.sim_steps);
+            if or.success && of.success && !or.collided && !of.collided {
+                gap_m = gap_m.max((qr.x - qf.x).hypot(qr.y - qf.y));
+                gap_deg = gap_deg.max(angle(qr.yaw_deg, qf.yaw_deg));
+                assert!((qr.pitch_deg - qf.pitch_deg).abs() < 1.0, "{qr:?} {qf:?}");
+            }
+            if a == Action::MoveAhead && or.collided {
+                blocked += 1.0;
+                for (k, (o, q)) in [(or, qr), (of, qf)].into_iter().enumerate() {
+                    moved[k] += o.moved_m;
+                    turned[k] += angle(q.yaw_deg, pose.yaw_deg);
+                }
+            }
+            pose = qr;
+        }
+    }
+    let share = |k: u32| f64::from(k) / f64::from(n);
+    assert!(
+        share(same_success) >= 0.98,
+        "success agreed on {same_success} of {n}"
+    );
+    assert!(
+        share(same_collided) >= 0.9,
+        "collided agreed on {same_collided} of {n}"
+    );
+    assert!(
+        gap_m < 0.01 && gap_deg < 1.0,
+        "free actions {gap_m} m, {gap_deg}°"
+    );
+    // a blocked move slides along what it met, further under the fast profile, but stays a
+    // fraction of a step and of a turn
+    assert!(blocked >= 20.0, "{blocked} blocked moves");
+    let (moved_fast, turned_fast) = (moved[1] / blocked, turned[1] / blocked);
+    assert!(
+        moved[0] / blocked < 0.05 && turned[0] / blocked < 10.0,
+        "{moved:?} {turned:?}"
+    );
+    assert!(
+        moved_fast < 0.125 && turned_fast < 22.5,
+        "{moved:?} {turned:?}"
+    );
+    let cut = steps_ref as f64 / steps_fast as f64;
+    assert!(cut > 2.0, "{steps_ref} -> {steps_fast} MuJoCo steps");
+}

@@ -520,3 +520,48 @@ fn kinematic_mode_teleports_on_the_lattice_and_never_resumes_a_physics_run() {
     assert_eq!(code, 2, "{err}");
     assert!(err.contains("action_mode"), "{err}");
 }
+
+#[test]
+fn the_fast_physics_is_recorded_and_never_resumes_a_reference_run() {
+    let dir = tempfile::tempdir().unwrap();
+    setup(dir.path());
+    let go = |out: &str, physics: &str| {
+        let mut args = BASE.to_vec();
+        args.extend(["--configs", "paper", "--out", out, "--quiet"]);
+        args.extend(["--physics", physics]);
+        run(&args, dir.path())
+    };
+    for (out, physics) in [("fast", "fast"), ("ref", "reference")] {
+        let (code, _, err) = go(out, physics);
+        assert_eq!(code, 0, "{physics}: {err}");
+    }
+    let records = |out: &str| {
+        read_records(&dir.path().join(out).join("records.jsonl"))
+            .unwrap()
+            .records
+    };
+    let (fast, reference) = (records("fast"), records("ref"));
+    assert_eq!(fast.len(), reference.len());
+    // the oracle reaches every goal under both, along trajectories that are not the same
+    for r in fast.iter().filter(|r| r.policy == "oracle") {
+        assert_eq!(r.success, 1.0, "{r:?}");
+    }
+    let paths = |rs: &[promptnav::eval::record::EpisodeRecord]| -> Vec<Vec<[f64; 4]>> {
+        rs.iter().map(|r| r.trajectory.clone()).collect()
+    };
+    assert_ne!(paths(&fast), paths(&reference));
+    // the folder says which physics played it; a reference run's says nothing
+    let meta =
+        |out: &str| std::fs::read_to_string(dir.path().join(out).join("shard.json")).unwrap();
+    assert!(
+        meta("fast").contains("\"physics\": \"fast\""),
+        "{}",
+        meta("fast")
+    );
+    assert!(!meta("ref").contains("physics"), "{}", meta("ref"));
+    for (out, other) in [("fast", "reference"), ("ref", "fast")] {
+        let (code, _, err) = go(out, other);
+        assert_eq!(code, 2, "{err}");
+        assert!(err.contains("physics"), "{err}");
+    }
+}

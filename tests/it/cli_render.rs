@@ -233,17 +233,19 @@ fn bench_soak_finds_nothing_wrong_and_merges_into_the_results_file() {
     let steal = v["cpu_steal_share"].as_f64().unwrap();
     assert!((0.0..=1.0).contains(&steal), "{v}");
     assert_eq!(v["soak_houses"], 3, "{v}");
+    assert_eq!(v["soak_physics"], "reference", "{v}");
     assert_eq!(v["render_rgb_64_fps"], 1.5, "{v}");
     // 600 rounds of 2 envs: each env's first episode runs to its 500-step limit
     assert_eq!(v["soak_steps"], 1200, "{v}");
     assert_eq!(v["soak_episodes"], 2, "{v}");
     assert_eq!(v["soak_poses_checked"], 2 * 501, "{v}");
-    for key in [
+    let counts = [
         "soak_nan_observations",
         "soak_nan_rewards",
         "soak_poses_outside_rooms",
         "soak_sim_warnings",
-    ] {
+    ];
+    for key in counts {
         assert_eq!(v[key], 0, "{key}: {v}");
     }
     assert!(v["soak_rss_mib"][0][1].as_f64().unwrap() > 1.0, "{v}");
@@ -261,6 +263,19 @@ fn bench_soak_finds_nothing_wrong_and_merges_into_the_results_file() {
             "{v}"
         );
     }
+    // the same soak under the fast physics profile counts nothing either
+    let mut fast = args[..args.len() - 3].to_vec();
+    fast.extend(["--soak-physics", "fast", "--json", "fast.json"]);
+    let (code, _, err) = super::run(&fast, dir.path());
+    assert_eq!(code, 0, "{err}");
+    let f: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(dir.path().join("fast.json")).unwrap())
+            .unwrap();
+    assert_eq!(f["soak_physics"], "fast", "{f}");
+    assert_eq!(f["soak_steps"], 1200, "{f}");
+    for key in counts {
+        assert_eq!(f[key], 0, "{key}: {f}");
+    }
     // bad counts and section mixes are refused
     for bad in [
         &["bench", "--soak", "--soak-steps", "0"][..],
@@ -268,6 +283,7 @@ fn bench_soak_finds_nothing_wrong_and_merges_into_the_results_file() {
         &["bench", "--soak", "--only", "render"],
         &["bench", "--soak-steps", "10"],
         &["bench", "--soak-trim"],
+        &["bench", "--soak-physics", "fast"],
     ] {
         let (code, _, err) = super::run(bad, dir.path());
         assert_eq!(code, 2, "{bad:?}: {err}");

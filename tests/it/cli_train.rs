@@ -83,6 +83,12 @@ fn train_writes_a_checkpoint_that_eval_plays_and_resume_keeps() {
     let (code, _, err) = run(&kinematic, dir.path());
     assert_eq!(code, 2, "{err}");
     assert!(err.contains("action_mode"), "{err}");
+    // nor under the other physics
+    let mut fast = args.clone();
+    fast.extend(["--physics", "fast"]);
+    let (code, _, err) = run(&fast, dir.path());
+    assert_eq!(code, 2, "{err}");
+    assert!(err.contains("physics"), "{err}");
     // by default the network runs the shipped pretrained trunk, frozen, recorded by its path
     let net = std::fs::read_to_string(run_dir.join("network.json")).unwrap();
     assert!(

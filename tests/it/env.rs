@@ -388,3 +388,23 @@ fn boxes_outside_the_view_frustum_never_have_a_pixel() {
         "skipped {skipped}, seen {seen}"
     );
 }
+
+#[test]
+fn a_bank_under_the_fast_physics_compiles_its_houses_with_it() {
+    use promptnav::mjcf::Physics;
+    let bank = bank();
+    let dt = |b: &HouseBank| {
+        b.get("fixture-two-rooms")
+            .unwrap()
+            .world
+            .model
+            .ffi()
+            .opt
+            .timestep
+    };
+    assert_eq!((bank.physics(), dt(&bank)), (Physics::Reference, 0.01));
+    let fast = bank.clone().with_physics(Physics::Fast).unwrap();
+    assert_eq!((fast.physics(), dt(&fast)), (Physics::Fast, 0.02));
+    // the bank it came from keeps its houses as they were
+    assert_eq!(dt(&bank), 0.01);
+}

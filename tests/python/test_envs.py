@@ -140,6 +140,25 @@ def test_kinematic_mode_and_quality_are_options(splits):
         make(splits, quality="ultra")
 
 
+def test_the_fast_physics_is_an_option_that_changes_only_how_actions_play_out(splits):
+    def play(physics):
+        env = make(splits, physics=physics).unwrapped
+        obs, _ = env.reset(seed=5)
+        infos = [env.step(a)[4] for a in (0, 1, 0, 2, 0, 3)]
+        env.close()
+        return obs["rgb"], infos
+
+    (rgb_ref, ref), (rgb_fast, fast) = play("reference"), play("fast")
+    # the same episode from the same first frame, played out by another integration
+    assert np.array_equal(rgb_ref, rgb_fast)
+    assert [i["action_success"] for i in ref] == [i["action_success"] for i in fast]
+    assert ref[-1]["path_length"] != fast[-1]["path_length"]
+    if all(i["action_success"] and not i["collided"] for i in ref + fast):
+        assert abs(ref[-1]["path_length"] - fast[-1]["path_length"]) < 0.02
+    with pytest.raises(ValueError, match="physics"):
+        make(splits, physics="coarse")
+
+
 def test_depth_is_observed_from_the_same_render_as_rgb(splits):
     import json
     import os

@@ -21,7 +21,7 @@ use promptnav::env::nav::EnvConfig;
 use promptnav::env::threaded::{Done, Order, ThreadedVecEnv};
 use promptnav::env::{EnvError, Info, Obs, Step};
 use promptnav::mjcf::robot::Robot;
-use promptnav::mjcf::Quality;
+use promptnav::mjcf::{Physics, Quality};
 use promptnav::render::frames::parse_size;
 use promptnav::sim::Mode;
 use promptnav::task::episode_set::EpisodeSet;
@@ -579,7 +579,7 @@ impl VecEnv {
     /// an episodes file; built-in splits are generated under `splits_dir`), with frames of
     /// `size` (`WxH`, as the command line's `--size`), observing depth too with `depth`.
     #[new]
-    #[pyo3(signature = (task, episodes, num_envs=1, size="224x224", mode="physics", quality="fast", seed=0, houses=None, splits_dir=".promptnav/splits", weights=None, depth=false))]
+    #[pyo3(signature = (task, episodes, num_envs=1, size="224x224", mode="physics", quality="fast", seed=0, houses=None, splits_dir=".promptnav/splits", weights=None, depth=false, physics="reference"))]
     #[allow(clippy::too_many_arguments)]
     fn new(
         py: Python<'_>,
@@ -594,6 +594,7 @@ impl VecEnv {
         splits_dir: &str,
         weights: Option<Vec<f64>>,
         depth: bool,
+        physics: &str,
     ) -> PyResult<VecEnv> {
         let task = parse_task(task)?;
         if num_envs == 0 {
@@ -610,6 +611,12 @@ impl VecEnv {
                 )))
             }
         };
+        let physics = Physics::parse(physics).ok_or_else(|| {
+            bad(format!(
+                "physics '{physics}': expected reference (a 0.01 s step) or fast (a 0.02 s \
+                 step with the wheels' rotor inertia)"
+            ))
+        })?;
         let quality = Quality::parse(quality).ok_or_else(|| {
             bad(format!(
                 "quality '{quality}': expected fast, default or pretty"
@@ -642,7 +649,9 @@ impl VecEnv {
             depth,
             ..EnvConfig::default()
         };
-        let bank = HouseBank::from_dir_with_quality(&set.houses, Robot::builtin(), quality);
+        let bank = HouseBank::from_dir_with_quality(&set.houses, Robot::builtin(), quality)
+            .with_physics(physics)
+            .map_err(|e| bad(e.to_string()))?;
         let env = ThreadedVecEnv::new(num_envs, bank, task, cfg);
         let (w, h) = (width as usize, height as usize);
         let split = set.split.clone();
