@@ -469,25 +469,41 @@ fn split_versions_other_than_the_current_one_are_refused() {
     assert!(!dir.path().join("splits").exists() && !dir.path().join("r.jsonl").exists());
 }
 
-#[test]
-fn kinematic_mode_teleports_on_the_lattice_and_never_resumes_a_physics_run() {
+/// `eval` of `BASE` on the paper configurations into `out`, with `flag value`.
+fn eval_with(dir: &std::path::Path, flag: &str, value: &str, out: &str) -> (i32, String, String) {
+    let mut args = BASE.to_vec();
+    args.extend(["--configs", "paper", "--out", out, "--quiet", flag, value]);
+    run(&args, dir)
+}
+
+/// A temporary folder with `eval_with(flag, value, out)` run into it for each `(out, value)`,
+/// and a reader of each folder's records.
+fn evals_with(
+    flag: &'static str,
+    runs: [(&str, &str); 2],
+) -> (
+    tempfile::TempDir,
+    impl Fn(&str) -> Vec<promptnav::eval::record::EpisodeRecord>,
+) {
     let dir = tempfile::tempdir().unwrap();
     setup(dir.path());
-    let go = |out: &str, mode: &str| {
-        let mut args = BASE.to_vec();
-        args.extend(["--configs", "paper", "--out", out, "--quiet"]);
-        args.extend(["--action-mode", mode]);
-        run(&args, dir.path())
-    };
-    for (out, mode) in [("kin", "kinematic"), ("phys", "physics")] {
-        let (code, _, err) = go(out, mode);
-        assert_eq!(code, 0, "{mode}: {err}");
+    for (out, value) in runs {
+        let (code, _, err) = eval_with(dir.path(), flag, value, out);
+        assert_eq!(code, 0, "{flag} {value}: {err}");
     }
-    let records = |out: &str| {
-        read_records(&dir.path().join(out).join("records.jsonl"))
+    let root = dir.path().to_path_buf();
+    let records = move |out: &str| {
+        read_records(&root.join(out).join("records.jsonl"))
             .unwrap()
             .records
     };
+    (dir, records)
+}
+
+#[test]
+fn kinematic_mode_teleports_on_the_lattice_and_never_resumes_a_physics_run() {
+    let (dir, records) = evals_with("--action-mode", [("kin", "kinematic"), ("phys", "physics")]);
+    let go = |out: &str, mode: &str| eval_with(dir.path(), "--action-mode", mode, out);
     // each step's x–y displacement: a kinematic move is exactly 0.25 m or nothing, a
     // physical one never quite
     let steps = |out: &str| -> Vec<f64> {
@@ -523,23 +539,8 @@ fn kinematic_mode_teleports_on_the_lattice_and_never_resumes_a_physics_run() {
 
 #[test]
 fn the_fast_physics_is_recorded_and_never_resumes_a_reference_run() {
-    let dir = tempfile::tempdir().unwrap();
-    setup(dir.path());
-    let go = |out: &str, physics: &str| {
-        let mut args = BASE.to_vec();
-        args.extend(["--configs", "paper", "--out", out, "--quiet"]);
-        args.extend(["--physics", physics]);
-        run(&args, dir.path())
-    };
-    for (out, physics) in [("fast", "fast"), ("ref", "reference")] {
-        let (code, _, err) = go(out, physics);
-        assert_eq!(code, 0, "{physics}: {err}");
-    }
-    let records = |out: &str| {
-        read_records(&dir.path().join(out).join("records.jsonl"))
-            .unwrap()
-            .records
-    };
+    let (dir, records) = evals_with("--physics", [("fast", "fast"), ("ref", "reference")]);
+    let go = |out: &str, physics: &str| eval_with(dir.path(), "--physics", physics, out);
     let (fast, reference) = (records("fast"), records("ref"));
     assert_eq!(fast.len(), reference.len());
     // the oracle reaches every goal under both, along trajectories that are not the same
