@@ -47,7 +47,7 @@ pub struct Args {
     soak_trim: bool,
     /// The soak's physics profile (`soak_physics` key): `reference` or `fast`.
     #[arg(long, value_enum, default_value_t, requires = "soak")]
-    soak_physics: crate::cli::PhysicsArg,
+    soak_physics: crate::mjcf::Physics,
 }
 
 /// Runs `bench`.
@@ -83,7 +83,7 @@ pub fn run(a: Args) -> crate::cli::Result<()> {
             envs: a.soak_envs,
             houses: a.soak_houses,
             trim: a.soak_trim,
-            physics: a.soak_physics.into(),
+            physics: a.soak_physics,
             ..SoakOptions::default()
         };
         let counts = soak(&so, &log).map_err(|e| anyhow::anyhow!("soak: {e}"))?;

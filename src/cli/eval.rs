@@ -74,7 +74,7 @@ pub struct EvalArgs {
     /// `fast` (a 0.02 s step with the wheels' rotor inertia); recorded in `shard.json`, so
     /// records of the two never resume into or merge with each other.
     #[arg(long, value_enum, default_value_t)]
-    physics: crate::cli::PhysicsArg,
+    physics: crate::mjcf::Physics,
     /// Trajectory pictures for this many episodes (top-down map with every configuration's
     /// path, and an egocentric GIF + filmstrip of the first configuration's).
     #[arg(long, default_value_t = 2)]
@@ -135,7 +135,7 @@ pub struct RolloutArgs {
     action_mode: crate::cli::ActionModeArg,
     /// The physics profile (`reference`, the default, or `fast`; see `eval --help`).
     #[arg(long, value_enum, default_value_t)]
-    physics: crate::cli::PhysicsArg,
+    physics: crate::mjcf::Physics,
     /// No progress bar.
     #[arg(long)]
     quiet: bool,
@@ -528,7 +528,7 @@ pub fn eval(a: EvalArgs) -> crate::cli::Result<()> {
         episodes_hash: episodes_hash(&ids),
         split: set.split.clone(),
         action_mode: (env_cfg.mode != crate::task::action::Mode::Dynamic).then_some(env_cfg.mode),
-        physics: (a.physics != crate::cli::PhysicsArg::Reference).then(|| a.physics.into()),
+        physics: (a.physics != crate::mjcf::Physics::Reference).then_some(a.physics),
         policy_fingerprints: factory.fingerprints(&configs)?,
     };
     if a.out.join(SHARD_FILE).exists() {
@@ -555,7 +555,7 @@ pub fn eval(a: EvalArgs) -> crate::cli::Result<()> {
         &configs,
         &set,
         env_cfg,
-        a.physics.into(),
+        a.physics,
         a.seed,
         threads(a.threads),
         &records,
@@ -627,7 +627,7 @@ pub fn rollout(a: RolloutArgs) -> crate::cli::Result<()> {
         &[config],
         &set,
         factory.env_config(&a.size, a.action_mode)?,
-        a.physics.into(),
+        a.physics,
         a.seed,
         threads(a.threads),
         &a.out,

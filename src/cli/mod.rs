@@ -102,27 +102,6 @@ impl From<ActionModeArg> for crate::task::action::Mode {
     }
 }
 
-/// `--physics`: how MuJoCo integrates the robot (`crate::mjcf::Physics`).
-#[derive(clap::ValueEnum, Clone, Copy, Debug, Default, PartialEq, Eq)]
-pub enum PhysicsArg {
-    /// A 0.01 s step, wheels without rotor inertia: the physics of the published tables (the
-    /// default).
-    #[default]
-    Reference,
-    /// A 0.02 s step with the wheels' rotor inertia: about 2.4× fewer MuJoCo steps per
-    /// action, the oracle's success and SPL unchanged (`docs/decisions.md#physics-profiles`).
-    Fast,
-}
-
-impl From<PhysicsArg> for crate::mjcf::Physics {
-    fn from(p: PhysicsArg) -> Self {
-        match p {
-            PhysicsArg::Reference => crate::mjcf::Physics::Reference,
-            PhysicsArg::Fast => crate::mjcf::Physics::Fast,
-        }
-    }
-}
-
 /// Bad input described in words (exit code 2).
 pub fn bad(msg: impl Into<String>) -> CliError {
     CliError(anyhow::Error::new(BadInput(msg.into())))

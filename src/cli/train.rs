@@ -96,7 +96,7 @@ pub struct Args {
     /// wheels' rotor inertia, about 2.4× fewer MuJoCo steps per action); recorded as
     /// `physics` in `config.toml`, so a resume under the other profile is refused.
     #[arg(long, value_enum)]
-    physics: Option<crate::cli::PhysicsArg>,
+    physics: Option<crate::mjcf::Physics>,
     /// Continue from the newest checkpoint in --out (a finished run stays as it is).
     #[arg(long)]
     resume: bool,
@@ -195,7 +195,7 @@ pub fn run(a: Args) -> crate::cli::Result<()> {
     if a.action_mode == Some(crate::cli::ActionModeArg::Kinematic) {
         overrides.push("action_mode=\"kinematic\"".into());
     }
-    if a.physics == Some(crate::cli::PhysicsArg::Fast) {
+    if a.physics == Some(crate::mjcf::Physics::Fast) {
         overrides.push("physics=\"fast\"".into());
     }
     if let Some(w) = &fixed {

@@ -50,7 +50,17 @@ impl Quality {
 /// How MuJoCo integrates the robot: its time step, and the reflected rotor inertia
 /// (`armature`) of the wheel joints. Recorded by training runs and evaluations, which refuse
 /// to mix profiles (`docs/decisions.md#physics-profiles`).
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, serde::Serialize, serde::Deserialize)]
+#[derive(
+    Debug,
+    Clone,
+    Copy,
+    PartialEq,
+    Eq,
+    Default,
+    serde::Serialize,
+    serde::Deserialize,
+    clap::ValueEnum,
+)]
 #[serde(rename_all = "lowercase")]
 pub enum Physics {
     /// A 0.01 s step and wheels without rotor inertia: the physics of every table published
