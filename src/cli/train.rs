@@ -245,9 +245,12 @@ pub fn run(a: Args) -> crate::cli::Result<()> {
     let bank = HouseBank::from_dir(&houses, Robot::builtin())
         .with_physics(cfg.physics.unwrap_or_default())
         .classify()?;
-    let mut venv = match &cfg.imitation {
-        Some(il) => {
-            let expert = il.expert;
+    let expert = cfg
+        .imitation
+        .map(|il| il.expert)
+        .or(cfg.bc.map(|bc| bc.expert));
+    let mut venv = match expert {
+        Some(expert) => {
             let make: ExpertFactory = Arc::new(move || Box::new(ExplorerAgent::new(expert)));
             ThreadedVecEnv::with_expert(cfg.num_envs, bank, task, env_cfg, make)
         }

@@ -3,7 +3,7 @@
 //! and checking: a TOML file (unknown fields are errors) plus `key=value` overrides in TOML
 //! syntax, then a range check of every field; errors name the file and the field.
 
-use super::imitation::{CriticWarmup, ImitationConfig};
+use super::imitation::{BcConfig, CriticWarmup, ImitationConfig};
 use crate::io::IoError;
 use crate::task::{TaskKind, Weights};
 use serde::{Deserialize, Serialize};
@@ -100,6 +100,9 @@ pub struct PpoConfig {
     /// Train by imitation of the env's expert (DAgger) instead of PPO ([`ImitationConfig`]).
     #[serde(skip_serializing_if = "Option::is_none")]
     pub imitation: Option<ImitationConfig>,
+    /// PPO: keep the expert's labels as an auxiliary cross-entropy loss ([`BcConfig`]).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub bc: Option<BcConfig>,
     /// PPO: train the critic alone first, then hand over to the actor gradually (PIRLNav;
     /// for fine-tuning an imitation checkpoint, see [`CriticWarmup`]).
     #[serde(skip_serializing_if = "Option::is_none")]
@@ -168,6 +171,7 @@ impl Default for PpoConfig {
             fixed_weights: None,
             init_from: None,
             imitation: None,
+            bc: None,
             critic_warmup: None,
             aux_coef: None,
             end_label_radius_m: None,
@@ -473,15 +477,40 @@ impl PpoConfig {
                 "must be in (0, 1]: a share of the furthest distance",
             )?;
         }
+        // the expert's fields, named under the table that holds them
+        let expert = |names: [&'static str; 4], x: &crate::task::expert::ExplorerConfig| {
+            positive(names[0], x.sight_m)?;
+            non_negative(names[1], x.near_m)?;
+            at_least_1(names[2], u64::from(x.patience))?;
+            at_least_1(names[3], u64::from(x.sweeps))
+        };
+        if let Some(bc) = &self.bc {
+            non_negative("bc.coef", bc.coef)?;
+            let names = [
+                "bc.expert.sight_m",
+                "bc.expert.near_m",
+                "bc.expert.patience",
+                "bc.expert.sweeps",
+            ];
+            expert(names, &bc.expert)?;
+            check(
+                self.imitation.is_none(),
+                "bc",
+                format!("{bc:?}"),
+                "belongs to PPO; the imitation phase learns from the expert alone",
+            )?;
+        }
         if let Some(il) = &self.imitation {
             at_least_1("imitation.epochs", il.epochs as u64)?;
             at_least_1("imitation.aggregate", il.aggregate as u64)?;
             non_negative("imitation.value_coef", il.value_coef)?;
-            let x = &il.expert;
-            positive("imitation.expert.sight_m", x.sight_m)?;
-            non_negative("imitation.expert.near_m", x.near_m)?;
-            at_least_1("imitation.expert.patience", u64::from(x.patience))?;
-            at_least_1("imitation.expert.sweeps", u64::from(x.sweeps))?;
+            let names = [
+                "imitation.expert.sight_m",
+                "imitation.expert.near_m",
+                "imitation.expert.patience",
+                "imitation.expert.sweeps",
+            ];
+            expert(names, &il.expert)?;
             check(
                 self.critic_warmup.is_none(),
                 "critic_warmup",

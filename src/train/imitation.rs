@@ -76,6 +76,40 @@ impl ImitationConfig {
     }
 }
 
+/// The expert's labels kept as an auxiliary loss in PPO (TOML table `[bc]`; AllenAct's
+/// "DD-PPO + BC" mixture): the env carries the expert as in the imitation phase, the student
+/// alone acts, and every PPO minibatch adds `coef` × the cross-entropy of the student's action
+/// distribution to the expert's action at the labelled steps. Where the expert sees what the
+/// student cannot (the FleeNav expert knows the furthest point), the loss pulls toward
+/// behaviour the student may not reproduce; PPO's own gradient weighs against it.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct BcConfig {
+    /// Weight of the cross-entropy in PPO's loss.
+    pub coef: f64,
+    /// The expert (the map-aware explorer, or FleeNav's flee expert).
+    pub expert: crate::task::expert::ExplorerConfig,
+}
+
+impl Default for BcConfig {
+    fn default() -> Self {
+        BcConfig {
+            coef: 0.1,
+            expert: crate::task::expert::ExplorerConfig::default(),
+        }
+    }
+}
+
+/// The mean cross-entropy of `logp` (`[T, B, A]` log-probabilities) to the expert's actions
+/// `expert` (`[T, B]`, −1 where there is no label) over the labelled steps.
+pub(super) fn expert_cross_entropy(logp: &Tensor, expert: &Tensor) -> Tensor {
+    let labelled = expert.ge(0).to_kind(Kind::Float);
+    let count = f64::from(labelled.sum(Kind::Float)).max(1.0);
+    let target = expert.clamp_min(0).unsqueeze(-1);
+    let nll = -logp.gather(2, &target, false).squeeze_dim(-1);
+    (nll * &labelled).sum(Kind::Float) / count
+}
+
 /// PIRLNav's critic warm-up at the start of PPO (TOML table `[critic_warmup]`).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
@@ -176,12 +210,7 @@ fn imitation_step(
     let input = storage.input(&pick);
     let out = net.forward(&input.as_input(), &pick(&storage.hidden0, 0));
     let logp = out.logits.log_softmax(-1, Kind::Float);
-    let expert = pick(&storage.expert, 1);
-    let labelled = expert.ge(0).to_kind(Kind::Float);
-    let count = f64::from(labelled.sum(Kind::Float)).max(1.0);
-    let target = expert.clamp_min(0).unsqueeze(-1);
-    let nll = -logp.gather(2, &target, false).squeeze_dim(-1);
-    let imitation = (nll * &labelled).sum(Kind::Float) / count;
+    let imitation = expert_cross_entropy(&logp, &pick(&storage.expert, 1));
     let value: Tensor = 0.5
         * (&out.values - pick(&storage.rewards, 1))
             .square()

@@ -28,9 +28,9 @@
 //! | `charts/actor_lr_scale` | PPO with a critic warm-up: the factor on every non-critic learning rate (0 while the critic learns alone) |
 //! | `imitation/teacher_forcing` | imitation: the probability that the expert's action is carried out |
 //! | `imitation/expert_share` | imitation: the share of labelled steps where it was |
-//! | `imitation/accuracy` | imitation: the share of labelled steps where the student's most likely action was the expert's (before the update) |
+//! | `imitation/accuracy` | imitation, and PPO with `[bc]`: the share of labelled steps where the student's most likely action was the expert's (before the update) |
 //! | `imitation/p_end_at_end`, `imitation/p_end_elsewhere` | imitation: the student's mean probability of End where the expert calls End, and where it does not (the stop decision's discrimination) |
-//! | `losses/imitation` | imitation: cross-entropy to the expert's actions, last minibatch (`losses/value_loss` is then the critic's unclipped loss on the rollout's returns) |
+//! | `losses/imitation` | imitation, and PPO with `[bc]`: cross-entropy to the expert's actions, last minibatch (in imitation `losses/value_loss` is then the critic's unclipped loss on the rollout's returns) |
 //!
 //! Episode columns are empty (CSV) or absent (JSONL) in updates where no episode ended. On
 //! resume both files are rewritten to the rows up to the checkpoint's update, so the log of an

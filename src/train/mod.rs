@@ -19,7 +19,7 @@ pub mod synthetic;
 mod tests;
 
 pub use config::{ConfigError, PpoConfig, Sizes};
-pub use imitation::{CriticWarmup, ImitationConfig};
+pub use imitation::{BcConfig, CriticWarmup, ImitationConfig};
 pub use interface::{
     EpisodeSource, Flow, SourceError, TrainError, TrainOptions, TrainSummary, UpdateReport,
 };

@@ -13,7 +13,8 @@
 //!   its parameters (`init_from`), optionally with PIRLNav's critic warm-up. A network with
 //!   goal-perception heads learns them in both phases. The phase's settings are part of the
 //!   config, so a run resumed with another phase, expert or head weight is refused naming
-//!   the field.
+//!   the field. With [`PpoConfig::bc`], PPO keeps the expert's labels as an auxiliary
+//!   cross-entropy loss (the student alone acts).
 //! * PPO's losses: clipped surrogate, clipped value loss (coef 0.5), entropy bonus (0.01); Adam
 //!   3e-4; global grad-norm clip 0.5; advantage normalisation; 4 epochs × 1 minibatch;
 //!   staged rollout lengths 32 / 64 / 128 switching at 10 M and 20 M env steps.
@@ -25,7 +26,9 @@
 
 use super::adam::{Adam, AdamConfig};
 use super::config::{PpoConfig, Sizes};
-use super::imitation::{aux_loss, imitation_update, is_critic, ImitationLosses};
+use super::imitation::{
+    aux_loss, expert_cross_entropy, imitation_update, is_critic, ImitationLosses,
+};
 use super::interface::{EpisodeSource, Flow, TrainError, TrainOptions, TrainSummary, UpdateReport};
 use super::metrics::{columns, MetricsLog, Row};
 use super::plot::training_curves;
@@ -99,6 +102,8 @@ struct LossStats {
     grad_norm: f64,
     clipfrac: f64,
     aux: Option<f64>,
+    /// The cross-entropy to the expert's labels ([`PpoConfig::bc`]).
+    bc: Option<f64>,
 }
 
 /// PPO's epochs over one rollout. `actor_scale` is the critic warm-up's factor on the
@@ -173,12 +178,21 @@ fn ppo_update(
             };
             let entropy_loss = entropy.mean(Kind::Float);
             let aux = aux_loss(&out, &pick(&storage.aux, 1), &pick(&storage.aux_mask, 1));
+            let bc = cfg.bc.map(|bc| {
+                (
+                    bc.coef,
+                    expert_cross_entropy(&logp_all, &pick(&storage.expert, 1)),
+                )
+            });
             let loss: Tensor = if actor_scale == 0.0 {
                 &v_loss * cfg.vf_coef
             } else {
                 let mut l = &pg_loss - &entropy_loss * cfg.ent_coef + &v_loss * cfg.vf_coef;
                 if let Some(a) = &aux {
                     l += a * cfg.aux_weight();
+                }
+                if let Some((coef, ce)) = &bc {
+                    l += ce * *coef;
                 }
                 l
             };
@@ -200,6 +214,7 @@ fn ppo_update(
             last.policy = pg_loss.double_value(&[]);
             last.entropy = entropy_loss.double_value(&[]);
             last.aux = aux.map(|a| a.double_value(&[]));
+            last.bc = bc.map(|(_, ce)| ce.double_value(&[]));
         }
         if cfg.target_kl.is_some_and(|kl| last.approx_kl > kl) {
             break 'epochs;
@@ -307,6 +322,13 @@ fn metrics_row(
         if let Some(a) = l.aux {
             put("losses/aux", a);
         }
+        if let Some(ce) = l.bc {
+            put("losses/imitation", ce);
+            put(
+                "imitation/accuracy",
+                stats.agree as f64 / stats.labelled.max(1) as f64,
+            );
+        }
         if cfg.critic_warmup.is_some() {
             put("charts/actor_lr_scale", u.schedule);
         }
@@ -402,10 +424,14 @@ where
     })?;
     let ckpts = CheckpointDir::of_run(out);
     let mut run = start_or_resume(venv, source, &plan, (&mut net, &mut opt), &ckpts, opts)?;
-    let toml_text =
-        toml::to_string(cfg).map_err(|e| TrainError::Setup(format!("config to TOML: {e}")))?;
-    crate::io::write_atomic(&out.join("config.toml"), toml_text.as_bytes())?;
-    write_json(&out.join("network.json"), net.config())?;
+    // a finished run resumed with nothing left to train keeps its files as they are (a
+    // runtime setting such as `threads` would otherwise rewrite its config)
+    if run.global_step < cfg.total_steps {
+        let toml_text =
+            toml::to_string(cfg).map_err(|e| TrainError::Setup(format!("config to TOML: {e}")))?;
+        crate::io::write_atomic(&out.join("config.toml"), toml_text.as_bytes())?;
+        write_json(&out.join("network.json"), net.config())?;
+    }
     let mut log = MetricsLog::open(out, columns(net_cfg.task), run.update)?;
     let num_updates = cfg.num_updates();
     let (start_time, start_step) = (Instant::now(), run.global_step);
@@ -437,12 +463,12 @@ where
             sizes.num_steps,
             teacher_forcing,
         )?;
-        if cfg.imitation.is_some() && rollout.stats.labelled == 0 {
-            return Err(TrainError::Setup(
-                "imitation needs envs that report an expert's action (Info::expert_action); \
+        if (cfg.imitation.is_some() || cfg.bc.is_some()) && rollout.stats.labelled == 0 {
+            let what = if cfg.bc.is_some() { "bc" } else { "imitation" };
+            return Err(TrainError::Setup(format!(
+                "{what} needs envs that report an expert's action (Info::expert_action); \
                  none did in a whole rollout"
-                    .into(),
-            ));
+            )));
         }
         let rollout_s = rollout_start.elapsed().as_secs_f64();
         let update_start = Instant::now();

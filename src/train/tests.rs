@@ -16,7 +16,7 @@ use crate::policy::{
     TrunkConfig, CLIP_NORMALISATION,
 };
 use crate::task::{TaskKind, Weights};
-use crate::train::imitation::{CriticWarmup, ImitationConfig};
+use crate::train::imitation::{BcConfig, CriticWarmup, ImitationConfig};
 use std::path::Path;
 use tch::{Device, Kind, Tensor};
 
@@ -1034,4 +1034,134 @@ fn the_stop_head_is_checked_on_resume_free_in_a_fine_tune_and_refused_in_imitati
     .unwrap_err()
     .to_string();
     assert!(e.contains("end_head"), "{e}");
+}
+
+#[test]
+fn ppo_with_the_experts_labels_learns_faster_logs_them_and_needs_an_expert() {
+    let dir = tempfile::tempdir().unwrap();
+    let net_cfg = tiny_net(EncoderKind::Codebook);
+    let plain = PpoConfig {
+        mirror: false,
+        ..quick(2048, 1e-2)
+    };
+    let with_bc = PpoConfig {
+        bc: Some(BcConfig {
+            coef: 1.0,
+            ..BcConfig::default()
+        }),
+        ..plain.clone()
+    };
+    let run = |cfg: &PpoConfig, name: &str| {
+        let out = dir.path().join(name);
+        let s = train_bandits(
+            cfg,
+            &net_cfg,
+            &out,
+            labelled_bandits(16, 2),
+            Resume::No,
+            None,
+        )
+        .unwrap();
+        let net = ActorCritic::load(&s.checkpoint, Device::Cpu).unwrap();
+        let p: f64 = (0..5)
+            .map(|k| p_optimal(&net, &peaked(k), false))
+            .sum::<f64>()
+            / 5.0;
+        (p, rows(&out))
+    };
+    let (p_plain, rows_plain) = run(&plain, "plain");
+    let (p_bc, rows_bc) = run(&with_bc, "bc");
+    // the labels are the optimal actions: on the same budget and seed, the cross-entropy
+    // pulls the policy toward them well beyond what PPO's reward alone has done
+    assert!(
+        p_bc > p_plain + 0.2,
+        "with labels {p_bc}, without {p_plain}"
+    );
+    let last = &rows_bc[rows_bc.len() - 1];
+    assert!(
+        last["losses/imitation"] < rows_bc[0]["losses/imitation"],
+        "{last:?}"
+    );
+    assert!(last["imitation/accuracy"] > 0.0, "{last:?}");
+    assert!(!rows_plain[0].contains_key("losses/imitation"));
+    // envs without an expert: refused, naming the table
+    let e = train_bandits(
+        &with_bc,
+        &net_cfg,
+        &dir.path().join("x"),
+        bandits(16, 2),
+        Resume::No,
+        None,
+    )
+    .unwrap_err()
+    .to_string();
+    assert!(e.contains("bc needs") && e.contains("expert"), "{e}");
+}
+
+#[test]
+fn the_bc_table_is_checked_and_belongs_to_ppo() {
+    let ok = PpoConfig::from_toml("[bc]\ncoef = 0.3\n", "t", &[]).unwrap();
+    assert_eq!(ok.bc.map(|b| b.coef), Some(0.3));
+    let set = PpoConfig::from_toml("", "t", &["bc.coef=0.2"]).unwrap();
+    assert_eq!(set.bc.map(|b| b.coef), Some(0.2));
+    let bad = |text: &str, field: &str| {
+        let e = PpoConfig::from_toml(text, "t", &[])
+            .unwrap_err()
+            .to_string();
+        assert!(e.contains(field), "{field}: {e}");
+    };
+    bad("[bc]\ncoef = -1.0\n", "bc.coef");
+    bad("[bc]\ncoef = nan\n", "bc.coef");
+    bad("[bc.expert]\nsight_m = 0.0\n", "bc.expert.sight_m");
+    bad("[bc]\n[imitation]\n", "bc");
+    bad("[bc]\nweight = 1.0\n", "weight");
+}
+
+#[test]
+fn a_finished_run_resumed_with_nothing_to_train_keeps_its_config_file() {
+    let dir = tempfile::tempdir().unwrap();
+    let net_cfg = tiny_net(EncoderKind::Codebook);
+    let cfg = PpoConfig {
+        num_envs: 4,
+        ..quick(64, 1e-2)
+    };
+    train_bandits(&cfg, &net_cfg, dir.path(), bandits(4, 2), Resume::No, None).unwrap();
+    let before = std::fs::read(dir.path().join("config.toml")).unwrap();
+    let again = PpoConfig {
+        threads: 2,
+        ..cfg.clone()
+    };
+    let s = train_bandits(
+        &again,
+        &net_cfg,
+        dir.path(),
+        bandits(4, 2),
+        Resume::Replay,
+        None,
+    )
+    .unwrap();
+    assert_eq!(s.global_step, 64);
+    assert_eq!(
+        std::fs::read(dir.path().join("config.toml")).unwrap(),
+        before
+    );
+    // with steps left, the file follows the resumed config
+    let more = PpoConfig {
+        total_steps: 96,
+        ..again
+    };
+    train_bandits(
+        &more,
+        &net_cfg,
+        dir.path(),
+        bandits(4, 2),
+        Resume::Replay,
+        None,
+    )
+    .unwrap();
+    let after = std::fs::read_to_string(dir.path().join("config.toml")).unwrap();
+    assert!(
+        after.contains("threads = 2") && after.contains("total_steps = 96"),
+        "{after}"
+    );
 }
