@@ -202,6 +202,18 @@ pub struct Sizes {
     pub minibatch_size: usize,
 }
 
+/// The names of the expert's checked fields under the config table `$table`.
+macro_rules! expert_fields {
+    ($table:literal) => {
+        [
+            concat!($table, ".expert.sight_m"),
+            concat!($table, ".expert.near_m"),
+            concat!($table, ".expert.patience"),
+            concat!($table, ".expert.sweeps"),
+        ]
+    };
+}
+
 impl PpoConfig {
     /// The sizes of the update that starts at `global_step`.
     pub fn sizes_at(&self, global_step: u64) -> Sizes {
@@ -486,13 +498,7 @@ impl PpoConfig {
         };
         if let Some(bc) = &self.bc {
             non_negative("bc.coef", bc.coef)?;
-            let names = [
-                "bc.expert.sight_m",
-                "bc.expert.near_m",
-                "bc.expert.patience",
-                "bc.expert.sweeps",
-            ];
-            expert(names, &bc.expert)?;
+            expert(expert_fields!("bc"), &bc.expert)?;
             check(
                 self.imitation.is_none(),
                 "bc",
@@ -504,13 +510,7 @@ impl PpoConfig {
             at_least_1("imitation.epochs", il.epochs as u64)?;
             at_least_1("imitation.aggregate", il.aggregate as u64)?;
             non_negative("imitation.value_coef", il.value_coef)?;
-            let names = [
-                "imitation.expert.sight_m",
-                "imitation.expert.near_m",
-                "imitation.expert.patience",
-                "imitation.expert.sweeps",
-            ];
-            expert(names, &il.expert)?;
+            expert(expert_fields!("imitation"), &il.expert)?;
             check(
                 self.critic_warmup.is_none(),
                 "critic_warmup",

@@ -706,6 +706,13 @@ fn quick_imitation(total_steps: u64, forced: u64, anneal: u64) -> PpoConfig {
     }
 }
 
+/// Trains a fresh run of `cfg` into `out` on 16 labelled bandits of horizon 2 and loads its
+/// final checkpoint.
+fn train_labelled(cfg: &PpoConfig, net_cfg: &NetConfig, out: &Path) -> ActorCritic {
+    let s = train_bandits(cfg, net_cfg, out, labelled_bandits(16, 2), Resume::No, None).unwrap();
+    ActorCritic::load(&s.checkpoint, Device::Cpu).unwrap()
+}
+
 /// Every metrics row of a run.
 fn rows(dir: &Path) -> Vec<metrics::Row> {
     metrics::read_rows(dir).unwrap()
@@ -721,16 +728,7 @@ fn imitation_learns_the_experts_weight_dependent_choice_and_the_goal_heads() {
         ..quick_imitation(5_120, 1_024, 2_048)
     };
     let out = dir.path().join("il");
-    let s = train_bandits(
-        &cfg,
-        &net_cfg,
-        &out,
-        labelled_bandits(16, 2),
-        Resume::No,
-        None,
-    )
-    .unwrap();
-    let net = ActorCritic::load(&s.checkpoint, Device::Cpu).unwrap();
+    let net = train_labelled(&cfg, &net_cfg, &out);
     let p = [0, 2, 4].map(|k| p_optimal(&net, &peaked(k), false));
     assert!(p.iter().all(|&x| x > 0.9), "imitation: {p:?}");
     let r = rows(&out);
@@ -1053,16 +1051,7 @@ fn ppo_with_the_experts_labels_learns_faster_logs_them_and_needs_an_expert() {
     };
     let run = |cfg: &PpoConfig, name: &str| {
         let out = dir.path().join(name);
-        let s = train_bandits(
-            cfg,
-            &net_cfg,
-            &out,
-            labelled_bandits(16, 2),
-            Resume::No,
-            None,
-        )
-        .unwrap();
-        let net = ActorCritic::load(&s.checkpoint, Device::Cpu).unwrap();
+        let net = train_labelled(cfg, &net_cfg, &out);
         let p: f64 = (0..5)
             .map(|k| p_optimal(&net, &peaked(k), false))
             .sum::<f64>()
@@ -1125,41 +1114,25 @@ fn a_finished_run_resumed_with_nothing_to_train_keeps_its_config_file() {
         num_envs: 4,
         ..quick(64, 1e-2)
     };
-    train_bandits(&cfg, &net_cfg, dir.path(), bandits(4, 2), Resume::No, None).unwrap();
-    let before = std::fs::read(dir.path().join("config.toml")).unwrap();
+    let go = |c: &PpoConfig, resume| {
+        train_bandits(c, &net_cfg, dir.path(), bandits(4, 2), resume, None).unwrap()
+    };
+    let config = || std::fs::read_to_string(dir.path().join("config.toml")).unwrap();
+    go(&cfg, Resume::No);
+    let before = config();
     let again = PpoConfig {
         threads: 2,
         ..cfg.clone()
     };
-    let s = train_bandits(
-        &again,
-        &net_cfg,
-        dir.path(),
-        bandits(4, 2),
-        Resume::Replay,
-        None,
-    )
-    .unwrap();
-    assert_eq!(s.global_step, 64);
-    assert_eq!(
-        std::fs::read(dir.path().join("config.toml")).unwrap(),
-        before
-    );
+    assert_eq!(go(&again, Resume::Replay).global_step, 64);
+    assert_eq!(config(), before);
     // with steps left, the file follows the resumed config
     let more = PpoConfig {
         total_steps: 96,
         ..again
     };
-    train_bandits(
-        &more,
-        &net_cfg,
-        dir.path(),
-        bandits(4, 2),
-        Resume::Replay,
-        None,
-    )
-    .unwrap();
-    let after = std::fs::read_to_string(dir.path().join("config.toml")).unwrap();
+    go(&more, Resume::Replay);
+    let after = config();
     assert!(
         after.contains("threads = 2") && after.contains("total_steps = 96"),
         "{after}"
