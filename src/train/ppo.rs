@@ -178,10 +178,13 @@ fn ppo_update(
             };
             let entropy_loss = entropy.mean(Kind::Float);
             let aux = aux_loss(&out, &pick(&storage.aux, 1), &pick(&storage.aux_mask, 1));
+            // on the actor's own distribution, before a stop head's mask (which may rule out
+            // the expert's End and would make its log-probability −∞)
             let bc = cfg.bc.map(|bc| {
+                let logp = out.logits.log_softmax(-1, Kind::Float);
                 (
                     bc.coef,
-                    expert_cross_entropy(&logp_all, &pick(&storage.expert, 1)),
+                    expert_cross_entropy(&logp, &pick(&storage.expert, 1)),
                 )
             });
             let loss: Tensor = if actor_scale == 0.0 {
