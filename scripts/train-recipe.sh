@@ -17,8 +17,9 @@
 # heads and the trunk's goal detector, the ObjectNav default; 0: neither, for the ablation and
 # the FleeNav default, as FleeNav has no goal to perceive), AGGREGATE
 # (rollouts the imitation update trains on, the newest and the ones before it: default 8),
-# IL_EPOCHS (passes over them per update, default 2), IL_OUT and PPO_OUT (the phases' folders,
-# default RUN_DIR/imitation and RUN_DIR/ppo).
+# IL_EPOCHS (passes over them per update, default 2), SCAN (FleeNav: the expert's 30° turns in
+# place at the start, `imitation.expert.flee_scan_turns`, default 0), IL_OUT and PPO_OUT (the
+# phases' folders, default RUN_DIR/imitation and RUN_DIR/ppo).
 set -euo pipefail
 run=${1:?usage: train-recipe.sh RUN_DIR IL_STEPS PPO_STEPS [train args…]}
 il_steps=${2:?IL_STEPS}
@@ -51,7 +52,7 @@ echo "== imitation ($il_steps steps) into $il_out"
 "$bin" train "${common[@]}" --imitation --steps "$il_steps" \
   --set "imitation.teacher_forcing_steps=$forced" --set "imitation.anneal_steps=$anneal" \
   --set "imitation.aggregate=${AGGREGATE:-8}" --set "imitation.epochs=${IL_EPOCHS:-2}" \
-  --out "$il_out" $(resume "$il_out")
+  --set "imitation.expert.flee_scan_turns=${SCAN:-0}" --out "$il_out" $(resume "$il_out")
 
 echo "== PPO ($ppo_steps steps) from the imitation run into $ppo_out"
 # shellcheck disable=SC2046

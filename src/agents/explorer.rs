@@ -26,7 +26,9 @@
 //!   for [`ExplorerConfig::patience`] steps is dropped. It never loops without end: every
 //!   dropped target shrinks the set of candidates.
 //!
-//! FleeNav has no goal to find: there it follows the oracle's path to the furthest point.
+//! FleeNav has no goal to find: there it follows the oracle's path to the furthest point,
+//! after [`ExplorerConfig::flee_scan_turns`] turns in place with the camera level (a look
+//! around, so that the student has seen the room before the route leaves it).
 
 use super::{approach, follow, Agent, OracleAgent};
 use crate::env::nav::NavEnv;
@@ -63,6 +65,9 @@ pub struct ExplorerAgent {
     gave_up: Option<String>,
     /// FleeNav: the oracle's route.
     flee: OracleAgent,
+    /// FleeNav: the yaw at the last step and the turning done so far (degrees), and the
+    /// look-around steps played.
+    scan: (Option<f64>, f64, u32),
 }
 
 impl ExplorerAgent {
@@ -111,6 +116,28 @@ impl ExplorerAgent {
             .filter_map(|(k, q)| from.at(q[0], q[1]).map(|d| (d, k)))
             .min_by(|a, b| a.0.total_cmp(&b.0).then(a.1.cmp(&b.1)))
             .map(|(_, k)| k)
+    }
+
+    /// FleeNav's look-around, while it lasts: level the camera, then turn left until the
+    /// robot has turned [`ExplorerConfig::flee_scan_turns`] × 30° (within half a turn's
+    /// step), counted from its poses, so that a student's own turns count too under DAgger.
+    /// It ends after turns + 2 of its own steps whatever the poses say (a blocked turn).
+    fn look_around(&mut self, pose: Pose) -> Option<Action> {
+        let (last, turned, played) = &mut self.scan;
+        if let Some(yaw) = *last {
+            *turned += super::wrap_deg(pose.yaw_deg - yaw).abs();
+        }
+        *last = Some(pose.yaw_deg);
+        let turns = self.cfg.flee_scan_turns;
+        if *turned + 15.0 >= f64::from(turns) * 30.0 || *played >= turns + 2 {
+            return None;
+        }
+        *played += 1;
+        Some(if pose.pitch_deg > 15.0 {
+            Action::LookUp
+        } else {
+            Action::RotateLeft
+        })
     }
 
     fn give_up(&mut self, why: &str) -> Action {
@@ -187,6 +214,9 @@ impl Agent for ExplorerAgent {
 
     fn act(&mut self, env: &mut NavEnv, obs: &Obs) -> Result<Action, EnvError> {
         if env.task() == TaskKind::FleeNav {
+            if let Some(a) = self.look_around(env.pose()?) {
+                return Ok(a);
+            }
             return self.flee.act(env, obs);
         }
         if self.gave_up.is_some() {

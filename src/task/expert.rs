@@ -1,4 +1,4 @@
-//! Settings of the map-aware explorer, the ObjectNav expert that imitation learns from
+//! Settings of the map-aware explorer, the expert that imitation learns from
 //! (`crate::agents::ExplorerAgent` plays it; training records these settings so that a run
 //! resumed with another expert is refused).
 
@@ -25,6 +25,11 @@ pub struct ExplorerConfig {
     pub end_min_goal_pixels: u32,
     /// Steps spent seeking a clearer view before End anyway.
     pub clear_patience: u32,
+    /// FleeNav: 30° turns the expert makes in place at the start, with the camera level,
+    /// before it follows the path to the furthest point (0, the default: none; 12: a full
+    /// turn; at most 24). The route it then takes leaves by a side of the room the student
+    /// has seen, which narrows the imitation gap of a route chosen from the map.
+    pub flee_scan_turns: u32,
 }
 
 impl Default for ExplorerConfig {
@@ -37,6 +42,7 @@ impl Default for ExplorerConfig {
             sweeps: 2,
             end_min_goal_pixels: 0,
             clear_patience: 8,
+            flee_scan_turns: 0,
         }
     }
 }

@@ -210,6 +210,7 @@ macro_rules! expert_fields {
             concat!($table, ".expert.near_m"),
             concat!($table, ".expert.patience"),
             concat!($table, ".expert.sweeps"),
+            concat!($table, ".expert.flee_scan_turns"),
         ]
     };
 }
@@ -490,11 +491,17 @@ impl PpoConfig {
             )?;
         }
         // the expert's fields, named under the table that holds them
-        let expert = |names: [&'static str; 4], x: &crate::task::expert::ExplorerConfig| {
+        let expert = |names: [&'static str; 5], x: &crate::task::expert::ExplorerConfig| {
             positive(names[0], x.sight_m)?;
             non_negative(names[1], x.near_m)?;
             at_least_1(names[2], u64::from(x.patience))?;
-            at_least_1(names[3], u64::from(x.sweeps))
+            at_least_1(names[3], u64::from(x.sweeps))?;
+            check(
+                x.flee_scan_turns <= 24,
+                names[4],
+                x.flee_scan_turns.to_string(),
+                "must be at most 24 (two full turns)",
+            )
         };
         if let Some(bc) = &self.bc {
             non_negative("bc.coef", bc.coef)?;

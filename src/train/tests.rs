@@ -1102,6 +1102,12 @@ fn the_bc_table_is_checked_and_belongs_to_ppo() {
     bad("[bc]\ncoef = -1.0\n", "bc.coef");
     bad("[bc]\ncoef = nan\n", "bc.coef");
     bad("[bc.expert]\nsight_m = 0.0\n", "bc.expert.sight_m");
+    bad(
+        "[imitation.expert]\nflee_scan_turns = 25\n",
+        "imitation.expert.flee_scan_turns",
+    );
+    let scan = PpoConfig::from_toml("", "t", &["imitation.expert.flee_scan_turns=12"]).unwrap();
+    assert_eq!(scan.imitation.map(|il| il.expert.flee_scan_turns), Some(12));
     bad("[bc]\n[imitation]\n", "bc");
     bad("[bc]\nweight = 1.0\n", "weight");
 }

@@ -207,6 +207,32 @@ fn fleenav_oracle_ends_near_the_furthest_point() {
 }
 
 #[test]
+fn fleenav_expert_looks_around_first_when_asked_then_flees_as_the_oracle() {
+    use promptnav::task::expert::ExplorerConfig;
+    let (oracle, oracle_steps) = play(bank(), &mut OracleAgent::default(), TaskKind::FleeNav);
+    // without a look-around the expert is the oracle, step for step
+    let (plain, plain_steps) = play(bank(), &mut ExplorerAgent::default(), TaskKind::FleeNav);
+    assert_eq!(plain_steps, oracle_steps);
+    assert_eq!(plain, oracle);
+    let mut scanning = ExplorerAgent::new(ExplorerConfig {
+        flee_scan_turns: 12,
+        ..ExplorerConfig::default()
+    });
+    let (m, steps) = play(bank(), &mut scanning, TaskKind::FleeNav);
+    let actions: Vec<Action> = steps.iter().map(|s| s.0).collect();
+    // the camera starts 30° down: level it, then a full turn to the left
+    assert_eq!(actions[0], Action::LookUp, "{actions:?}");
+    assert!(
+        actions[1..13].iter().all(|&a| a == Action::RotateLeft),
+        "{actions:?}"
+    );
+    assert_ne!(actions[13], Action::RotateLeft, "{actions:?}");
+    // and then it flees as well as the oracle
+    assert!(m.success > 0.9, "{m:?}");
+    assert_eq!(*actions.last().unwrap(), Action::End);
+}
+
+#[test]
 fn random_agent_rarely_succeeds_and_is_seeded() {
     let a = run(&mut RandomAgent::default(), TaskKind::ObjectNav);
     let b = run(&mut RandomAgent::default(), TaskKind::ObjectNav);
