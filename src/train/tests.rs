@@ -1088,6 +1088,35 @@ fn ppo_with_the_experts_labels_learns_faster_logs_them_and_needs_an_expert() {
 }
 
 #[test]
+fn the_experts_labels_stay_finite_where_a_stop_head_rules_out_their_end() {
+    let dir = tempfile::tempdir().unwrap();
+    // the expert's action is End (action 3) when objective 3 weighs most, and a head that
+    // never reaches 0.999999 rules End out of every rollout step
+    let cfg = PpoConfig {
+        fixed_weights: Some(peaked(3).as_slice().to_vec()),
+        bc: Some(BcConfig {
+            coef: 1.0,
+            ..BcConfig::default()
+        }),
+        ..quick(512, 1e-2)
+    };
+    let mut net = tiny_net(EncoderKind::None);
+    net.aux_heads = true;
+    net.end_head = Some(0.999_999);
+    let out = dir.path().join("bc-closed");
+    train_bandits(&cfg, &net, &out, labelled_bandits(16, 2), Resume::No, None).unwrap();
+    let r = rows(&out);
+    for x in &r {
+        assert_eq!(x["charts/success"], 0.0, "{x:?}");
+        // the cross-entropy is the actor's own, unmasked: a masked End would cost about 1e9
+        assert!(x["losses/imitation"] < 10.0, "{x:?}");
+        assert!(x["losses/policy_loss"].is_finite(), "{x:?}");
+    }
+    // and the labels still teach the actor End
+    assert!(r[r.len() - 1]["losses/imitation"] < r[0]["losses/imitation"]);
+}
+
+#[test]
 fn the_bc_table_is_checked_and_belongs_to_ppo() {
     let ok = PpoConfig::from_toml("[bc]\ncoef = 0.3\n", "t", &[]).unwrap();
     assert_eq!(ok.bc.map(|b| b.coef), Some(0.3));
