@@ -72,6 +72,14 @@ pub struct Args {
     /// `--init-from` run's.
     #[arg(long)]
     aux_heads: bool,
+    /// Feed an embedding of the previous action to the GRU (the paper's
+    /// `add_prev_actions_embedding`, which its training scripts turn off). A fine-tune's
+    /// network must match its `--init-from` run's.
+    #[arg(long)]
+    prev_action: bool,
+    /// The GRU's hidden size, instead of the preset's (the `cpu` preset: 128; the paper: 512).
+    #[arg(long, value_name = "N")]
+    gru_hidden: Option<i64>,
     /// Feed the pretrained trunk's frozen detector reading of the target (its heads: within
     /// 1 m, in view, the cell map) to the GRU; the `--trunk` folder must have `heads.pt`.
     #[arg(long)]
@@ -218,6 +226,10 @@ pub fn run(a: Args) -> crate::cli::Result<()> {
     let mut net = NetConfig::preset(Preset::Cpu, task, encoder);
     net.aux_heads = a.aux_heads;
     net.goal_detector = a.goal_detector;
+    net.prev_action_embedding = a.prev_action;
+    if let Some(h) = a.gru_hidden {
+        net.gru_hidden = h;
+    }
     net.end_head = a.end_head;
     net.end_override = a.end_override;
     if a.trunk != "scratch" {
@@ -226,7 +238,7 @@ pub fn run(a: Args) -> crate::cli::Result<()> {
     }
     net.validate().map_err(|e| {
         bad(format!(
-            "--trunk {}, --goal-detector, --end-head: {e}",
+            "--trunk {}, --goal-detector, --end-head, --gru-hidden: {e}",
             a.trunk
         ))
     })?;

@@ -442,3 +442,46 @@ fn an_eval_folder_of_a_retrained_checkpoint_at_the_same_path_is_not_resumed() {
         records
     );
 }
+
+#[test]
+fn the_previous_action_and_the_gru_size_are_network_options_a_fine_tune_must_match() {
+    let dir = tempfile::tempdir().unwrap();
+    setup(dir.path());
+    let mut args = TRAIN.to_vec();
+    args.extend(["--prev-action", "--gru-hidden", "24", "--out", "run"]);
+    let (code, _, err) = run(&args, dir.path());
+    assert_eq!(code, 0, "{err}");
+    let net: serde_json::Value = serde_json::from_str(
+        &std::fs::read_to_string(dir.path().join("run/network.json")).unwrap(),
+    )
+    .unwrap();
+    assert_eq!(net["prev_action_embedding"], true, "{net}");
+    assert_eq!(net["gru_hidden"], 24, "{net}");
+    // the checkpoint plays with its own sizes
+    std::fs::write(
+        dir.path().join("uniform.json"),
+        r#"[{"name": "uniform", "weights": [0.2, 0.2, 0.2, 0.2, 0.2]}]"#,
+    )
+    .unwrap();
+    let (code, _, err) = run(&eval_args(&["run"], "uniform.json"), dir.path());
+    assert_eq!(code, 0, "{err}");
+    // a fine-tune with another GRU, or without the embedding, is refused, naming the field
+    for (other, field) in [
+        (vec!["--prev-action", "--gru-hidden", "32"], "gru_hidden"),
+        (vec!["--gru-hidden", "24"], "prev_action_embedding"),
+    ] {
+        let mut tune = TRAIN.to_vec();
+        tune.extend(other);
+        tune.extend(["--init-from", "run", "--out", "tuned"]);
+        let (code, _, err) = run(&tune, dir.path());
+        assert_eq!(code, 2, "{err}");
+        assert!(err.contains(field), "{field}: {err}");
+    }
+    // and a GRU of no size is bad input
+    let mut zero = TRAIN.to_vec();
+    zero.extend(["--gru-hidden", "0", "--out", "zero"]);
+    let (code, _, err) = run(&zero, dir.path());
+    assert_eq!(code, 2, "{err}");
+    assert!(err.contains("gru_hidden"), "{err}");
+    assert!(!dir.path().join("zero").exists());
+}
