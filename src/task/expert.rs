@@ -27,8 +27,9 @@ pub struct ExplorerConfig {
     pub clear_patience: u32,
     /// FleeNav: 30° turns the expert makes in place at the start, with the camera level,
     /// before it follows the path to the furthest point (0, the default: none; 12: a full
-    /// turn; at most 24). The route it then takes leaves by a side of the room the student
-    /// has seen, which narrows the imitation gap of a route chosen from the map.
+    /// turn; at most 24), so that the route it then takes leaves by a side of the room the
+    /// student has seen. In issue 17's pilot F4 a full turn made the student worse
+    /// (`results/pilots/issue17-fleenav.md`).
     pub flee_scan_turns: u32,
 }
 
