@@ -43,6 +43,13 @@ fn eval_args<'a>(policies: &[&'a str], configs: &'a str) -> Vec<&'a str> {
     args
 }
 
+/// Writes `uniform.json`, one uniform ObjectNav configuration, into `dir`; returns its name.
+fn write_uniform(dir: &Path) -> &'static str {
+    let uniform = r#"[{"name": "uniform", "weights": [0.2, 0.2, 0.2, 0.2, 0.2]}]"#;
+    std::fs::write(dir.join("uniform.json"), uniform).unwrap();
+    "uniform.json"
+}
+
 fn checkpoints(run_dir: &Path) -> Vec<String> {
     let mut v: Vec<String> = std::fs::read_dir(run_dir.join("checkpoints"))
         .unwrap()
@@ -192,12 +199,8 @@ fn a_fixed_weight_run_is_a_baseline_checkpoint() {
         )),
         "{config}"
     );
-    std::fs::write(
-        dir.path().join("configs.json"),
-        r#"[{"name": "uniform", "weights": [0.2, 0.2, 0.2, 0.2, 0.2]}]"#,
-    )
-    .unwrap();
-    let (code, out, err) = run(&eval_args(&["baseline:base"], "configs.json"), dir.path());
+    let configs = write_uniform(dir.path());
+    let (code, out, err) = run(&eval_args(&["baseline:base"], configs), dir.path());
     assert_eq!(code, 0, "{err}");
     assert!(out.contains("Prioritized EmbCLIP"), "{out}");
 }
@@ -285,9 +288,8 @@ fn imitation_then_ppo_with_goal_heads_and_a_critic_warmup() {
         "{out}"
     );
     // gated on its own "End would succeed" head at 0.999999, the policy never calls End here
-    let uniform = r#"[{"name": "uniform", "weights": [0.2, 0.2, 0.2, 0.2, 0.2]}]"#;
-    std::fs::write(dir.path().join("uniform.json"), uniform).unwrap();
-    let eval = |policy: &[&str]| run(&eval_args(policy, "uniform.json"), dir.path());
+    let configs = write_uniform(dir.path());
+    let eval = |policy: &[&str]| run(&eval_args(policy, configs), dir.path());
     let (gate, head) = ("ppo@end-gate=0.999999", "ppo@end-head=0.000001");
     let (code, _, err) = eval(&["ppo", gate, head]);
     assert_eq!(code, 0, "{err}");
@@ -458,12 +460,8 @@ fn the_previous_action_and_the_gru_size_are_network_options_a_fine_tune_must_mat
     assert_eq!(net["prev_action_embedding"], true, "{net}");
     assert_eq!(net["gru_hidden"], 24, "{net}");
     // the checkpoint plays with its own sizes
-    std::fs::write(
-        dir.path().join("uniform.json"),
-        r#"[{"name": "uniform", "weights": [0.2, 0.2, 0.2, 0.2, 0.2]}]"#,
-    )
-    .unwrap();
-    let (code, _, err) = run(&eval_args(&["run"], "uniform.json"), dir.path());
+    let configs = write_uniform(dir.path());
+    let (code, _, err) = run(&eval_args(&["run"], configs), dir.path());
     assert_eq!(code, 0, "{err}");
     // a fine-tune with another GRU, or without the embedding, is refused, naming the field
     for (other, field) in [
