@@ -18,8 +18,10 @@
 # the FleeNav default, as FleeNav has no goal to perceive), AGGREGATE
 # (rollouts the imitation update trains on, the newest and the ones before it: default 8),
 # IL_EPOCHS (passes over them per update, default 2), SCAN (FleeNav: the expert's 30° turns in
-# place at the start, `imitation.expert.flee_scan_turns`, default 0), IL_OUT and PPO_OUT (the
-# phases' folders, default RUN_DIR/imitation and RUN_DIR/ppo).
+# place at the start, `imitation.expert.flee_scan_turns`, default 0), PPO_ARGS (more `train`
+# arguments for the PPO phase alone, split on spaces: e.g. `--set bc.coef=1 --set
+# bc.advisor_alpha=4` for ADVISOR's weighting, with `--advisor` among the arguments of both
+# phases), IL_OUT and PPO_OUT (the phases' folders, default RUN_DIR/imitation and RUN_DIR/ppo).
 set -euo pipefail
 run=${1:?usage: train-recipe.sh RUN_DIR IL_STEPS PPO_STEPS [train args…]}
 il_steps=${2:?IL_STEPS}
@@ -55,7 +57,8 @@ echo "== imitation ($il_steps steps) into $il_out"
   --set "imitation.expert.flee_scan_turns=${SCAN:-0}" --out "$il_out" $(resume "$il_out")
 
 echo "== PPO ($ppo_steps steps) from the imitation run into $ppo_out"
+read -r -a ppo_args <<< "${PPO_ARGS:-}"
 # shellcheck disable=SC2046
 "$bin" train "${common[@]}" --init-from "$il_out" --steps "$ppo_steps" \
   --set "critic_warmup.critic_only_steps=$warm" --set "critic_warmup.ramp_steps=$ramp" \
-  --out "$ppo_out" $(resume "$ppo_out")
+  "${ppo_args[@]}" --out "$ppo_out" $(resume "$ppo_out")

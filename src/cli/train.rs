@@ -80,6 +80,12 @@ pub struct Args {
     /// The GRU's hidden size, instead of the preset's (the `cpu` preset: 128; the paper: 512).
     #[arg(long, value_name = "N")]
     gru_hidden: Option<i64>,
+    /// Give the network ADVISOR's auxiliary actor: a second action head that only imitates
+    /// the expert. In the imitation phase it learns beside the actor; in PPO, `--set
+    /// bc.advisor_alpha=A` weighs imitation against PPO at each step by how well it imitates
+    /// there. A fine-tune's network must match its `--init-from` run's.
+    #[arg(long)]
+    advisor: bool,
     /// Feed the pretrained trunk's frozen detector reading of the target (its heads: within
     /// 1 m, in view, the cell map) to the GRU; the `--trunk` folder must have `heads.pt`.
     #[arg(long)]
@@ -227,6 +233,7 @@ pub fn run(a: Args) -> crate::cli::Result<()> {
     net.aux_heads = a.aux_heads;
     net.goal_detector = a.goal_detector;
     net.prev_action_embedding = a.prev_action;
+    net.advisor_head = a.advisor;
     if let Some(h) = a.gru_hidden {
         net.gru_hidden = h;
     }

@@ -253,6 +253,11 @@ pub struct NetConfig {
     /// sample End itself. At most one of `end_head` and `end_override` is set.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub end_override: Option<f32>,
+    /// ADVISOR's auxiliary actor (Weihs et al., NeurIPS 2021): a second action head on the
+    /// GRU output, trained only to imitate the expert. How well it can imitate a state weighs
+    /// imitation against PPO's loss there (`train::BcConfig::advisor_alpha`). It never acts.
+    #[serde(default, skip_serializing_if = "std::ops::Not::not")]
+    pub advisor_head: bool,
 }
 
 /// The goal-perception labels the auxiliary heads predict, in output order.
@@ -318,6 +323,7 @@ impl NetConfig {
             goal_detector: false,
             end_head: None,
             end_override: None,
+            advisor_head: false,
         }
     }
 

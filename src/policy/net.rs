@@ -3,7 +3,7 @@
 //!
 //! Variable paths in the `VarStore`: `trunk.conv<i>`, `compressor.c1|c2`, `goal.embedding`,
 //! `combiner.c1|c2`, `weights.fc1|fc2|codes|table`, `prev_action.embedding`,
-//! `gru.{weight,bias}_{ih,hh}_l0`, `actor`, `critic`, `aux`.
+//! `gru.{weight,bias}_{ih,hh}_l0`, `actor`, `critic`, `aux`, `advisor`.
 //!
 //! Sequences are `[T, B, …]`. The GRU hidden state is multiplied by `1 − start[t]` before step
 //! `t`, so it restarts from zero at every episode start, inside a rollout or across rollouts.
@@ -72,6 +72,8 @@ pub struct PolicyOutput {
     pub hidden: Tensor,
     /// `[T, B, 2]` goal-perception logits ([`AUX_LABELS`] order), with `aux_heads`.
     pub aux: Option<Tensor>,
+    /// `[T, B, 6]` logits of ADVISOR's auxiliary actor, with `advisor_head`.
+    pub advisor: Option<Tensor>,
 }
 
 /// The actor-critic and the `VarStore` holding its trainable variables.
@@ -88,6 +90,7 @@ pub struct ActorCritic {
     actor: nn::Linear,
     critic: nn::Linear,
     aux: Option<nn::Linear>,
+    advisor: Option<nn::Linear>,
 }
 
 /// A 1×1 convolution.
@@ -183,6 +186,10 @@ impl ActorCritic {
         let aux = cfg
             .aux_heads
             .then(|| head(&root / "aux", cfg.gru_hidden, AUX_LABELS.len() as i64, 1.0));
+        // last, so that the other parameters draw the same initial values with or without it
+        let advisor = cfg
+            .advisor_head
+            .then(|| head(&root / "advisor", cfg.gru_hidden, NUM_ACTIONS, 0.01));
         Ok(ActorCritic {
             vs,
             cfg,
@@ -195,6 +202,7 @@ impl ActorCritic {
             actor,
             critic,
             aux,
+            advisor,
         })
     }
 
@@ -310,6 +318,7 @@ impl ActorCritic {
             values: self.critic.forward(&out).squeeze_dim(-1),
             hidden: h.squeeze_dim(0),
             aux: self.aux.as_ref().map(|a| a.forward(&out)),
+            advisor: self.advisor.as_ref().map(|a| a.forward(&out)),
         }
     }
 

@@ -506,6 +506,9 @@ impl PpoConfig {
         if let Some(bc) = &self.bc {
             non_negative("bc.coef", bc.coef)?;
             expert(expert_fields!("bc"), &bc.expert)?;
+            if let Some(alpha) = bc.advisor_alpha {
+                positive("bc.advisor_alpha", alpha)?;
+            }
             check(
                 self.imitation.is_none(),
                 "bc",

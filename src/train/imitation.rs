@@ -82,6 +82,14 @@ impl ImitationConfig {
 /// distribution to the expert's action at the labelled steps. Where the expert sees what the
 /// student cannot (the FleeNav expert knows the furthest point), the loss pulls toward
 /// behaviour the student may not reproduce; PPO's own gradient weighs against it.
+///
+/// With `advisor_alpha` the weighting is ADVISOR's (Weihs et al., NeurIPS 2021) instead: the
+/// network's auxiliary actor (`NetConfig::advisor_head`) learns to imitate the expert alone,
+/// and at each labelled step `w = exp(−α · CE_aux)` (its cross-entropy to the expert's action,
+/// no gradient) weighs imitation against PPO there. Each minibatch's loss is then
+/// `mean((1 − w) · surrogate) + coef · mean(w · CE) + CE_aux` plus the value and entropy terms
+/// as usual: where the student's own observations let it imitate, it imitates; where they do
+/// not (the imitation gap), PPO's reward decides.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct BcConfig {
@@ -89,6 +97,10 @@ pub struct BcConfig {
     pub coef: f64,
     /// The expert (the map-aware explorer, or FleeNav's flee expert).
     pub expert: crate::task::expert::ExplorerConfig,
+    /// ADVISOR's α (> 0): how fast a step's imitation weight falls as the auxiliary actor's
+    /// cross-entropy to the expert grows. Needs a network with `advisor_head`.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub advisor_alpha: Option<f64>,
 }
 
 impl Default for BcConfig {
@@ -96,6 +108,7 @@ impl Default for BcConfig {
         BcConfig {
             coef: 0.1,
             expert: crate::task::expert::ExplorerConfig::default(),
+            advisor_alpha: None,
         }
     }
 }
@@ -103,11 +116,49 @@ impl Default for BcConfig {
 /// The mean cross-entropy of `logp` (`[T, B, A]` log-probabilities) to the expert's actions
 /// `expert` (`[T, B]`, −1 where there is no label) over the labelled steps.
 pub(super) fn expert_cross_entropy(logp: &Tensor, expert: &Tensor) -> Tensor {
-    let labelled = expert.ge(0).to_kind(Kind::Float);
+    let (nll, labelled) = expert_nll(logp, expert);
     let count = f64::from(labelled.sum(Kind::Float)).max(1.0);
+    nll.sum(Kind::Float) / count
+}
+
+/// `[T, B]` negative log-probabilities of the expert's actions under `logp` (0 where there is
+/// no label), and `[T, B]` 1 where there is one.
+fn expert_nll(logp: &Tensor, expert: &Tensor) -> (Tensor, Tensor) {
+    let labelled = expert.ge(0).to_kind(Kind::Float);
     let target = expert.clamp_min(0).unsqueeze(-1);
     let nll = -logp.gather(2, &target, false).squeeze_dim(-1);
-    (nll * &labelled).sum(Kind::Float) / count
+    (nll * &labelled, labelled)
+}
+
+/// ADVISOR's terms for one minibatch ([`BcConfig::advisor_alpha`]), from the student's
+/// log-probabilities `logp` and the auxiliary actor's logits `advisor`, both `[T, B, 6]`.
+pub(super) struct Advisor {
+    /// `[T, B]` imitation weights `w` (no gradient; 0 where there is no label).
+    pub(super) weight: Tensor,
+    /// `mean(w · CE)` over the minibatch's steps: the student's weighted imitation loss.
+    pub(super) imitation: Tensor,
+    /// The auxiliary actor's cross-entropy to the expert over the labelled steps.
+    pub(super) aux_imitation: Tensor,
+}
+
+impl Advisor {
+    pub(super) fn new(alpha: f64, logp: &Tensor, advisor: &Tensor, expert: &Tensor) -> Advisor {
+        let aux_logp = advisor.log_softmax(-1, Kind::Float);
+        let (aux_nll, labelled) = expert_nll(&aux_logp, expert);
+        let weight = tch::no_grad(|| (&aux_nll * -alpha).exp() * &labelled);
+        let (nll, _) = expert_nll(logp, expert);
+        Advisor {
+            imitation: (&weight * nll).mean(Kind::Float),
+            aux_imitation: expert_cross_entropy(&aux_logp, expert),
+            weight,
+        }
+    }
+
+    /// The mean weight over the labelled steps of `expert` (a metric).
+    pub(super) fn mean_weight(&self, expert: &Tensor) -> f64 {
+        let count = f64::from(expert.ge(0).to_kind(Kind::Float).sum(Kind::Float)).max(1.0);
+        f64::from(self.weight.sum(Kind::Float)) / count
+    }
 }
 
 /// PIRLNav's critic warm-up at the start of PPO (TOML table `[critic_warmup]`).
@@ -161,6 +212,8 @@ pub(super) struct ImitationLosses {
     pub(super) imitation: f64,
     pub(super) value: f64,
     pub(super) aux: Option<f64>,
+    /// The auxiliary actor's cross-entropy, with `advisor_head`.
+    pub(super) advisor: Option<f64>,
     pub(super) grad_norm: f64,
 }
 
@@ -220,6 +273,14 @@ fn imitation_step(
     if let Some(a) = &aux {
         loss += a * aux_coef;
     }
+    // ADVISOR's auxiliary actor imitates in this phase as the student does
+    let advisor = out
+        .advisor
+        .as_ref()
+        .map(|a| expert_cross_entropy(&a.log_softmax(-1, Kind::Float), &pick(&storage.expert, 1)));
+    if let Some(a) = &advisor {
+        loss += a;
+    }
     opt.zero_grad();
     loss.backward();
     let grad_norm = opt.clip_grad_norm(max_grad_norm);
@@ -228,6 +289,7 @@ fn imitation_step(
         imitation: imitation.double_value(&[]),
         value: value.double_value(&[]),
         aux: aux.map(|a| a.double_value(&[])),
+        advisor: advisor.map(|a| a.double_value(&[])),
         grad_norm,
     }
 }
@@ -269,6 +331,34 @@ pub(super) fn act(net: &ActorCritic, input: &PolicyInput, hidden: &Tensor) -> Po
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn advisor_weights_are_the_auxiliary_actors_probability_of_the_label_to_the_alpha() {
+        tch::set_num_threads(1);
+        // three steps: the auxiliary actor gives the expert's action 1/6 (uniform), then 4/9
+        // (logit ln 4 against five zeros), and the third step has no label
+        let f = |v: &[f32]| Tensor::of_slice(v).view([1, 3, NUM_ACTIONS]);
+        let mut aux = vec![0f32; 18];
+        aux[6] = 4f32.ln();
+        let expert = Tensor::of_slice(&[2i64, 0, -1]).view([1, 3]);
+        let student = f(&[0.0; 18]).log_softmax(-1, Kind::Float);
+        let aux = f(&aux).set_requires_grad(true);
+        let a = Advisor::new(2.0, &student, &aux, &expert);
+        let w: Vec<f32> = Vec::from(&a.weight.flatten(0, -1));
+        let (w0, w1) = ((1.0f64 / 6.0).powi(2), (4.0f64 / 9.0).powi(2));
+        for (got, want) in w.iter().zip([w0, w1, 0.0]) {
+            assert!((f64::from(*got) - want).abs() < 1e-6, "{w:?}");
+        }
+        let ln6 = 6f64.ln();
+        let close = |t: &Tensor, want: f64| (t.double_value(&[]) - want).abs() < 1e-6;
+        // the student is uniform: each labelled step's cross-entropy is ln 6
+        assert!(close(&a.imitation, (w0 + w1) * ln6 / 3.0));
+        assert!(close(&a.aux_imitation, (ln6 + (9f64 / 4.0).ln()) / 2.0));
+        assert!((a.mean_weight(&expert) - (w0 + w1) / 2.0).abs() < 1e-6);
+        // no gradient flows through the weights; the auxiliary actor's loss trains it
+        assert!(!a.weight.requires_grad());
+        assert!(a.aux_imitation.requires_grad());
+    }
 
     #[test]
     fn teacher_forcing_holds_then_anneals_to_zero() {

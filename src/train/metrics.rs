@@ -31,6 +31,8 @@
 //! | `imitation/accuracy` | imitation, and PPO with `[bc]`: the share of labelled steps where the student's most likely action was the expert's (before the update) |
 //! | `imitation/p_end_at_end`, `imitation/p_end_elsewhere` | imitation: the student's mean probability of End where the expert calls End, and where it does not (the stop decision's discrimination) |
 //! | `losses/imitation` | imitation, and PPO with `[bc]`: cross-entropy to the expert's actions, last minibatch (in imitation `losses/value_loss` is then the critic's unclipped loss on the rollout's returns) |
+//! | `losses/advisor_imitation` | networks with ADVISOR's auxiliary actor (`advisor_head`), in imitation and in PPO with `bc.advisor_alpha`: its cross-entropy to the expert's actions, last minibatch |
+//! | `advisor/weight` | PPO with `bc.advisor_alpha`: the mean imitation weight `w` over the labelled steps, last minibatch (in `[bc]` PPO `losses/imitation` is then the weighted `mean(w · CE)`) |
 //!
 //! Episode columns are empty (CSV) or absent (JSONL) in updates where no episode ended. On
 //! resume both files are rewritten to the rows up to the checkpoint's update, so the log of an
@@ -95,6 +97,8 @@ pub fn columns(task: TaskKind) -> Vec<String> {
             "imitation/p_end_at_end",
             "imitation/p_end_elsewhere",
             "losses/imitation",
+            "losses/advisor_imitation",
+            "advisor/weight",
         ]
         .map(String::from),
     );

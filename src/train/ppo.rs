@@ -14,7 +14,8 @@
 //!   goal-perception heads learns them in both phases. The phase's settings are part of the
 //!   config, so a run resumed with another phase, expert or head weight is refused naming
 //!   the field. With [`PpoConfig::bc`], PPO keeps the expert's labels as an auxiliary
-//!   cross-entropy loss (the student alone acts).
+//!   cross-entropy loss (the student alone acts), weighed step by step by ADVISOR's
+//!   auxiliary actor when `bc.advisor_alpha` is set ([`super::BcConfig`]).
 //! * PPO's losses: clipped surrogate, clipped value loss (coef 0.5), entropy bonus (0.01); Adam
 //!   3e-4; global grad-norm clip 0.5; advantage normalisation; 4 epochs × 1 minibatch;
 //!   staged rollout lengths 32 / 64 / 128 switching at 10 M and 20 M env steps.
@@ -25,9 +26,9 @@
 //!   against its recorded hash.
 
 use super::adam::{Adam, AdamConfig};
-use super::config::{PpoConfig, Sizes};
+use super::config::{ConfigError, PpoConfig, Sizes};
 use super::imitation::{
-    aux_loss, expert_cross_entropy, imitation_update, is_critic, ImitationLosses,
+    aux_loss, expert_cross_entropy, imitation_update, is_critic, Advisor, ImitationLosses,
 };
 use super::interface::{EpisodeSource, Flow, TrainError, TrainOptions, TrainSummary, UpdateReport};
 use super::metrics::{columns, MetricsLog, Row};
@@ -104,6 +105,9 @@ struct LossStats {
     aux: Option<f64>,
     /// The cross-entropy to the expert's labels ([`PpoConfig::bc`]).
     bc: Option<f64>,
+    /// With ADVISOR's weighting: the mean imitation weight over the labelled steps and the
+    /// auxiliary actor's cross-entropy.
+    advisor: Option<(f64, f64)>,
 }
 
 /// PPO's epochs over one rollout. `actor_scale` is the critic warm-up's factor on the
@@ -159,10 +163,26 @@ fn ppo_update(
             if cfg.norm_adv {
                 mb_adv = (&mb_adv - mb_adv.mean(Kind::Float)) / (mb_adv.std(true) + 1e-8);
             }
-            // policy loss
+            // ADVISOR's weights, from the auxiliary actor (on the actor's own distribution, as
+            // `bc` below)
+            let mb_expert = pick(&storage.expert, 1);
+            let advisor = match (cfg.bc.and_then(|bc| bc.advisor_alpha), &out.advisor) {
+                (Some(alpha), Some(aux_logits)) => Some(Advisor::new(
+                    alpha,
+                    &out.logits.log_softmax(-1, Kind::Float),
+                    aux_logits,
+                    &mb_expert,
+                )),
+                _ => None,
+            };
+            // policy loss, each step's share (1 − w) under ADVISOR
             let pg_loss1 = -&mb_adv * &ratio;
             let pg_loss2 = -&mb_adv * ratio.clamp(1.0 - cfg.clip_coef, 1.0 + cfg.clip_coef);
-            let pg_loss = pg_loss1.maximum(&pg_loss2).mean(Kind::Float);
+            let pg_steps = pg_loss1.maximum(&pg_loss2);
+            let pg_loss = match &advisor {
+                Some(a) => (pg_steps * (a.weight.ones_like() - &a.weight)).mean(Kind::Float),
+                None => pg_steps.mean(Kind::Float),
+            };
             // value loss
             let newvalue = &out.values;
             let mb_returns = pick(returns, 1);
@@ -181,11 +201,13 @@ fn ppo_update(
             // on the actor's own distribution, before a stop head's mask (which may rule out
             // the expert's End and would make its log-probability −∞)
             let bc = cfg.bc.map(|bc| {
-                let logp = out.logits.log_softmax(-1, Kind::Float);
-                (
-                    bc.coef,
-                    expert_cross_entropy(&logp, &pick(&storage.expert, 1)),
-                )
+                let ce = match &advisor {
+                    Some(a) => a.imitation.shallow_clone(),
+                    None => {
+                        expert_cross_entropy(&out.logits.log_softmax(-1, Kind::Float), &mb_expert)
+                    }
+                };
+                (bc.coef, ce)
             });
             let loss: Tensor = if actor_scale == 0.0 {
                 &v_loss * cfg.vf_coef
@@ -196,6 +218,9 @@ fn ppo_update(
                 }
                 if let Some((coef, ce)) = &bc {
                     l += ce * *coef;
+                }
+                if let Some(a) = &advisor {
+                    l += &a.aux_imitation;
                 }
                 l
             };
@@ -218,6 +243,9 @@ fn ppo_update(
             last.entropy = entropy_loss.double_value(&[]);
             last.aux = aux.map(|a| a.double_value(&[]));
             last.bc = bc.map(|(_, ce)| ce.double_value(&[]));
+            last.advisor = advisor
+                .as_ref()
+                .map(|a| (a.mean_weight(&mb_expert), a.aux_imitation.double_value(&[])));
         }
         if cfg.target_kl.is_some_and(|kl| last.approx_kl > kl) {
             break 'epochs;
@@ -332,6 +360,10 @@ fn metrics_row(
                 stats.agree as f64 / stats.labelled.max(1) as f64,
             );
         }
+        if let Some((weight, ce)) = l.advisor {
+            put("advisor/weight", weight);
+            put("losses/advisor_imitation", ce);
+        }
         if cfg.critic_warmup.is_some() {
             put("charts/actor_lr_scale", u.schedule);
         }
@@ -357,6 +389,9 @@ fn metrics_row(
         put("losses/grad_norm", l.grad_norm);
         if let Some(a) = l.aux {
             put("losses/aux", a);
+        }
+        if let Some(a) = l.advisor {
+            put("losses/advisor_imitation", a);
         }
     }
     row
@@ -398,6 +433,18 @@ where
             "{field}: the stop head decides End in PPO rollouts; imitation learns End from \
              the expert, so train it without one and set it in the PPO fine-tune"
         )));
+    }
+    if let Some(alpha) = cfg.bc.and_then(|bc| bc.advisor_alpha) {
+        if !net_cfg.advisor_head {
+            return Err(ConfigError::OutOfRange {
+                field: "bc.advisor_alpha",
+                value: alpha.to_string(),
+                why: "ADVISOR weighs each step by the network's auxiliary actor, and this \
+                      network has none (train both phases with `--advisor`)"
+                    .into(),
+            }
+            .into());
+        }
     }
     tch::set_num_threads(cfg.thread_count() as i32);
     let device = cfg.device()?;

@@ -1117,6 +1117,74 @@ fn the_experts_labels_stay_finite_where_a_stop_head_rules_out_their_end() {
 }
 
 #[test]
+fn advisor_trains_its_auxiliary_actor_in_both_phases_and_weighs_ppo_by_it() {
+    let dir = tempfile::tempdir().unwrap();
+    let mut net_cfg = tiny_net(EncoderKind::Codebook);
+    net_cfg.advisor_head = true;
+    // imitation: the auxiliary actor learns beside the actor
+    let il = PpoConfig {
+        mirror: false,
+        ..quick_imitation(4_096, 1_024, 2_048)
+    };
+    let il_out = dir.path().join("il");
+    train_labelled(&il, &net_cfg, &il_out);
+    let r = rows(&il_out);
+    let (first, last) = (&r[0], &r[r.len() - 1]);
+    assert!(
+        last["losses/advisor_imitation"] < 0.7 * first["losses/advisor_imitation"],
+        "{first:?} → {last:?}"
+    );
+    assert!(!last.contains_key("advisor/weight"), "{last:?}");
+    // PPO from scratch with ADVISOR's weighting: the labels are the bandits' optimal
+    // actions and the state shows the weights, so the auxiliary actor learns to imitate
+    // everywhere and the imitation weights rise toward 1
+    let ppo = PpoConfig {
+        mirror: false,
+        bc: Some(BcConfig {
+            coef: 1.0,
+            advisor_alpha: Some(1.0),
+            ..BcConfig::default()
+        }),
+        ..quick(2_048, 1e-2)
+    };
+    let out = dir.path().join("ppo");
+    let net = train_labelled(&ppo, &net_cfg, &out);
+    let r = rows(&out);
+    let (first, last) = (&r[0], &r[r.len() - 1]);
+    for x in [first, last] {
+        assert!((0.0..=1.0).contains(&x["advisor/weight"]), "{x:?}");
+    }
+    assert!(
+        last["advisor/weight"] > first["advisor/weight"] + 0.2,
+        "{first:?} → {last:?}"
+    );
+    assert!(last["losses/advisor_imitation"] < first["losses/advisor_imitation"]);
+    let p: f64 = (0..5)
+        .map(|k| p_optimal(&net, &peaked(k), false))
+        .sum::<f64>()
+        / 5.0;
+    assert!(
+        p > 0.5,
+        "the actor's probability of the optimal action: {p}"
+    );
+    // the weighting needs the auxiliary actor
+    let e = train_bandits(
+        &ppo,
+        &tiny_net(EncoderKind::Codebook),
+        &dir.path().join("none"),
+        labelled_bandits(16, 2),
+        Resume::No,
+        None,
+    )
+    .unwrap_err()
+    .to_string();
+    assert!(
+        e.contains("bc.advisor_alpha") && e.contains("--advisor"),
+        "{e}"
+    );
+}
+
+#[test]
 fn the_bc_table_is_checked_and_belongs_to_ppo() {
     let ok = PpoConfig::from_toml("[bc]\ncoef = 0.3\n", "t", &[]).unwrap();
     assert_eq!(ok.bc.map(|b| b.coef), Some(0.3));
@@ -1137,6 +1205,10 @@ fn the_bc_table_is_checked_and_belongs_to_ppo() {
     );
     let scan = PpoConfig::from_toml("", "t", &["imitation.expert.flee_scan_turns=12"]).unwrap();
     assert_eq!(scan.imitation.map(|il| il.expert.flee_scan_turns), Some(12));
+    bad("[bc]\nadvisor_alpha = 0.0\n", "bc.advisor_alpha");
+    bad("[bc]\nadvisor_alpha = inf\n", "bc.advisor_alpha");
+    let advisor = PpoConfig::from_toml("", "t", &["bc.advisor_alpha=10"]).unwrap();
+    assert_eq!(advisor.bc.and_then(|b| b.advisor_alpha), Some(10.0));
     bad("[bc]\n[imitation]\n", "bc");
     bad("[bc]\nweight = 1.0\n", "weight");
 }

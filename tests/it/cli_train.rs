@@ -450,7 +450,14 @@ fn the_previous_action_and_the_gru_size_are_network_options_a_fine_tune_must_mat
     let dir = tempfile::tempdir().unwrap();
     setup(dir.path());
     let mut args = TRAIN.to_vec();
-    args.extend(["--prev-action", "--gru-hidden", "24", "--out", "run"]);
+    args.extend([
+        "--prev-action",
+        "--gru-hidden",
+        "24",
+        "--advisor",
+        "--out",
+        "run",
+    ]);
     let (code, _, err) = run(&args, dir.path());
     assert_eq!(code, 0, "{err}");
     let net: serde_json::Value = serde_json::from_str(
@@ -459,14 +466,23 @@ fn the_previous_action_and_the_gru_size_are_network_options_a_fine_tune_must_mat
     .unwrap();
     assert_eq!(net["prev_action_embedding"], true, "{net}");
     assert_eq!(net["gru_hidden"], 24, "{net}");
+    assert_eq!(net["advisor_head"], true, "{net}");
     // the checkpoint plays with its own sizes
     let configs = write_uniform(dir.path());
     let (code, _, err) = run(&eval_args(&["run"], configs), dir.path());
     assert_eq!(code, 0, "{err}");
-    // a fine-tune with another GRU, or without the embedding, is refused, naming the field
+    // a fine-tune with another GRU, or without the embedding or ADVISOR's actor, is refused,
+    // naming the field
     for (other, field) in [
-        (vec!["--prev-action", "--gru-hidden", "32"], "gru_hidden"),
-        (vec!["--gru-hidden", "24"], "prev_action_embedding"),
+        (
+            vec!["--prev-action", "--gru-hidden", "32", "--advisor"],
+            "gru_hidden",
+        ),
+        (
+            vec!["--gru-hidden", "24", "--advisor"],
+            "prev_action_embedding",
+        ),
+        (vec!["--prev-action", "--gru-hidden", "24"], "advisor_head"),
     ] {
         let mut tune = TRAIN.to_vec();
         tune.extend(other);
@@ -475,6 +491,16 @@ fn the_previous_action_and_the_gru_size_are_network_options_a_fine_tune_must_mat
         assert_eq!(code, 2, "{err}");
         assert!(err.contains(field), "{field}: {err}");
     }
+    // ADVISOR's weighting on a network without its actor is bad input, naming the field
+    let mut advisor = TRAIN.to_vec();
+    advisor.extend(["--set", "bc.advisor_alpha=10", "--out", "no-advisor"]);
+    let (code, _, err) = run(&advisor, dir.path());
+    assert_eq!(code, 2, "{err}");
+    assert!(
+        err.contains("bc.advisor_alpha") && err.contains("--advisor"),
+        "{err}"
+    );
+    assert!(!dir.path().join("no-advisor").exists());
     // and a GRU of no size is bad input
     let mut zero = TRAIN.to_vec();
     zero.extend(["--gru-hidden", "0", "--out", "zero"]);
