@@ -122,6 +122,14 @@ fn p_optimal(net: &ActorCritic, w: &Weights, mirror: bool) -> f64 {
     f64::from(p[wanted.index()])
 }
 
+/// [`p_optimal`] unmirrored, averaged over the five peaked weight vectors.
+fn mean_p_optimal(net: &ActorCritic) -> f64 {
+    (0..5)
+        .map(|k| p_optimal(net, &peaked(k), false))
+        .sum::<f64>()
+        / 5.0
+}
+
 fn peaked(k: usize) -> Weights {
     let mut w = [0.05; 5];
     w[k] = 0.8;
@@ -1052,11 +1060,7 @@ fn ppo_with_the_experts_labels_learns_faster_logs_them_and_needs_an_expert() {
     let run = |cfg: &PpoConfig, name: &str| {
         let out = dir.path().join(name);
         let net = train_labelled(cfg, &net_cfg, &out);
-        let p: f64 = (0..5)
-            .map(|k| p_optimal(&net, &peaked(k), false))
-            .sum::<f64>()
-            / 5.0;
-        (p, rows(&out))
+        (mean_p_optimal(&net), rows(&out))
     };
     let (p_plain, rows_plain) = run(&plain, "plain");
     let (p_bc, rows_bc) = run(&with_bc, "bc");
@@ -1159,10 +1163,7 @@ fn advisor_trains_its_auxiliary_actor_in_both_phases_and_weighs_ppo_by_it() {
         "{first:?} → {last:?}"
     );
     assert!(last["losses/advisor_imitation"] < first["losses/advisor_imitation"]);
-    let p: f64 = (0..5)
-        .map(|k| p_optimal(&net, &peaked(k), false))
-        .sum::<f64>()
-        / 5.0;
+    let p = mean_p_optimal(&net);
     assert!(
         p > 0.5,
         "the actor's probability of the optimal action: {p}"
