@@ -139,25 +139,27 @@ pub(super) struct Advisor {
     pub(super) imitation: Tensor,
     /// The auxiliary actor's cross-entropy to the expert over the labelled steps.
     pub(super) aux_imitation: Tensor,
+    /// How many steps have a label (at least 1).
+    labelled: f64,
 }
 
 impl Advisor {
     pub(super) fn new(alpha: f64, logp: &Tensor, advisor: &Tensor, expert: &Tensor) -> Advisor {
-        let aux_logp = advisor.log_softmax(-1, Kind::Float);
-        let (aux_nll, labelled) = expert_nll(&aux_logp, expert);
+        let (aux_nll, labelled) = expert_nll(&advisor.log_softmax(-1, Kind::Float), expert);
         let weight = tch::no_grad(|| (&aux_nll * -alpha).exp() * &labelled);
+        let count = f64::from(labelled.sum(Kind::Float)).max(1.0);
         let (nll, _) = expert_nll(logp, expert);
         Advisor {
             imitation: (&weight * nll).mean(Kind::Float),
-            aux_imitation: expert_cross_entropy(&aux_logp, expert),
+            aux_imitation: aux_nll.sum(Kind::Float) / count,
             weight,
+            labelled: count,
         }
     }
 
-    /// The mean weight over the labelled steps of `expert` (a metric).
-    pub(super) fn mean_weight(&self, expert: &Tensor) -> f64 {
-        let count = f64::from(expert.ge(0).to_kind(Kind::Float).sum(Kind::Float)).max(1.0);
-        f64::from(self.weight.sum(Kind::Float)) / count
+    /// The mean weight over the labelled steps (a metric).
+    pub(super) fn mean_weight(&self) -> f64 {
+        f64::from(self.weight.sum(Kind::Float)) / self.labelled
     }
 }
 
@@ -354,7 +356,7 @@ mod tests {
         // the student is uniform: each labelled step's cross-entropy is ln 6
         assert!(close(&a.imitation, (w0 + w1) * ln6 / 3.0));
         assert!(close(&a.aux_imitation, (ln6 + (9f64 / 4.0).ln()) / 2.0));
-        assert!((a.mean_weight(&expert) - (w0 + w1) / 2.0).abs() < 1e-6);
+        assert!((a.mean_weight() - (w0 + w1) / 2.0).abs() < 1e-6);
         // no gradient flows through the weights; the auxiliary actor's loss trains it
         assert!(!a.weight.requires_grad());
         assert!(a.aux_imitation.requires_grad());

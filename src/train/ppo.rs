@@ -245,7 +245,7 @@ fn ppo_update(
             last.bc = bc.map(|(_, ce)| ce.double_value(&[]));
             last.advisor = advisor
                 .as_ref()
-                .map(|a| (a.mean_weight(&mb_expert), a.aux_imitation.double_value(&[])));
+                .map(|a| (a.mean_weight(), a.aux_imitation.double_value(&[])));
         }
         if cfg.target_kl.is_some_and(|kl| last.approx_kl > kl) {
             break 'epochs;
