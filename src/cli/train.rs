@@ -86,6 +86,17 @@ pub struct Args {
     /// there. A fine-tune's network must match its `--init-from` run's.
     #[arg(long)]
     advisor: bool,
+    /// The critic: `scalar` (one value, the paper's) or `vector` (one value per sub-reward
+    /// plus one for the success reward, scalarised with the episode's weights for the
+    /// advantage). A fine-tune's or resume's critic must match its checkpoint's, unless
+    /// `--reinit-critic` starts the fine-tune's critic afresh.
+    #[arg(long, value_enum, default_value_t = crate::policy::CriticKind::Scalar)]
+    critic: crate::policy::CriticKind,
+    /// With --init-from: take every parameter but the critic's from that run and start the
+    /// critic afresh (so a fine-tune may change --critic; pair it with a critic warm-up).
+    /// Recorded as `reinit_critic` in config.toml.
+    #[arg(long, requires = "init_from")]
+    reinit_critic: bool,
     /// Feed the pretrained trunk's frozen detector reading of the target (its heads: within
     /// 1 m, in view, the cell map) to the GRU; the `--trunk` folder must have `heads.pt`.
     #[arg(long)]
@@ -216,6 +227,9 @@ pub fn run(a: Args) -> crate::cli::Result<()> {
         let items: Vec<String> = w.iter().map(|x| format!("{x:?}")).collect();
         overrides.push(format!("fixed_weights=[{}]", items.join(", ")));
     }
+    if a.reinit_critic {
+        overrides.push("reinit_critic=true".into());
+    }
     if let Some(from) = &a.init_from {
         let ckpt = init_checkpoint(from)?;
         overrides.push(format!(
@@ -234,6 +248,7 @@ pub fn run(a: Args) -> crate::cli::Result<()> {
     net.goal_detector = a.goal_detector;
     net.prev_action_embedding = a.prev_action;
     net.advisor_head = a.advisor;
+    net.critic = a.critic;
     if let Some(h) = a.gru_hidden {
         net.gru_hidden = h;
     }

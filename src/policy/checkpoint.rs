@@ -110,21 +110,65 @@ impl ActorCritic {
     /// [`PolicyError::ConfigMismatch`] naming every field that differs (task, encoder,
     /// sizes …); missing or malformed files.
     pub fn load_parameters(&mut self, dir: &Path) -> Result<(), PolicyError> {
-        let mut theirs: NetConfig = read_json(&dir.join(NETWORK_FILE))?;
-        // the stop head adds no parameters: a fine-tune may start or stop using it
-        theirs.end_head = self.config().end_head;
-        theirs.end_override = self.config().end_override;
-        let differences = theirs.differences(self.config());
-        if !differences.is_empty() {
-            return Err(PolicyError::ConfigMismatch {
-                path: dir.to_path_buf(),
-                differences,
-            });
-        }
+        self.check_same_network(dir, false)?;
         let model = dir.join(MODEL_FILE);
         self.var_store_mut()
             .load(&model)
             .map_err(PolicyError::torch(format!("loading {}", model.display())))
+    }
+
+    /// As [`ActorCritic::load_parameters`], but the critic head keeps its fresh
+    /// initialisation, and the checkpoint's critic may be of the other kind (a fine-tune that
+    /// changes `critic`, e.g. a vector critic on a policy trained with a scalar one; the
+    /// critic warm-up then teaches it before the actor moves).
+    ///
+    /// # Errors
+    /// As [`ActorCritic::load_parameters`]; a checkpoint without one of this network's
+    /// other parameters.
+    pub fn load_parameters_but_critic(&mut self, dir: &Path) -> Result<(), PolicyError> {
+        self.check_same_network(dir, true)?;
+        let model = dir.join(MODEL_FILE);
+        let theirs: std::collections::HashMap<String, tch::Tensor> =
+            tch::Tensor::load_multi_with_device(&model, self.device())
+                .map_err(PolicyError::torch(format!("loading {}", model.display())))?
+                .into_iter()
+                .collect();
+        let mut ours = self.var_store().variables();
+        for (name, var) in ours.iter_mut() {
+            if name.starts_with("critic.") {
+                continue;
+            }
+            let from = theirs.get(name).ok_or_else(|| PolicyError::Torch {
+                context: format!("loading {}", model.display()),
+                error: tch::TchError::Torch(format!("no parameter {name}")),
+            })?;
+            tch::no_grad(|| var.f_copy_(from)).map_err(PolicyError::torch(format!(
+                "loading {name} from {}",
+                model.display()
+            )))?;
+        }
+        Ok(())
+    }
+
+    /// Checks that the checkpoint in `dir` was built with this network's config, but for the
+    /// stop rule (which adds no parameters, so a fine-tune may start or stop using it) and,
+    /// with `any_critic`, the critic.
+    fn check_same_network(&self, dir: &Path, any_critic: bool) -> Result<(), PolicyError> {
+        let mut theirs: NetConfig = read_json(&dir.join(NETWORK_FILE))?;
+        theirs.end_head = self.config().end_head;
+        theirs.end_override = self.config().end_override;
+        if any_critic {
+            theirs.critic = self.config().critic;
+        }
+        let differences = theirs.differences(self.config());
+        if differences.is_empty() {
+            Ok(())
+        } else {
+            Err(PolicyError::ConfigMismatch {
+                path: dir.to_path_buf(),
+                differences,
+            })
+        }
     }
 }
 

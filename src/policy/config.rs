@@ -89,6 +89,35 @@ impl EncoderKind {
     }
 }
 
+/// What the critic estimates (`docs/policy-and-training.md#vector-critic`).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize, clap::ValueEnum)]
+#[serde(rename_all = "lowercase")]
+pub enum CriticKind {
+    /// One value: the return of the episode's weight-scalarised reward (the paper's).
+    #[default]
+    Scalar,
+    /// One value per sub-reward plus one for the shared success reward (K + 1 outputs); the
+    /// value an advantage uses is their weight-scalarisation (`env::scalarize`), and each
+    /// output learns its own component's return.
+    Vector,
+}
+
+impl CriticKind {
+    /// Lower-case name, as in JSON and on the command line.
+    pub fn name(self) -> &'static str {
+        match self {
+            CriticKind::Scalar => "scalar",
+            CriticKind::Vector => "vector",
+        }
+    }
+
+    /// Whether this is the scalar critic (which `network.json` leaves out, so files from before
+    /// the vector critic read as they were written).
+    pub fn is_scalar(&self) -> bool {
+        *self == CriticKind::Scalar
+    }
+}
+
 /// Per-channel normalisation applied to `[0, 1]` RGB: `(x − mean) / std`.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
@@ -258,6 +287,9 @@ pub struct NetConfig {
     /// imitation against PPO's loss there (`train::BcConfig::advisor_alpha`). It never acts.
     #[serde(default, skip_serializing_if = "std::ops::Not::not")]
     pub advisor_head: bool,
+    /// The critic: one scalar value or one per reward component ([`CriticKind`]).
+    #[serde(default, skip_serializing_if = "CriticKind::is_scalar")]
+    pub critic: CriticKind,
 }
 
 /// The goal-perception labels the auxiliary heads predict, in output order.
@@ -324,6 +356,7 @@ impl NetConfig {
             end_head: None,
             end_override: None,
             advisor_head: false,
+            critic: CriticKind::Scalar,
         }
     }
 
@@ -332,6 +365,15 @@ impl NetConfig {
         self.end_head
             .map(super::StopRule::Head)
             .or(self.end_override.map(super::StopRule::Override))
+    }
+
+    /// The critic's outputs: 1 (scalar) or K + 1 (vector: the K sub-rewards, then the
+    /// success reward).
+    pub fn value_width(&self) -> i64 {
+        match self.critic {
+            CriticKind::Scalar => 1,
+            CriticKind::Vector => self.k() as i64 + 1,
+        }
     }
 
     /// Number of objectives K.

@@ -25,9 +25,9 @@ pub(crate) mod trunk;
 
 pub(crate) use config::json_differences;
 pub use config::{
-    CodebookConfig, ConvLayer, DetectorConfig, EncoderKind, LookupConfig, NetConfig, Normalisation,
-    Preset, TrunkConfig, AUX_END_SUCCEEDS, AUX_LABELS, CLIP_NORMALISATION, NUM_ACTIONS,
-    NUM_TARGETS,
+    CodebookConfig, ConvLayer, CriticKind, DetectorConfig, EncoderKind, LookupConfig, NetConfig,
+    Normalisation, Preset, TrunkConfig, AUX_END_SUCCEEDS, AUX_LABELS, CLIP_NORMALISATION,
+    NUM_ACTIONS, NUM_TARGETS,
 };
 pub use encoders::weight_input;
 #[cfg(any(test, feature = "mujoco"))]

@@ -66,7 +66,9 @@ pub struct PolicyInput<'a> {
 pub struct PolicyOutput {
     /// `[T, B, 6]` action logits.
     pub logits: Tensor,
-    /// `[T, B]` state values.
+    /// `[T, B, C]` the critic's outputs, `C = NetConfig::value_width()`: the state value
+    /// (scalar critic), or each reward component's value (vector critic), which a caller
+    /// scalarises with the episode's weights (`env::scalarize`).
     pub values: Tensor,
     /// `[B, H]` GRU state after the last step.
     pub hidden: Tensor,
@@ -182,7 +184,7 @@ impl ActorCritic {
             },
         );
         let actor = head(&root / "actor", cfg.gru_hidden, NUM_ACTIONS, 0.01);
-        let critic = head(&root / "critic", cfg.gru_hidden, 1, 1.0);
+        let critic = head(&root / "critic", cfg.gru_hidden, cfg.value_width(), 1.0);
         let aux = cfg
             .aux_heads
             .then(|| head(&root / "aux", cfg.gru_hidden, AUX_LABELS.len() as i64, 1.0));
@@ -315,7 +317,7 @@ impl ActorCritic {
         let out = Tensor::cat(&outputs, 0);
         PolicyOutput {
             logits: self.actor.forward(&out),
-            values: self.critic.forward(&out).squeeze_dim(-1),
+            values: self.critic.forward(&out),
             hidden: h.squeeze_dim(0),
             aux: self.aux.as_ref().map(|a| a.forward(&out)),
             advisor: self.advisor.as_ref().map(|a| a.forward(&out)),
@@ -423,7 +425,7 @@ impl ActorCritic {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::policy::config::{EncoderKind, Preset, TrunkConfig, CLIP_NORMALISATION};
+    use crate::policy::config::{CriticKind, EncoderKind, Preset, TrunkConfig, CLIP_NORMALISATION};
     use crate::policy::weight_input;
     use crate::task::{TaskKind, Weights};
 
@@ -470,12 +472,22 @@ mod tests {
                 for &encoder in encoders {
                     let mut cfg = NetConfig::preset(preset, task, encoder);
                     cfg.prev_action_embedding = encoder == EncoderKind::Raw;
+                    if encoder == EncoderKind::Lookup {
+                        cfg.critic = CriticKind::Vector;
+                    }
                     let net = ActorCritic::new(&cfg, Device::Cpu, 0).unwrap();
                     let target = (task == TaskKind::ObjectNav).then_some(5);
                     let frames = [obs(20, target, 0), obs(20, target, 90)];
                     let out = run_once(&net, &frames, &[1.0, 1.0]);
                     assert_eq!(out.logits.size(), vec![1, 2, 6]);
-                    assert_eq!(out.values.size(), vec![1, 2]);
+                    // one value, or one per sub-reward and the success reward
+                    let width = match cfg.critic {
+                        CriticKind::Scalar => 1,
+                        CriticKind::Vector => cfg.k() as i64 + 1,
+                    };
+                    assert_eq!(out.values.size(), vec![1, 2, width]);
+                    let critic = var(&net, "critic.weight");
+                    assert_eq!(critic.size(), vec![width, cfg.gru_hidden]);
                     assert_eq!(out.hidden.size(), vec![2, cfg.gru_hidden]);
                     // every stage, on the same two frames
                     let refs: Vec<&Obs> = frames.iter().collect();

@@ -4,6 +4,7 @@
 //! syntax, then a range check of every field; errors name the file and the field.
 
 use super::imitation::{BcConfig, CriticWarmup, ImitationConfig};
+use super::prompts::PromptMix;
 use crate::io::IoError;
 use crate::task::{TaskKind, Weights};
 use serde::{Deserialize, Serialize};
@@ -92,11 +93,20 @@ pub struct PpoConfig {
     /// Train with this weight vector in every episode (the Prioritized EmbCLIP baseline)
     /// instead of one sampled per episode; renormalised to sum 1.
     pub fixed_weights: Option<Vec<f64>>,
+    /// The distribution of training prompts ([`PromptMix`]); absent: Dirichlet(1) for every
+    /// episode, as the paper. Not with `fixed_weights` or the lookup encoder.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub prompts: Option<PromptMix>,
     /// Start from the parameters of this checkpoint folder instead of a random
     /// initialisation (fine-tuning: the network configs must match; Adam's state, the
     /// episodes, the streams and the step count start afresh). The shipped Prioritized
     /// EmbCLIP ×10 policies are fine-tuned from the uniform one this way.
     pub init_from: Option<std::path::PathBuf>,
+    /// With `init_from`: take every parameter but the critic's from that checkpoint, and
+    /// start the critic afresh (a fine-tune that changes the critic's kind, `--critic`);
+    /// pair it with a critic warm-up.
+    #[serde(skip_serializing_if = "std::ops::Not::not")]
+    pub reinit_critic: bool,
     /// Train by imitation of the env's expert (DAgger) instead of PPO ([`ImitationConfig`]).
     #[serde(skip_serializing_if = "Option::is_none")]
     pub imitation: Option<ImitationConfig>,
@@ -169,7 +179,9 @@ impl Default for PpoConfig {
             max_grad_norm: 0.5,
             target_kl: None,
             fixed_weights: None,
+            prompts: None,
             init_from: None,
+            reinit_critic: false,
             imitation: None,
             bc: None,
             critic_warmup: None,
@@ -467,6 +479,22 @@ impl PpoConfig {
                 "must be non-negative, not all zero",
             )?;
         }
+        if let Some(p) = &self.prompts {
+            p.validate()?;
+            check(
+                self.fixed_weights.is_none(),
+                "prompts",
+                format!("{p:?}"),
+                "the Prioritized baseline trains on its fixed_weights; a prompt mixture is \
+                 for a weight-conditioned policy",
+            )?;
+        }
+        check(
+            !self.reinit_critic || self.init_from.is_some(),
+            "reinit_critic",
+            "true".into(),
+            "starts a fine-tune's critic afresh, and needs init_from",
+        )?;
         unit("mirror_prob", self.mirror_prob)?;
         self.device()?;
         at_least_1("checkpoint_interval", self.checkpoint_interval)?;

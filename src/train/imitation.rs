@@ -266,10 +266,20 @@ fn imitation_step(
     let out = net.forward(&input.as_input(), &pick(&storage.hidden0, 0));
     let logp = out.logits.log_softmax(-1, Kind::Float);
     let imitation = expert_cross_entropy(&logp, &pick(&storage.expert, 1));
-    let value: Tensor = 0.5
-        * (&out.values - pick(&storage.rewards, 1))
-            .square()
-            .mean(Kind::Float);
+    // the critic on the kept returns: the scalar one, or each component's (summed over them)
+    let value: Tensor = match &storage.reward_parts {
+        Some(parts) => {
+            0.5 * (&out.values - pick(parts, 1))
+                .square()
+                .sum_dim_intlist(&[-1i64][..], false, Kind::Float)
+                .mean(Kind::Float)
+        }
+        None => {
+            0.5 * (out.values.squeeze_dim(-1) - pick(&storage.rewards, 1))
+                .square()
+                .mean(Kind::Float)
+        }
+    };
     let mut loss: Tensor = &imitation + &value * il.value_coef;
     let aux = aux_loss(&out, &pick(&storage.aux, 1), &pick(&storage.aux_mask, 1));
     if let Some(a) = &aux {

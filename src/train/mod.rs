@@ -11,6 +11,7 @@ mod interface;
 pub mod metrics;
 pub mod plot;
 pub mod ppo;
+pub mod prompts;
 mod rollout;
 mod state;
 mod storage;
@@ -24,3 +25,4 @@ pub use interface::{
     EpisodeSource, Flow, SourceError, TrainError, TrainOptions, TrainSummary, UpdateReport,
 };
 pub use ppo::train;
+pub use prompts::{PromptKind, PromptMix};

@@ -3,8 +3,9 @@
 //! official Promptable Behaviors / AllenAct settings (`docs/policy-and-training.md#ppo`).
 //!
 //! * One reward-weight vector per episode: Dirichlet(1) (integer levels 0–9 for the lookup
-//!   encoder), drawn from a stream seeded by (run seed, env, episode index), fed to the policy at
-//!   every step and stored in the rollout buffer; or [`PpoConfig::fixed_weights`].
+//!   encoder), or a draw from [`PpoConfig::prompts`]' mixture, from a stream seeded by (run
+//!   seed, env, episode index), fed to the policy at every step and stored in the rollout
+//!   buffer; or [`PpoConfig::fixed_weights`].
 //! * Mirroring (p = 0.5 per episode): the policy sees left–right flipped frames and its
 //!   RotateLeft/RotateRight are swapped before they reach the env.
 //! * Rollouts (`train::rollout`): no autoreset; truncated episodes are bootstrapped.
@@ -33,7 +34,7 @@ use super::imitation::{
 use super::interface::{EpisodeSource, Flow, TrainError, TrainOptions, TrainSummary, UpdateReport};
 use super::metrics::{columns, MetricsLog, Row};
 use super::plot::training_curves;
-use super::rollout::{collect, Finished, Rollout, StepInput};
+use super::rollout::{collect, scalar_values, Finished, Rollout, StepInput};
 use super::state::{Plan, Run};
 use super::storage::masked_log_softmax;
 use crate::env::VectorEnv;
@@ -120,7 +121,7 @@ fn ppo_update(
     net: &ActorCritic,
     opt: &mut Adam,
     rollout: &Rollout,
-    (advantages, returns): (&Tensor, &Tensor),
+    (advantages, returns, return_parts): (&Tensor, &Tensor, Option<&Tensor>),
     minibatch_rng: &mut ChaCha8Rng,
     actor_scale: f64,
 ) -> LossStats {
@@ -183,18 +184,31 @@ fn ppo_update(
                 Some(a) => (pg_steps * (a.weight.ones_like() - &a.weight)).mean(Kind::Float),
                 None => pg_steps.mean(Kind::Float),
             };
-            // value loss
-            let newvalue = &out.values;
-            let mb_returns = pick(returns, 1);
-            let v_loss_unclipped = (newvalue - &mb_returns).square();
-            let v_loss: Tensor = if cfg.clip_vloss {
-                let mb_values = pick(&storage.values, 1);
+            // value loss: the scalar critic on the scalar return; the vector critic on each
+            // component's own return, summed over the components
+            let (newvalue, mb_returns, mb_values) = match (return_parts, &storage.value_parts) {
+                (Some(r), Some(v)) => (out.values.shallow_clone(), pick(r, 1), pick(v, 1)),
+                _ => (
+                    out.values.squeeze_dim(-1),
+                    pick(returns, 1),
+                    pick(&storage.values, 1),
+                ),
+            };
+            let v_loss_unclipped = (&newvalue - &mb_returns).square();
+            let per_step = if cfg.clip_vloss {
                 let v_clipped =
-                    &mb_values + (newvalue - &mb_values).clamp(-cfg.clip_coef, cfg.clip_coef);
+                    &mb_values + (&newvalue - &mb_values).clamp(-cfg.clip_coef, cfg.clip_coef);
                 let v_loss_clipped = (v_clipped - &mb_returns).square();
-                0.5 * v_loss_unclipped.maximum(&v_loss_clipped).mean(Kind::Float)
+                v_loss_unclipped.maximum(&v_loss_clipped)
             } else {
-                0.5 * v_loss_unclipped.mean(Kind::Float)
+                v_loss_unclipped
+            };
+            let v_loss: Tensor = if return_parts.is_some() {
+                0.5 * per_step
+                    .sum_dim_intlist(&[-1i64][..], false, Kind::Float)
+                    .mean(Kind::Float)
+            } else {
+                0.5 * per_step.mean(Kind::Float)
             };
             let entropy_loss = entropy.mean(Kind::Float);
             let aux = aux_loss(&out, &pick(&storage.aux, 1), &pick(&storage.aux_mask, 1));
@@ -446,6 +460,18 @@ where
             .into());
         }
     }
+    if let Some(p) = &cfg.prompts {
+        if net_cfg.encoder == crate::policy::EncoderKind::Lookup {
+            return Err(ConfigError::OutOfRange {
+                field: "prompts",
+                value: format!("{p:?}"),
+                why: "the lookup encoder trains on integer levels drawn i.i.d., not on a \
+                      prompt mixture"
+                    .into(),
+            }
+            .into());
+        }
+    }
     tch::set_num_threads(cfg.thread_count() as i32);
     let device = cfg.device()?;
     let mut net = ActorCritic::new(net_cfg, device, seeding::derive(cfg.seed, "init", 0))?;
@@ -522,7 +548,9 @@ where
         }
         let rollout_s = rollout_start.elapsed().as_secs_f64();
         let update_start = Instant::now();
-        let next_value = input.run(&net, &run.hidden).values.get(0);
+        let next_values = input.run(&net, &run.hidden).values.get(0);
+        let slot_refs: Vec<_> = run.slots.iter().collect();
+        let next_value = scalar_values(&slot_refs, &next_values);
         let s = &rollout.storage;
         let (advantages, returns) = gae(
             &s.rewards,
@@ -532,10 +560,29 @@ where
             cfg.gamma,
             cfg.gae_lambda,
         );
+        // the vector critic: each component's return, its own target (the advantage is the
+        // scalarised one above: GAE is linear in the rewards and the values)
+        let return_parts = match (&s.reward_parts, &s.value_parts) {
+            (Some(r), Some(v)) => Some(
+                gae(
+                    r,
+                    v,
+                    &s.ended.unsqueeze(-1),
+                    &next_values,
+                    cfg.gamma,
+                    cfg.gae_lambda,
+                )
+                .1,
+            ),
+            _ => None,
+        };
         let (ppo, imitation) = match &cfg.imitation {
             Some(il) => {
-                run.aggregated
-                    .push_back(rollout.storage.aggregated_copy(&returns));
+                run.aggregated.push_back(
+                    rollout
+                        .storage
+                        .aggregated_copy(&returns, return_parts.as_ref()),
+                );
                 while run.aggregated.len() > il.aggregate {
                     run.aggregated.pop_front();
                 }
@@ -558,7 +605,7 @@ where
                     &net,
                     &mut opt,
                     &rollout,
-                    (&advantages, &returns),
+                    (&advantages, &returns, return_parts.as_ref()),
                     &mut run.minibatch_rng,
                     schedule,
                 )),
@@ -668,7 +715,11 @@ where
         }
         (false, None) => {
             if let Some(from) = &plan.cfg.init_from {
-                net.load_parameters(from)?;
+                if plan.cfg.reinit_critic {
+                    net.load_parameters_but_critic(from)?;
+                } else {
+                    net.load_parameters(from)?;
+                }
             }
             Run::start(venv, source, plan, net)
         }

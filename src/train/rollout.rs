@@ -11,7 +11,7 @@ use super::imitation::{act, aux_labels, label_index};
 use super::interface::{EpisodeSource, TrainError};
 use super::state::{begin_episode, Plan, Run, Slot};
 use super::storage::{masked_log_softmax, Storage};
-use crate::env::{Action, Obs, VectorEnv};
+use crate::env::{scalarize, Action, Obs, RewardVec, VectorEnv};
 use crate::policy::{
     sample_action, ActorCritic, PolicyInput, AUX_END_SUCCEEDS, AUX_LABELS, NUM_ACTIONS,
 };
@@ -78,6 +78,27 @@ impl StepInput {
             hidden,
         )
     }
+}
+
+/// The value each advantage uses, `[N]`, from the critic's outputs `values` (`[N, C]`) for
+/// the envs of `slots`: the scalar critic's output, or the vector critic's outputs scalarised
+/// with each env's episode weights by the reward's own function ([`scalarize`]).
+pub(super) fn scalar_values<E>(slots: &[&Slot<E>], values: &Tensor) -> Tensor {
+    let c = values.size()[1];
+    if c == 1 {
+        return values.squeeze_dim(-1);
+    }
+    let flat: Vec<f32> = Vec::from(&values.to_device(tch::Device::Cpu).flatten(0, -1));
+    let k = c as usize - 1;
+    let v: Vec<f32> = flat
+        .chunks(c as usize)
+        .zip(slots)
+        .map(|(parts, slot)| {
+            let sub = RewardVec(parts[..k].iter().map(|&x| f64::from(x)).collect());
+            scalarize(&slot.draw.weights, &sub, f64::from(parts[k])) as f32
+        })
+        .collect();
+    Tensor::of_slice(&v).to_device(values.device())
 }
 
 /// An episode that ended during the update.
@@ -248,7 +269,14 @@ where
             .logprobs
             .get(step)
             .copy_(&logp.gather(1, &a.unsqueeze(1), false).squeeze_dim(1));
-        storage.values.get(step).copy_(&out.values.get(0));
+        let slot_refs: Vec<&Slot<V::Episode>> = run.slots.iter().collect();
+        storage
+            .values
+            .get(step)
+            .copy_(&scalar_values(&slot_refs, &out.values.get(0)));
+        if let Some(parts) = &storage.value_parts {
+            parts.get(step).copy_(&out.values.get(0));
+        }
         storage
             .expert
             .get(step)
@@ -277,6 +305,15 @@ where
         let steps = venv.step(&env_actions)?;
         run.global_step += n as u64;
         let mut rewards: Vec<f32> = steps.iter().map(|s| s.reward as f32).collect();
+        // the vector critic's components: the sub-rewards, then the success reward
+        let width = net.config().value_width() as usize;
+        let mut reward_parts: Vec<f32> = Vec::new();
+        if width > 1 {
+            for s in &steps {
+                reward_parts.extend(s.sub_rewards.0.iter().map(|&r| r as f32));
+                reward_parts.push(s.success_reward as f32);
+            }
+        }
         let ended: Vec<f32> = steps
             .iter()
             .map(|s| f32::from(u8::from(s.terminated || s.truncated)))
@@ -292,13 +329,30 @@ where
             let finals = StepInput::of(net, &slots, &obs, &vec![false; cut.len()], &prev)?;
             let rows = Tensor::of_slice(&cut.iter().map(|&i| i as i64).collect::<Vec<_>>())
                 .to_device(device);
-            let v: Vec<f32> =
-                Vec::from(&finals.run(net, &out.hidden.index_select(0, &rows)).values);
+            let values = finals
+                .run(net, &out.hidden.index_select(0, &rows))
+                .values
+                .get(0);
+            let v: Vec<f32> = Vec::from(&scalar_values(&slots, &values));
+            let parts: Vec<f32> = Vec::from(&values.flatten(0, -1));
+            let gamma = plan.cfg.gamma as f32;
             for (j, &i) in cut.iter().enumerate() {
-                rewards[i] += (plan.cfg.gamma as f32) * v[j];
+                rewards[i] += gamma * v[j];
+                if width > 1 {
+                    for c in 0..width {
+                        reward_parts[i * width + c] += gamma * parts[j * width + c];
+                    }
+                }
             }
         }
         storage.rewards.get(step).copy_(&Tensor::of_slice(&rewards));
+        if let Some(parts) = &storage.reward_parts {
+            parts.get(step).copy_(
+                &Tensor::of_slice(&reward_parts)
+                    .view([n as i64, width as i64])
+                    .to_device(device),
+            );
+        }
         storage.ended.get(step).copy_(&Tensor::of_slice(&ended));
         run.hidden = out.hidden;
         for (i, s) in steps.into_iter().enumerate() {

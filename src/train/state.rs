@@ -70,7 +70,10 @@ fn draw(cfg: &PpoConfig, net: &NetConfig, fixed: Option<&Weights>, env: usize, i
             }
         },
         None => {
-            let w = Weights::dirichlet(net.task, &mut rng);
+            let w = match &cfg.prompts {
+                Some(mix) => mix.draw(net.task, &mut rng).1,
+                None => Weights::dirichlet(net.task, &mut rng),
+            };
             let input = weight_input(net, &w);
             (w, input)
         }
@@ -591,6 +594,41 @@ mod tests {
         for i in 0..5 {
             assert_eq!(draw(&c, &net, Some(&fixed), 1, i).weights, fixed);
         }
+    }
+
+    #[test]
+    fn a_prompt_mixture_decides_the_episodes_weights() {
+        let net = NetConfig::preset(Preset::Cpu, TaskKind::ObjectNav, EncoderKind::Codebook);
+        // half uniform, half ×10 vertices: every episode's weights are one of the six, in
+        // the mixture's shares, and the episode's input is their encoding
+        let mixed = PpoConfig {
+            prompts: Some(crate::train::PromptMix {
+                dirichlet: 0.0,
+                uniform: 0.5,
+                factors: vec![10.0],
+                factor_shares: vec![0.5],
+                ..crate::train::PromptMix::default()
+            }),
+            ..cfg()
+        };
+        let uniform = Weights::uniform(TaskKind::ObjectNav);
+        let mut n_uniform = 0;
+        for index in 0..400 {
+            let d = draw(&mixed, &net, None, 2, index);
+            assert_eq!(d.input, weight_input(&net, &d.weights));
+            if d.weights == uniform {
+                n_uniform += 1;
+            } else {
+                let top = d.weights.as_slice()[d.weights.argmax()];
+                assert!((top - 10.0 / 14.0).abs() < 1e-12, "{:?}", d.weights);
+            }
+        }
+        assert!(
+            (160..240).contains(&n_uniform),
+            "{n_uniform} of 400 uniform"
+        );
+        // without the mixture the same episode draws a Dirichlet(1) vector, as before
+        assert_ne!(draw(&cfg(), &net, None, 2, 0).weights, uniform);
     }
 
     #[test]

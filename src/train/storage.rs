@@ -29,6 +29,13 @@ pub(super) struct Storage {
     /// With a stop head (`NetConfig::end_head`): the actions the rule allowed `[T, N, 6]` (1
     /// allowed, 0 not), so that PPO's update scores the distribution the actions came from.
     pub(super) action_mask: Option<Tensor>,
+    /// With the vector critic: each reward component `[T, N, K + 1]` (the sub-rewards, then
+    /// the success reward; truncated steps bootstrapped per component), beside the scalar
+    /// `rewards`. An aggregated copy keeps each component's return here instead.
+    pub(super) reward_parts: Option<Tensor>,
+    /// With the vector critic: the critic's outputs `[T, N, K + 1]`, whose scalarisation is
+    /// `values`.
+    pub(super) value_parts: Option<Tensor>,
 }
 
 /// The fields of a [`Storage`] by name, in one fixed order (checkpointing aggregated
@@ -76,8 +83,14 @@ impl Storage {
         if let Some(g) = &self.goal {
             out.push((format!("{prefix}.goal"), g.shallow_clone()));
         }
-        if let Some(m) = &self.action_mask {
-            out.push((format!("{prefix}.action_mask"), m.shallow_clone()));
+        for (name, t) in [
+            ("action_mask", &self.action_mask),
+            ("reward_parts", &self.reward_parts),
+            ("value_parts", &self.value_parts),
+        ] {
+            if let Some(t) = t {
+                out.push((format!("{prefix}.{name}"), t.shallow_clone()));
+            }
         }
         out
     }
@@ -108,14 +121,20 @@ impl Storage {
             aux_mask: get("aux_mask")?,
             hidden0: get("hidden0")?,
             action_mask: get("action_mask"),
+            reward_parts: get("reward_parts"),
+            value_parts: get("value_parts"),
         })
     }
 
     /// What imitation keeps of this rollout: its visual input as half floats (frozen
     /// features; every update, the newest rollout's included, trains on these, so the
     /// checkpointed rollouts resume exactly), and the critic's targets in place of the
-    /// rewards.
-    pub(super) fn aggregated_copy(&self, returns: &Tensor) -> Storage {
+    /// rewards (`returns`, and with the vector critic each component's, `return_parts`).
+    pub(super) fn aggregated_copy(
+        &self,
+        returns: &Tensor,
+        return_parts: Option<&Tensor>,
+    ) -> Storage {
         let c = Tensor::shallow_clone;
         Storage {
             visual: if self.visual.kind() == Kind::Float {
@@ -137,6 +156,8 @@ impl Storage {
             aux_mask: c(&self.aux_mask),
             hidden0: c(&self.hidden0),
             action_mask: self.action_mask.as_ref().map(c),
+            reward_parts: return_parts.map(c),
+            value_parts: self.value_parts.as_ref().map(c),
         }
     }
 
@@ -152,6 +173,8 @@ impl Storage {
         let mut vshape = vec![t, n];
         vshape.extend(net.stored_visual_shape());
         let f = |k| Tensor::zeros(&[t, n], (k, d));
+        let width = net.config().value_width();
+        let parts = || (width > 1).then(|| Tensor::zeros(&[t, n, width], (Kind::Float, d)));
         Storage {
             visual: Tensor::zeros(&vshape, (visual_kind, d)),
             goal: net.config().has_goal().then(|| f(Kind::Int64)),
@@ -171,6 +194,8 @@ impl Storage {
                 .config()
                 .stop_rule()
                 .map(|_| Tensor::ones(&[t, n, crate::policy::NUM_ACTIONS], (Kind::Float, d))),
+            reward_parts: parts(),
+            value_parts: parts(),
         }
     }
 

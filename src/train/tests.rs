@@ -12,7 +12,7 @@ use super::*;
 use crate::env::{Env, Obs, SyncVectorEnv};
 use crate::policy::checkpoint_dir::CheckpointDir;
 use crate::policy::{
-    weight_input, ActorCritic, ConvLayer, EncoderKind, NetConfig, PolicyOutput, Preset,
+    weight_input, ActorCritic, ConvLayer, CriticKind, EncoderKind, NetConfig, PolicyOutput, Preset,
     TrunkConfig, CLIP_NORMALISATION,
 };
 use crate::task::{TaskKind, Weights};
@@ -311,6 +311,20 @@ fn mirrored_episodes_get_the_swapped_rotation() {
     );
 }
 
+/// 16 one-step bandits whose episodes terminate, or are truncated when `truncate`.
+fn envs_of(truncate: bool) -> Vec<WeightBandit> {
+    (0..16)
+        .map(|_| {
+            let b = WeightBandit::new(8, 1);
+            if truncate {
+                b.truncating()
+            } else {
+                b
+            }
+        })
+        .collect()
+}
+
 #[test]
 fn truncated_episodes_are_bootstrapped_and_terminated_ones_are_not() {
     // one-step episodes paying 0.8 for MoveAhead: V = 0.8 if they terminate, and
@@ -324,25 +338,40 @@ fn truncated_episodes_are_bootstrapped_and_terminated_ones_are_not() {
     };
     let net_cfg = tiny_net(EncoderKind::None);
     let mut values = Vec::new();
+    let vector = NetConfig {
+        critic: CriticKind::Vector,
+        ..net_cfg.clone()
+    };
     for truncate in [false, true] {
-        let envs = (0..16)
-            .map(|_| {
-                let b = WeightBandit::new(8, 1);
-                if truncate {
-                    b.truncating()
-                } else {
-                    b
-                }
-            })
-            .collect();
         let out = dir.path().join(if truncate { "cut" } else { "end" });
-        let summary = train_bandits(&cfg, &net_cfg, &out, envs, Resume::No, None).unwrap();
+        let summary =
+            train_bandits(&cfg, &net_cfg, &out, envs_of(truncate), Resume::No, None).unwrap();
         let net = ActorCritic::load(&summary.checkpoint, Device::Cpu).unwrap();
         values.push(
             on_frame(&net, &peaked(0), false)
                 .values
-                .double_value(&[0, 0]),
+                .double_value(&[0, 0, 0]),
         );
+        // the vector critic on the same episodes: one unit of objective 0 a step, so its own
+        // return is 1 (terminated) or 1 / (1 − γ) = 2 (cut), every other component's 0 (the
+        // bandit pays no success reward); the policy learns the optimum from the scalarised
+        // advantage
+        let out = dir
+            .path()
+            .join(if truncate { "cut-vector" } else { "end-vector" });
+        let summary =
+            train_bandits(&cfg, &vector, &out, envs_of(truncate), Resume::No, None).unwrap();
+        let net = ActorCritic::load(&summary.checkpoint, Device::Cpu).unwrap();
+        let parts: Vec<f64> = Vec::<f32>::from(&on_frame(&net, &peaked(0), false).values)
+            .into_iter()
+            .map(f64::from)
+            .collect();
+        let own = if truncate { 2.0 } else { 1.0 };
+        assert_eq!(parts.len(), 6);
+        assert!((parts[0] - own).abs() < 0.1, "vector critic {parts:?}");
+        assert!(parts[1..].iter().all(|v| v.abs() < 0.05), "{parts:?}");
+        let p = p_optimal(&net, &peaked(0), false);
+        assert!(p > 0.9, "vector critic: P(optimal) {p}");
     }
     assert!(
         (values[0] - 0.8).abs() < 0.05,
@@ -478,7 +507,20 @@ fn resuming_checks_both_configs_by_field() {
         physics: Some(crate::mjcf::Physics::Fast),
         ..cfg.clone()
     };
-    for (other, field) in [(&kinematic, "action_mode"), (&fast, "physics")] {
+    // nor with another prompt mixture
+    let mixed = PpoConfig {
+        prompts: Some(PromptMix {
+            dirichlet: 0.5,
+            uniform: 0.5,
+            ..PromptMix::default()
+        }),
+        ..cfg.clone()
+    };
+    for (other, field) in [
+        (&kinematic, "action_mode"),
+        (&fast, "physics"),
+        (&mixed, "prompts"),
+    ] {
         let e = train_bandits(
             other,
             &net_cfg,
@@ -491,6 +533,22 @@ fn resuming_checks_both_configs_by_field() {
         .to_string();
         assert!(e.contains(field), "{e}");
     }
+    // nor with the other critic
+    let vector = NetConfig {
+        critic: CriticKind::Vector,
+        ..net_cfg.clone()
+    };
+    let e = train_bandits(
+        &cfg,
+        &vector,
+        dir.path(),
+        bandits(16, 2),
+        Resume::Replay,
+        None,
+    )
+    .unwrap_err()
+    .to_string();
+    assert!(e.contains("critic"), "{e}");
     // envs that do not reproduce the recorded frames are caught
     let wide = (0..16).map(|_| WeightBandit::new(16, 2)).collect();
     let e = train_bandits(&cfg, &net_cfg, dir.path(), wide, Resume::Replay, None).unwrap_err();
@@ -576,6 +634,40 @@ fn fine_tuning_starts_from_the_source_parameters_and_checks_the_network() {
     };
     let e = run("other", &tuned_cfg(Some(&source)), &other).unwrap_err();
     assert!(e.to_string().contains("gru_hidden"), "{e}");
+    // a fine-tune with the other critic is refused, naming it, unless it starts its critic
+    // afresh: then every other parameter is the source's and the critic is not
+    let vector = NetConfig {
+        critic: CriticKind::Vector,
+        ..net_cfg.clone()
+    };
+    let e = run("vector", &tuned_cfg(Some(&source)), &vector).unwrap_err();
+    assert!(e.to_string().contains("critic"), "{e}");
+    let fresh_critic = PpoConfig {
+        reinit_critic: true,
+        ..tuned_cfg(Some(&source))
+    };
+    let tuned = run("vector", &fresh_critic, &vector).unwrap();
+    let (a, b) = (
+        ActorCritic::load(&source, Device::Cpu).unwrap(),
+        ActorCritic::load(&tuned.checkpoint, Device::Cpu).unwrap(),
+    );
+    let (va, vb) = (a.var_store().variables(), b.var_store().variables());
+    for (name, t) in &vb {
+        if name.starts_with("critic.") {
+            assert_ne!(t.size(), va[name].size(), "{name}");
+        } else {
+            let d = (t - &va[name]).abs().max().double_value(&[]);
+            assert!(d < 1e-9, "{name} moved by {d}");
+        }
+    }
+    // and starting a critic afresh needs a source
+    let e = PpoConfig {
+        reinit_critic: true,
+        ..tuned_cfg(None)
+    }
+    .validate()
+    .unwrap_err();
+    assert!(e.to_string().contains("reinit_critic"), "{e}");
 }
 
 #[test]
