@@ -13,7 +13,7 @@ use crate::mjcf::robot::Robot;
 use crate::policy::{EncoderKind, NetConfig, Preset};
 use crate::task::episode::Episode;
 use crate::task::{TaskKind, Weights};
-use crate::train::{train, EpisodeSource, Flow, ImitationConfig, PpoConfig, TrainOptions};
+use crate::train::{train, Flow, ImitationConfig, Pool, PpoConfig, TrainOptions};
 use std::path::PathBuf;
 use std::sync::Arc;
 
@@ -138,26 +138,20 @@ pub struct Args {
     quiet: bool,
 }
 
-/// Episodes drawn from a fixed pool: episode `derive(seed) % pool.len()`, so the choice
-/// depends only on the episode's seed (stateless, hence exactly resumable).
-struct Pool(Vec<Episode>);
-
-impl EpisodeSource<Episode> for Pool {
-    fn episode(
-        &mut self,
-        _env: usize,
-        _index: u64,
-        seed: u64,
-    ) -> Result<Episode, crate::train::SourceError> {
-        let n = self.0.len() as u64;
-        if n == 0 {
-            return Err(crate::train::SourceError::NoEpisode(
-                "the episode pool is empty".into(),
-            ));
+/// The room count of every house the episodes use, read from the spec files in `houses`.
+fn house_rooms(
+    houses: &std::path::Path,
+    episodes: &[Episode],
+) -> crate::cli::Result<std::collections::BTreeMap<String, u32>> {
+    let mut rooms = std::collections::BTreeMap::new();
+    for e in episodes {
+        if !rooms.contains_key(&e.house) {
+            let spec = crate::house::io::load_spec(&houses.join(format!("{}.json", e.house)))
+                .classify_with(|| "--houses")?;
+            rooms.insert(e.house.clone(), spec.rooms.len() as u32);
         }
-        let k = crate::seeding::derive(seed, "train-episode", 0) % n;
-        Ok(self.0[k as usize].clone())
     }
+    Ok(rooms)
 }
 
 /// Parses `--encoder` (none only with fixed weights).
@@ -290,7 +284,14 @@ pub fn run(a: Args) -> crate::cli::Result<()> {
         }
         None => ThreadedVecEnv::new(cfg.num_envs, bank, task, env_cfg),
     };
-    let mut pool = Pool(episodes);
+    let mut pool = match &cfg.curriculum {
+        Some(c) => {
+            let rooms = house_rooms(&houses, &episodes)?;
+            Pool::staged(episodes, c, |e| rooms[&e.house])
+                .map_err(|e| bad(format!("curriculum: {e}")))?
+        }
+        None => Pool::new(episodes),
+    };
     let pb = progress(cfg.num_updates(), a.quiet, "updates");
     let mut hook = |r: &crate::train::UpdateReport| {
         let get = |k: &str| r.metrics.get(k).copied();

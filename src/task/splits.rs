@@ -370,7 +370,14 @@ mod tests {
     #[test]
     fn builtin_splits_parse_and_validate() {
         let all = builtin();
-        for name in ["val", "test", "robothor-like", "val-mini", "train-easy"] {
+        for name in [
+            "val",
+            "test",
+            "robothor-like",
+            "val-mini",
+            "train-easy",
+            "train",
+        ] {
             let d = &all[name];
             d.house_config().validate().unwrap();
             assert!(d.houses > 0 && d.episodes_per_house > 0);
@@ -420,7 +427,7 @@ mod tests {
 
     /// The content every built-in split had when its version was pinned, in the order of
     /// [`Fingerprint::parts`]: houses, MJCF, ObjectNav episodes, FleeNav episodes.
-    const PINNED: [(&str, u32, [&str; 4]); 5] = [
+    const PINNED: [(&str, u32, [&str; 4]); 6] = [
         (
             "val",
             1,
@@ -471,12 +478,22 @@ mod tests {
                 "a8a05b46af918ac4",
             ],
         ),
+        (
+            "train",
+            1,
+            [
+                "f0de2008693ab04f",
+                "a5d382e51b1a6f14",
+                "43939af8356202b9",
+                "86a82d2c53582c94",
+            ],
+        ),
     ];
 
     /// Every built-in split, whole (all houses, the MJCF of each, both tasks' episodes),
     /// regenerated in memory and hashed against the pins above, so a change to the generator,
     /// the asset library, the MJCF emitter or the episode sampler cannot change the benchmark
-    /// silently. All of it is hashed because it is cheap: the 532 houses and their (up to)
+    /// silently. All of it is hashed because it is cheap: the 532 houses (932 with `train`) and their (up to)
     /// 17 248 ObjectNav and FleeNav episodes take about 20 s in release on the 2-core VM with
     /// a training job beside it (most of it the navigation grids the sampler needs), so no
     /// subset is needed.

@@ -3,6 +3,8 @@
 //! and checking: a TOML file (unknown fields are errors) plus `key=value` overrides in TOML
 //! syntax, then a range check of every field; errors name the file and the field.
 
+pub use super::config_error::ConfigError;
+use super::curriculum::Curriculum;
 use super::imitation::{BcConfig, CriticWarmup, ImitationConfig};
 use super::prompts::PromptMix;
 use crate::io::IoError;
@@ -10,36 +12,6 @@ use crate::task::{TaskKind, Weights};
 use serde::{Deserialize, Serialize};
 use std::path::Path;
 use tch::Device;
-
-/// Why a config was rejected.
-#[derive(Debug, thiserror::Error)]
-#[non_exhaustive]
-pub enum ConfigError {
-    /// The TOML does not parse or has an unknown field (the message names it).
-    #[error("{source_name}: {message}")]
-    Parse {
-        /// The file, or `overrides`.
-        source_name: String,
-        /// The parser's message.
-        message: String,
-    },
-    /// An override is not `key=value`.
-    #[error("override '{0}' is not key=value")]
-    BadOverride(String),
-    /// A value is outside its range.
-    #[error("{field} = {value}: {why}")]
-    OutOfRange {
-        /// The field.
-        field: &'static str,
-        /// Its value.
-        value: String,
-        /// The allowed range.
-        why: String,
-    },
-    /// The config file cannot be read.
-    #[error(transparent)]
-    Io(#[from] IoError),
-}
 
 /// The default FleeNav "End would succeed" threshold ([`PpoConfig::end_label_flee_fraction`]):
 /// ending at 0.8 of the furthest distance or beyond, near the paper's 0.85–0.90 success.
@@ -97,6 +69,10 @@ pub struct PpoConfig {
     /// episode, as the paper. Not with `fixed_weights` or the lookup encoder.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub prompts: Option<PromptMix>,
+    /// A curriculum over house size ([`Curriculum`]): which training episodes each stage
+    /// draws, by the room count of their house; absent: every episode of the pool throughout.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub curriculum: Option<Curriculum>,
     /// Start from the parameters of this checkpoint folder instead of a random
     /// initialisation (fine-tuning: the network configs must match; Adam's state, the
     /// episodes, the streams and the step count start afresh). The shipped Prioritized
@@ -180,6 +156,7 @@ impl Default for PpoConfig {
             target_kl: None,
             fixed_weights: None,
             prompts: None,
+            curriculum: None,
             init_from: None,
             reinit_critic: false,
             imitation: None,
@@ -488,6 +465,9 @@ impl PpoConfig {
                 "the Prioritized baseline trains on its fixed_weights; a prompt mixture is \
                  for a weight-conditioned policy",
             )?;
+        }
+        if let Some(c) = &self.curriculum {
+            c.validate()?;
         }
         check(
             !self.reinit_critic || self.init_from.is_some(),

@@ -2,7 +2,7 @@
 //! the run's options, the per-update report and its answer ([`Flow`]), the summary, and
 //! [`TrainError`].
 
-use super::config::ConfigError;
+use super::config_error::ConfigError;
 use super::metrics::Row;
 use crate::env::EnvError;
 use crate::io::IoError;
@@ -33,6 +33,13 @@ pub trait EpisodeSource<E> {
     /// # Errors
     /// The source cannot produce one (an unreadable dataset …).
     fn episode(&mut self, env: usize, index: u64, seed: u64) -> Result<E, SourceError>;
+
+    /// Told the run's env step before every rollout (and so on resume); a source staged by a
+    /// curriculum ([`super::Pool`]) moves to the stage in force and returns it, the others
+    /// return `None`.
+    fn at_step(&mut self, _global_step: u64) -> Option<usize> {
+        None
+    }
 
     /// State to put into checkpoints (`null` for stateless sources).
     fn state(&self) -> serde_json::Value {

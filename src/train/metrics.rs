@@ -32,6 +32,7 @@
 //! | `imitation/p_end_at_end`, `imitation/p_end_elsewhere` | imitation: the student's mean probability of End where the expert calls End, and where it does not (the stop decision's discrimination) |
 //! | `losses/imitation` | imitation, and PPO with `[bc]`: cross-entropy to the expert's actions, last minibatch (in imitation `losses/value_loss` is then the critic's unclipped loss on the rollout's returns) |
 //! | `losses/advisor_imitation` | networks with ADVISOR's auxiliary actor (`advisor_head`), in imitation and in PPO with `bc.advisor_alpha`: its cross-entropy to the expert's actions, last minibatch |
+//! | `charts/curriculum_stage` | with a `[curriculum]`: the stage (0, 1, …) whose episodes this update's new episodes came from |
 //! | `advisor/weight` | PPO with `bc.advisor_alpha`: the mean imitation weight `w` over the labelled steps, last minibatch (in `[bc]` PPO `losses/imitation` is then the weighted `mean(w · CE)`) |
 //!
 //! Episode columns are empty (CSV) or absent (JSONL) in updates where no episode ended. On
@@ -99,6 +100,7 @@ pub fn columns(task: TaskKind) -> Vec<String> {
             "losses/imitation",
             "losses/advisor_imitation",
             "advisor/weight",
+            "charts/curriculum_stage",
         ]
         .map(String::from),
     );

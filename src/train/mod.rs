@@ -6,6 +6,8 @@
 
 pub mod adam;
 mod config;
+mod config_error;
+pub mod curriculum;
 pub mod imitation;
 mod interface;
 pub mod metrics;
@@ -19,7 +21,9 @@ pub mod synthetic;
 #[cfg(test)]
 mod tests;
 
-pub use config::{ConfigError, PpoConfig, Sizes};
+pub use config::{PpoConfig, Sizes};
+pub use config_error::ConfigError;
+pub use curriculum::{Curriculum, Pool};
 pub use imitation::{BcConfig, CriticWarmup, ImitationConfig};
 pub use interface::{
     EpisodeSource, Flow, SourceError, TrainError, TrainOptions, TrainSummary, UpdateReport,

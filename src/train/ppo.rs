@@ -27,7 +27,8 @@
 //!   against its recorded hash.
 
 use super::adam::{Adam, AdamConfig};
-use super::config::{ConfigError, PpoConfig, Sizes};
+use super::config::{PpoConfig, Sizes};
+use super::config_error::ConfigError;
 use super::imitation::{
     aux_loss, expert_cross_entropy, imitation_update, is_critic, Advisor, ImitationLosses,
 };
@@ -278,6 +279,8 @@ struct UpdateLog<'a> {
     update_s: f64,
     /// The teacher-forcing probability (imitation) or the critic warm-up's actor scale (PPO).
     schedule: f64,
+    /// The curriculum's stage, with a `[curriculum]`.
+    stage: Option<usize>,
     ppo: Option<LossStats>,
     imitation: Option<ImitationLosses>,
 }
@@ -338,6 +341,9 @@ fn metrics_row(
         }
     }
     put("charts/rollout_steps", u.sizes.num_steps as f64);
+    if let Some(stage) = u.stage {
+        put("charts/curriculum_stage", stage as f64);
+    }
     put("charts/learning_rate", cfg.learning_rate);
     put("charts/SPS", sps.floor());
     put("timing/rollout_s", u.rollout_s);
@@ -472,6 +478,11 @@ where
             .into());
         }
     }
+    if cfg.curriculum.is_some() && source.at_step(0).is_none() {
+        return Err(TrainError::Setup(
+            "curriculum: the episode source has no stages (build it with Pool::staged)".into(),
+        ));
+    }
     tch::set_num_threads(cfg.thread_count() as i32);
     let device = cfg.device()?;
     let mut net = ActorCritic::new(net_cfg, device, seeding::derive(cfg.seed, "init", 0))?;
@@ -528,6 +539,7 @@ where
         } else {
             0.0
         };
+        let stage = source.at_step(run.global_step);
         let rollout_start = Instant::now();
         let rollout = collect(
             venv,
@@ -628,6 +640,7 @@ where
                 rollout_s,
                 update_s: update_start.elapsed().as_secs_f64(),
                 schedule,
+                stage,
                 ppo,
                 imitation,
             },

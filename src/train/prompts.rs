@@ -8,7 +8,7 @@
 //! plays "prioritise objective k by m" (weight m on k, 1 elsewhere, normalised, as
 //! `eval::configs` builds its ×4 and ×10 configurations) for an objective k drawn uniformly.
 
-use super::config::ConfigError;
+use super::config_error::ConfigError;
 use crate::task::{TaskKind, Weights};
 use rand::Rng;
 use serde::{Deserialize, Serialize};
