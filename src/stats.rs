@@ -1,6 +1,6 @@
-//! Sampling and summary statistics shared across modules: the Dirichlet sampler, means with
-//! percentile-bootstrap intervals (one resampling scheme and one quantile rule for Table 1 and
-//! Table 3), and average precision (the encoder's report and the trainer's goal heads).
+//! Sampling and summary statistics shared across modules: the Dirichlet sampler, means (and
+//! ratios of means) with percentile-bootstrap intervals (one resampling scheme and one quantile
+//! rule for Table 1 and Table 3), and average precision (the encoder's report and the trainer's goal heads).
 
 use rand::Rng;
 use rand_distr::{Distribution, Gamma};
@@ -60,6 +60,26 @@ pub fn mean(values: impl Iterator<Item = f64>) -> f64 {
     sum / n as f64
 }
 
+/// What [`bootstrap_statistics`] estimates from the resampled units.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Statistic {
+    /// The mean of one column.
+    Mean(usize),
+    /// The ratio of two columns' means (numerator, denominator), which is the ratio of their
+    /// sums over the units: a ratio of means, not a mean of per-unit ratios.
+    Ratio(usize, usize),
+}
+
+impl Statistic {
+    /// The statistic, given the mean of each column.
+    fn eval(self, column_mean: impl Fn(usize) -> f64) -> f64 {
+        match self {
+            Statistic::Mean(c) => column_mean(c),
+            Statistic::Ratio(n, d) => column_mean(n) / column_mean(d),
+        }
+    }
+}
+
 /// Means and `confidence` percentile-bootstrap intervals (type-7 quantiles of `resamples`
 /// resampled means) of several columns of the same units (`columns[c][unit]`, all of one
 /// length), resampling the units jointly: each resample draws the unit indices once, for every
@@ -70,9 +90,23 @@ pub fn bootstrap<R: Rng + ?Sized>(
     confidence: f64,
     rng: &mut R,
 ) -> Vec<Estimate> {
+    let means: Vec<Statistic> = (0..columns.len()).map(Statistic::Mean).collect();
+    bootstrap_statistics(columns, &means, resamples, confidence, rng)
+}
+
+/// As [`bootstrap`], for any [`Statistic`]s of the columns: one estimate per statistic, every
+/// statistic computed on the same resamples (the draws do not depend on the statistics, so
+/// adding one leaves the others' intervals as they were).
+pub fn bootstrap_statistics<R: Rng + ?Sized>(
+    columns: &[Vec<f64>],
+    statistics: &[Statistic],
+    resamples: usize,
+    confidence: f64,
+    rng: &mut R,
+) -> Vec<Estimate> {
     let n = columns.first().map_or(0, Vec::len);
-    let point = |col: &Vec<f64>| {
-        let m = mean(col.iter().copied());
+    let point = |s: &Statistic| {
+        let m = s.eval(|c| mean(columns[c].iter().copied()));
         Estimate {
             mean: m,
             ci_low: m,
@@ -80,28 +114,28 @@ pub fn bootstrap<R: Rng + ?Sized>(
         }
     };
     if n == 0 || resamples == 0 {
-        return columns.iter().map(point).collect();
+        return statistics.iter().map(point).collect();
     }
-    let mut means = vec![Vec::with_capacity(resamples); columns.len()];
+    let mut values = vec![Vec::with_capacity(resamples); statistics.len()];
     let mut picks = vec![0usize; n];
     for _ in 0..resamples {
         for p in picks.iter_mut() {
             *p = rng.random_range(0..n);
         }
-        for (c, col) in columns.iter().enumerate() {
-            means[c].push(mean(picks.iter().map(|&i| col[i])));
+        for (s, v) in statistics.iter().zip(values.iter_mut()) {
+            v.push(s.eval(|c| mean(picks.iter().map(|&i| columns[c][i]))));
         }
     }
     let alpha = 1.0 - confidence;
-    columns
+    statistics
         .iter()
-        .zip(means.iter_mut())
-        .map(|(col, m)| {
-            m.sort_by(f64::total_cmp);
+        .zip(values.iter_mut())
+        .map(|(s, v)| {
+            v.sort_by(f64::total_cmp);
             Estimate {
-                ci_low: quantile(m, alpha / 2.0),
-                ci_high: quantile(m, 1.0 - alpha / 2.0),
-                ..point(col)
+                ci_low: quantile(v, alpha / 2.0),
+                ci_high: quantile(v, 1.0 - alpha / 2.0),
+                ..point(s)
             }
         })
         .collect()
@@ -159,5 +193,25 @@ mod tests {
         assert!(none[0].mean.is_nan() && none[0].ci_low.is_nan());
         let mean_only = bootstrap(&[vec![1.0, 3.0]], 0, 0.95, &mut rng);
         assert_eq!(mean_only[0].ci_high, 2.0);
+    }
+
+    #[test]
+    fn ratio_statistics_are_ratios_of_sums_on_the_rows_resamples() {
+        // 1, 2, 9 over 2, 4, 6: the ratio of the sums is 12 / 12 = 1, not the mean of the
+        // per-unit ratios (0.5 + 0.5 + 1.5) / 3 ≈ 0.833
+        let num = vec![1.0, 2.0, 9.0];
+        let den = vec![2.0, 4.0, 6.0];
+        let cols = [num.clone(), den.clone()];
+        let stats = [Statistic::Mean(0), Statistic::Ratio(0, 1)];
+        let mut rng = ChaCha8Rng::seed_from_u64(3);
+        let e = bootstrap_statistics(&cols, &stats, 500, 0.95, &mut rng);
+        assert_eq!(e[1].mean, 1.0);
+        // every resampled ratio lies between the smallest and largest per-unit ratio
+        assert!(0.5 <= e[1].ci_low && e[1].ci_low < e[1].ci_high && e[1].ci_high <= 1.5);
+        // the means are those of plain `bootstrap` with the same stream
+        let mut again = ChaCha8Rng::seed_from_u64(3);
+        assert_eq!(e[0], bootstrap(&cols, 500, 0.95, &mut again)[0]);
+        let point = bootstrap_statistics(&cols, &stats[1..], 0, 0.95, &mut rng);
+        assert_eq!((point[0].ci_low, point[0].ci_high), (1.0, 1.0));
     }
 }
