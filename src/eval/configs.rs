@@ -118,11 +118,17 @@ pub fn pareto(task: TaskKind) -> Vec<WeightConfig> {
     uniform_and(task, &[figure_factor(task)])
 }
 
+/// The factors of the built-in sets, ascending: the Pareto figures' (ObjectNav ×4, FleeNav ×3)
+/// and the tables' ×10.
+pub fn standard_factors(task: TaskKind) -> [f64; 2] {
+    [figure_factor(task), 10.0]
+}
+
 /// Uniform plus ×4 and ×10 per objective (ObjectNav, the 11 of Table 4) or ×3 and ×10 for TE,
 /// HE and S (FleeNav, 7), per `docs/decisions.md#evaluation-configurations`; grouped by objective
 /// in table order.
 pub fn all(task: TaskKind) -> Vec<WeightConfig> {
-    uniform_and(task, &[figure_factor(task), 10.0])
+    uniform_and(task, &standard_factors(task))
 }
 
 /// `n` Dirichlet(1) weight vectors named `dirichlet-000`, ...; sample i comes from the stream

@@ -6,11 +6,7 @@ use super::*;
 /// Sort key of a row within its method: uniform, then prioritised in table order by factor,
 /// then the rest by name.
 pub(super) fn row_rank(task: TaskKind, row: &Row) -> (u8, usize, f64) {
-    let uniform = row
-        .weights
-        .iter()
-        .all(|&w| (w - row.weights[0]).abs() <= 1e-12);
-    match (uniform, row.prioritized, row.factor) {
+    match (row.is_uniform(), row.prioritized, row.factor) {
         (true, _, _) => (0, 0, 0.0),
         (false, Some(o), Some(f)) => {
             let order = table_objectives(task)
@@ -34,6 +30,46 @@ pub fn aggregate(
     methods: &MethodMap,
     opts: &TableOptions,
 ) -> Result<Table, TableError> {
+    check_options(opts)?;
+    let (task, split) = check_records(records)?;
+    let mut groups: Groups = BTreeMap::new();
+    for r in records {
+        let key = (methods.method(&r.policy).to_string(), r.config.clone());
+        groups.entry(key).or_default().push(r);
+    }
+    groups
+        .values_mut()
+        .for_each(|recs| recs.sort_by(|a, b| a.episode_id.cmp(&b.episode_id)));
+    let columns = Column::for_task(task);
+    let mut rows = groups
+        .iter()
+        .map(|((method, config), recs)| row(method, config, recs, &columns, opts))
+        .collect::<Result<Vec<Row>, TableError>>()?;
+    rows.sort_by(|a, b| {
+        let (ra, rb) = (row_rank(task, a), row_rank(task, b));
+        a.method
+            .cmp(&b.method)
+            .then(ra.0.cmp(&rb.0))
+            .then(ra.1.cmp(&rb.1))
+            .then(ra.2.total_cmp(&rb.2))
+            .then(a.config.cmp(&b.config))
+    });
+    let normalisation = normalise(&mut rows, &columns);
+    let prompt_counts = prompt::fill(&mut rows, &groups, opts);
+    Ok(Table {
+        schema_version: 1,
+        task,
+        split,
+        bootstrap: *opts,
+        columns,
+        rows,
+        normalisation,
+        prompt_counts,
+    })
+}
+
+/// Refuses bootstrap settings without resamples or with a confidence outside (0, 1).
+fn check_options(opts: &TableOptions) -> Result<(), TableError> {
     if opts.resamples == 0 {
         return Err(TableError::Options("resamples must be at least 1".into()));
     }
@@ -43,6 +79,12 @@ pub fn aggregate(
             opts.confidence
         )));
     }
+    Ok(())
+}
+
+/// The records' task and split, once every record is valid, of that task and split, and
+/// unique.
+fn check_records(records: &[EpisodeRecord]) -> Result<(TaskKind, String), TableError> {
     let first = records.first().ok_or(TableError::Empty)?;
     let (task, split) = (first.task, first.split.clone());
     for r in records {
@@ -68,94 +110,111 @@ pub fn aggregate(
             key: records[second].key(),
         });
     }
-    // group by (method, config), episodes in id order
-    let mut groups: BTreeMap<(String, String), Vec<&EpisodeRecord>> = BTreeMap::new();
-    for r in records {
-        let key = (methods.method(&r.policy).to_string(), r.config.clone());
-        groups.entry(key).or_default().push(r);
-    }
-    let columns = Column::for_task(task);
-    let mut rows = Vec::with_capacity(groups.len());
-    for ((method, config), mut recs) in groups {
-        recs.sort_by(|a, b| a.episode_id.cmp(&b.episode_id));
-        let first = recs[0];
-        if let Some(other) = recs.iter().find(|r| r.policy != first.policy) {
-            return Err(TableError::MixedPolicies {
-                method,
-                config,
-                a: first.policy.clone(),
-                b: other.policy.clone(),
-            });
-        }
-        let same_weights = |r: &&EpisodeRecord| {
-            r.weights
-                .iter()
-                .zip(&first.weights)
-                .all(|(a, b)| (a - b).abs() <= 1e-12)
-        };
-        if !recs.iter().all(same_weights) {
-            return Err(TableError::MixedWeights { method, config });
-        }
-        let mut values: Vec<Vec<f64>> = columns
-            .iter()
-            .map(|&c| recs.iter().filter_map(|r| c.value(r)).collect())
-            .collect();
-        // the breakdown's values ride on the same resamples (the resampled episodes do not
-        // depend on the number of columns, so the other cells are unchanged by them)
-        let failure_values = Failures::values(&recs);
-        let with_failures = failure_values.is_some();
-        values.extend(failure_values.into_iter().flatten());
-        let mut rng =
-            crate::seeding::rng(opts.seed, &format!("eval/bootstrap/{method}/{config}"), 0);
-        let mut estimates = bootstrap(&values, opts.resamples, opts.confidence, &mut rng);
-        let failures =
-            with_failures.then(|| Failures::from_estimates(&estimates.split_off(columns.len())));
-        let priority = first
-            .weights()
-            .map_err(|error| TableError::Invalid {
-                key: first.key(),
-                error,
-            })
-            .map(|w| priority_of(&w))?;
-        rows.push(Row {
-            policy: first.policy.clone(),
-            prioritized: priority.map(|p| p.0),
-            factor: priority.map(|p| p.1),
-            weights: first.weights.clone(),
-            episodes: recs.len(),
-            cells: columns
-                .iter()
-                .zip(estimates)
-                .map(|(&column, raw)| Cell {
-                    column,
-                    raw,
-                    normalised: None,
-                    best: None,
-                })
-                .collect(),
-            failures,
-            method,
-            config,
+    Ok((task, split))
+}
+
+/// The per-episode values of a row's estimates, one vector per value: the columns, the
+/// failure breakdown's (if every record has the flags), then safety, episode length and
+/// collisions for the per-step ratios; with the statistics to estimate from them: the mean of
+/// each but the last three, then the two ratios. Returns whether the breakdown is there.
+fn row_values(
+    recs: &[&EpisodeRecord],
+    columns: &[Column],
+) -> (Vec<Vec<f64>>, Vec<Statistic>, bool) {
+    let mut values: Vec<Vec<f64>> = columns
+        .iter()
+        .map(|&c| recs.iter().filter_map(|r| c.value(r)).collect())
+        .collect();
+    // the breakdown's values and the ratios ride on the same resamples (the resampled
+    // episodes do not depend on the number of values, so the other cells are unchanged)
+    let failure_values = Failures::values(recs);
+    let with_failures = failure_values.is_some();
+    values.extend(failure_values.into_iter().flatten());
+    let means = values.len();
+    let safety = Column::SubReward(Objective::Safety);
+    values.push(recs.iter().filter_map(|r| safety.value(r)).collect());
+    values.push(recs.iter().map(|r| f64::from(r.episode_length)).collect());
+    values.push(recs.iter().map(|r| f64::from(r.collisions)).collect());
+    let mut statistics: Vec<Statistic> = (0..means).map(Statistic::Mean).collect();
+    statistics.extend([
+        Statistic::Ratio(means, means + 1),
+        Statistic::Ratio(means + 2, means + 1),
+    ]);
+    (values, statistics, with_failures)
+}
+
+/// One row from its records (episodes in id order); the normalised view, best marks and
+/// prompt are filled in later.
+fn row(
+    method: &str,
+    config: &str,
+    recs: &[&EpisodeRecord],
+    columns: &[Column],
+    opts: &TableOptions,
+) -> Result<Row, TableError> {
+    let first = recs[0];
+    if let Some(other) = recs.iter().find(|r| r.policy != first.policy) {
+        return Err(TableError::MixedPolicies {
+            method: method.into(),
+            config: config.into(),
+            a: first.policy.clone(),
+            b: other.policy.clone(),
         });
     }
-    rows.sort_by(|a, b| {
-        let (ra, rb) = (row_rank(task, a), row_rank(task, b));
-        a.method
-            .cmp(&b.method)
-            .then(ra.0.cmp(&rb.0))
-            .then(ra.1.cmp(&rb.1))
-            .then(ra.2.total_cmp(&rb.2))
-            .then(a.config.cmp(&b.config))
-    });
-    let normalisation = normalise(&mut rows, &columns);
-    Ok(Table {
-        schema_version: 1,
-        task,
-        split,
-        bootstrap: *opts,
-        columns,
-        rows,
-        normalisation,
+    let same_weights = |r: &&EpisodeRecord| {
+        r.weights
+            .iter()
+            .zip(&first.weights)
+            .all(|(a, b)| (a - b).abs() <= 1e-12)
+    };
+    if !recs.iter().all(same_weights) {
+        return Err(TableError::MixedWeights {
+            method: method.into(),
+            config: config.into(),
+        });
+    }
+    let (values, statistics, with_failures) = row_values(recs, columns);
+    let mut rng = crate::seeding::rng(opts.seed, &format!("eval/bootstrap/{method}/{config}"), 0);
+    let mut estimates = bootstrap_statistics(
+        &values,
+        &statistics,
+        opts.resamples,
+        opts.confidence,
+        &mut rng,
+    );
+    let collisions_per_step = estimates.pop().expect("the ratios' estimates");
+    let safety_per_step = estimates.pop().expect("the ratios' estimates");
+    let failures =
+        with_failures.then(|| Failures::from_estimates(&estimates.split_off(columns.len())));
+    let priority = first
+        .weights()
+        .map_err(|error| TableError::Invalid {
+            key: first.key(),
+            error,
+        })
+        .map(|w| priority_of(&w))?;
+    Ok(Row {
+        method: method.into(),
+        policy: first.policy.clone(),
+        config: config.into(),
+        prioritized: priority.map(|p| p.0),
+        factor: priority.map(|p| p.1),
+        weights: first.weights.clone(),
+        episodes: recs.len(),
+        cells: columns
+            .iter()
+            .zip(estimates)
+            .map(|(&column, raw)| Cell {
+                column,
+                raw,
+                normalised: None,
+                best: None,
+            })
+            .collect(),
+        failures,
+        safety_per_step,
+        collisions_per_step,
+        prompt: None,
     })
 }
 

@@ -149,6 +149,15 @@ pub struct Row {
     /// ObjectNav: the failure breakdown, when every record of the row has the failure flags
     /// (`None` for FleeNav and for rows with records written before the flags existed).
     pub failures: Option<Failures>,
+    /// The safety sub-reward per step: the sum of the row's safety sub-rewards over the sum
+    /// of its episode lengths (a ratio of means), with its interval from the row's resamples
+    /// (`docs/metrics.md#safety-and-collisions-per-step`).
+    pub safety_per_step: Estimate,
+    /// Collisions per step: the row's collisions over its steps, as `safety_per_step`.
+    pub collisions_per_step: Estimate,
+    /// A prioritised configuration of a method that also has uniform weights: how it does on
+    /// its own objective among the method's configurations ([`Prompt`]); `None` otherwise.
+    pub prompt: Option<Prompt>,
 }
 
 /// One failure category's share of a row's episodes.
@@ -170,34 +179,50 @@ pub struct Failures {
     /// Share of episodes in each category of [`FailureMode::ALL`], in that order; the means
     /// sum to 1.
     pub shares: Vec<Share>,
+    /// The give-up share: episodes that called End away from the goal without a goal instance
+    /// ever seen (`stopped_wrong` and not `goal_seen`), a part of the stopped-wrong share
+    /// (`docs/metrics.md#give-up-share`).
+    pub give_up: Estimate,
 }
 
 impl Failures {
     /// The per-episode values behind the breakdown: `goal_reached`, then one indicator per
-    /// category of [`FailureMode::ALL`]; `None` if a record lacks the flags.
+    /// category of [`FailureMode::ALL`], then the give-up indicator; `None` if a record lacks
+    /// the flags.
     pub(super) fn values(recs: &[&EpisodeRecord]) -> Option<Vec<Vec<f64>>> {
-        let flags: Vec<(bool, FailureMode)> = recs
+        let flags: Vec<(Outcome, FailureMode)> = recs
             .iter()
-            .map(|r| Some((r.outcome()?.goal_reached, r.failure_mode()?)))
+            .map(|r| Some((r.outcome()?, r.failure_mode()?)))
             .collect::<Option<_>>()?;
-        let mut values = vec![flags.iter().map(|&(g, _)| f64::from(g)).collect()];
+        let mut values = vec![flags
+            .iter()
+            .map(|(o, _)| f64::from(o.goal_reached))
+            .collect()];
         values.extend(
             FailureMode::ALL
                 .iter()
                 .map(|&m| flags.iter().map(|&(_, f)| f64::from(f == m)).collect()),
+        );
+        values.push(
+            flags
+                .iter()
+                .map(|(o, _)| f64::from(o.stopped_wrong && !o.goal_seen))
+                .collect(),
         );
         Some(values)
     }
 
     /// The breakdown from the estimates of [`Failures::values`], in that order.
     pub(super) fn from_estimates(estimates: &[Estimate]) -> Failures {
+        let modes = FailureMode::ALL.len();
         Failures {
             oracle_stop_success: estimates[0],
             shares: FailureMode::ALL
                 .iter()
-                .zip(&estimates[1..])
+                .zip(&estimates[1..=modes])
                 .map(|(&mode, &share)| Share { mode, share })
                 .collect(),
+            give_up: estimates[modes + 1],
         }
     }
 
@@ -232,13 +257,22 @@ pub(super) fn has_failures(task: TaskKind) -> bool {
     task == TaskKind::ObjectNav
 }
 
+/// Markdown header of the give-up share.
+pub(super) const GIVE_UP_HEADER: &str = "Gave up";
+/// Machine name (CSV, JSON) of the give-up share.
+pub(super) const GIVE_UP_KEY: &str = "give_up";
+/// Markdown headers of the per-step ratios.
+pub(super) const PER_STEP_HEADERS: [&str; 2] = ["Safety per step", "Collisions per step"];
+/// Machine names (CSV, JSON) of the per-step ratios.
+pub(super) const PER_STEP_KEYS: [&str; 2] = ["safety_per_step", "collisions_per_step"];
+
 /// Markdown header of the oracle-stop success.
 pub(super) const ORACLE_HEADER: &str = "Oracle-stop Success";
 /// Machine name (CSV, JSON) of the oracle-stop success.
 pub(super) const ORACLE_KEY: &str = "oracle_stop_success";
 
 /// `mean [low, high]` with `d` decimals, `–` for none.
-pub(super) fn interval_text(e: Option<Estimate>, d: usize) -> String {
+pub(in crate::eval) fn interval_text(e: Option<Estimate>, d: usize) -> String {
     e.map_or("–".into(), |e| {
         format!(
             "{} [{}, {}]",
@@ -250,12 +284,12 @@ pub(super) fn interval_text(e: Option<Estimate>, d: usize) -> String {
 }
 
 /// CSV header fields `<key>_mean`, `<key>_ci_low`, `<key>_ci_high`.
-pub(super) fn estimate_header(key: &str) -> [String; 3] {
+pub(in crate::eval) fn estimate_header(key: &str) -> [String; 3] {
     ["mean", "ci_low", "ci_high"].map(|s| format!("{key}_{s}"))
 }
 
 /// CSV fields of an estimate (shortest round-trip numbers), empty for none.
-pub(super) fn estimate_fields(e: Option<Estimate>) -> [String; 3] {
+pub(in crate::eval) fn estimate_fields(e: Option<Estimate>) -> [String; 3] {
     e.map_or([(); 3].map(|_| String::new()), |e| {
         [e.mean, e.ci_low, e.ci_high].map(|v| v.to_string())
     })
@@ -265,5 +299,17 @@ impl Row {
     /// The cell of `column`, if the table has it.
     pub fn cell(&self, column: Column) -> Option<&Cell> {
         self.cells.iter().find(|c| c.column == column)
+    }
+
+    /// Whether the row's weights are uniform.
+    pub fn is_uniform(&self) -> bool {
+        self.weights
+            .iter()
+            .all(|&w| (w - self.weights[0]).abs() <= 1e-12)
+    }
+
+    /// The per-step ratios in the order of [`PER_STEP_KEYS`].
+    pub(super) fn per_step(&self) -> [Estimate; 2] {
+        [self.safety_per_step, self.collisions_per_step]
     }
 }

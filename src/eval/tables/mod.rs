@@ -25,6 +25,15 @@
 //! failure flags existed have no breakdown: their cells show `–` in Markdown, stay empty in
 //! CSV and are `null` in JSON.
 //!
+//! Every row also has its safety sub-reward and collisions per step (sums over the row's
+//! episodes divided by the sum of their lengths, with intervals from the row's resamples,
+//! `docs/metrics.md#safety-and-collisions-per-step`), ObjectNav rows a give-up share (End away
+//! from the goal with no goal ever seen, `docs/metrics.md#give-up-share`) beside the
+//! breakdown. Each prioritised configuration of a method that also has uniform weights gets a
+//! [`Prompt`]: its rank on its own objective among the method's configurations, the paired
+//! difference to the best other one and its wins, ties and losses against uniform, over the
+//! episodes both played (`docs/metrics.md#prompt-table`).
+//!
 //! Every table names the episode list its records were played on (the records' `split`:
 //! `val@1`, `custom:…`); records of two episode lists, or of one split's two versions, are
 //! refused rather than averaged together.
@@ -36,12 +45,12 @@ use std::path::{Path, PathBuf};
 
 use serde::{Serialize, Serializer};
 
-use super::configs::{priority_of, table_objectives};
+use super::configs::{priority_of, standard_factors, table_objectives};
 use super::record::{first_duplicate, split_text, EpisodeRecord, InvalidRecord, RecordKey};
 use super::text::{csv_line, fixed, json_text, markdown_table, write_files};
 pub use crate::stats::Estimate;
-use crate::stats::{bootstrap, mean};
-use crate::task::nav::FailureMode;
+use crate::stats::{bootstrap, bootstrap_statistics, mean, Statistic};
+use crate::task::nav::{FailureMode, Outcome};
 use crate::task::{Objective, TaskKind};
 
 /// Maps policy names to method names. Unmapped policies are methods of their own name.
@@ -98,6 +107,7 @@ impl Default for TableOptions {
 
 mod aggregate;
 mod columns;
+mod prompt;
 mod render;
 mod summary;
 #[cfg(test)]
@@ -106,8 +116,15 @@ mod tests;
 pub use aggregate::aggregate;
 pub(super) use aggregate::{split_line, task_title};
 use columns::*;
+pub(super) use columns::{estimate_fields, estimate_header, interval_text};
 pub use columns::{Cell, Column, Failures, Row, Share};
+use prompt::{prompt_fields, PROMPT_KEYS};
+pub use prompt::{Prompt, PromptCount, WinTieLoss};
+use render::{lead_cells, LEAD};
 pub use summary::{MeanStd, Summary, SummaryRow};
+
+/// The records of each (method, configuration), episodes in id order.
+type Groups<'a> = BTreeMap<(String, String), Vec<&'a EpisodeRecord>>;
 
 /// The min and max used to normalise one sub-reward column.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize)]
@@ -138,6 +155,9 @@ pub struct Table {
     pub rows: Vec<Row>,
     /// Normalisation ranges of the sub-reward columns.
     pub normalisation: Vec<Range>,
+    /// Per method with a uniform and prioritised configurations, and per factor: how many of
+    /// its configurations of that factor are best or tied on their own objective.
+    pub prompt_counts: Vec<PromptCount>,
 }
 
 /// Why records could not be aggregated or a table not written.

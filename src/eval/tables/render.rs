@@ -104,16 +104,41 @@ impl Table {
                 fixed(r.max, 3)
             );
         }
+        out += &self.per_step_markdown(&pct);
         if failures {
             out += &self.failures_markdown(&pct);
         }
+        out += &self.prompt_markdown(&pct);
         out
+    }
+
+    /// The per-step section of the Markdown report: safety and collisions per step.
+    pub(super) fn per_step_markdown(&self, pct: &str) -> String {
+        let mut header: Vec<String> = LEAD.map(String::from).to_vec();
+        header.extend(PER_STEP_HEADERS.map(String::from));
+        let right: Vec<bool> = (0..header.len()).map(|i| i >= 3).collect();
+        let rows: Vec<Vec<String>> = self
+            .rows
+            .iter()
+            .map(|r| {
+                let mut cells = lead_cells(r);
+                cells.extend(r.per_step().map(|e| interval_text(Some(e), 4)));
+                cells
+            })
+            .collect();
+        format!(
+            "\n## Safety and collisions per step\n\nOver each row's episodes: the sum of the \
+             safety sub-reward over the sum of the episode lengths, and the sum of the \
+             collisions over the sum of the episode lengths (ratios of means) [{pct} % \
+             interval, from the resamples above].\n\n"
+        ) + &markdown_table(&header, &right, &rows)
     }
 
     /// The failure-breakdown section of the Markdown report.
     pub(super) fn failures_markdown(&self, pct: &str) -> String {
         let mut header: Vec<String> = LEAD.map(String::from).to_vec();
         header.extend(FailureMode::ALL.iter().map(|&m| mode_header(m)));
+        header.push(GIVE_UP_HEADER.into());
         let right: Vec<bool> = (0..header.len()).map(|i| i >= 3).collect();
         let rows: Vec<Vec<String>> = self
             .rows
@@ -125,6 +150,7 @@ impl Table {
                         .iter()
                         .map(|&m| interval_text(r.failures.as_ref().and_then(|f| f.share(m)), 3)),
                 );
+                cells.push(interval_text(r.failures.as_ref().map(|f| f.give_up), 3));
                 cells
             })
             .collect();
@@ -134,8 +160,10 @@ impl Table {
              the success condition holding. Never saw a goal / Saw, never reached / Reached, \
              did not stop: cut without End (step limit or simulator warning) with no goal pixel \
              ever in view / a goal seen but the success condition never holding / the success \
-             condition holding at some state. Stopped wrong: End away from the goal. Rows \
-             whose records predate the failure flags show –.\n\n"
+             condition holding at some state. Stopped wrong: End away from the goal. {GIVE_UP_HEADER} \
+             (not a sixth category, a part of Stopped wrong): End away from the goal with no \
+             goal instance ever seen. Rows whose records predate the failure flags show \
+             –.\n\n"
         ) + &markdown_table(&header, &right, &rows)
     }
 
@@ -153,8 +181,13 @@ impl Table {
     /// the same three fields for `oracle_stop_success` and for each category's share
     /// `share_<category>` (`share_success`, `share_never_saw`, `share_saw_not_reached`,
     /// `share_reached_not_stopped`, `share_stopped_wrong`), empty where the records lack the
-    /// failure flags. The last field is the table's `split`. Numbers in shortest round-trip
-    /// form.
+    /// failure flags. Then every table has `safety_per_step` and `collisions_per_step` (the
+    /// same three fields each); ObjectNav tables `give_up` (the same three, empty as the
+    /// shares); and every table the row's prompt (empty without one): `prompt_rank`,
+    /// `prompt_configs`, `prompt_best_other`, `prompt_pairs`, `prompt_difference_mean`,
+    /// `prompt_difference_ci_low`, `prompt_difference_ci_high`, `prompt_best_or_tied`,
+    /// `prompt_wins`, `prompt_ties`, `prompt_losses`. The last field is the table's `split`.
+    /// Numbers in shortest round-trip form.
     pub fn to_csv(&self) -> String {
         let failures = has_failures(self.task);
         let mut header: Vec<String> = [
@@ -182,6 +215,11 @@ impl Table {
                 header.extend(estimate_header(&format!("share_{}", mode_key(m))));
             }
         }
+        header.extend(PER_STEP_KEYS.iter().flat_map(|k| estimate_header(k)));
+        if failures {
+            header.extend(estimate_header(GIVE_UP_KEY));
+        }
+        header.extend(PROMPT_KEYS.map(String::from));
         header.push("split".into());
         let mut out = csv_line(&header);
         for r in &self.rows {
@@ -208,6 +246,15 @@ impl Table {
                     f.extend(estimate_fields(fl.and_then(|x| x.share(m))));
                 }
             }
+            f.extend(
+                r.per_step()
+                    .into_iter()
+                    .flat_map(|e| estimate_fields(Some(e))),
+            );
+            if failures {
+                f.extend(estimate_fields(r.failures.as_ref().map(|x| x.give_up)));
+            }
+            f.extend(prompt_fields(r.prompt.as_ref()));
             f.push(self.split.clone());
             out += &csv_line(&f);
         }
@@ -245,20 +292,6 @@ impl Table {
         for r in &self.rows {
             by_method.entry(&r.method).or_default().push(r);
         }
-        let stat = |rows: &[&Row], col: Column| {
-            let v: Vec<f64> = rows
-                .iter()
-                .filter_map(|r| r.cell(col).map(|c| c.raw.mean))
-                .collect();
-            MeanStd::of(&v)
-        };
-        // over the method's configurations, if every one has the breakdown
-        let failure_stat = |rows: &[&Row], pick: &dyn Fn(&Failures) -> Option<Estimate>| {
-            rows.iter()
-                .map(|r| r.failures.as_ref().and_then(pick).map(|e| e.mean))
-                .collect::<Option<Vec<f64>>>()
-                .map(|v| MeanStd::of(&v))
-        };
         Summary {
             schema_version: 1,
             task: self.task,
@@ -266,14 +299,7 @@ impl Table {
             second,
             rows: by_method
                 .into_iter()
-                .map(|(method, rows)| SummaryRow {
-                    method: method.to_string(),
-                    configs: rows.len(),
-                    success: stat(&rows, Column::Success),
-                    second: stat(&rows, second),
-                    oracle_stop_success: failure_stat(&rows, &|f| Some(f.oracle_stop_success)),
-                    stopped_wrong: failure_stat(&rows, &|f| f.share(FailureMode::StoppedWrong)),
-                })
+                .map(|(method, rows)| SummaryRow::of(method, &rows, second, &self.prompt_counts))
                 .collect(),
         }
     }

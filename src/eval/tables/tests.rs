@@ -219,9 +219,13 @@ fn fleenav_tables_use_its_metrics() {
     let s = t.summary();
     assert_eq!(s.rows[0].oracle_stop_success, None);
     assert!(!s.to_markdown().contains("Oracle"));
+    // (the per-step and prompt fields were added before the split later)
     assert_eq!(
         s.to_csv().lines().next().unwrap(),
-        "method,configs,success_mean,success_std,plopl_mean,plopl_std,split"
+        "method,configs,success_mean,success_std,plopl_mean,plopl_std,safety_per_step_mean,\
+         safety_per_step_std,collisions_per_step_mean,collisions_per_step_std,\
+         prompt_x3_best_or_tied,prompt_x3_configs,prompt_x10_best_or_tied,prompt_x10_configs,\
+         split"
     );
 }
 
@@ -352,15 +356,22 @@ fn summary_is_mean_and_population_std_over_configurations() {
         md.contains("| pb | 2 | 0.500 ± 0.250 | 0.250 ± 0.125 | 0.500 ± 0.250 | 0.375 ± 0.375 |"),
         "{md}"
     );
+    // (the per-step, give-up and prompt fields were added before the split later: both
+    // configurations have safety −1 and no collision in each 2-step episode, so −0.5 and 0
+    // per step with no spread; nobody gives up (HE x10's wrong Ends had seen a goal); HE x10
+    // ties uniform on HE (1.5 each), so it is best: 1 of its 1 ×10 configuration, no ×4)
     let csv = s.to_csv();
     assert_eq!(
         csv.lines().next().unwrap(),
         "method,configs,success_mean,success_std,spl_mean,spl_std,oracle_stop_success_mean,\
-         oracle_stop_success_std,stopped_wrong_mean,stopped_wrong_std,split"
+         oracle_stop_success_std,stopped_wrong_mean,stopped_wrong_std,safety_per_step_mean,\
+         safety_per_step_std,collisions_per_step_mean,collisions_per_step_std,give_up_mean,\
+         give_up_std,prompt_x4_best_or_tied,prompt_x4_configs,prompt_x10_best_or_tied,\
+         prompt_x10_configs,split"
     );
     assert_eq!(
         csv.lines().nth(1).unwrap(),
-        "pb,2,0.5,0.25,0.25,0.125,0.5,0.25,0.375,0.375,val@1"
+        "pb,2,0.5,0.25,0.25,0.125,0.5,0.25,0.375,0.375,-0.5,0,0,0,0,0,,,1,1,val@1"
     );
     // a configuration of records from before the failure flags: no failure summary
     let old: Vec<EpisodeRecord> = recs
@@ -388,7 +399,7 @@ fn summary_is_mean_and_population_std_over_configurations() {
     );
     assert_eq!(
         s.to_csv().lines().nth(1).unwrap(),
-        "pb,2,0.5,0.25,0.25,0.125,,,,,val@1"
+        "pb,2,0.5,0.25,0.25,0.125,,,,,-0.5,0,0,0,,,,,1,1,val@1"
     );
 }
 
@@ -508,10 +519,20 @@ fn failure_breakdown_and_oracle_stop_success_are_exact() {
     assert_eq!(fields["share_never_saw_mean"], "0.25");
     assert_eq!(fields["share_saw_not_reached_ci_high"], "0");
     assert_eq!(fields["share_success_ci_low"], fields["success_ci_low"]);
+    // the failure fields, then (added later) the per-step ratios, the give-up share and
+    // the prompt, then the split
+    assert!(
+        head.contains(
+            ",share_stopped_wrong_mean,share_stopped_wrong_ci_low,share_stopped_wrong_ci_high,\
+             safety_per_step_mean,"
+        ),
+        "{head}"
+    );
     assert!(
         head.ends_with(
-            ",share_stopped_wrong_mean,share_stopped_wrong_ci_low,share_stopped_wrong_ci_high,\
-             split"
+            ",give_up_ci_high,prompt_rank,prompt_configs,prompt_best_other,prompt_pairs,\
+         prompt_difference_mean,prompt_difference_ci_low,prompt_difference_ci_high,\
+         prompt_best_or_tied,prompt_wins,prompt_ties,prompt_losses,split"
         ),
         "{head}"
     );
@@ -568,13 +589,23 @@ fn rows_of_records_without_failure_flags_show_dashes() {
         "{section}"
     );
     let csv = t.to_csv();
-    assert!(
-        csv.lines()
-            .nth(2)
-            .unwrap()
-            .ends_with(&(",".repeat(18) + ",val@1")),
-        "{csv}"
-    );
+    // the TE x10 row: every failure field empty (oracle, five shares, give-up)
+    let fields: BTreeMap<&str, &str> = csv
+        .lines()
+        .next()
+        .unwrap()
+        .split(',')
+        .zip(csv.lines().nth(2).unwrap().split(','))
+        .collect();
+    let failure_fields: Vec<&str> = fields
+        .iter()
+        .filter(|(k, _)| {
+            k.starts_with("oracle_") || k.starts_with("share_") || k.starts_with("give_up_")
+        })
+        .map(|(_, v)| *v)
+        .collect();
+    assert_eq!(failure_fields, [""; 21], "{csv}");
+    assert_eq!(fields["split"], "val@1");
     let json: serde_json::Value = serde_json::from_str(&t.to_json()).unwrap();
     assert!(json["rows"][2]["failures"].is_null());
     assert!(json["rows"][0]["failures"].is_object());
@@ -644,4 +675,394 @@ fn sample_table() {
     t.summary()
         .write(Path::new("target"), "eval-summary-sample")
         .unwrap();
+}
+
+/// Three episodes with safety sums −1, −2, −6, lengths 2, 4, 10 and collisions 1, 0, 5.
+fn per_step_records() -> Vec<EpisodeRecord> {
+    [(-1.0, 2, 1), (-2.0, 4, 0), (-6.0, 10, 5)]
+        .into_iter()
+        .enumerate()
+        .map(|(i, (safety, length, collisions))| EpisodeRecord {
+            episode_length: length,
+            collisions,
+            trajectory: vec![],
+            actions: vec![],
+            ..objectnav(
+                "pb",
+                "uniform",
+                &format!("ep{i}"),
+                1.0,
+                [0.0, 0.0, 0.0, safety, 0.0],
+            )
+        })
+        .collect()
+}
+
+#[test]
+fn per_step_ratios_are_ratios_of_sums_with_intervals_from_the_rows_resamples() {
+    let opts = TableOptions::default();
+    let t = aggregate(&per_step_records(), &MethodMap::new(), &opts).unwrap();
+    let r = &t.rows[0];
+    // −9 over 16 steps and 6 over 16 (the means of the per-episode ratios would be −0.533
+    // and 0.333)
+    assert_eq!(r.safety_per_step.mean, -0.5625);
+    assert_eq!(r.collisions_per_step.mean, 0.375);
+    // a resample's ratio lies between the smallest and largest per-episode ratio
+    let (s, c) = (r.safety_per_step, r.collisions_per_step);
+    assert!(
+        -0.6 <= s.ci_low && s.ci_low < s.ci_high && s.ci_high <= -0.5,
+        "{s:?}"
+    );
+    assert!(
+        0.0 <= c.ci_low && c.ci_low < c.ci_high && c.ci_high <= 0.5,
+        "{c:?}"
+    );
+    // the ratios ride on the row's resamples: the cells are those of a table of the same
+    // records whose ratios are recomputed by hand from the same stream
+    let mut rng = crate::seeding::rng(0, "eval/bootstrap/pb/uniform", 0);
+    let cols = [
+        vec![-1.0, -2.0, -6.0],
+        vec![2.0, 4.0, 10.0],
+        vec![1.0, 0.0, 5.0],
+    ];
+    let by_hand = bootstrap_statistics(
+        &cols,
+        &[Statistic::Ratio(0, 1), Statistic::Ratio(2, 1)],
+        opts.resamples,
+        opts.confidence,
+        &mut rng,
+    );
+    assert_eq!(by_hand, [s, c]);
+    let md = t.to_markdown();
+    let section = md
+        .split("## Safety and collisions per step")
+        .nth(1)
+        .unwrap();
+    assert!(
+        section.contains("| Method | Configuration | Prioritized | Episodes | Safety per step | Collisions per step |"),
+        "{section}"
+    );
+    assert!(
+        section.contains("| pb | uniform | – | 3 | -0.5625 ["),
+        "{section}"
+    );
+    let csv = t.to_csv();
+    let fields: BTreeMap<&str, &str> = csv
+        .lines()
+        .next()
+        .unwrap()
+        .split(',')
+        .zip(csv.lines().nth(1).unwrap().split(','))
+        .collect();
+    assert_eq!(fields["safety_per_step_mean"], "-0.5625");
+    assert_eq!(fields["collisions_per_step_mean"], "0.375");
+    assert_eq!(fields["collisions_per_step_ci_low"], c.ci_low.to_string());
+    let json: serde_json::Value = serde_json::from_str(&t.to_json()).unwrap();
+    assert_eq!(json["rows"][0]["safety_per_step"]["mean"], -0.5625);
+    assert_eq!(json["rows"][0]["collisions_per_step"]["mean"], 0.375);
+    // the summary: one configuration, so no spread
+    let sr = &t.summary().rows[0];
+    assert_eq!(
+        (sr.safety_per_step.mean, sr.safety_per_step.std),
+        (-0.5625, 0.0)
+    );
+    assert!(t
+        .summary()
+        .to_markdown()
+        .contains("| -0.5625 ± 0.0000 | 0.3750 ± 0.0000 |"));
+}
+
+#[test]
+fn fleenav_rows_have_per_step_ratios_and_no_give_up_share() {
+    let recs: Vec<EpisodeRecord> = [(-1.0, 1), (-3.0, 3)]
+        .into_iter()
+        .enumerate()
+        .map(|(i, (s, collisions))| EpisodeRecord {
+            collisions,
+            ..fleenav("pb", "uniform", &format!("e{i}"), 0.8, [3.0, -0.5, 1.0, s])
+        })
+        .collect();
+    let t = aggregate(&recs, &MethodMap::new(), &TableOptions::default()).unwrap();
+    // −4 over 4 steps, 4 collisions over 4 steps
+    assert_eq!(t.rows[0].safety_per_step.mean, -1.0);
+    assert_eq!(t.rows[0].collisions_per_step.mean, 1.0);
+    let csv = t.to_csv();
+    assert!(csv.contains("safety_per_step_mean") && !csv.contains("give_up"));
+    let s = t.summary();
+    assert_eq!(s.rows[0].give_up, None);
+    assert_eq!(
+        s.to_csv().lines().next().unwrap(),
+        "method,configs,success_mean,success_std,plopl_mean,plopl_std,safety_per_step_mean,\
+         safety_per_step_std,collisions_per_step_mean,collisions_per_step_std,\
+         prompt_x3_best_or_tied,prompt_x3_configs,prompt_x10_best_or_tied,prompt_x10_configs,\
+         split"
+    );
+}
+
+#[test]
+fn give_up_share_counts_ends_away_from_the_goal_without_a_goal_seen() {
+    // four_outcomes (no give-up: its End away from the goal had seen one) and an End that
+    // never saw a goal: 1 of 5, inside the stopped-wrong share of 2 of 5
+    let mut recs = four_outcomes();
+    recs.push(
+        objectnav("pb", "uniform", "ep4", 0.0, [0.0; 5]).with_outcome(Some(Outcome {
+            goal_seen: false,
+            goal_reached: false,
+            stopped_wrong: true,
+            timed_out: false,
+        })),
+    );
+    let t = aggregate(&recs, &MethodMap::new(), &TableOptions::default()).unwrap();
+    let f = t.rows[0].failures.as_ref().unwrap();
+    assert_eq!(f.give_up.mean, 0.2);
+    let wrong = f.share(FailureMode::StoppedWrong).unwrap();
+    assert_eq!(wrong.mean, 0.4);
+    // on the row's resamples every give-up share is at most the stopped-wrong share, so are
+    // the ends of its interval
+    assert!(0.0 <= f.give_up.ci_low && f.give_up.ci_low < f.give_up.ci_high);
+    assert!(f.give_up.ci_low <= wrong.ci_low && f.give_up.ci_high <= wrong.ci_high);
+    // without the fifth episode nobody gives up: a zero-width interval at 0
+    let none = aggregate(
+        &four_outcomes(),
+        &MethodMap::new(),
+        &TableOptions::default(),
+    )
+    .unwrap();
+    let g = none.rows[0].failures.as_ref().unwrap().give_up;
+    assert_eq!((g.mean, g.ci_low, g.ci_high), (0.0, 0.0, 0.0));
+    let md = t.to_markdown();
+    let section = md.split("## Failure breakdown").nth(1).unwrap();
+    assert!(section.contains("| Stopped wrong | Gave up |"), "{section}");
+    assert!(
+        section.contains("| 0.400 [") && section.contains("] | 0.200 ["),
+        "{section}"
+    );
+    let csv = t.to_csv();
+    let fields: BTreeMap<&str, &str> = csv
+        .lines()
+        .next()
+        .unwrap()
+        .split(',')
+        .zip(csv.lines().nth(1).unwrap().split(','))
+        .collect();
+    assert_eq!(fields["give_up_mean"], "0.2");
+    let json: serde_json::Value = serde_json::from_str(&t.to_json()).unwrap();
+    assert_eq!(json["rows"][0]["failures"]["give_up"]["mean"], 0.2);
+    let s = t.summary();
+    assert_eq!(s.rows[0].give_up.map(|m| m.mean), Some(0.2));
+    assert!(s.to_markdown().contains("| Stopped wrong | Gave up |"));
+}
+
+/// One method `pb` over three episodes, sub-rewards (TE, HE, S) per episode:
+///
+/// | config | TE | HE | S |
+/// |---|---|---|---|
+/// | uniform | −1, −1, −1 | 1, 2, 1.5 | −1, −3, −2 |
+/// | TE x10 | −0.5, −0.5, −1 | 4, 3, 2 | −3 throughout |
+/// | HE x10 | −1 throughout | 2, 2, 1 | −3 throughout |
+/// | S x10 | −1 throughout | 0 throughout | −2, −2, −2.5 |
+///
+/// and a Prioritized set with TE x10 only (no uniform, so no prompt).
+fn prompt_records() -> Vec<EpisodeRecord> {
+    // (configuration, prioritised objective, TE, HE and S per episode)
+    type Config<'a> = (&'a str, Option<Objective>, [f64; 3], [f64; 3], [f64; 3]);
+    let rows: [Config; 4] = [
+        (
+            "uniform",
+            None,
+            [-1.0; 3],
+            [1.0, 2.0, 1.5],
+            [-1.0, -3.0, -2.0],
+        ),
+        (
+            "TE x10",
+            Some(TimeEfficiency),
+            [-0.5, -0.5, -1.0],
+            [4.0, 3.0, 2.0],
+            [-3.0; 3],
+        ),
+        (
+            "HE x10",
+            Some(HouseExploration),
+            [-1.0; 3],
+            [2.0, 2.0, 1.0],
+            [-3.0; 3],
+        ),
+        (
+            "S x10",
+            Some(Safety),
+            [-1.0; 3],
+            [0.0; 3],
+            [-2.0, -2.0, -2.5],
+        ),
+    ];
+    let mut recs = Vec::new();
+    for (config, o, te, he, s) in rows {
+        for i in 0..3 {
+            let r = objectnav(
+                "pb",
+                config,
+                &format!("ep{i}"),
+                1.0,
+                [te[i], 1.0, he[i], s[i], 0.0],
+            );
+            recs.push(match o {
+                Some(o) => r.prioritized(o, 10.0),
+                None => r,
+            });
+        }
+    }
+    recs.extend((0..3).map(|i| {
+        objectnav("embclip-te", "TE x10", &format!("ep{i}"), 1.0, [0.0; 5])
+            .prioritized(TimeEfficiency, 10.0)
+    }));
+    recs
+}
+
+#[test]
+fn prompt_table_ranks_pairs_and_counts_by_hand() {
+    let t = aggregate(&prompt_records(), &methods(), &TableOptions::default()).unwrap();
+    let prompt = |config: &str| {
+        t.rows
+            .iter()
+            .find(|r| r.method == "Promptable Behaviors" && r.config == config)
+            .unwrap()
+            .prompt
+            .clone()
+    };
+    assert_eq!(prompt("uniform"), None);
+    assert!(t
+        .rows
+        .iter()
+        .all(|r| r.method != "Prioritized EmbCLIP" || r.prompt.is_none()));
+    // TE x10: best on TE (−2/3 against −1 for the three others, the first of which in row
+    // order, uniform, is the best other); differences 0.5, 0.5, 0: 2 wins, 1 tie
+    let te = prompt("TE x10").unwrap();
+    assert_eq!(
+        (te.rank, te.configs, te.best_other.as_str()),
+        (1, 4, "uniform")
+    );
+    assert!((te.difference.mean - 1.0 / 3.0).abs() < 1e-12);
+    assert!(te.best_or_tied);
+    assert_eq!(
+        te.vs_uniform,
+        WinTieLoss {
+            wins: 2,
+            ties: 1,
+            losses: 0
+        }
+    );
+    // HE x10: 5/3, behind TE x10's 3 (uniform 1.5, S x10 0): rank 2; the differences with
+    // TE x10, −2, −1, −1, are all negative, so the interval stays below 0; against uniform
+    // 1, 0, −0.5
+    let he = prompt("HE x10").unwrap();
+    assert_eq!(
+        (he.rank, he.best_other.as_str(), he.pairs),
+        (2, "TE x10", 3)
+    );
+    assert!((he.difference.mean + 4.0 / 3.0).abs() < 1e-12);
+    assert!(he.difference.ci_high <= -1.0 && he.difference.ci_low >= -2.0);
+    assert!(!he.best_or_tied);
+    assert_eq!(
+        he.vs_uniform,
+        WinTieLoss {
+            wins: 1,
+            ties: 1,
+            losses: 1
+        }
+    );
+    // S x10: −13/6 behind uniform's −2: rank 2; the differences −1, 1, −0.5 have an
+    // interval reaching above 0, so it is tied with the best
+    let s = prompt("S x10").unwrap();
+    assert_eq!((s.rank, s.best_other.as_str()), (2, "uniform"));
+    assert!((s.difference.mean + 1.0 / 6.0).abs() < 1e-12);
+    assert!(s.difference.ci_high >= 0.0 && s.best_or_tied);
+    assert_eq!(
+        s.vs_uniform,
+        WinTieLoss {
+            wins: 1,
+            ties: 0,
+            losses: 2
+        }
+    );
+    assert_eq!(
+        t.prompt_counts,
+        [PromptCount {
+            method: "Promptable Behaviors".into(),
+            factor: 10.0,
+            best_or_tied: 2,
+            configs: 3
+        }]
+    );
+    let md = t.to_markdown();
+    let section = md
+        .split("## Prompt table")
+        .nth(1)
+        .expect("a prompt section");
+    assert!(
+        section
+            .contains("| Promptable Behaviors | HE x10 | HE ×10 | 3 | 2 of 4 | TE x10 | -1.333 ["),
+        "{section}"
+    );
+    assert!(section.contains("| no | 1 / 1 / 1 |"), "{section}");
+    assert!(
+        section.contains("- Promptable Behaviors: ×10 best or tied on its own objective: 2 of 3"),
+        "{section}"
+    );
+    let csv = t.to_csv();
+    let head: Vec<&str> = csv.lines().next().unwrap().split(',').collect();
+    let line = csv.lines().find(|l| l.contains(",HE x10,")).unwrap();
+    let fields: BTreeMap<&str, &str> = head.iter().copied().zip(line.split(',')).collect();
+    assert_eq!(
+        PROMPT_KEYS.map(|k| fields[k])[..4],
+        ["2", "4", "TE x10", "3"]
+    );
+    assert_eq!(
+        PROMPT_KEYS.map(|k| fields[k])[7..],
+        ["false", "1", "1", "1"]
+    );
+    let uniform = csv.lines().find(|l| l.contains(",uniform,")).unwrap();
+    let fields: BTreeMap<&str, &str> = head.iter().copied().zip(uniform.split(',')).collect();
+    assert!(PROMPT_KEYS.iter().all(|k| fields[k].is_empty()));
+    let json: serde_json::Value = serde_json::from_str(&t.to_json()).unwrap();
+    assert_eq!(json["prompt_counts"][0]["best_or_tied"], 2);
+    let summary = t.summary();
+    let pb = summary
+        .rows
+        .iter()
+        .find(|r| r.method == "Promptable Behaviors")
+        .unwrap();
+    assert_eq!(pb.prompt_counts, t.prompt_counts);
+    assert!(
+        summary.to_markdown().contains("| – | 2 of 3 |"),
+        "{}",
+        summary.to_markdown()
+    );
+    let scsv = summary.to_csv();
+    assert!(scsv.lines().next().unwrap().ends_with(
+        ",prompt_x4_best_or_tied,prompt_x4_configs,prompt_x10_best_or_tied,prompt_x10_configs,\
+         split"
+    ));
+    assert!(scsv
+        .lines()
+        .any(|l| l.starts_with("Promptable Behaviors,") && l.ends_with(",,,2,3,val@1")));
+}
+
+#[test]
+fn paired_differences_follow_episode_ids_and_ties_are_within_1e_9() {
+    let rec = |ep: &str, he: f64| objectnav("pb", "c", ep, 1.0, [0.0, 0.0, he, 0.0, 0.0]);
+    let a = [rec("e0", 1.0), rec("e1", 2.0)];
+    let b = [rec("e2", 0.0), rec("e1", 5.0)];
+    let (a, b): (Vec<&EpisodeRecord>, Vec<&EpisodeRecord>) =
+        (a.iter().collect(), b.iter().collect());
+    // only e1 is played by both
+    assert_eq!(prompt::paired(&a, &b, HouseExploration), [-3.0]);
+    assert_eq!(
+        WinTieLoss::of(&[1e-10, -1e-10, 2e-9, -2e-9, 0.0]),
+        WinTieLoss {
+            wins: 1,
+            ties: 3,
+            losses: 1
+        }
+    );
 }
