@@ -25,8 +25,9 @@ pub(super) fn lead_cells(row: &Row) -> Vec<String> {
 impl Table {
     /// The Markdown report: the raw table (mean and interval per cell), then the paper's view
     /// (metric means raw, sub-reward means normalised), each with best sub-rewards in bold, and
-    /// the normalisation ranges under it; ObjectNav tables have the oracle-stop success after
-    /// Success and end with the failure breakdown.
+    /// the normalisation ranges under it; then safety and collisions per step; ObjectNav
+    /// tables have the oracle-stop success after Success and a failure breakdown (with the
+    /// give-up share); last the prompt table, when a method has one.
     pub fn to_markdown(&self) -> String {
         let pct = fixed(self.bootstrap.confidence * 100.0, 0);
         let failures = has_failures(self.task);
