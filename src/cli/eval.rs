@@ -447,7 +447,12 @@ pub fn report(
     table.write(out, "table")?;
     table.summary().write(out, "summary")?;
     if table.rows.len() >= 2 {
-        morl_report(&table, records, methods, &MorlOptions::default())?.write(out, "morl")?;
+        let morl = morl_report(&table, records, methods, &MorlOptions::default())?;
+        morl.write(out, "morl")?;
+        // the promptable policy against the dedicated set, when both were evaluated together
+        if let Some(gap) = crate::eval::gap_report(&table, &morl, BASELINE_METHOD) {
+            gap.write(out, "gap")?;
+        }
         let plots = out.join("pareto");
         std::fs::create_dir_all(&plots)?;
         pareto_pair_plots(&table, &plots)?;
