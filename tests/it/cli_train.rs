@@ -336,7 +336,7 @@ fn imitation_then_ppo_with_goal_heads_and_a_critic_warmup() {
 fn train_refuses_bad_input() {
     let dir = tempfile::tempdir().unwrap();
     setup(dir.path());
-    let cases: [(&[&str], &str); 11] = [
+    let cases: [(&[&str], &str); 19] = [
         (&["--init-from", "nowhere"], "init-from nowhere"),
         (
             &["--imitation", "--set", "imitation.epochs=0"],
@@ -361,6 +361,41 @@ fn train_refuses_bad_input() {
         (
             &["--set", "end_label_flee_fraction=nan"],
             "end_label_flee_fraction",
+        ),
+        // a prompt mixture's shares are finite, non-negative and sum to 1
+        (&["--set", "prompts.dirichlet=-0.5"], "prompts.dirichlet"),
+        (&["--set", "prompts.dirichlet=nan"], "prompts.dirichlet"),
+        (&["--set", "prompts.dirichlet=0.5"], "sum to 1"),
+        (
+            &[
+                "--set",
+                "prompts.factors=[10]",
+                "--set",
+                "prompts.factor_shares=[0.5, 0.5]",
+            ],
+            "prompts.factor_shares",
+        ),
+        // the critic is scalar or vector, and a fresh critic needs a source
+        (&["--critic", "both"], "critic"),
+        (&["--reinit-critic"], "init-from"),
+        // a curriculum stage no episode fits (the fixture's house has one room)
+        (
+            &[
+                "--set",
+                "curriculum.rooms=[[4, 10]]",
+                "--set",
+                "curriculum.boundaries=[]",
+            ],
+            "curriculum stage 0",
+        ),
+        (
+            &[
+                "--set",
+                "curriculum.rooms=[[1, 3], [1, 10]]",
+                "--set",
+                "curriculum.boundaries=[]",
+            ],
+            "curriculum.boundaries",
         ),
     ];
     for (extra, wants) in cases {
@@ -501,6 +536,36 @@ fn the_previous_action_and_the_gru_size_are_network_options_a_fine_tune_must_mat
         "{err}"
     );
     assert!(!dir.path().join("no-advisor").exists());
+    // the critic is a network option too: a vector-critic run records it, and a fine-tune
+    // from the scalar-critic run with it is refused unless it starts its critic afresh
+    let mut vector = TRAIN.to_vec();
+    vector.extend([
+        "--prev-action",
+        "--gru-hidden",
+        "24",
+        "--advisor",
+        "--critic",
+        "vector",
+        "--init-from",
+        "run",
+    ]);
+    let mut refused = vector.clone();
+    refused.extend(["--out", "vector-refused"]);
+    let (code, _, err) = run(&refused, dir.path());
+    assert_eq!(code, 2, "{err}");
+    assert!(err.contains("critic"), "{err}");
+    assert!(!dir.path().join("vector-refused/checkpoints").exists());
+    vector.extend(["--reinit-critic", "--out", "vector"]);
+    let (code, _, err) = run(&vector, dir.path());
+    assert_eq!(code, 0, "{err}");
+    let net: serde_json::Value = serde_json::from_str(
+        &std::fs::read_to_string(dir.path().join("vector/network.json")).unwrap(),
+    )
+    .unwrap();
+    assert_eq!(net["critic"], "vector", "{net}");
+    std::fs::remove_dir_all(dir.path().join("ev")).unwrap();
+    let (code, _, err) = run(&eval_args(&["vector"], configs), dir.path());
+    assert_eq!(code, 0, "{err}");
     // and a GRU of no size is bad input
     let mut zero = TRAIN.to_vec();
     zero.extend(["--gru-hidden", "0", "--out", "zero"]);
@@ -508,4 +573,34 @@ fn the_previous_action_and_the_gru_size_are_network_options_a_fine_tune_must_mat
     assert_eq!(code, 2, "{err}");
     assert!(err.contains("gru_hidden"), "{err}");
     assert!(!dir.path().join("zero").exists());
+}
+
+#[test]
+fn a_curriculum_run_moves_to_its_next_stage_at_its_boundary() {
+    let dir = tempfile::tempdir().unwrap();
+    setup(dir.path());
+    // two updates of 2 envs × 32 steps; the second stage starts at env step 64
+    let mut args = TRAIN.to_vec();
+    args[6] = "128";
+    args.extend([
+        "--set",
+        "curriculum.rooms=[[2, 2], [1, 10]]",
+        "--set",
+        "curriculum.boundaries=[64]",
+        "--out",
+        "run",
+    ]);
+    let (code, _, err) = run(&args, dir.path());
+    assert_eq!(code, 0, "{err}");
+    let stages: Vec<f64> = std::fs::read_to_string(dir.path().join("run/metrics.jsonl"))
+        .unwrap()
+        .lines()
+        .map(|l| {
+            let row: serde_json::Value = serde_json::from_str(l).unwrap();
+            row["charts/curriculum_stage"].as_f64().unwrap()
+        })
+        .collect();
+    assert_eq!(stages, vec![0.0, 1.0]);
+    let cfg = std::fs::read_to_string(dir.path().join("run/config.toml")).unwrap();
+    assert!(cfg.contains("[curriculum]"), "{cfg}");
 }
