@@ -8,7 +8,8 @@
 //! drawn uniformly from each group (rejection sampling from Dirichlet(1)), rolled out in `M`
 //! shared episodes, and the person labels the `M` pairs. G1 is preferred when it wins at least
 //! `⌈α·M⌉` pairs (α = 2/3), G2 likewise, and otherwise the query is rejected
-//! ([`group_preference`]). A preference removes the loser's volume: "G1 ≻ G2" adds `a·w ≥ b2`,
+//! ([`group_preference`]); an Equal answer is half a win for each group
+//! (`docs/preferences.md#equal-answers`), so a query whose pairs all tie is rejected. A preference removes the loser's volume: "G1 ≻ G2" adds `a·w ≥ b2`,
 //! "G2 ≻ G1" adds `a·w ≤ b1`.
 //! The estimate maximises `Σ_n ln σ(±c (a_n·w − (b1+b2)/2))`, `c = 2.8`, over the simplex and all
 //! constraints: at least 10⁵ Dirichlet candidates plus the feasible pool are scored, the best
@@ -40,10 +41,11 @@ mod polytope;
 
 pub use polytope::{Constraint, FeasibleSet};
 
-use super::session::{ask, Answer, AnswerLog, Judge, LabelerJudge, MemoryLog};
+use super::session::{ask, AnswerLog, Judge, LabelerJudge, MemoryLog};
 use super::simplex::{dot, log_sigmoid, max_abs_diff, project_truncated, sigmoid, uniform};
 use super::{
-    check_vector, require_positive, Labeler, PrefSpace, PrefsError, Prompts, RolloutSource,
+    check_vector, require_positive, Labeler, PrefSpace, Preferred, PrefsError, Prompts,
+    RolloutSource,
 };
 
 /// `b1 − b2` after scaling `a` (`docs/decisions.md#group-comparison-constants`).
@@ -193,6 +195,10 @@ pub struct GroupVote {
     pub g1_wins: usize,
     /// Pairs won by G2's trajectory.
     pub g2_wins: usize,
+    /// Pairs answered Equal, half a win for each group (absent in records written before
+    /// Equal answers counted).
+    #[serde(default)]
+    pub ties: usize,
     /// The preferred group, `None` if the query is rejected.
     pub label: Option<GroupLabel>,
 }
@@ -204,19 +210,15 @@ pub fn win_threshold(m: usize, alpha: f64) -> usize {
     by_alpha.max(m / 2 + 1)
 }
 
-/// Algorithm 1's group preference from the pair wins of each group out of `m` pairs (a pair
-/// without a preference counts for neither): G1 if it reaches [`win_threshold`], G2 if G2 does,
-/// otherwise rejected (`None`).
-pub fn group_preference(
-    g1_wins: usize,
-    g2_wins: usize,
-    m: usize,
-    alpha: f64,
-) -> Option<GroupLabel> {
-    let t = win_threshold(m, alpha);
-    if g1_wins >= t {
+/// Algorithm 1's group preference from each group's score out of `m` pairs (its wins plus half
+/// the ties, [`Preferred::share_a`]): G1 if it reaches [`win_threshold`], G2 if G2 does,
+/// otherwise rejected (`None`). The threshold exceeds `m/2`, so the two cannot both qualify
+/// and groups that tie are rejected.
+pub fn group_preference(g1_score: f64, g2_score: f64, m: usize, alpha: f64) -> Option<GroupLabel> {
+    let t = win_threshold(m, alpha) as f64;
+    if g1_score >= t {
         Some(GroupLabel::G1)
-    } else if g2_wins >= t {
+    } else if g2_score >= t {
         Some(GroupLabel::G2)
     } else {
         None
@@ -224,12 +226,17 @@ pub fn group_preference(
 }
 
 impl GroupVote {
-    /// The vote of `g1_wins` and `g2_wins` out of `m` pairs under threshold `alpha`.
-    pub fn new(g1_wins: usize, g2_wins: usize, m: usize, alpha: f64) -> Self {
+    /// The vote of a query's pair answers (G1's trajectory first) under threshold `alpha`.
+    pub fn new(answers: &[Preferred], alpha: f64) -> Self {
+        let count = |p: Preferred| answers.iter().filter(|&&a| a == p).count();
+        let m = answers.len();
+        // halves and wholes: the sum is exact
+        let g1_score: f64 = answers.iter().map(|a| a.share_a()).sum();
         GroupVote {
-            g1_wins,
-            g2_wins,
-            label: group_preference(g1_wins, g2_wins, m, alpha),
+            g1_wins: count(Preferred::A),
+            g2_wins: count(Preferred::B),
+            ties: count(Preferred::Equal),
+            label: group_preference(g1_score, m as f64 - g1_score, m, alpha),
         }
     }
 }
@@ -709,17 +716,13 @@ pub fn run_session<R: Rng + ?Sized>(
     let mut est = GroupEstimator::new(space.k(), cfg, rng)?;
     for n in 0..cfg.n_queries {
         let q = est.draw_query(source.prompts(), rng)?;
-        let (mut g1, mut g2) = (0, 0);
+        let mut answers = Vec::with_capacity(cfg.m);
         for (j, (w1, w2)) in q.g1.iter().zip(&q.g2).enumerate() {
             let episode = first_episode + (n * cfg.m + j) as u64;
             let at = (n, j, cfg.m, cfg.n_queries);
-            match ask(space, source, judge, log, at, episode, w1, w2)?.0 {
-                Answer::A => g1 += 1,
-                Answer::B => g2 += 1,
-                Answer::Equal => {}
-            }
+            answers.push(ask(space, source, judge, log, at, episode, w1, w2)?.0);
         }
-        let vote = GroupVote::new(g1, g2, cfg.m, cfg.alpha);
+        let vote = GroupVote::new(&answers, cfg.alpha);
         est.record(q.hyperplane, vote, rng)?;
     }
     Ok(est.estimate(rng))
@@ -729,11 +732,14 @@ pub fn run_session<R: Rng + ?Sized>(
 mod tests {
     use super::*;
     use crate::prefs::session::tests::{user, Scripted};
+    use crate::prefs::session::Answer;
     use crate::prefs::simplex::{on_truncated_simplex, unique_argmax};
     use crate::prefs::simulate::{calibrate, LabelMode, SimulatedLabeler, SimulatedUser};
     use crate::prefs::synthetic::LinearBehaviour;
+    use crate::prefs::{RolloutError, RolloutSource};
     use crate::seeding::derive_parts;
     use crate::task::TaskKind;
+    use crate::task::Weights;
     use proptest::prelude::*;
     use rand::{Rng, SeedableRng};
     use rand_chacha::ChaCha8Rng;
@@ -758,16 +764,34 @@ mod tests {
         assert_eq!(win_threshold(3, 2.0 / 3.0), 2);
         assert_eq!(win_threshold(5, 2.0 / 3.0), 4);
         assert_eq!(win_threshold(4, 0.5), 3);
-        assert_eq!(group_preference(4, 1, 5, 2.0 / 3.0), Some(GroupLabel::G1));
-        assert_eq!(group_preference(1, 4, 5, 2.0 / 3.0), Some(GroupLabel::G2));
-        assert_eq!(group_preference(3, 2, 5, 2.0 / 3.0), None);
-        assert_eq!(group_preference(1, 1, 2, 2.0 / 3.0), None);
-        // pairs without a preference count for neither group
-        assert_eq!(group_preference(3, 0, 5, 2.0 / 3.0), None);
         assert_eq!(
-            GroupVote::new(0, 4, 5, 2.0 / 3.0).label,
+            group_preference(4.0, 1.0, 5, 2.0 / 3.0),
+            Some(GroupLabel::G1)
+        );
+        assert_eq!(
+            group_preference(1.0, 4.0, 5, 2.0 / 3.0),
             Some(GroupLabel::G2)
         );
+        assert_eq!(group_preference(3.0, 2.0, 5, 2.0 / 3.0), None);
+        assert_eq!(group_preference(1.0, 1.0, 2, 2.0 / 3.0), None);
+        use Preferred::{Equal as E, A, B};
+        let vote = |answers: &[Preferred]| GroupVote::new(answers, 2.0 / 3.0);
+        assert_eq!(vote(&[B, B, A, B, B]).label, Some(GroupLabel::G2));
+        // a tie is half a win for each group: it can complete a lead but never make one
+        let v = vote(&[A, A, A, E, E]);
+        assert_eq!((v.g1_wins, v.g2_wins, v.ties), (3, 0, 2));
+        assert_eq!(v.label, Some(GroupLabel::G1));
+        assert_eq!(vote(&[A, A, A, E, B]).label, None);
+        assert_eq!(vote(&[B, E, B, B, E]).label, Some(GroupLabel::G2));
+        // tied groups are rejected, whatever the mix
+        for tied in [
+            &[E, E, E, E, E][..],
+            &[A, B, E, E, E],
+            &[A, A, B, B, E],
+            &[E, E],
+        ] {
+            assert_eq!(vote(tied).label, None, "{tied:?}");
+        }
     }
 
     #[test]
@@ -808,11 +832,7 @@ mod tests {
     fn contradictory_answers_are_reported_and_dropped() {
         let mut rng = ChaCha8Rng::seed_from_u64(2);
         let mut est = GroupEstimator::new(3, GroupConfig::new(2, 2), &mut rng).unwrap();
-        let yes = GroupVote {
-            g1_wins: 2,
-            g2_wins: 0,
-            label: Some(GroupLabel::G1),
-        };
+        let yes = GroupVote::new(&[Preferred::A; 2], DEFAULT_ALPHA);
         // w0 − w1 ≥ 0.6, then w1 − w0 ≥ 0.6: impossible together
         let h1 = Hyperplane::from_split(&[1.0, -1.0, 0.0], 0.6, 0.7).unwrap();
         let h2 = Hyperplane::from_split(&[-1.0, 1.0, 0.0], 0.6, 0.7).unwrap();
@@ -854,6 +874,7 @@ mod tests {
             let vote = GroupVote {
                 g1_wins: 0,
                 g2_wins: 0,
+                ties: 0,
                 label: Some(label),
             };
             est.record(h, vote, &mut rng).unwrap();
@@ -965,10 +986,10 @@ mod tests {
     }
 
     #[test]
-    fn equal_answers_count_for_neither_group() {
+    fn equal_answers_are_half_a_win_for_each_group() {
         let mut source = LinearBehaviour::new(TaskKind::ObjectNav, 4);
         let mut rng = ChaCha8Rng::seed_from_u64(3);
-        // M = 3: two "equal" and one A is no group preference
+        // M = 3: one A and two ties give G1 a score of 2 = ⌈2/3·3⌉
         let cfg = GroupConfig {
             candidates: 2000,
             pool_size: 300,
@@ -985,8 +1006,61 @@ mod tests {
             &mut rng,
         )
         .unwrap();
-        assert_eq!(out.queries[0].vote.g1_wins, 1);
-        assert_eq!(out.queries[0].vote.g2_wins, 0);
-        assert_eq!(out.queries[0].vote.label, None);
+        let vote = out.queries[0].vote;
+        assert_eq!((vote.g1_wins, vote.g2_wins, vote.ties), (1, 0, 2));
+        assert_eq!(vote.label, Some(GroupLabel::G1));
+        // a record written before ties were counted still reads
+        let old: GroupVote =
+            serde_json::from_str(r#"{"g1_wins":2,"g2_wins":0,"label":"g1"}"#).unwrap();
+        assert_eq!(old.ties, 0);
+    }
+
+    /// A policy that ignores its prompt: both trajectories of a pair are the same.
+    struct Deaf;
+
+    impl RolloutSource for Deaf {
+        fn rollout(&mut self, weights: &Weights, episode: u64) -> Result<Vec<f64>, RolloutError> {
+            let e = episode as f64;
+            Ok((0..weights.task().k()).map(|i| e - i as f64).collect())
+        }
+    }
+
+    #[test]
+    fn a_session_of_ties_keeps_the_prior_estimate_instead_of_following_g1() {
+        let cfg = GroupConfig {
+            candidates: 2000,
+            pool_size: 2000,
+            ..GroupConfig::new(5, 4)
+        };
+        let session = |judge: &mut dyn Judge| {
+            let mut rng = ChaCha8Rng::seed_from_u64(9);
+            let mut log = MemoryLog::default();
+            run_session(OBJ, &mut Deaf, judge, &mut log, cfg, 0, &mut rng).unwrap()
+        };
+        let u = user();
+        let mut lab = SimulatedLabeler::new(&u, ChaCha8Rng::seed_from_u64(1));
+        let out = session(&mut LabelerJudge(&mut lab));
+        for q in &out.queries {
+            assert_eq!((q.vote.ties, q.vote.label, q.constrained), (5, None, false));
+        }
+        assert!(out.constraints.is_empty());
+        // the estimate is the one before any answer: the mean of the uniform pool
+        let mut rng = ChaCha8Rng::seed_from_u64(9);
+        let prior = GroupEstimator::new(OBJ.k(), cfg, &mut rng)
+            .unwrap()
+            .estimate(&mut rng);
+        assert_eq!(out.weights, prior.weights);
+        assert!(
+            out.weights.iter().all(|w| (w - 0.2).abs() < 0.02),
+            "{:?}",
+            out.weights
+        );
+        // the old rule (a tie goes to the first trajectory) hands every query to G1
+        let old = session(&mut Scripted(vec![Answer::A; 20], 0));
+        assert!(old
+            .queries
+            .iter()
+            .all(|q| q.vote.label == Some(GroupLabel::G1)));
+        assert!(!old.constraints.is_empty());
     }
 }

@@ -312,4 +312,38 @@ mod tests {
         let err = LabelsFile::open(&p, &header()).unwrap_err().to_string();
         assert!(err.contains(":2:"), "{err}");
     }
+
+    #[test]
+    fn a_file_written_before_equal_answers_existed_still_opens() {
+        // lines as the first version wrote them, with answers "a" and "b" only
+        let dir = tempfile::tempdir().unwrap();
+        let p = dir.path().join("labels.jsonl");
+        let h = serde_json::to_string(&Line::Header(header())).unwrap();
+        let old = [
+            r#"{"kind":"label","query":0,"pair":0,"episode":0,"weights_a":[0.2,0.2,0.2,0.2,0.2],"weights_b":[0.1,0.1,0.1,0.1,0.6],"r_a":[1.0,-2.0,0.5,0.0,3.25],"r_b":[0.0,0.0,0.0,0.0,0.0],"answer":"a"}"#,
+            r#"{"kind":"label","query":1,"pair":0,"episode":1,"weights_a":[0.2,0.2,0.2,0.2,0.2],"weights_b":[0.1,0.1,0.1,0.1,0.6],"r_a":[1.0,-2.0,0.5,0.0,3.25],"r_b":[0.0,0.0,0.0,0.0,0.0],"answer":"b"}"#,
+        ];
+        std::fs::write(&p, format!("{h}\n{}\n{}\n", old[0], old[1])).unwrap();
+        let (mut f, torn) = LabelsFile::open(&p, &header()).unwrap();
+        assert!(torn.is_none());
+        assert_eq!(f.get(0, 0).map(|l| l.answer), Some(Answer::A));
+        assert_eq!(f.get(1, 0), Some(&label(1)));
+        // an Equal answer appended now reads back beside them
+        let tie = Label {
+            answer: Answer::Equal,
+            ..label(2)
+        };
+        f.put(tie.clone()).unwrap();
+        drop(f);
+        let text = std::fs::read_to_string(&p).unwrap();
+        assert!(
+            text.lines()
+                .last()
+                .unwrap()
+                .ends_with(r#""answer":"equal"}"#),
+            "{text}"
+        );
+        let (f, _) = LabelsFile::open(&p, &header()).unwrap();
+        assert_eq!((f.len(), f.get(2, 0)), (3, Some(&tie)));
+    }
 }

@@ -183,7 +183,10 @@ impl RolloutSource for WithLibrary<'_> {
     }
 }
 
-/// Which of two trajectories a person prefers.
+/// Which of two trajectories a person prefers, or neither (`docs/preferences.md#equal-answers`).
+///
+/// Stored as `"a"`, `"b"` or `"equal"` (the words answer logs have always used, so logs written
+/// before [`Preferred::Equal`] existed read unchanged).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Serialize, Deserialize)]
 #[serde(rename_all = "lowercase")]
 pub enum Preferred {
@@ -191,13 +194,30 @@ pub enum Preferred {
     A,
     /// The second trajectory.
     B,
+    /// No preference: the two are equally good.
+    Equal,
+}
+
+impl Preferred {
+    /// The first trajectory's share of a win: 1 for [`Preferred::A`], 0 for [`Preferred::B`],
+    /// ½ for [`Preferred::Equal`] (a tie is half a win each way). Both estimators read answers
+    /// through it: Bradley–Terry as the soft label of its likelihood, Algorithm 1 as each
+    /// group's score in a vote (`docs/preferences.md#equal-answers`).
+    pub fn share_a(self) -> f64 {
+        match self {
+            Preferred::A => 1.0,
+            Preferred::B => 0.0,
+            Preferred::Equal => 0.5,
+        }
+    }
 }
 
 /// Answers pairwise questions: which of two trajectories (given by their sub-reward sums in the
-/// estimator's space) is preferred. A simulated user implements it with Bradley–Terry
-/// ([`simulate::SimulatedLabeler`]); a front end for people implements it by asking.
+/// estimator's space) is preferred, or neither. A simulated user implements it with
+/// Bradley–Terry ([`simulate::SimulatedLabeler`]); a front end for people implements it by
+/// asking.
 pub trait Labeler {
-    /// The person's choice between `a` and `b`.
+    /// The person's choice between `a` and `b` ([`Preferred::Equal`] for no preference).
     ///
     /// # Errors
     /// [`PrefsError::Labeler`] when no answer can be obtained (for example, the person quit).

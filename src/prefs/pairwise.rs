@@ -8,7 +8,11 @@
 //! `P(a ≻ b | w) = σ(w·(z_a − z_b) / T)` and the estimate
 //! `ŵ = argmax Σ_n ln P(y_n | w)` over `{w : w_i ≥ lb, Σ w = 1}` with `lb = 0.05` by default
 //! (`docs/decisions.md#pairwise-domain`; it reproduces Table 3's constant peak 0.800 = 1 − 4·0.05,
-//! the vertex the nearly linear likelihood is driven to).
+//! the vertex the nearly linear likelihood is driven to). An answer enters as the soft label
+//! `y = 1, 0` or `½` ([`Preferred::share_a`]): its term is `y ln σ(w·Δz/T) + (1 − y) ln σ(−w·Δz/T)`,
+//! so an Equal answer is half a win each way, largest where `w·Δz = 0`
+//! (`docs/preferences.md#equal-answers`). The objective stays concave with the same curvature
+//! bound.
 //!
 //! Solvers (the mean log-likelihood is concave, so both reach the maximum):
 //! * [`Solver::ProjectedGradient`]: `w ← Π(w + η ∇L)`, with Π the exact Euclidean projection
@@ -40,8 +44,15 @@ pub struct Comparison {
     pub a: Vec<f64>,
     /// `r(τ_b)` in the estimator's space.
     pub b: Vec<f64>,
-    /// The person's choice.
+    /// The person's choice ([`Preferred::Equal`]: no preference).
     pub preferred: Preferred,
+}
+
+/// One likelihood term: `x = (z_a − z_b)/T` and the soft label `y` (the first trajectory's share
+/// of a win); its log-likelihood is `y ln σ(w·x) + (1 − y) ln σ(−w·x)`.
+struct Term {
+    x: Vec<f64>,
+    y: f64,
 }
 
 /// Per-objective z-scoring `z = (r − mean) / std`, fitted on a pool of rollouts.
@@ -190,34 +201,33 @@ pub fn fit(comparisons: &[Comparison], cfg: &PairwiseConfig) -> Result<PairwiseF
             .iter()
             .flat_map(|c| [c.a.as_slice(), c.b.as_slice()]),
     )?;
-    // x_n = ±(z_a − z_b)/T, signed so that the likelihood term is ln σ(w·x_n)
-    let xs: Vec<Vec<f64>> = comparisons
+    let terms: Vec<Term> = comparisons
         .iter()
         .map(|c| {
             let (za, zb) = (standardizer.apply(&c.a), standardizer.apply(&c.b));
-            let sign = match c.preferred {
-                Preferred::A => 1.0,
-                Preferred::B => -1.0,
-            };
-            za.iter()
-                .zip(&zb)
-                .map(|(p, q)| sign * (p - q) / cfg.temperature)
-                .collect()
+            Term {
+                x: za
+                    .iter()
+                    .zip(&zb)
+                    .map(|(p, q)| (p - q) / cfg.temperature)
+                    .collect(),
+                y: c.preferred.share_a(),
+            }
         })
         .collect();
     // finite inputs can still overflow while standardising (|r| near f64::MAX)
-    if let Some(&value) = xs.iter().flatten().find(|v| !v.is_finite()) {
+    if let Some(&value) = terms.iter().flat_map(|t| &t.x).find(|v| !v.is_finite()) {
         return Err(PrefsError::NotFinite {
             what: "standardised sub-reward differences",
             value,
         });
     }
     let (weights, iterations, converged, step) = match cfg.solver {
-        Solver::ProjectedGradient => projected_gradient(&xs, k, cfg),
-        Solver::MirrorDescent => mirror_descent(&xs, k, cfg),
+        Solver::ProjectedGradient => projected_gradient(&terms, k, cfg),
+        Solver::MirrorDescent => mirror_descent(&terms, k, cfg),
     };
     Ok(PairwiseFit {
-        log_likelihood: mean_log_likelihood(&xs, &weights),
+        log_likelihood: mean_log_likelihood(&terms, &weights),
         weights,
         standardizer,
         iterations,
@@ -246,8 +256,8 @@ pub fn collect<R: Rng + ?Sized>(
 }
 
 /// A pairwise-comparison session: `n` queries, each two Dirichlet(1) weight vectors of `space` drawn from
-/// `rng` and rolled out in episode `first_episode + query`. Returns the comparisons with a
-/// preference (answers "equal" are left out).
+/// `rng` and rolled out in episode `first_episode + query`. Returns every answered comparison,
+/// Equal answers included (they are ties in [`fit`]).
 ///
 /// # Errors
 /// Rollout, judge, log and replay errors.
@@ -266,10 +276,8 @@ pub fn run_session<R: Rng + ?Sized>(
         let (wa, wb) = (prompts.draw(space.k(), rng), prompts.draw(space.k(), rng));
         let episode = first_episode + q as u64;
         let at = (q, 0, 1, n);
-        let (answer, a, b) = ask(space, source, judge, log, at, episode, &wa, &wb)?;
-        if let Some(preferred) = answer.preferred() {
-            out.push(Comparison { a, b, preferred });
-        }
+        let (preferred, a, b) = ask(space, source, judge, log, at, episode, &wa, &wb)?;
+        out.push(Comparison { a, b, preferred });
     }
     Ok(out)
 }
@@ -284,29 +292,39 @@ fn check_config(cfg: &PairwiseConfig, k: usize) -> Result<(), PrefsError> {
     Ok(())
 }
 
-/// Mean of `ln σ(w·x_n)`.
-fn mean_log_likelihood(xs: &[Vec<f64>], w: &[f64]) -> f64 {
-    xs.iter().map(|x| log_sigmoid(dot(w, x))).sum::<f64>() / xs.len() as f64
+/// Mean of `y_n ln σ(w·x_n) + (1 − y_n) ln σ(−w·x_n)`.
+fn mean_log_likelihood(terms: &[Term], w: &[f64]) -> f64 {
+    terms
+        .iter()
+        .map(|t| {
+            let u = dot(w, &t.x);
+            t.y * log_sigmoid(u) + (1.0 - t.y) * log_sigmoid(-u)
+        })
+        .sum::<f64>()
+        / terms.len() as f64
 }
 
-/// Gradient of the mean log-likelihood: mean of `σ(−w·x_n) x_n`.
-fn gradient(xs: &[Vec<f64>], w: &[f64]) -> Vec<f64> {
+/// Gradient of the mean log-likelihood: mean of `(y_n σ(−u_n) − (1 − y_n) σ(u_n)) x_n` with
+/// `u_n = w·x_n` (that is `(y_n − σ(u_n)) x_n`, written so that a certain answer's coefficient
+/// is one logistic, without cancellation).
+fn gradient(terms: &[Term], w: &[f64]) -> Vec<f64> {
     let mut g = vec![0.0; w.len()];
-    for x in xs {
-        let c = sigmoid(-dot(w, x));
-        g.iter_mut().zip(x).for_each(|(gi, xi)| *gi += c * xi);
+    for t in terms {
+        let u = dot(w, &t.x);
+        let c = t.y * sigmoid(-u) - (1.0 - t.y) * sigmoid(u);
+        g.iter_mut().zip(&t.x).for_each(|(gi, xi)| *gi += c * xi);
     }
-    let n = xs.len() as f64;
+    let n = terms.len() as f64;
     g.iter_mut().for_each(|gi| *gi /= n);
     g
 }
 
 fn projected_gradient(
-    xs: &[Vec<f64>],
+    terms: &[Term],
     k: usize,
     cfg: &PairwiseConfig,
 ) -> (Vec<f64>, usize, bool, f64) {
-    let lipschitz = xs.iter().map(|x| dot(x, x)).sum::<f64>() / (4.0 * xs.len() as f64);
+    let lipschitz = terms.iter().map(|t| dot(&t.x, &t.x)).sum::<f64>() / (4.0 * terms.len() as f64);
     let mut w = vec![1.0 / k as f64; k];
     if lipschitz == 0.0 {
         // every pair identical after standardising: the likelihood is flat
@@ -314,7 +332,7 @@ fn projected_gradient(
     }
     let step = cfg.step.unwrap_or(1.0 / lipschitz);
     for it in 1..=cfg.max_iters {
-        let g = gradient(xs, &w);
+        let g = gradient(terms, &w);
         let v: Vec<f64> = w.iter().zip(&g).map(|(wi, gi)| wi + step * gi).collect();
         let next = project_truncated(&v, cfg.lower_bound);
         let done = max_abs_diff(&next, &w) <= cfg.tol;
@@ -326,16 +344,16 @@ fn projected_gradient(
     (w, cfg.max_iters, false, step)
 }
 
-fn mirror_descent(xs: &[Vec<f64>], k: usize, cfg: &PairwiseConfig) -> (Vec<f64>, usize, bool, f64) {
+fn mirror_descent(terms: &[Term], k: usize, cfg: &PairwiseConfig) -> (Vec<f64>, usize, bool, f64) {
     let lb = cfg.lower_bound;
     let span = 1.0 - k as f64 * lb;
     let to_w = |u: &[f64]| -> Vec<f64> { u.iter().map(|ui| lb + span * ui).collect() };
     let mut u = vec![1.0 / k as f64; k];
-    let sup2 = xs
+    let sup2 = terms
         .iter()
-        .map(|x| x.iter().fold(0.0f64, |m, v| m.max(v.abs())).powi(2))
+        .map(|t| t.x.iter().fold(0.0f64, |m, v| m.max(v.abs())).powi(2))
         .sum::<f64>()
-        / xs.len() as f64;
+        / terms.len() as f64;
     let smooth = span * span * sup2 / 4.0;
     if smooth <= 0.0 {
         // a single feasible point, or a flat likelihood
@@ -344,7 +362,7 @@ fn mirror_descent(xs: &[Vec<f64>], k: usize, cfg: &PairwiseConfig) -> (Vec<f64>,
     let step = cfg.step.unwrap_or(1.0 / smooth);
     let mut w = to_w(&u);
     for it in 1..=cfg.max_iters {
-        let g = gradient(xs, &w);
+        let g = gradient(terms, &w);
         // exponentiate relative to the largest exponent for stability
         let expo: Vec<f64> = u
             .iter()
@@ -372,7 +390,7 @@ mod tests {
     use crate::prefs::session::tests::{user, Scripted};
     use crate::prefs::session::Answer;
     use crate::prefs::simplex::{on_truncated_simplex, unique_argmax};
-    use crate::prefs::simulate::{calibrate, SimulatedLabeler, SimulatedUser};
+    use crate::prefs::simulate::{calibrate, LabelMode, SimulatedLabeler, SimulatedUser};
     use crate::prefs::synthetic::LinearBehaviour;
     use crate::task::{Objective, TaskKind};
     use proptest::prelude::*;
@@ -555,13 +573,13 @@ mod tests {
         #![proptest_config(ProptestConfig::with_cases(64))]
         #[test]
         fn fits_stay_on_the_truncated_simplex(
-            raw in prop::collection::vec((prop::collection::vec(-50f64..50.0, 4), prop::collection::vec(-50f64..50.0, 4), any::<bool>()), 1..30),
+            raw in prop::collection::vec((prop::collection::vec(-50f64..50.0, 4), prop::collection::vec(-50f64..50.0, 4), 0usize..3), 1..30),
             lb in 0.0f64..0.25,
             md in any::<bool>(),
         ) {
             let data: Vec<Comparison> = raw
                 .into_iter()
-                .map(|(a, b, first)| Comparison { a, b, preferred: if first { Preferred::A } else { Preferred::B } })
+                .map(|(a, b, i)| Comparison { a, b, preferred: [Preferred::A, Preferred::B, Preferred::Equal][i] })
                 .collect();
             let cfg = PairwiseConfig {
                 lower_bound: lb,
@@ -618,21 +636,97 @@ mod tests {
     }
 
     #[test]
-    fn equal_answers_drop_out_of_the_comparisons() {
+    fn equal_answers_stay_in_the_comparisons() {
         let mut source = LinearBehaviour::new(TaskKind::ObjectNav, 4);
         let mut rng = ChaCha8Rng::seed_from_u64(3);
         let script = vec![Answer::Equal, Answer::A, Answer::Equal];
         let got = run_session(
             OBJ,
             &mut source,
-            &mut Scripted(script, 0),
+            &mut Scripted(script.clone(), 0),
             &mut MemoryLog::default(),
             3,
             0,
             &mut rng,
         )
         .unwrap();
-        assert_eq!(got.len(), 1);
-        assert_eq!(got[0].preferred, Preferred::A);
+        let answers: Vec<Preferred> = got.iter().map(|c| c.preferred).collect();
+        assert_eq!(answers, script);
+    }
+
+    /// Pairs in which each trajectory is better by `gap` on one objective of a pair `(i, j)`,
+    /// for every ordered pair of objectives: the data set is symmetric under any permutation of
+    /// the objectives.
+    fn symmetric_pairs(gap: f64) -> Vec<(Vec<f64>, Vec<f64>)> {
+        let k = OBJ.k();
+        let mut out = Vec::new();
+        for i in 0..k {
+            for j in (0..k).filter(|&j| j != i) {
+                let mut a = vec![1.0; k];
+                let mut b = vec![1.0; k];
+                a[i] += gap;
+                b[j] += gap;
+                out.push((a, b));
+            }
+        }
+        out
+    }
+
+    #[test]
+    fn equal_answers_between_symmetric_pairs_keep_the_uniform_estimate() {
+        let data: Vec<Comparison> = symmetric_pairs(2.0)
+            .into_iter()
+            .map(|(a, b)| Comparison {
+                a,
+                b,
+                preferred: Preferred::Equal,
+            })
+            .collect();
+        for solver in [Solver::ProjectedGradient, Solver::MirrorDescent] {
+            let cfg = PairwiseConfig {
+                solver,
+                ..PairwiseConfig::default()
+            };
+            let f = fit(&data, &cfg).unwrap();
+            assert!(f.converged);
+            for w in &f.weights {
+                assert!((w - 0.2).abs() < 1e-12, "{solver:?}: {:?}", f.weights);
+            }
+            // a tie's likelihood at w·Δ = 0 is ln σ(0) = −ln 2
+            assert!((f.log_likelihood + std::f64::consts::LN_2).abs() < 1e-12);
+        }
+    }
+
+    #[test]
+    fn ties_of_a_deterministic_user_do_not_pull_towards_the_first_trajectory() {
+        // the first trajectory is always better on TE and the second as much better on HE (S is
+        // the same), so the pool is symmetric in TE and HE; a user who weighs them alike ties
+        let u = SimulatedUser::new(PrefSpace::FleeNav3, vec![1.0 / 3.0; 3])
+            .unwrap()
+            .with_mode(LabelMode::Deterministic);
+        let mut rng = ChaCha8Rng::seed_from_u64(0);
+        let data: Vec<Comparison> = [0.5, 1.0, 2.5, 4.0, 7.25]
+            .iter()
+            .map(|&gap| {
+                let (a, b) = (vec![1.0 + gap, 1.0, -3.0], vec![1.0, 1.0 + gap, -3.0]);
+                let preferred = u.label(&a, &b, &mut rng).unwrap();
+                Comparison { a, b, preferred }
+            })
+            .collect();
+        assert!(data.iter().all(|c| c.preferred == Preferred::Equal));
+        let f = fit(&data, &PairwiseConfig::default()).unwrap();
+        for w in &f.weights {
+            assert!((w - 1.0 / 3.0).abs() < 1e-12, "{:?}", f.weights);
+        }
+        // the old rule (a tie goes to the first trajectory) drives ŵ to TE's vertex
+        let biased: Vec<Comparison> = data
+            .into_iter()
+            .map(|c| Comparison {
+                preferred: Preferred::A,
+                ..c
+            })
+            .collect();
+        let f = fit(&biased, &PairwiseConfig::default()).unwrap();
+        assert!((f.weights[0] - 0.9).abs() < 1e-6, "{:?}", f.weights);
     }
 }

@@ -12,46 +12,19 @@
 //! `group::run_session`, below which this module sits); with a [`Labeler`] as judge and a
 //! [`MemoryLog`] they are `pairwise::collect` and `group::run`.
 //!
-//! A person may answer [`Answer::Equal`] ("no preference"): such a pair is left out of the
-//! pairwise likelihood and counts for neither group in a group vote.
+//! A person (or a deterministic simulated user facing a tie) may answer [`Answer::Equal`] ("no
+//! preference"): half a win each way, in the pairwise likelihood and in a group vote alike
+//! (`docs/preferences.md#equal-answers`).
 
 use std::collections::BTreeMap;
 
 use serde::{Deserialize, Serialize};
 
-use super::{rollout_in_space, Labeler, PrefSpace, Preferred, PrefsError, RolloutSource};
+use super::{rollout_in_space, Labeler, PrefSpace, PrefsError, RolloutSource};
 
-/// A judge's answer to one question.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Serialize, Deserialize)]
-#[serde(rename_all = "lowercase")]
-pub enum Answer {
-    /// The first trajectory is preferred.
-    A,
-    /// The second trajectory is preferred.
-    B,
-    /// No preference.
-    Equal,
-}
-
-impl From<Preferred> for Answer {
-    fn from(p: Preferred) -> Self {
-        match p {
-            Preferred::A => Answer::A,
-            Preferred::B => Answer::B,
-        }
-    }
-}
-
-impl Answer {
-    /// The preference, `None` for [`Answer::Equal`].
-    pub fn preferred(self) -> Option<Preferred> {
-        match self {
-            Answer::A => Some(Preferred::A),
-            Answer::B => Some(Preferred::B),
-            Answer::Equal => None,
-        }
-    }
-}
+/// A judge's answer to one question: the [`Preferred`](super::Preferred) a labeler gives, under
+/// the name the front ends use.
+pub use super::Preferred as Answer;
 
 /// One trajectory of a question.
 #[derive(Debug, Clone, PartialEq)]
@@ -96,7 +69,7 @@ pub struct LabelerJudge<'a, L: ?Sized>(pub &'a mut L);
 
 impl<L: Labeler + ?Sized> Judge for LabelerJudge<'_, L> {
     fn judge(&mut self, q: &Question<'_>) -> Result<Answer, PrefsError> {
-        self.0.prefer(&q.a.r, &q.b.r).map(Answer::from)
+        self.0.prefer(&q.a.r, &q.b.r)
     }
 }
 

@@ -6,8 +6,11 @@
 //! (all ones = raw sub-rewards; the harness uses the standard deviations of a calibration pool,
 //! so `w*` is stated in the same standardised units the estimators see), `T` the temperature and
 //! `ε` the probability of a random answer. In [`LabelMode::Deterministic`] the user picks the
-//! higher utility (the `T → 0` limit). Sampling always goes through an explicit, caller-seeded
-//! RNG. Group preferences (Algorithm 1) are [`crate::prefs::group::group_preference`] over a
+//! higher utility (the `T → 0` limit) and answers [`Preferred::Equal`] when the two utilities
+//! differ by at most the tie tolerance ([`ties`], `docs/preferences.md#equal-answers`); a
+//! random answer is A or B with equal odds. Sampled users never answer Equal (Bradley–Terry has
+//! no tie outcome). Sampling always goes through an explicit, caller-seeded RNG. Group
+//! preferences (Algorithm 1) are [`crate::prefs::group::group_preference`] over a
 //! [`SimulatedLabeler`]'s pair labels.
 
 use rand::Rng;
@@ -27,8 +30,27 @@ use crate::task::{Objective, Weights};
 pub enum LabelMode {
     /// Sample the label from the Bradley–Terry probability.
     Sampled,
-    /// Always the higher-utility trajectory (`a` on exact ties).
+    /// Always the higher-utility trajectory, [`Preferred::Equal`] on a tie ([`ties`]).
     Deterministic,
+}
+
+/// Relative tie tolerance of deterministic users: utilities within this fraction of the larger
+/// utility magnitude `Σ_i |w*_i r_i / s_i|` are equal (`docs/preferences.md#equal-answers`).
+/// Rounding of a 500-step episode sum and of the weighted sum stays below 1e-13 of that
+/// magnitude, and the smallest step of a discrete term (0.005 of safety, 0.01 of time) is above
+/// 1e-5 of it for episode sums up to 10², so 1e-9 sits four orders of magnitude from both (path
+/// efficiency is continuous, but no person sees a difference of a billionth of the utility).
+pub const TIE_RELATIVE: f64 = 1e-9;
+
+/// Absolute tie tolerance (utility units), for two trajectories whose utility terms are all
+/// (nearly) zero, where the relative tolerance vanishes.
+pub const TIE_ABSOLUTE: f64 = 1e-12;
+
+/// Whether two utilities are a tie for a deterministic user: `|u_a − u_b| ≤` [`TIE_ABSOLUTE`]
+/// `+` [`TIE_RELATIVE`] `· max(m_a, m_b)`, where `m` is the magnitude `Σ_i |w*_i r_i / s_i|` of
+/// each utility's terms (the scale its rounding error grows with).
+pub fn ties((u_a, m_a): (f64, f64), (u_b, m_b): (f64, f64)) -> bool {
+    (u_a - u_b).abs() <= TIE_ABSOLUTE + TIE_RELATIVE * m_a.max(m_b)
 }
 
 /// A simulated person: ground-truth weights plus the Bradley–Terry answer model.
@@ -182,31 +204,45 @@ impl SimulatedUser {
     /// # Errors
     /// [`PrefsError::Dimension`] / [`PrefsError::NotFinite`] for a malformed `r`.
     pub fn utility(&self, r: &[f64]) -> Result<f64, PrefsError> {
-        check_vector("trajectory sub-rewards", r, self.space.k())?;
-        let scaled: Vec<f64> = r.iter().zip(&self.scale).map(|(x, s)| x / s).collect();
-        Ok(dot(&self.w_star, &scaled))
+        self.utility_and_magnitude(r).map(|(u, _)| u)
     }
 
-    /// `P(a ≻ b)` under the user's model (in deterministic mode, 1, 0 or ½ before noise).
+    /// Utility `w*·(r/s)` and the magnitude `Σ_i |w*_i r_i / s_i|` of its terms.
+    fn utility_and_magnitude(&self, r: &[f64]) -> Result<(f64, f64), PrefsError> {
+        check_vector("trajectory sub-rewards", r, self.space.k())?;
+        let scaled: Vec<f64> = r.iter().zip(&self.scale).map(|(x, s)| x / s).collect();
+        let magnitude: Vec<f64> = scaled.iter().map(|x| x.abs()).collect();
+        Ok((dot(&self.w_star, &scaled), dot(&self.w_star, &magnitude)))
+    }
+
+    /// The probabilities of the answers [`Preferred::A`], [`Preferred::B`] and
+    /// [`Preferred::Equal`], in that order, under the user's model: Bradley–Terry (never
+    /// Equal) when sampled; when deterministic 1 for the better trajectory, or for Equal on a
+    /// tie ([`ties`]); then mixed with a random A-or-B answer of probability `ε`.
     ///
     /// # Errors
     /// As [`SimulatedUser::utility`].
-    pub fn prob_prefers_a(&self, a: &[f64], b: &[f64]) -> Result<f64, PrefsError> {
-        let d = self.utility(a)? - self.utility(b)?;
-        let p = match self.mode {
-            LabelMode::Sampled => sigmoid(d / self.temperature),
-            LabelMode::Deterministic => {
-                if d >= 0.0 {
-                    1.0
-                } else {
-                    0.0
-                }
-            }
+    pub fn answer_probs(&self, a: &[f64], b: &[f64]) -> Result<[(Preferred, f64); 3], PrefsError> {
+        let (ua, ub) = (
+            self.utility_and_magnitude(a)?,
+            self.utility_and_magnitude(b)?,
+        );
+        let d = ua.0 - ub.0;
+        let (p_a, p_equal) = match self.mode {
+            LabelMode::Sampled => (sigmoid(d / self.temperature), 0.0),
+            LabelMode::Deterministic if ties(ua, ub) => (0.0, 1.0),
+            LabelMode::Deterministic => (if d > 0.0 { 1.0 } else { 0.0 }, 0.0),
         };
-        Ok((1.0 - self.noise_prob) * p + 0.5 * self.noise_prob)
+        let keep = 1.0 - self.noise_prob;
+        let random = 0.5 * self.noise_prob;
+        Ok([
+            (Preferred::A, keep * p_a + random),
+            (Preferred::B, keep * (1.0 - p_a - p_equal) + random),
+            (Preferred::Equal, keep * p_equal),
+        ])
     }
 
-    /// One label, drawn with `rng`.
+    /// One label, drawn with `rng` (no draw when one answer is certain).
     ///
     /// # Errors
     /// As [`SimulatedUser::utility`].
@@ -216,16 +252,20 @@ impl SimulatedUser {
         b: &[f64],
         rng: &mut R,
     ) -> Result<Preferred, PrefsError> {
-        let p = self.prob_prefers_a(a, b)?;
-        // p is exactly 0 or 1 in noiseless deterministic mode; no draw needed then
-        let a_wins = if p >= 1.0 {
-            true
-        } else if p <= 0.0 {
-            false
-        } else {
-            rng.random::<f64>() < p
-        };
-        Ok(if a_wins { Preferred::A } else { Preferred::B })
+        let probs = self.answer_probs(a, b)?;
+        if let Some(&(certain, _)) = probs.iter().find(|(_, p)| *p >= 1.0) {
+            return Ok(certain);
+        }
+        let u = rng.random::<f64>();
+        let mut below = 0.0;
+        for (answer, p) in probs {
+            below += p;
+            if u < below {
+                return Ok(answer);
+            }
+        }
+        // rounding left the cumulative sum a hair under 1
+        Ok(probs[1].0)
     }
 }
 
@@ -317,9 +357,12 @@ mod tests {
             .unwrap();
         let a = [1.0, 0.0, 0.0, 0.0, 0.0];
         let b = [0.0; 5];
-        // Δu = 0.2, T = 0.5 → σ(0.4)
-        let p = u.prob_prefers_a(&a, &b).unwrap();
+        // Δu = 0.2, T = 0.5 → σ(0.4), and never Equal
+        let probs = u.answer_probs(&a, &b).unwrap();
+        let p = probs[0].1;
         assert!((p - sigmoid(0.4)).abs() < 1e-12);
+        assert!((probs[1].1 - sigmoid(-0.4)).abs() < 1e-12 && probs[2].1 == 0.0);
+        assert_eq!(u.answer_probs(&b, &b).unwrap()[0].1, 0.5);
         let mut rng = ChaCha8Rng::seed_from_u64(5);
         let n = 20_000;
         let wins = (0..n)
@@ -340,7 +383,7 @@ mod tests {
             assert_eq!(u.label(&safe, &risky, &mut rng).unwrap(), Preferred::A);
         }
         let noisy = u.clone().with_noise(1.0).unwrap();
-        assert!((noisy.prob_prefers_a(&safe, &risky).unwrap() - 0.5).abs() < 1e-12);
+        assert!((noisy.answer_probs(&safe, &risky).unwrap()[0].1 - 0.5).abs() < 1e-12);
         // a unit of 10 on safety shrinks the utility gap by 10
         let scaled = SimulatedUser::new(OBJ, vec![0.0, 0.0, 0.0, 1.0, 0.0])
             .unwrap()
@@ -351,6 +394,54 @@ mod tests {
         assert!(u.clone().with_scale(vec![1.0; 4]).is_err());
         assert!(u.clone().with_scale(vec![0.0; 5]).is_err());
         assert!(u.utility(&[0.0; 4]).is_err());
+    }
+
+    #[test]
+    fn deterministic_users_answer_equal_on_a_tie_and_the_better_one_beyond_it() {
+        let u = SimulatedUser::new(OBJ, vec![0.2; 5])
+            .unwrap()
+            .with_mode(LabelMode::Deterministic)
+            .with_scale(vec![0.7, 1.3, 2.0, 0.3, 1.1])
+            .unwrap();
+        let mut rng = ChaCha8Rng::seed_from_u64(0);
+        // other trajectories with equal utility: the same sums permuted under uniform w* and
+        // unit scale, and sums whose rounding differs
+        let a = [3.0, -1.5, 12.25, -0.4, 7.0];
+        assert_eq!(u.label(&a, &a, &mut rng).unwrap(), Preferred::Equal);
+        let plain = SimulatedUser::new(OBJ, vec![0.2; 5])
+            .unwrap()
+            .with_mode(LabelMode::Deterministic);
+        let perm = [7.0, 12.25, -0.4, 3.0, -1.5];
+        assert_eq!(plain.label(&a, &perm, &mut rng).unwrap(), Preferred::Equal);
+        let rounded = [0.1 + 0.2, 0.0, 0.0, 0.0, 0.0];
+        let exact = [0.3, 0.0, 0.0, 0.0, 0.0];
+        assert_ne!(rounded[0], exact[0]);
+        assert_eq!(
+            plain.label(&rounded, &exact, &mut rng).unwrap(),
+            Preferred::Equal
+        );
+        assert_eq!(
+            plain
+                .label(&[0.0; 5], &[1e-14, 0.0, 0.0, 0.0, 0.0], &mut rng)
+                .unwrap(),
+            Preferred::Equal
+        );
+        // beyond the tolerance the better one wins, in either order
+        let mut better = a;
+        better[2] += 1e-6 * 12.25;
+        assert_eq!(u.label(&better, &a, &mut rng).unwrap(), Preferred::A);
+        assert_eq!(u.label(&a, &better, &mut rng).unwrap(), Preferred::B);
+        assert!(!ties((1.0, 1.0), (1.0 + 1e-8, 1.0 + 1e-8)));
+        assert!(ties((1.0, 1.0), (1.0 + 1e-10, 1.0 + 1e-10)));
+        // a noisy user answers a tie at random half the time, A and B alike
+        let noisy = plain.clone().with_noise(0.5).unwrap();
+        let probs = noisy.answer_probs(&a, &perm).unwrap();
+        assert_eq!(probs.map(|(_, p)| p), [0.25, 0.25, 0.5]);
+        let n = 20_000;
+        let equal = (0..n)
+            .filter(|_| noisy.label(&a, &perm, &mut rng).unwrap() == Preferred::Equal)
+            .count();
+        assert!((equal as f64 / n as f64 - 0.5).abs() < 0.015, "{equal}");
     }
 
     #[test]
