@@ -169,9 +169,10 @@ pub enum SessionError {
         /// The demonstrations file.
         path: PathBuf,
     },
-    /// Every pairwise answer was "no preference", so there is nothing to fit.
-    #[error("{0}: every answer was 'no preference'")]
-    NoPreference(PrefsError),
+    /// Bradley–Terry could not be fitted to the answers (none were given, or their sub-reward
+    /// sums overflow); "no preference" answers are ties and fit like the others.
+    #[error("the answers cannot be fitted: {0}")]
+    Unfitted(PrefsError),
     /// Estimation, calibration or a rollout asked by the estimator failed.
     #[error(transparent)]
     Prefs(#[from] PrefsError),
@@ -609,7 +610,7 @@ pub fn run(
                     )
                     .map_err(|e| stopped(e, labels.len()))?;
                     let fit = pairwise::fit(&comps, &PairwiseConfig::default())
-                        .map_err(SessionError::NoPreference)?;
+                        .map_err(SessionError::Unfitted)?;
                     Estimate {
                         weights: fit.weights,
                         log_likelihood: fit.log_likelihood,
