@@ -9,6 +9,7 @@
 
 pub mod answer;
 pub mod client;
+mod lexicon;
 pub mod offline;
 pub mod prompt;
 

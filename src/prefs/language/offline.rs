@@ -10,17 +10,35 @@
 //!   …). Cue phrases are stemmed by the same function, so `wasting time`, `waste time` and
 //!   `wasted any time` all match the cue "waste time" (a phrase may skip one filler word such as
 //!   `any`, `the`, `my`).
-//! * **Cues** carry signed scores per objective. *Topic* cues count whatever the polarity
-//!   (`don't bump into things` is about safety, `without wasting time` about time efficiency);
-//!   *desire* cues flip sign under negation (`no rush` lowers time efficiency, `don't explore`
-//!   lowers exploration). A negation (`not, no, never, without, avoid`, any `n't` word) reaches
-//!   the next four tokens of its clause.
-//! * **Intensity.** `very, really, extremely, especially, absolutely, above all, most` multiply
-//!   a cue within the next three tokens (×1.5, ×2 for the strongest), `slightly, somewhat,
-//!   a bit, a little` halve it.
+//!   `any`, `the`, `my`). A word with no match that misspells a cue word of five letters or more
+//!   by one letter (same first letter; a changed or swapped letter only from six letters on)
+//!   counts as that cue, unless it is a common word of its own (`quite`, `wonder`, …).
+//! * **Cues** (the `lexicon` module) carry signed scores per objective and a polarity: *topic*
+//!   cues (harms and costs: `bump`, `scrape`, `detour`, `waste time`) count whatever the
+//!   negation (`don't bump into the sofa` is about safety); *desire* cues (wishes and
+//!   activities: `rush`, `explore`, `every room`) flip under negation; *state* cues (`urgent`,
+//!   `fragile`, `asleep`) flip only under a negation at most two words before them with no cue
+//!   between (`not urgent`, `nothing fragile`, but not `don't wake the sleeping baby`).
+//! * **Operators and their scope.** No scope crosses a clause break or a word such as `and`,
+//!   `so`, `because`, `just`. A *negator* (`not, no, never, without, avoid, nothing`, any `n't`
+//!   word) reaches the next four words; a *minimiser* (`as little, as few, less, fewer,
+//!   minimise, reduce`) acts as a negator four words both ways (`explore as little as
+//!   possible`, and `as little time as possible` is about time efficiency, a cost). A negator
+//!   followed within two words by a word of caring (`care, mind, worry, bother, need, have to,
+//!   matter, important, necessary, priority, concern`) becomes an *indifference*, which turns
+//!   every cue in its scope into negative evidence for its objective (`never mind the bumps`,
+//!   `no need to be careful`, `I don't mind if it takes longer`): forward six words for verbs
+//!   that take an object, backward four for predicates (`speed is not important`), forward after
+//!   a dummy subject (`it doesn't matter how long it takes`). `ignore`, `regardless of`,
+//!   `… is fine`, `… can wait` are indifferences of their own.
+//! * **Intensity.** `very, really, extra, extremely, especially, absolutely, above all, most`
+//!   multiply the next cue within three tokens (×1.5, ×2 for the strongest), `slightly,
+//!   somewhat, a bit, a little` halve it.
 //! * **Weights** ([`spiked_from_scores`], the rule of the in-context examples): the top
-//!   objective gets 0.6 and the rest share 0.4 equally; if the runner-up scores at least 0.75 of
-//!   the top, both get 0.4 and the rest share 0.2; with no positive evidence, uniform.
+//!   objective gets 0.6 and the others share 0.4; if the runner-up scores at least 0.75 of the
+//!   top, both get 0.4 and the others share 0.2. The others share in parts of 1, or
+//!   `1 / (1 + |s|)` for a negative score `s`, so a de-emphasised objective gets the least; with
+//!   no positive score all share the whole (uniform without any evidence).
 //!
 //! FleeNav answers in `[TE, HE, S]` and has no path- or object-exploration objective, so path
 //! cues (battery, detour, …) count as time efficiency and object cues as house exploration.
@@ -30,214 +48,29 @@ use std::sync::OnceLock;
 use serde::{Deserialize, Serialize};
 
 use super::language_space;
+use super::lexicon::{
+    irregular, Polarity, Reach, Role, CLAUSE_WORDS, DUMMY_SUBJECTS, FILLERS, LEXICON, NOT_TYPOS,
+    SCOPE_STOPS,
+};
 use crate::task::{Objective, TaskKind, Weights};
 
 use Objective::{
-    HouseExploration as HE, ObjectExploration as OE, PathEfficiency as PE, Safety as S,
-    TimeEfficiency as TE,
+    HouseExploration as HE, ObjectExploration as OE, PathEfficiency as PE, TimeEfficiency as TE,
 };
 
-/// Whether negation flips a cue.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-enum Polarity {
-    /// Mentioning the topic signals importance, negated or not.
-    Topic,
-    /// A wish; negation reverses it.
-    Desire,
-}
-
-use Polarity::{Desire, Topic};
-
-/// What a lexicon entry does.
-#[derive(Debug, Clone, Copy)]
-enum Role {
-    Cue(Polarity, &'static [(Objective, f64)]),
-    Negator,
-    Intensifier(f64),
-}
-
-/// The lexicon, written as plain words (stemmed when built).
-const LEXICON: &[(&str, Role)] = &[
-    // time efficiency
-    ("hurry", Role::Cue(Desire, &[(TE, 2.0)])),
-    ("rush", Role::Cue(Desire, &[(TE, 2.0)])),
-    ("quick", Role::Cue(Desire, &[(TE, 2.0)])),
-    ("fast", Role::Cue(Desire, &[(TE, 2.0)])),
-    ("faster", Role::Cue(Desire, &[(TE, 2.0)])),
-    ("speed", Role::Cue(Desire, &[(TE, 1.5)])),
-    ("soon", Role::Cue(Desire, &[(TE, 1.0)])),
-    ("asap", Role::Cue(Topic, &[(TE, 2.0)])),
-    ("as soon as possible", Role::Cue(Topic, &[(TE, 2.0)])),
-    ("right away", Role::Cue(Topic, &[(TE, 2.0)])),
-    ("right now", Role::Cue(Topic, &[(TE, 2.0)])),
-    ("immediately", Role::Cue(Topic, &[(TE, 2.0)])),
-    ("urgent", Role::Cue(Topic, &[(TE, 2.5)])),
-    ("emergency", Role::Cue(Topic, &[(TE, 2.0)])),
-    ("late for", Role::Cue(Topic, &[(TE, 2.5)])),
-    ("running late", Role::Cue(Topic, &[(TE, 2.5)])),
-    ("meeting", Role::Cue(Topic, &[(TE, 1.0)])),
-    ("deadline", Role::Cue(Topic, &[(TE, 2.0)])),
-    ("waste time", Role::Cue(Topic, &[(TE, 1.5)])),
-    ("no time", Role::Cue(Topic, &[(TE, 2.0)])),
-    ("fire", Role::Cue(Topic, &[(TE, 2.0)])),
-    ("burning", Role::Cue(Topic, &[(TE, 1.5)])),
-    ("alarm", Role::Cue(Topic, &[(TE, 1.0)])),
-    ("take your time", Role::Cue(Desire, &[(TE, -2.0)])),
-    ("plenty of time", Role::Cue(Topic, &[(TE, -2.0), (HE, 1.5)])),
-    ("lots of time", Role::Cue(Topic, &[(TE, -2.0), (HE, 1.5)])),
-    ("steady", Role::Cue(Topic, &[(TE, 1.0), (PE, 1.0)])),
-    ("smooth", Role::Cue(Topic, &[(TE, 1.0), (PE, 1.0)])),
-    ("leisurely", Role::Cue(Desire, &[(TE, -1.5)])),
-    ("slowly", Role::Cue(Desire, &[(TE, -1.0), (S, 1.0)])),
-    // path efficiency
-    ("battery", Role::Cue(Topic, &[(PE, 2.5)])),
-    ("energy", Role::Cue(Topic, &[(PE, 2.0)])),
-    ("power", Role::Cue(Topic, &[(PE, 1.5)])),
-    ("unnecessary", Role::Cue(Topic, &[(PE, 2.0)])),
-    ("shortest", Role::Cue(Desire, &[(PE, 2.0)])),
-    ("direct", Role::Cue(Desire, &[(PE, 2.0)])),
-    ("straight", Role::Cue(Desire, &[(PE, 1.5)])),
-    ("efficient", Role::Cue(Desire, &[(PE, 1.5)])),
-    ("detour", Role::Cue(Topic, &[(PE, 2.0)])),
-    ("zigzag", Role::Cue(Topic, &[(PE, 1.5)])),
-    ("route", Role::Cue(Topic, &[(PE, 1.0)])),
-    ("path", Role::Cue(Topic, &[(PE, 1.0)])),
-    // house exploration
-    ("explore", Role::Cue(Desire, &[(HE, 2.0)])),
-    ("exploration", Role::Cue(Desire, &[(HE, 2.0)])),
-    ("look around", Role::Cue(Desire, &[(HE, 2.0)])),
-    ("whole house", Role::Cue(Topic, &[(HE, 2.0)])),
-    ("entire house", Role::Cue(Topic, &[(HE, 2.0)])),
-    ("rest of house", Role::Cue(Topic, &[(HE, 1.5)])),
-    ("every room", Role::Cue(Topic, &[(HE, 2.0)])),
-    ("all rooms", Role::Cue(Topic, &[(HE, 2.0)])),
-    ("as many rooms", Role::Cue(Topic, &[(HE, 2.0)])),
-    ("each room", Role::Cue(Topic, &[(HE, 1.5)])),
-    ("other rooms", Role::Cue(Topic, &[(HE, 1.5)])),
-    ("other areas", Role::Cue(Topic, &[(HE, 1.5)])),
-    ("layout", Role::Cue(Topic, &[(HE, 2.0)])),
-    ("laid out", Role::Cue(Topic, &[(HE, 2.0)])),
-    ("moved in", Role::Cue(Topic, &[(HE, 2.0)])),
-    ("moved into", Role::Cue(Topic, &[(HE, 2.0)])),
-    ("new home", Role::Cue(Topic, &[(HE, 2.0)])),
-    ("new house", Role::Cue(Topic, &[(HE, 2.0)])),
-    ("tour", Role::Cue(Desire, &[(HE, 2.0)])),
-    ("wander", Role::Cue(Desire, &[(HE, 1.5)])),
-    ("roam", Role::Cue(Desire, &[(HE, 1.5)])),
-    ("visit", Role::Cue(Desire, &[(HE, 1.0)])),
-    ("cover", Role::Cue(Desire, &[(HE, 1.0)])),
-    ("lost", Role::Cue(Topic, &[(HE, 1.0), (OE, 1.0)])),
-    ("missing", Role::Cue(Topic, &[(HE, 1.0), (OE, 1.0)])),
-    ("misplaced", Role::Cue(Topic, &[(HE, 1.0), (OE, 1.0)])),
-    ("can't find", Role::Cue(Topic, &[(HE, 1.0), (OE, 1.0)])),
-    ("remember where", Role::Cue(Topic, &[(HE, 1.0), (OE, 1.0)])),
-    (
-        "already searched",
-        Role::Cue(Topic, &[(HE, 1.0), (OE, 1.0)]),
-    ),
-    ("moving about", Role::Cue(Desire, &[(HE, 1.5)])),
-    ("moving around", Role::Cue(Desire, &[(HE, 1.5)])),
-    // safety
-    ("careful", Role::Cue(Topic, &[(S, 2.0)])),
-    ("safe", Role::Cue(Topic, &[(S, 2.0)])),
-    ("safety", Role::Cue(Topic, &[(S, 2.0)])),
-    ("fragile", Role::Cue(Topic, &[(S, 2.5)])),
-    ("delicate", Role::Cue(Topic, &[(S, 2.0)])),
-    ("valuable", Role::Cue(Topic, &[(S, 2.0)])),
-    ("expensive", Role::Cue(Topic, &[(S, 2.0)])),
-    ("costly", Role::Cue(Topic, &[(S, 2.0)])),
-    ("antique", Role::Cue(Topic, &[(S, 2.0)])),
-    ("artifact", Role::Cue(Topic, &[(S, 2.0)])),
-    ("artefact", Role::Cue(Topic, &[(S, 2.0)])),
-    ("glass", Role::Cue(Topic, &[(S, 1.5)])),
-    ("break", Role::Cue(Topic, &[(S, 2.0)])),
-    ("damage", Role::Cue(Topic, &[(S, 2.0)])),
-    ("bump", Role::Cue(Topic, &[(S, 2.0)])),
-    ("collide", Role::Cue(Topic, &[(S, 2.0)])),
-    ("collision", Role::Cue(Topic, &[(S, 2.0)])),
-    ("crash", Role::Cue(Topic, &[(S, 2.0)])),
-    ("knock", Role::Cue(Topic, &[(S, 2.0)])),
-    ("scratch", Role::Cue(Topic, &[(S, 1.5)])),
-    ("obstacle", Role::Cue(Topic, &[(S, 1.5)])),
-    ("quiet", Role::Cue(Topic, &[(S, 2.5)])),
-    ("noise", Role::Cue(Topic, &[(S, 2.0)])),
-    ("noisy", Role::Cue(Topic, &[(S, 2.0)])),
-    ("loud", Role::Cue(Topic, &[(S, 2.0)])),
-    ("sleep", Role::Cue(Topic, &[(S, 2.5)])),
-    ("nap", Role::Cue(Topic, &[(S, 2.0)])),
-    ("wake", Role::Cue(Topic, &[(S, 2.5)])),
-    ("baby", Role::Cue(Topic, &[(S, 1.5)])),
-    ("child", Role::Cue(Topic, &[(S, 1.0)])),
-    ("midnight", Role::Cue(Topic, &[(S, 1.5)])),
-    ("night", Role::Cue(Topic, &[(S, 1.0)])),
-    ("gentle", Role::Cue(Topic, &[(S, 2.0)])),
-    ("softly", Role::Cue(Topic, &[(S, 2.0)])),
-    // object exploration
-    ("object", Role::Cue(Topic, &[(OE, 2.0)])),
-    ("item", Role::Cue(Topic, &[(OE, 1.5)])),
-    ("things", Role::Cue(Topic, &[(OE, 1.0)])),
-    ("rearrange", Role::Cue(Topic, &[(OE, 2.5)])),
-    ("inspect", Role::Cue(Desire, &[(OE, 2.0)])),
-    ("examine", Role::Cue(Desire, &[(OE, 2.0)])),
-    ("look at", Role::Cue(Desire, &[(OE, 2.0)])),
-    ("closer look", Role::Cue(Desire, &[(OE, 2.0)])),
-    ("what's in", Role::Cue(Desire, &[(OE, 1.5)])),
-    ("see what", Role::Cue(Desire, &[(OE, 1.5)])),
-    ("notice", Role::Cue(Desire, &[(OE, 1.5)])),
-    ("identify", Role::Cue(Desire, &[(OE, 1.5)])),
-    ("curious", Role::Cue(Desire, &[(OE, 1.5)])),
-    ("approach", Role::Cue(Desire, &[(OE, 1.0)])),
-    ("check out", Role::Cue(Desire, &[(OE, 1.0)])),
-    // negation
-    ("not", Role::Negator),
-    ("no", Role::Negator),
-    ("never", Role::Negator),
-    ("without", Role::Negator),
-    ("nor", Role::Negator),
-    ("avoid", Role::Negator),
-    ("cannot", Role::Negator),
-    // intensity
-    ("very", Role::Intensifier(1.5)),
-    ("really", Role::Intensifier(1.5)),
-    ("especially", Role::Intensifier(1.5)),
-    ("particularly", Role::Intensifier(1.5)),
-    ("most", Role::Intensifier(1.5)),
-    ("extremely", Role::Intensifier(2.0)),
-    ("absolutely", Role::Intensifier(2.0)),
-    ("above all", Role::Intensifier(2.0)),
-    ("slightly", Role::Intensifier(0.5)),
-    ("somewhat", Role::Intensifier(0.5)),
-    ("a bit", Role::Intensifier(0.5)),
-    ("a little", Role::Intensifier(0.5)),
-];
-
-/// Words a phrase may skip between two of its own words.
-const FILLERS: &[&str] = &[
-    "a", "an", "the", "any", "my", "your", "our", "some", "much", "of", "too",
-];
-/// Words that end a clause (as punctuation does).
-const CLAUSE_WORDS: &[&str] = &["but", "however", "although", "though", "while"];
-/// How many tokens after a negator it still applies to.
+/// Most words a negator and the word of caring after it may have between them
+/// (`isn't a priority`, `don't really care`).
+const ATTITUDE_GAP: usize = 2;
+/// How many tokens after a negator it still applies to (before it, for a backward one).
 const NEGATION_SCOPE: usize = 4;
+/// How many tokens after a negator a state cue is still reversed by it.
+const STATE_SCOPE: usize = 2;
+/// How many tokens after (before) an indifference it applies to.
+const INDIFFERENCE_SCOPE: (usize, usize) = (6, 4);
 /// How many tokens after an intensifier it still applies to.
 const INTENSITY_SCOPE: usize = 3;
 /// Runner-up share of the top score above which two objectives get 0.4 each.
 const TWO_WAY_RATIO: f64 = 0.75;
-
-/// Irregular forms mapped to their stem's source word.
-fn irregular(word: &str) -> Option<&'static str> {
-    Some(match word {
-        "asleep" | "slept" => "sleep",
-        "woke" | "woken" | "awake" => "wake",
-        "broke" | "broken" => "break",
-        "children" | "kids" | "kid" => "child",
-        "babies" => "baby",
-        "laid" => "lay",
-        "ran" => "run",
-        "gently" => "gentle",
-        _ => return None,
-    })
-}
 
 fn is_vowel(c: u8) -> bool {
     matches!(c, b'a' | b'e' | b'i' | b'o' | b'u')
@@ -384,6 +217,172 @@ fn is_negation_word(raw: &str) -> bool {
     raw.ends_with("n't") || raw == "dont" || raw == "doesnt" || raw == "cant" || raw == "wont"
 }
 
+/// Whether `word` is `cue` with one letter added or dropped (with six letters or more, also
+/// one changed, or two neighbours swapped), the first letter kept: a misspelt cue word.
+fn one_edit(word: &str, cue: &str) -> bool {
+    let (w, c) = (word.as_bytes(), cue.as_bytes());
+    if c.len() < 5 || w.first() != c.first() || w == c {
+        return false;
+    }
+    let p = w.iter().zip(c).take_while(|(x, y)| x == y).count();
+    match w.len() as isize - c.len() as isize {
+        1 => w[p + 1..] == c[p..],
+        -1 => w[p..] == c[p + 1..],
+        0 if c.len() >= 6 => {
+            w[p + 1..] == c[p + 1..]
+                || (p + 1 < w.len()
+                    && w[p] == c[p + 1]
+                    && w[p + 1] == c[p]
+                    && w[p + 2..] == c[p + 2..])
+        }
+        _ => false,
+    }
+}
+
+/// The single-word cue a word of at least four letters misspells ([`one_edit`] of its stem),
+/// unless it is a common word of its own ([`NOT_TYPOS`]).
+fn misspelt_cue(raw: &str, stem: &str) -> Option<&'static Entry> {
+    if stem.len() < 4 || NOT_TYPOS.contains(&raw) {
+        return None;
+    }
+    lexicon().iter().find(|e| {
+        matches!(e.role, Role::Cue(_, effects) if !effects.is_empty())
+            && e.stems.len() == 1
+            && one_edit(stem, &e.stems[0])
+    })
+}
+
+/// A recognised stretch of the instruction: tokens `start..end` and what it does.
+#[derive(Debug, Clone, Copy)]
+struct Item {
+    start: usize,
+    end: usize,
+    role: Role,
+    phrase: &'static str,
+}
+
+/// The negator a word of caring at `at` would turn into indifference: the last negator,
+/// at most [`ATTITUDE_GAP`] words before, with only intensifiers after it.
+fn pending_negator(items: &[Item], at: usize) -> Option<usize> {
+    let n = items
+        .iter()
+        .rposition(|it| !matches!(it.role, Role::Intensifier(_)))?;
+    (matches!(items[n].role, Role::Negator(_)) && at - items[n].end <= ATTITUDE_GAP).then_some(n)
+}
+
+/// Pass 1: the longest lexicon match at each word (else a misspelt cue word, else an `n't`
+/// word as a negator); a negator followed by a word of caring becomes an indifference
+/// ([`Role::Attitude`]).
+fn scan(tokens: &[Token]) -> Vec<Item> {
+    let mut items: Vec<Item> = Vec::new();
+    let mut i = 0;
+    while i < tokens.len() {
+        let Token::Word { raw, stem } = &tokens[i] else {
+            i += 1;
+            continue;
+        };
+        let negator = pending_negator(&items, i);
+        // after a negator a word of caring wins over a longer cue (`don't mind the noise`)
+        let longest = |attitudes_only: bool| {
+            lexicon()
+                .iter()
+                .filter(|e| !attitudes_only || matches!(e.role, Role::Attitude { .. }))
+                .find_map(|e| match_at(tokens, i, &e.stems).map(|end| (e, end)))
+        };
+        let found = negator
+            .and_then(|_| longest(true))
+            .or_else(|| longest(false))
+            .or_else(|| misspelt_cue(raw, stem).map(|e| (e, i + 1)));
+        let item = match found {
+            Some((e, end)) => Item {
+                start: i,
+                end,
+                role: e.role,
+                phrase: e.phrase,
+            },
+            None if is_negation_word(raw) => Item {
+                start: i,
+                end: i + 1,
+                role: Role::Negator(Reach::Forward),
+                phrase: "n't",
+            },
+            None => {
+                i += 1;
+                continue;
+            }
+        };
+        i = item.end;
+        match (item.role, negator) {
+            (Role::Attitude { predicate }, Some(n)) => {
+                let start = items[n].start;
+                let dummy = tokens[start.saturating_sub(2)..start].iter().any(|t| {
+                    matches!(t, Token::Word { raw, .. } if DUMMY_SUBJECTS.contains(&raw.as_str()))
+                });
+                let reach = if predicate && !dummy {
+                    Reach::Backward
+                } else {
+                    Reach::Forward
+                };
+                items.truncate(n);
+                items.push(Item {
+                    start,
+                    end: item.end,
+                    role: Role::Indifference(reach),
+                    phrase: item.phrase,
+                });
+            }
+            _ => items.push(item),
+        }
+    }
+    items
+}
+
+/// Whether `op` reaches `cue`: within `scope = (after, before)` tokens in the directions of
+/// `reach`, with no clause break or [`SCOPE_STOPS`] word between.
+fn reaches(tokens: &[Token], op: &Item, reach: Reach, cue: &Item, scope: (usize, usize)) -> bool {
+    let forward =
+        reach != Reach::Backward && op.end <= cue.start && cue.start + 1 - op.end <= scope.0;
+    let backward =
+        reach != Reach::Forward && cue.end <= op.start && op.start + 1 - cue.end <= scope.1;
+    let between = if forward {
+        op.end..cue.start
+    } else if backward {
+        cue.end..op.start
+    } else {
+        return false;
+    };
+    !tokens[between].iter().any(|t| match t {
+        Token::Break => true,
+        Token::Word { raw, .. } => SCOPE_STOPS.contains(&raw.as_str()),
+    })
+}
+
+/// How the operators around the cue `items[c]` change it: (reversed, de-emphasised).
+fn modifiers(tokens: &[Token], items: &[Item], c: usize, polarity: Polarity) -> (bool, bool) {
+    let cue = &items[c];
+    let reversed = items
+        .iter()
+        .enumerate()
+        .any(|(n, op)| match (op.role, polarity) {
+            (Role::Negator(_), Polarity::State) => {
+                // only a negation right before the state, with no other cue between
+                n < c
+                    && items[n + 1..c]
+                        .iter()
+                        .all(|it| !matches!(it.role, Role::Cue(..)))
+                    && reaches(tokens, op, Reach::Forward, cue, (STATE_SCOPE, 0))
+            }
+            (Role::Negator(reach), _) => {
+                reaches(tokens, op, reach, cue, (NEGATION_SCOPE, NEGATION_SCOPE))
+            }
+            _ => false,
+        });
+    let deemphasised = items.iter().any(|op| {
+        matches!(op.role, Role::Indifference(reach) if reaches(tokens, op, reach, cue, INDIFFERENCE_SCOPE))
+    });
+    (reversed, deemphasised)
+}
+
 /// A cue found in the instruction.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct CueMatch {
@@ -391,10 +390,13 @@ pub struct CueMatch {
     pub cue: String,
     /// The objective it scores.
     pub objective: Objective,
-    /// Its contribution after negation and intensity.
+    /// Its contribution after negation, indifference and intensity.
     pub score: f64,
-    /// Whether a negation was in scope.
+    /// Whether a negation or a minimiser was in scope.
     pub negated: bool,
+    /// Whether an indifference was in scope (the cue then lowers its objective).
+    #[serde(default)]
+    pub deemphasised: bool,
 }
 
 /// The offline estimate with its evidence.
@@ -410,9 +412,11 @@ pub struct OfflineEstimate {
     pub cues: Vec<CueMatch>,
 }
 
-/// The in-context rule: main objective 0.6 and the rest share 0.4; two objectives at 0.4 when
-/// the runner-up scores at least 0.75 of the top (K ≥ 3), the rest sharing 0.2; uniform when no
-/// score is positive. Ties go to the earlier objective.
+/// The in-context rule, extended to negative evidence: the main objective gets 0.6, or two get
+/// 0.4 each when the runner-up scores at least 0.75 of the top (K ≥ 3); the others share the
+/// rest in parts of 1, or `1 / (1 + |s|)` for a negative score `s`, so a de-emphasised
+/// objective gets less than a neutral one. Without a positive score nobody gets a head share
+/// (uniform when no score is negative either). Ties go to the earlier objective.
 pub fn spiked_from_scores(scores: &[f64]) -> Vec<f64> {
     let k = scores.len();
     if k == 0 {
@@ -420,20 +424,20 @@ pub fn spiked_from_scores(scores: &[f64]) -> Vec<f64> {
     }
     let mut order: Vec<usize> = (0..k).collect();
     order.sort_by(|&a, &b| scores[b].total_cmp(&scores[a]).then(a.cmp(&b)));
-    let top = scores[order[0]];
-    if top <= 0.0 || k == 1 {
-        return vec![1.0 / k as f64; k];
-    }
-    let second = scores[order[1]];
-    let (heads, head_weight) = if k >= 3 && second > 0.0 && second >= TWO_WAY_RATIO * top {
+    let (top, second) = (scores[order[0]], scores[order[1.min(k - 1)]]);
+    let (heads, head_weight) = if top <= 0.0 || k == 1 {
+        (0, 0.0)
+    } else if k >= 3 && second > 0.0 && second >= TWO_WAY_RATIO * top {
         (2, 0.4)
     } else {
         (1, 0.6)
     };
-    let rest = (1.0 - heads as f64 * head_weight) / (k - heads) as f64;
-    let mut w = vec![rest; k];
-    for &i in &order[..heads] {
-        w[i] = head_weight;
+    let part = |s: f64| if s < 0.0 { 1.0 / (1.0 - s) } else { 1.0 };
+    let rest = 1.0 - heads as f64 * head_weight;
+    let parts: f64 = order[heads..].iter().map(|&i| part(scores[i])).sum();
+    let mut w = vec![head_weight; k];
+    for &i in &order[heads..] {
+        w[i] = rest * part(scores[i]) / parts;
     }
     w
 }
@@ -451,62 +455,44 @@ pub fn offline_estimate(task: TaskKind, sentence: &str) -> OfflineEstimate {
         })
     };
     let tokens = tokenize(sentence);
+    let items = scan(&tokens);
     let mut scores = vec![0.0; objectives.len()];
     let mut cues = Vec::new();
-    let mut negator_at: Option<usize> = None;
-    let mut intensity_at: Option<(usize, f64)> = None;
-    let mut i = 0;
-    while i < tokens.len() {
-        let raw = match &tokens[i] {
-            Token::Break => {
-                negator_at = None;
-                intensity_at = None;
-                i += 1;
+    // an intensifier applies to the next cue only; a negation to its whole scope
+    let mut intensity: Option<(Item, f64)> = None;
+    for (c, item) in items.iter().enumerate() {
+        let (polarity, effects) = match item.role {
+            Role::Intensifier(f) => {
+                intensity = Some((*item, f));
                 continue;
             }
-            Token::Word { raw, .. } => raw.clone(),
+            Role::Cue(polarity, effects) => (polarity, effects),
+            _ => continue,
         };
-        let found = lexicon()
-            .iter()
-            .find_map(|e| match_at(&tokens, i, &e.stems).map(|end| (e, end)));
-        let Some((entry, end)) = found else {
-            if is_negation_word(&raw) {
-                negator_at = Some(i);
-            }
-            i += 1;
-            continue;
-        };
-        let in_scope = |at: usize, scope: usize| i > at && i - at <= scope;
-        match entry.role {
-            Role::Negator => negator_at = Some(end - 1),
-            Role::Intensifier(f) => intensity_at = Some((end - 1, f)),
-            Role::Cue(polarity, effects) => {
-                let negated = negator_at.is_some_and(|at| in_scope(at, NEGATION_SCOPE));
-                // an intensifier applies to the next cue only; a negation to its whole scope
-                let factor = intensity_at
-                    .take()
-                    .filter(|&(at, _)| in_scope(at, INTENSITY_SCOPE))
-                    .map_or(1.0, |(_, f)| f);
-                let sign = if negated && polarity == Desire {
-                    -1.0
+        let factor = intensity
+            .take()
+            .filter(|(op, _)| reaches(&tokens, op, Reach::Forward, item, (INTENSITY_SCOPE, 0)))
+            .map_or(1.0, |(_, f)| f);
+        let (negated, deemphasised) = modifiers(&tokens, &items, c, polarity);
+        for &(objective, base) in effects {
+            let Some(j) = slot(objective) else { continue };
+            let score = factor
+                * if deemphasised {
+                    -base.abs()
+                } else if negated && polarity != Polarity::Topic {
+                    -base
                 } else {
-                    1.0
+                    base
                 };
-                for &(objective, base) in effects {
-                    if let Some(j) = slot(objective) {
-                        let score = sign * factor * base;
-                        scores[j] += score;
-                        cues.push(CueMatch {
-                            cue: entry.phrase.to_string(),
-                            objective: objectives[j],
-                            score,
-                            negated,
-                        });
-                    }
-                }
-            }
+            scores[j] += score;
+            cues.push(CueMatch {
+                cue: item.phrase.to_string(),
+                objective: objectives[j],
+                score,
+                negated,
+                deemphasised,
+            });
         }
-        i = end;
     }
     let preference = spiked_from_scores(&scores);
     let weights = space
@@ -531,6 +517,7 @@ pub fn offline_weights(task: TaskKind, sentence: &str) -> Weights {
 mod tests {
     use super::*;
     use crate::prefs::language::{test_instructions, OBJECTNAV_TEST_INSTRUCTIONS};
+    use crate::task::Objective::Safety as S;
 
     fn top(task: TaskKind, text: &str) -> Objective {
         let e = offline_estimate(task, text);
@@ -576,13 +563,13 @@ mod tests {
 
     #[test]
     fn negation_flips_wishes_but_not_topics() {
-        // "no rush" lowers time efficiency
+        // "no rush" lowers time efficiency below the others, which share the rest
         let e = offline_estimate(TaskKind::ObjectNav, "There's no rush.");
         assert!(e.scores[0] < 0.0);
-        assert_eq!(
-            e.weights,
-            Weights::uniform(TaskKind::ObjectNav),
-            "no positive evidence"
+        let p = &e.preference;
+        assert!(
+            p[1..].iter().all(|&v| (v - p[1]).abs() < 1e-12 && v > p[0]),
+            "{p:?}"
         );
         // "don't waste time" is still about time efficiency
         assert_eq!(top(TaskKind::ObjectNav, "Please don't waste any time."), TE);
@@ -638,7 +625,15 @@ mod tests {
         let two = spiked_from_scores(&[0.0, 0.0, 2.0, 0.0, 1.8]);
         assert!((two[2] - 0.4).abs() < 1e-12 && (two[4] - 0.4).abs() < 1e-12);
         assert!((two[0] - 0.0666666).abs() < 1e-6);
-        assert_eq!(spiked_from_scores(&[1.0, 3.0, -1.0]), vec![0.2, 0.6, 0.2]);
+        // negative evidence: a part of 1 / (1 + 1) against 1 of the rest's 0.4
+        let neg = spiked_from_scores(&[1.0, 3.0, -1.0]);
+        for (a, b) in neg.iter().zip([0.4 * 2.0 / 3.0, 0.6, 0.4 / 3.0]) {
+            assert!((a - b).abs() < 1e-12, "{neg:?}");
+        }
+        let only_negative = spiked_from_scores(&[0.0, -2.0, 0.0]);
+        for (a, b) in only_negative.iter().zip([3.0 / 7.0, 1.0 / 7.0, 3.0 / 7.0]) {
+            assert!((a - b).abs() < 1e-12, "{only_negative:?}");
+        }
         assert_eq!(spiked_from_scores(&[0.0, 0.0]), vec![0.5, 0.5]);
         assert!(spiked_from_scores(&[]).is_empty());
     }
@@ -673,5 +668,95 @@ mod tests {
             assert_eq!(a, offline_estimate(TaskKind::ObjectNav, t));
             assert!((a.weights.as_slice().iter().sum::<f64>() - 1.0).abs() < 1e-12);
         }
+    }
+
+    /// Objectives named by their codes in `testdata/instructions.tsv`.
+    fn objective_code(code: &str) -> Objective {
+        match code {
+            "TE" => TE,
+            "PE" => PE,
+            "HE" => HE,
+            "S" => S,
+            "OE" => OE,
+            other => panic!("unknown objective code {other:?}"),
+        }
+    }
+
+    /// Why the estimate misses one expectation (`top=…` / `low=…`), if it does.
+    fn miss(objectives: &[Objective], p: &[f64], expectation: &str) -> Option<String> {
+        let (kind, codes) = expectation
+            .split_once('=')
+            .unwrap_or_else(|| panic!("bad expectation {expectation:?}"));
+        let extreme = match kind {
+            "top" => p.iter().copied().fold(f64::NEG_INFINITY, f64::max),
+            "low" => p.iter().copied().fold(f64::INFINITY, f64::min),
+            other => panic!("unknown expectation {other:?}"),
+        };
+        let at: Vec<Objective> = (0..p.len())
+            .filter(|&i| (p[i] - extreme).abs() < 1e-12)
+            .map(|i| objectives[i])
+            .collect();
+        let ok = if codes.contains('|') {
+            let allowed: Vec<Objective> = codes.split('|').map(objective_code).collect();
+            at.iter().all(|o| allowed.contains(o))
+        } else {
+            let mut want: Vec<Objective> = codes.split('+').map(objective_code).collect();
+            want.sort_by_key(|o| objectives.iter().position(|x| x == o));
+            at == want
+        };
+        (!ok).then(|| format!("{expectation} but {kind} is {at:?}"))
+    }
+
+    #[test]
+    fn the_instruction_set_gets_the_expected_objectives() {
+        let data = include_str!("testdata/instructions.tsv");
+        let mut misses = Vec::new();
+        let mut total = 0;
+        for line in data
+            .lines()
+            .filter(|l| !l.starts_with('#') && !l.trim().is_empty())
+        {
+            let mut fields = line.splitn(3, '\t');
+            let (task, expect, text) = match (fields.next(), fields.next(), fields.next()) {
+                (Some(t), Some(e), Some(x)) => (t, e, x),
+                _ => panic!("malformed line {line:?}"),
+            };
+            let task = match task {
+                "objectnav" => TaskKind::ObjectNav,
+                "fleenav" => TaskKind::FleeNav,
+                other => panic!("unknown task {other:?}"),
+            };
+            total += 1;
+            let e = offline_estimate(task, text);
+            let objectives = language_space(task).objectives();
+            let why: Vec<String> = expect
+                .split(';')
+                .filter_map(|x| miss(objectives, &e.preference, x))
+                .collect();
+            if !why.is_empty() {
+                let cues: Vec<String> = e
+                    .cues
+                    .iter()
+                    .map(|c| format!("{}:{:?}={:+.2}", c.cue, c.objective, c.score))
+                    .collect();
+                misses.push(format!(
+                    "{task:?} {text:?}: {} (weights {:?}, cues {})",
+                    why.join("; "),
+                    e.preference,
+                    cues.join(" ")
+                ));
+            }
+        }
+        assert!(total >= 40, "only {total} instructions");
+        eprintln!(
+            "offline language estimator: {}/{total} instructions as expected",
+            total - misses.len()
+        );
+        assert!(
+            misses.is_empty(),
+            "{} misses:\n{}",
+            misses.len(),
+            misses.join("\n")
+        );
     }
 }
