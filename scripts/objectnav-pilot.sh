@@ -9,7 +9,8 @@
 # Usage: scripts/objectnav-pilot.sh RUN_DIR [extra `train` arguments…]
 #   e.g. scripts/objectnav-pilot.sh runs/objectnav-pilots/vector --critic vector --reinit-critic
 # Environment: BIN (default target/release/promptnav), THREADS (libtorch threads, default 1,
-# so that two pilots share the two cores), PILOT_STEPS, ROOT (the repository, default the
+# so that two pilots share the two cores), PILOT_STEPS, EPISODES (the training pool, default
+# train-easy; the curriculum pilot's is train), ROOT (the repository, default the
 # script's parent folder: set it when running a copy of this script, as long jobs should).
 set -euo pipefail
 run=${1:?usage: objectnav-pilot.sh RUN_DIR [train args…]}
@@ -23,5 +24,5 @@ if [ -d "$run/checkpoints" ]; then resume=(--resume); fi
   --set seed=1 --set "threads=${THREADS:-1}" --set checkpoint_interval=25 \
   --set checkpoint_keep=1 --set end_label_radius_m=0.75 \
   --set critic_warmup.critic_only_steps=25000 --set critic_warmup.ramp_steps=50000 \
-  --episodes train-easy --init-from models/objectnav-codebook --quiet "$@" \
+  --episodes "${EPISODES:-train-easy}" --init-from models/objectnav-codebook --quiet "$@" \
   --out "$run" "${resume[@]}"

@@ -8,18 +8,19 @@ use crate::env::nav::EnvConfig;
 use crate::error::ClassifyExt;
 use crate::eval::configs::{resolve, WeightConfig};
 use crate::eval::merge::{
-    episodes_hash, merge_shards, shard_slice, ShardMeta, RECORDS_FILE, SHARD_FILE,
+    episodes_hash, merge_shards, reusable_records, shard_slice, ShardMeta, RECORDS_FILE, SHARD_FILE,
 };
 use crate::eval::pareto::{morl_report, MorlOptions};
 use crate::eval::pictures::write_pictures;
 use crate::eval::plots::pareto_pair_plots;
-use crate::eval::record::{read_records, EpisodeRecord};
-use crate::eval::run::{jobs, run_jobs, AgentFactory, Job};
+use crate::eval::record::{completed_keys, read_records, EpisodeRecord, RecordKey, RecordWriter};
+use crate::eval::run::{episode_seed, jobs, run_jobs, AgentFactory, Job};
 use crate::eval::tables::{aggregate, MethodMap, Table, TableOptions};
 use crate::mjcf::robot::Robot;
 use crate::render::frames::parse_size;
 use crate::task::episode_set::EpisodeSet;
 use crate::task::{TaskKind, Weights};
+use std::collections::BTreeSet;
 use std::path::{Path, PathBuf};
 
 /// Arguments of `eval`.
@@ -79,6 +80,13 @@ pub struct EvalArgs {
     /// path, and an egocentric GIF + filmstrip of the first configuration's).
     #[arg(long, default_value_t = 2)]
     pictures: usize,
+    /// Take the records another evaluation folder holds that this run would play
+    /// identically (repeatable): same task, episodes, action mode and physics, a policy of
+    /// both runs with the same checkpoints, a configuration of the same name and weights, the
+    /// same run seed. So a new policy is evaluated against a baseline evaluated before without
+    /// playing the baseline again.
+    #[arg(long = "reuse", value_name = "DIR")]
+    reuse: Vec<PathBuf>,
     /// No progress bar.
     #[arg(long)]
     quiet: bool,
@@ -508,6 +516,52 @@ fn run_and_report(
     Ok(n)
 }
 
+/// `--reuse DIR`: appends to `records` the records of `dir` that this run (`meta`, run seed
+/// `seed`, shard `shard`) would play identically and has not played yet
+/// ([`reusable_records`]); returns how many.
+fn reuse_records(
+    dir: &Path,
+    meta: &ShardMeta,
+    configs: &[WeightConfig],
+    episodes: &[crate::task::episode::Episode],
+    seed: u64,
+    records: &Path,
+    shard: (usize, usize),
+) -> crate::cli::Result<usize> {
+    let there = ShardMeta::read(dir).classify_with(|| format!("--reuse {}", dir.display()))?;
+    let theirs = read_records(&dir.join(RECORDS_FILE))
+        .classify_with(|| format!("--reuse {}", dir.display()))?
+        .records;
+    let done = completed_keys(records, &meta.split).classify()?;
+    let all = jobs(&meta.policies, configs, episodes);
+    let wanted: BTreeSet<RecordKey> = shard_slice(&all, shard.0, shard.1)
+        .classify()?
+        .into_iter()
+        .map(Job::key)
+        .filter(|k| !done.contains(k))
+        .collect();
+    let weights_of = |c: &str| {
+        configs
+            .iter()
+            .find(|x| x.name == c)
+            .map(|x| x.weights.as_slice().to_vec())
+    };
+    let seed_of = |id: &str| episode_seed(seed, id);
+    let taken = reusable_records(meta, &there, theirs, &weights_of, &seed_of, &wanted).map_err(
+        |(field, was, now)| {
+            bad(format!(
+                "--reuse {}: another run ({field} is {was} there, {now} here)",
+                dir.display()
+            ))
+        },
+    )?;
+    let (mut writer, _) = RecordWriter::open(records).classify()?;
+    for r in &taken {
+        writer.append(r).classify()?;
+    }
+    Ok(taken.len())
+}
+
 /// Runs `eval`.
 pub fn eval(a: EvalArgs) -> crate::cli::Result<()> {
     let task = TaskKind::from(a.task);
@@ -554,6 +608,12 @@ pub fn eval(a: EvalArgs) -> crate::cli::Result<()> {
         meta.write(&a.out)?;
     }
     let records = a.out.join(RECORDS_FILE);
+    for dir in &a.reuse {
+        let n = reuse_records(dir, &meta, &configs, &set.episodes, a.seed, &records, shard)?;
+        if !a.quiet {
+            eprintln!("reused {n} records from {}", dir.display());
+        }
+    }
     run_and_report(
         task,
         &factory,

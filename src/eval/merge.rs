@@ -236,6 +236,60 @@ impl ShardMeta {
     }
 }
 
+/// The records another evaluation folder holds that this run would play identically, so that
+/// `eval --reuse DIR` takes them instead of playing them again (a new policy evaluated against
+/// a baseline that was already evaluated): `there` must be a run of the same task, episode
+/// list, split, action mode and physics as `here`; a record is taken when its policy is in
+/// both runs with the same checkpoint fingerprint, its configuration's name and weights are
+/// this run's (`weights_of`), its seed is the one this run plays its episode with (`seed_of`,
+/// so another run seed is never mixed in), and its key is in `wanted` (this run's jobs not
+/// done yet).
+///
+/// # Errors
+/// The run-level field in which `there` differs from `here`, with both values.
+pub fn reusable_records(
+    here: &ShardMeta,
+    there: &ShardMeta,
+    records: Vec<EpisodeRecord>,
+    weights_of: &dyn Fn(&str) -> Option<Vec<f64>>,
+    seed_of: &dyn Fn(&str) -> u64,
+    wanted: &std::collections::BTreeSet<RecordKey>,
+) -> Result<Vec<EpisodeRecord>, (&'static str, String, String)> {
+    fn differ<T: PartialEq + std::fmt::Debug>(
+        field: &'static str,
+        a: &T,
+        b: &T,
+    ) -> Result<(), (&'static str, String, String)> {
+        match a == b {
+            true => Ok(()),
+            false => Err((field, format!("{a:?}"), format!("{b:?}"))),
+        }
+    }
+    differ("task", &there.task, &here.task)?;
+    differ("episodes_hash", &there.episodes_hash, &here.episodes_hash)?;
+    differ("split", &there.split, &here.split)?;
+    differ("action_mode", &there.action_mode, &here.action_mode)?;
+    differ("physics", &there.physics, &here.physics)?;
+    let fingerprints = |m: &ShardMeta| -> BTreeMap<String, String> {
+        m.policies
+            .iter()
+            .cloned()
+            .zip(m.policy_fingerprints.iter().cloned())
+            .collect()
+    };
+    let (ours, theirs) = (fingerprints(here), fingerprints(there));
+    let same_policy = |p: &str| ours.get(p).is_some_and(|f| theirs.get(p) == Some(f));
+    Ok(records
+        .into_iter()
+        .filter(|r| {
+            same_policy(&r.policy)
+                && weights_of(&r.config).is_some_and(|w| w == r.weights)
+                && r.seed == seed_of(&r.episode_id)
+                && wanted.contains(&r.key())
+        })
+        .collect())
+}
+
 /// The records of a whole run, merged from its shards.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Merged {
@@ -443,6 +497,70 @@ mod tests {
             policy_fingerprints: vec!["00000000000000aa".into(), "bb,cc".into()],
         };
         (meta, recs)
+    }
+
+    #[test]
+    fn reusable_records_are_those_this_run_would_play_identically() {
+        let (there, recs) = run();
+        // this run evaluates a new policy beside `embclip`, whose checkpoints are the same
+        let here = ShardMeta {
+            count: 1,
+            policies: vec!["new".into(), "embclip".into()],
+            policy_fingerprints: vec!["00000000000000dd".into(), "bb,cc".into()],
+            ..there.clone()
+        };
+        let weights = |r: &EpisodeRecord| r.weights.clone();
+        let by_config: BTreeMap<String, Vec<f64>> = recs
+            .iter()
+            .map(|r| (r.config.clone(), weights(r)))
+            .collect();
+        let weights_of = |c: &str| by_config.get(c).cloned();
+        let seed_of = |_: &str| 7;
+        let all: std::collections::BTreeSet<RecordKey> = ["new", "embclip"]
+            .iter()
+            .flat_map(|p| {
+                recs.iter()
+                    .map(move |r| (p.to_string(), r.config.clone(), r.episode_id.clone()))
+            })
+            .collect();
+        let taken =
+            reusable_records(&here, &there, recs.clone(), &weights_of, &seed_of, &all).unwrap();
+        // every record of the shared checkpoints, none of `pb` (not in this run)
+        assert_eq!(taken.len(), 10);
+        assert!(taken.iter().all(|r| r.policy == "embclip"));
+        // a retrained checkpoint at the same name is not reused
+        let retrained = ShardMeta {
+            policy_fingerprints: vec!["00000000000000dd".into(), "bb,ee".into()],
+            ..here.clone()
+        };
+        let none = reusable_records(
+            &retrained,
+            &there,
+            recs.clone(),
+            &weights_of,
+            &seed_of,
+            &all,
+        );
+        assert!(none.unwrap().is_empty());
+        // nor a record played with another seed (another run seed), nor one already done
+        let other_seed = |_: &str| 8;
+        let none = reusable_records(&here, &there, recs.clone(), &weights_of, &other_seed, &all);
+        assert!(none.unwrap().is_empty());
+        let mut wanted = all.clone();
+        wanted.remove(&("embclip".into(), "uniform".into(), "ep0".into()));
+        let taken = reusable_records(&here, &there, recs.clone(), &weights_of, &seed_of, &wanted);
+        assert_eq!(taken.unwrap().len(), 9);
+        // nor a configuration of the same name with other weights
+        let other_weights = |c: &str| (c == "uniform").then(|| vec![1.0, 0.0, 0.0, 0.0, 0.0]);
+        let none = reusable_records(&here, &there, recs.clone(), &other_weights, &seed_of, &all);
+        assert!(none.unwrap().is_empty());
+        // another episode list is refused, naming the field
+        let other_list = ShardMeta {
+            episodes_hash: "0".into(),
+            ..here.clone()
+        };
+        let e = reusable_records(&other_list, &there, recs, &weights_of, &seed_of, &all);
+        assert_eq!(e.unwrap_err().0, "episodes_hash");
     }
 
     /// Writes the shards of `recs` into `root/shard-<i>` and returns the folders.

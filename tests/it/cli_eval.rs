@@ -229,6 +229,55 @@ fn shards_merge_to_the_unsharded_run_and_resume_is_exact() {
     );
     assert_eq!(a.len(), b.len());
     assert!(a == b, "the resumed run's records differ");
+    // another run that shares a policy takes its records instead of playing them again:
+    // `random` alone, reusing the full run, plays nothing and keeps the same records
+    let reuse = [
+        "eval",
+        "--policy",
+        "random",
+        "--episodes",
+        "episodes.jsonl",
+        "--size",
+        "64x64",
+        "--configs",
+        "all",
+        "--reuse",
+        "full",
+        "--out",
+        "reused",
+    ];
+    let (code, _, err) = run(&reuse, dir.path());
+    assert_eq!(code, 0, "{err}");
+    assert!(err.contains("reused 33 records from full"), "{err}");
+    assert!(err.contains("ran 0 episodes (33 already done)"), "{err}");
+    let only_random = |path: &str| -> Vec<String> {
+        sorted_records(&dir.path().join(path))
+            .into_iter()
+            .filter(|r| r.contains("\"policy\":\"random\""))
+            .collect()
+    };
+    assert_eq!(
+        only_random("reused/records.jsonl"),
+        only_random("full/records.jsonl")
+    );
+    // but not from a run with another seed, and not another episode list
+    let mut seeded = reuse.to_vec();
+    let last = seeded.len() - 1;
+    seeded[last] = "reseeded";
+    seeded.extend(["--seed", "5"]);
+    let (code, _, err) = run(&seeded, dir.path());
+    assert_eq!(code, 0, "{err}");
+    assert!(err.contains("reused 0 records from full"), "{err}");
+    let mut flee = reuse.to_vec();
+    flee[4] = "flee.jsonl";
+    flee[last] = "flee-reused";
+    flee.extend(["--task", "fleenav"]);
+    let (code, _, err) = run(&flee, dir.path());
+    assert_eq!(code, 2, "{err}");
+    assert!(
+        err.contains("--reuse full") && err.contains("task"),
+        "{err}"
+    );
     // missing and overlapping shards are refused
     let (code, _, err) = run(&["merge", "s0", "--out", "m2"], dir.path());
     assert_eq!(code, 2, "{err}");
