@@ -250,20 +250,29 @@ pub fn materialise(
         Err(_) => crate::io::write_atomic(&stamp, format!("{split}\n").as_bytes())
             .map_err(|e| fail(e.to_string()))?,
     }
+    // A pool made for this call, not rayon's global one: a process forked after the global
+    // pool started (a Python user's `fork`, `multiprocessing`) has none of its threads, and
+    // waiting on them there would never end. The collects keep their order, so the content is
+    // the same on any pool.
+    let pool = rayon::ThreadPoolBuilder::new()
+        .build()
+        .map_err(|e| fail(format!("thread pool: {e}")))?;
     let lib = AssetLibrary::builtin();
-    let specs: Vec<HouseSpec> = (0..def.houses)
-        .into_par_iter()
-        .map(|i| {
-            let path = houses.join(format!("{}.json", crate::house::generate::numbered_id(i)));
-            if let Ok(spec) = load_spec(&path) {
-                return Ok(spec);
-            }
-            let spec = def.house(i, lib).map_err(|e| fail(e.to_string()))?;
-            crate::io::write_atomic(&path, to_json(&spec).as_bytes())
-                .map_err(|e| fail(e.to_string()))?;
-            Ok(spec)
-        })
-        .collect::<Result<_, SplitError>>()?;
+    let specs: Vec<HouseSpec> = pool.install(|| {
+        (0..def.houses)
+            .into_par_iter()
+            .map(|i| {
+                let path = houses.join(format!("{}.json", crate::house::generate::numbered_id(i)));
+                if let Ok(spec) = load_spec(&path) {
+                    return Ok(spec);
+                }
+                let spec = def.house(i, lib).map_err(|e| fail(e.to_string()))?;
+                crate::io::write_atomic(&path, to_json(&spec).as_bytes())
+                    .map_err(|e| fail(e.to_string()))?;
+                Ok(spec)
+            })
+            .collect::<Result<_, SplitError>>()
+    })?;
     let file = dir.join(format!("episodes-{}.jsonl", task.name()));
     if let Ok(episodes) = read_episodes(&file) {
         return Ok(Materialised {
@@ -272,7 +281,8 @@ pub fn materialise(
             episodes,
         });
     }
-    let contexts: Vec<HouseContext> = specs.into_par_iter().map(HouseContext::new).collect();
+    let contexts: Vec<HouseContext> =
+        pool.install(|| specs.into_par_iter().map(HouseContext::new).collect());
     let episodes = def.episodes(&name, &contexts, task);
     crate::io::write_atomic(&file, episodes_jsonl(&episodes).as_bytes())
         .map_err(|e| fail(e.to_string()))?;
@@ -558,6 +568,17 @@ mod tests {
             std::fs::read(mb.houses.join("house-00003.json")).unwrap(),
             std::fs::read(a.path().join("houses/house-00003.json")).unwrap()
         );
+        // the files hold the pinned content: they hash as the split's fingerprint does
+        let pinned = fingerprint("val-mini").unwrap();
+        let house_hashes: Vec<u64> = (0..get("val-mini").unwrap().houses)
+            .map(|i| {
+                let file = format!("{}.json", crate::house::generate::numbered_id(i));
+                fnv1a(&std::fs::read(ma.houses.join(file)).unwrap())
+            })
+            .collect();
+        assert_eq!(hash_of(&house_hashes), pinned.houses);
+        let episodes = std::fs::read(a.path().join("episodes-objectnav.jsonl")).unwrap();
+        assert_eq!(hex(fnv1a(&episodes)), pinned.objectnav);
         // the second call reuses the files
         let again = materialise("val-mini", TaskKind::ObjectNav, a.path()).unwrap();
         assert_eq!(again, ma);
