@@ -192,6 +192,10 @@ impl Drop for GlState {
         CURRENT.with(|c| {
             if c.get() == self.id {
                 c.set(0);
+                // released before it is destroyed, so that no thread is left with a destroyed
+                // context current: a child forked later inherits the thread's EGL state, and
+                // Mesa freed that context again in the child when it next made one current
+                let _ = self.context.make_not_current_in_place();
             }
         });
     }
