@@ -60,8 +60,7 @@ def generate(seed: int, rooms: Tuple[int, int] = (1, 3), split: str = "train",
     """House ``index`` of the set ``promptnav generate --seed SEED --rooms A..B --split SPLIT
     --layout LAYOUT`` writes, as ``(house, mjcf)``: the house spec as a dict and the MJCF text
     (``mujoco.MjModel.from_xml_string(mjcf)`` loads it)."""
-    return _native.generate(seed, rooms=(int(rooms[0]), int(rooms[1])), split=split,
-                            layout=layout, index=index)
+    return _native.generate(seed, rooms=rooms, split=split, layout=layout, index=index)
 
 
 def render(house: Any, pose: Any = None, size: Any = 224, kind: str = "rgb") -> Any:

@@ -61,7 +61,7 @@ class VecEnv:
     def reset(
         self,
         mask: Optional[Sequence[bool]] = None,
-        seeds: Optional[Sequence[Optional[int]]] = None,
+        seed: Union[int, Sequence[Optional[int]], None] = None,
         episodes: Optional[Sequence[Optional[Union[int, str]]]] = None,
         weights: Optional[Sequence[Optional[Sequence[float]]]] = None,
     ) -> Tuple[Dict[str, npt.NDArray[Any]], _Info]:

@@ -85,10 +85,16 @@ def _check_options(options: Optional[Dict[str, Any]], allowed: Sequence[str]) ->
     return options
 
 
-def _weights_list(w: Any) -> Optional[List[float]]:
-    if w is None:
-        return None
-    return [float(x) for x in np.asarray(w, dtype=np.float64).reshape(-1)]
+def _actions(actions: Any) -> Array:
+    """A batch's actions as the native env takes them (int64, one per env; their count and
+    range are checked there): integers only, so no float, bool or NaN is cast, and one
+    dimension, so nothing is flattened."""
+    a = np.asarray(actions)
+    if a.dtype.kind not in "iu" or not np.can_cast(a.dtype, np.int64):
+        raise TypeError(f"actions must be integers (int64 or narrower), not {a.dtype}")
+    if a.ndim != 1:
+        raise ValueError(f"actions has shape {a.shape}: expected one action per env")
+    return a.astype(np.int64)
 
 
 def _native_env(task: str, num_envs: int, split: Optional[str], episodes: Optional[str],
@@ -105,7 +111,7 @@ def _native_env(task: str, num_envs: int, split: Optional[str], episodes: Option
     return _native.VecEnv(
         task, source, num_envs=num_envs, size=size_text(size), mode=action_mode,
         quality=quality, seed=seed, houses=None if houses is None else os.fspath(houses),
-        splits_dir=splits_dir or default_splits_dir(), weights=_weights_list(weights),
+        splits_dir=splits_dir or default_splits_dir(), weights=weights,
         depth=bool(depth), physics=physics)
 
 
@@ -164,16 +170,17 @@ class NavEnv(gym.Env[Obs, Any]):
               options: Optional[Dict[str, Any]] = None) -> Tuple[Obs, Info]:
         """Starts an episode: ``options["episode"]`` (index or id; default: the next of the
         env's seeded stream) with ``options["weights"]`` (default: the previous ones)."""
-        super().reset(seed=seed)
         opts = _check_options(options, RESET_OPTIONS)
         obs, info = self._env.reset_one(seed=seed, episode=opts.get("episode"),
-                                        weights=_weights_list(opts.get("weights")))
+                                        weights=opts.get("weights"))
+        # after the native reset, which checks the seed (a ValueError or TypeError naming it)
+        super().reset(seed=None if seed is None else int(seed))
         self._rgb = obs["rgb"]
         return obs, info
 
     def step(self, action: Any) -> Tuple[Obs, Array, bool, bool, Info]:
         """One action; the reward is the vector (see the module doc)."""
-        obs, reward, term, trunc, info = self._env.step_one(int(action))
+        obs, reward, term, trunc, info = self._env.step_one(action)
         self._rgb = obs["rgb"]
         return obs, reward, term, trunc, info
 
@@ -241,30 +248,23 @@ class NavVectorEnv(VectorEnv[Obs, Array, Array]):
         ``options["weights"]`` (one vector for all, or one per env)."""
         opts = _check_options(options, VECTOR_RESET_OPTIONS)
         n = self.num_envs
-        seeds: List[Optional[int]]
-        if seed is None or isinstance(seed, (int, np.integer)):
-            super().reset(seed=None if seed is None else int(seed))
-            seeds = [None] * n if seed is None else [int(seed) + i for i in range(n)]
-        else:
-            seeds = [None if s is None else int(s) for s in seed]
         mask = opts.get("reset_mask")
         episodes = opts.get("episodes")
         w = opts.get("weights")
-        if w is not None:
-            a = np.asarray(w, dtype=np.float64)
-            weights = [_weights_list(a)] * n if a.ndim == 1 else [_weights_list(r) for r in a]
-        else:
-            weights = None
+        seeds = seed if seed is None or isinstance(seed, (int, np.integer)) else list(seed)
+        # one vector for every env, or one per env (the native env refuses deeper nesting)
+        weights = None if w is None else list(w) if np.ndim(w) == 2 else [w] * n
+        # the native env checks the seeds (env i: seed + i) and every other option
         batch, info = self._env.reset(
             mask=None if mask is None else [bool(m) for m in np.asarray(mask).reshape(-1)],
-            seeds=seeds, episodes=None if episodes is None else list(episodes),
-            weights=weights)
+            seed=seeds, episodes=None if episodes is None else list(episodes), weights=weights)
+        if not isinstance(seeds, list):
+            super().reset(seed=None if seeds is None else int(seeds))
         return self._obs(batch), info
 
     def step(self, actions: Any) -> Tuple[Obs, Array, Array, Array, Info]:
         """One action per env (next-step autoreset)."""
-        batch, rewards, term, trunc, info = self._env.step(
-            np.asarray(actions, dtype=np.int64).reshape(-1), autoreset=True)
+        batch, rewards, term, trunc, info = self._env.step(_actions(actions), autoreset=True)
         return self._obs(batch), rewards, term, trunc, info
 
     def render(self) -> Optional[Tuple[Array, ...]]:

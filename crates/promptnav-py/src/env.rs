@@ -13,6 +13,7 @@
 //! The raw sub-rewards and the success reward are in the info
 //! (`docs/python.md#the-reward-vector`).
 
+use crate::args;
 use crate::errors::{bad, check_process, lib_err, to_py};
 use numpy::prelude::*;
 use numpy::{PyArray1, PyReadonlyArray1, PyReadonlyArray2};
@@ -27,8 +28,9 @@ use promptnav::sim::Mode;
 use promptnav::task::episode_set::EpisodeSet;
 use promptnav::task::nav::EpisodeMetrics;
 use promptnav::task::{Action, TaskKind, Weights};
+use pyo3::exceptions::PyValueError;
 use pyo3::prelude::*;
-use pyo3::types::{PyDict, PyList};
+use pyo3::types::{PyDict, PyList, PySequence};
 use rand::Rng;
 use rand_chacha::ChaCha8Rng;
 use std::path::Path;
@@ -108,7 +110,7 @@ impl Core {
     /// The order that resets env `i` as `ask` says.
     fn reset_order(&mut self, i: usize, ask: ResetAsk) -> Order {
         if let Some(s) = ask.seed {
-            self.rngs[i] = promptnav::seeding::rng(s, "python-episodes", 0);
+            self.rngs[i] = episode_stream(s);
         }
         let n = self.set.episodes.len();
         let index = ask
@@ -431,31 +433,59 @@ impl VecEnv {
     }
 
     fn episode_index(&self, core: &Core, e: &Bound<'_, PyAny>) -> PyResult<usize> {
-        if let Ok(i) = e.extract::<i64>() {
-            return usize::try_from(i)
-                .ok()
-                .filter(|&i| i < core.set.episodes.len())
+        if let Ok(id) = e.extract::<String>() {
+            return core
+                .set
+                .episodes
+                .iter()
+                .position(|x| x.id == id)
                 .ok_or_else(|| {
                     bad(format!(
-                        "episode index {i} is out of range: this env has {} episodes ({})",
-                        core.set.episodes.len(),
+                        "episode '{id}' is not in this env's episode list ({})",
                         core.set.split
                     ))
                 });
         }
-        let id: String = e.extract().map_err(|_| {
-            bad("an episode is given by its index (int) or its id (str)".to_string())
-        })?;
-        core.set
-            .episodes
-            .iter()
-            .position(|x| x.id == id)
-            .ok_or_else(|| {
-                bad(format!(
-                    "episode '{id}' is not in this env's episode list ({})",
-                    core.set.split
+        let n = core.set.episodes.len();
+        let index = match args::whole::<usize>(e, "episode") {
+            Ok(i) => Some(i).filter(|&i| i < n),
+            // negative or past any index
+            Err(err) if err.is_instance_of::<PyValueError>(e.py()) => None,
+            Err(_) => {
+                return Err(bad(
+                    "an episode is given by its index (int) or its id (str)",
                 ))
-            })
+            }
+        };
+        index.ok_or_else(|| {
+            bad(format!(
+                "episode index {e} is out of range: this env has {n} episodes ({})",
+                core.set.split
+            ))
+        })
+    }
+
+    /// Each env's reset seed: none; `seed + i` for an int `seed` (as at construction); or one
+    /// seed (or `None`) per env from a sequence.
+    fn seeds(&self, seed: Option<&Bound<'_, PyAny>>) -> PyResult<Vec<Option<u64>>> {
+        let n = self.n;
+        let Some(seed) = seed else {
+            return Ok(vec![None; n]);
+        };
+        let Ok(list) = seed.cast::<PySequence>() else {
+            let base = args::seed(seed)?;
+            return Ok((0..n).map(|i| Some(env_seed(base, i))).collect());
+        };
+        let seeds = (0..list.len()?)
+            .map(|i| args::seed_or_none(&list.get_item(i)?))
+            .collect::<PyResult<Vec<_>>>()?;
+        if seeds.len() != n {
+            return Err(bad(format!(
+                "seed has {} entries, the env has {n} envs",
+                seeds.len()
+            )));
+        }
+        Ok(seeds)
     }
 }
 
@@ -471,6 +501,16 @@ fn parse_action(a: i64) -> PyResult<Action> {
                 Action::ALL.len() - 1
             ))
         })
+}
+
+/// The seed of env `i`'s episode stream in a batch made (or reset) with seed `seed`.
+fn env_seed(seed: u64, i: usize) -> u64 {
+    seed.wrapping_add(i as u64)
+}
+
+/// The episode stream a seed starts.
+fn episode_stream(seed: u64) -> ChaCha8Rng {
+    promptnav::seeding::rng(seed, "python-episodes", 0)
 }
 
 fn env_err(e: EnvError) -> PyErr {
@@ -585,14 +625,14 @@ impl VecEnv {
         py: Python<'_>,
         task: &str,
         episodes: &str,
-        num_envs: usize,
+        #[pyo3(from_py_with = args::num_envs)] num_envs: usize,
         size: &str,
         mode: &str,
         quality: &str,
-        seed: u64,
+        #[pyo3(from_py_with = args::seed)] seed: u64,
         houses: Option<&str>,
         splits_dir: &str,
-        weights: Option<Vec<f64>>,
+        #[pyo3(from_py_with = args::weights_or_none)] weights: Option<Vec<f64>>,
         depth: bool,
         physics: &str,
     ) -> PyResult<VecEnv> {
@@ -662,8 +702,8 @@ impl VecEnv {
             task,
             width: w,
             height: h,
-            rngs: (0..num_envs as u64)
-                .map(|i| promptnav::seeding::rng(seed.wrapping_add(i), "python-episodes", 0))
+            rngs: (0..num_envs)
+                .map(|i| episode_stream(env_seed(seed, i)))
                 .collect(),
             weights: vec![default_weights; num_envs],
             current: vec![None; num_envs],
@@ -738,18 +778,19 @@ impl VecEnv {
         })
     }
 
-    /// Resets the envs `mask` selects (all when `None`), each with its seed, episode (index
-    /// or id) and weights where given. Returns `(obs, info)` for all envs (those not reset
+    /// Resets the envs `mask` selects (all when `None`), each with its seed (`seed` an int:
+    /// env i gets `seed + i`, as at construction; or one seed or `None` per env), episode
+    /// (index or id) and weights where given. Returns `(obs, info)` for all envs (those not reset
     /// keep their frames; their info entries are masked out); `obs` holds `rgb`, `goal` and,
     /// where observed, `depth`.
-    #[pyo3(signature = (mask=None, seeds=None, episodes=None, weights=None))]
+    #[pyo3(signature = (mask=None, seed=None, episodes=None, weights=None))]
     fn reset<'py>(
         &self,
         py: Python<'py>,
         mask: Option<Vec<bool>>,
-        seeds: Option<Vec<Option<u64>>>,
+        seed: Option<Bound<'py, PyAny>>,
         episodes: Option<Vec<Option<Bound<'py, PyAny>>>>,
-        weights: Option<Vec<Option<Vec<f64>>>>,
+        weights: Option<Vec<Bound<'py, PyAny>>>,
     ) -> PyResult<(Bound<'py, PyDict>, Bound<'py, PyDict>)> {
         let n = self.n;
         let len_ok = |what: &str, l: Option<usize>| match l {
@@ -757,9 +798,16 @@ impl VecEnv {
             _ => Ok(()),
         };
         len_ok("mask", mask.as_ref().map(Vec::len))?;
-        len_ok("seeds", seeds.as_ref().map(Vec::len))?;
+        let seeds = self.seeds(seed.as_ref())?;
         len_ok("episodes", episodes.as_ref().map(Vec::len))?;
         len_ok("weights", weights.as_ref().map(Vec::len))?;
+        let weights = weights
+            .map(|w| {
+                w.iter()
+                    .map(args::weights_or_none)
+                    .collect::<PyResult<Vec<_>>>()
+            })
+            .transpose()?;
         self.with_core(|core| {
             let mut asks = Vec::with_capacity(n);
             for i in 0..n {
@@ -769,7 +817,7 @@ impl VecEnv {
                 }
                 asks.push(Some(self.ask(
                     core,
-                    seeds.as_ref().and_then(|s| s[i]),
+                    seeds[i],
                     episodes.as_ref().and_then(|e| e[i].as_ref()),
                     weights.as_ref().and_then(|w| w[i].as_deref()),
                 )?));
@@ -823,9 +871,9 @@ impl VecEnv {
     fn reset_one<'py>(
         &self,
         py: Python<'py>,
-        seed: Option<u64>,
+        #[pyo3(from_py_with = args::seed_or_none)] seed: Option<u64>,
         episode: Option<Bound<'py, PyAny>>,
-        weights: Option<Vec<f64>>,
+        #[pyo3(from_py_with = args::weights_or_none)] weights: Option<Vec<f64>>,
     ) -> PyResult<(Bound<'py, PyDict>, Bound<'py, PyDict>)> {
         self.single()?;
         self.with_core(|core| {
@@ -838,7 +886,11 @@ impl VecEnv {
 
     /// The single env's `step` (N = 1, no autoreset): `(obs, reward (K,), terminated,
     /// truncated, info)` as [`VecEnv::reset_one`] gives them.
-    fn step_one<'py>(&self, py: Python<'py>, action: i64) -> PyResult<One<'py>> {
+    fn step_one<'py>(
+        &self,
+        py: Python<'py>,
+        #[pyo3(from_py_with = args::action)] action: i64,
+    ) -> PyResult<One<'py>> {
         self.single()?;
         let a = parse_action(action)?;
         self.with_core(|core| {
@@ -950,7 +1002,7 @@ pub fn task_info<'py>(py: Python<'py>, task: &str) -> PyResult<Bound<'py, PyDict
 #[pyfunction]
 pub fn scalarize(
     task: &str,
-    weights: Vec<f64>,
+    #[pyo3(from_py_with = args::weights)] weights: Vec<f64>,
     sub_rewards: Vec<f64>,
     success_reward: f64,
 ) -> PyResult<f64> {
@@ -974,6 +1026,6 @@ pub fn scalarize(
 /// The seed `promptnav eval` / `rollout` with `--seed RUN_SEED` plays episode `episode_id`
 /// with: reset a `Policy` with it to play the episode as the command line does.
 #[pyfunction]
-pub fn episode_seed(run_seed: u64, episode_id: &str) -> u64 {
+pub fn episode_seed(#[pyo3(from_py_with = args::run_seed)] run_seed: u64, episode_id: &str) -> u64 {
     promptnav::eval::run::episode_seed(run_seed, episode_id)
 }

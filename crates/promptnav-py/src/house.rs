@@ -2,6 +2,7 @@
 //! `index`), MJCF emission, and one frame rendered from a robot pose (`promptnav render`'s
 //! frames, unencoded).
 
+use crate::args;
 use crate::errors::{bad, lib_err, to_py};
 use numpy::prelude::*;
 use numpy::PyArray1;
@@ -56,11 +57,11 @@ fn py_spec(e: SpecError) -> PyErr {
 #[pyo3(signature = (seed, rooms=(1, 3), split="train", layout="procthor", index=0))]
 pub fn generate<'py>(
     py: Python<'py>,
-    seed: u64,
-    rooms: (u32, u32),
+    #[pyo3(from_py_with = args::seed)] seed: u64,
+    #[pyo3(from_py_with = args::rooms)] rooms: (u32, u32),
     split: &str,
     layout: &str,
-    index: u32,
+    #[pyo3(from_py_with = args::index)] index: u32,
 ) -> PyResult<(Bound<'py, PyAny>, String)> {
     let config = HouseConfig {
         rooms_min: rooms.0,

@@ -7,10 +7,11 @@
 //! - [`house`]: house generation, MJCF emission and one-frame rendering;
 //! - [`policy::Policy`]: a shipped checkpoint stepped from Python.
 //!
-//! Errors become Python exceptions carrying the message the command line prints after
+//! Integer arguments are checked by [`args`]. Errors become Python exceptions carrying the message the command line prints after
 //! `promptnav: error: `: `FileNotFoundError` for a missing file the caller named, `ValueError`
 //! for other bad input, `RuntimeError` for a failure while working ([`errors`]).
 
+mod args;
 mod env;
 mod errors;
 mod house;

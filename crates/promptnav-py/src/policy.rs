@@ -2,6 +2,7 @@
 //! Python, one episode at a time, exactly as `promptnav eval` plays it: the GRU state carried
 //! across steps and cleared by `reset`, actions sampled with a stream the reset seed starts.
 
+use crate::args;
 use crate::env::{parse_task, simplex_weights};
 use crate::errors::{bad, check_process, lib_err};
 use numpy::prelude::*;
@@ -96,7 +97,7 @@ impl Policy {
 
     /// Starts an episode: clears the recurrent state and seeds action sampling.
     #[pyo3(signature = (seed=0))]
-    fn reset(&self, seed: u64) -> PyResult<()> {
+    fn reset(&self, #[pyo3(from_py_with = args::seed)] seed: u64) -> PyResult<()> {
         check_process(self.made_in, "policy")?;
         self.agent
             .lock()
@@ -113,8 +114,8 @@ impl Policy {
         &self,
         py: Python<'_>,
         rgb: PyReadonlyArray3<'_, u8>,
-        goal: Option<i64>,
-        weights: Option<Vec<f64>>,
+        #[pyo3(from_py_with = args::goal_or_none)] goal: Option<i64>,
+        #[pyo3(from_py_with = args::weights_or_none)] weights: Option<Vec<f64>>,
     ) -> PyResult<usize> {
         check_process(self.made_in, "policy")?;
         let shape = rgb.shape().to_vec();
