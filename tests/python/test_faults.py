@@ -1,6 +1,5 @@
 """Faults: a user's exception, a KeyboardInterrupt during step and a dropped env leave no
-worker thread (each holds its env's EGL context) behind; an env used after fork says so
-instead of hanging."""
+worker thread (each holds its env's EGL context) behind. (Fork: test_fork.py.)"""
 
 import gc
 import os
@@ -35,8 +34,8 @@ def baseline(quiet: float = 0.3, timeout: float = 10.0) -> int:
 @pytest.fixture(autouse=True)
 def warm(splits):
     """Plays and closes one env first, so that the threads that live as long as the process
-    (the split generator's thread pool; Mesa's rasteriser and disk-cache threads, made with
-    the first EGL context) exist before a test counts threads."""
+    (Mesa's rasteriser and disk-cache threads, made with the first EGL context) exist before a
+    test counts threads."""
     env = gym.make("promptnav/ObjectNav-v0", size=SIZE, splits_dir=splits)
     env.reset(seed=0)
     env.step(0)
@@ -127,32 +126,3 @@ def test_keyboard_interrupt_during_step(splits):
     assert obs["rgb"].shape == (2, SIZE, SIZE, 3)
     envs.close()
     assert settle(base) <= base
-
-
-def test_an_env_used_after_fork_raises_instead_of_hanging(splits):
-    env = gym.make("promptnav/ObjectNav-v0", size=SIZE, splits_dir=splits).unwrapped
-    env.reset(seed=3)
-    pid = os.fork()
-    if pid == 0:  # the child
-        code = 3
-        try:
-            env.step(0)
-        except RuntimeError as e:
-            code = 0 if "fork" in str(e) and "process" in str(e) else 2
-        except BaseException:
-            code = 4
-        os._exit(code)
-    end = time.time() + 60
-    while True:
-        done, status = os.waitpid(pid, os.WNOHANG)
-        if done:
-            break
-        if time.time() > end:
-            os.kill(pid, signal.SIGKILL)
-            os.waitpid(pid, 0)
-            pytest.fail("the forked child hung on env.step")
-        time.sleep(0.05)
-    assert os.WIFEXITED(status) and os.WEXITSTATUS(status) == 0, status
-    # the parent's env is unaffected
-    env.step(0)
-    env.close()

@@ -123,8 +123,16 @@ pub fn render<'py>(
     };
     let frame = py
         .detach(|| {
-            let mut scene = Scene::from_spec(spec, &Robot::builtin())?;
-            scene.frame(pose, (w, h), kind)
+            // on a thread of its own, as an env's worker renders: the caller's thread keeps no
+            // EGL state, which a process forked from it would inherit (docs/python.md#fork)
+            std::thread::scope(|s| {
+                s.spawn(|| {
+                    let mut scene = Scene::from_spec(spec, &Robot::builtin())?;
+                    scene.frame(pose, (w, h), kind)
+                })
+                .join()
+                .unwrap_or_else(|panic| std::panic::resume_unwind(panic))
+            })
         })
         .map_err(lib_err)?;
     let (w, h) = (w as usize, h as usize);
