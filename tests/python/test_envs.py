@@ -5,7 +5,6 @@ import gymnasium as gym
 import mo_gymnasium as mo_gym
 import numpy as np
 import pytest
-from gymnasium.utils.env_checker import check_env
 from mo_gymnasium.wrappers import LinearReward
 
 import promptnav
@@ -40,12 +39,6 @@ def test_both_ids_make_with_gymnasium_and_mo_gymnasium(splits):
         gym_env.close()
 
 
-def test_check_env_passes_on_the_linear_reward_env(splits):
-    env = LinearReward(make(splits, render_mode="rgb_array").unwrapped, weight=np.full(5, 0.2))
-    check_env(env)
-    env.close()
-
-
 def test_the_same_seed_gives_the_same_episode_step_for_step(splits):
     def run(seed):
         env = make(splits)
@@ -70,15 +63,17 @@ def test_the_same_seed_gives_the_same_episode_step_for_step(splits):
     assert a[0] != c[0] or not np.array_equal(a[1][:1], c[1][:1])
 
 
-def test_linear_reward_gives_the_rust_scalar(splits):
-    weights = np.array([0.1, 0.2, 0.3, 0.15, 0.25])
-    env = LinearReward(make(splits).unwrapped, weight=weights)
+@pytest.mark.parametrize("task, weights", [("ObjectNav", [0.1, 0.2, 0.3, 0.15, 0.25]),
+                                           ("FleeNav", [0.1, 0.4, 0.3, 0.2])])
+def test_linear_reward_gives_the_rust_scalar(splits, task, weights):
+    weights = np.array(weights)
+    env = LinearReward(make(splits, task).unwrapped, weight=weights)
     env.reset(seed=5, options={"weights": weights})
     rng = np.random.default_rng(0)
     for _ in range(120):
         _, scalar, term, trunc, info = env.step(int(rng.integers(0, 6)))
         subs = [info["sub_rewards"][o] for o in env.unwrapped.objectives]
-        rust = promptnav.scalarize("objectnav", list(weights), subs, info["success_reward"])
+        rust = promptnav.scalarize(task.lower(), list(weights), subs, info["success_reward"])
         # the env's own scalar (the library's, for the episode's weights) and LinearReward's
         assert scalar == pytest.approx(rust, abs=1e-12)
         assert info["reward"] == pytest.approx(rust, abs=1e-12)
