@@ -5,6 +5,7 @@ wheel installs and does the same in a second fresh venv. A missing system packag
 build with one line naming it."""
 
 import os
+import pathlib
 import shutil
 import subprocess
 import sys
@@ -82,10 +83,11 @@ def test_pip_install_from_a_fresh_clone_then_its_wheel_in_a_second_venv(tmp_path
     clone = WORK / "clone"
     mirror(clone)
     cargo = WORK / "cargo"
-    if not cargo.exists():
+    built = pathlib.Path(os.environ.get("CARGO_TARGET_DIR", ROOT / "target")) / "release"
+    if not cargo.exists() and built.is_dir():
         # the dependencies compiled for the development build, as a start (the crates of the
         # clone and what links MuJoCo are built again: their path and link folder differ)
-        shutil.copytree(ROOT / "target" / "release", cargo / "release", symlinks=True)
+        shutil.copytree(built, cargo / "release", symlinks=True)
     env = {k: v for k, v in os.environ.items()
            if k not in ("MUJOCO_DYNAMIC_LINK_DIR", "VIRTUAL_ENV", "PYTHONPATH")}
     env["CARGO_TARGET_DIR"] = str(cargo)

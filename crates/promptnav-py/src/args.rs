@@ -2,7 +2,8 @@
 //! 0-d integer array) in the range of the Rust type. A bool, a float (NaN included) or an array
 //! is a `TypeError`, a value out of range a `ValueError`, each naming the argument, so nothing
 //! is truncated (no 2.7 → 2) and no `OverflowError` of the binding layer reaches the caller.
-//! The extractors below are for `#[pyo3(from_py_with = ...)]`, one per argument name.
+//! Weights ([`weights`]) are one flat sequence of numbers, never a flattened nested one. The
+//! extractors below are for `#[pyo3(from_py_with = ...)]`, one per argument name.
 
 use crate::errors::bad;
 use pyo3::exceptions::{PyOverflowError, PyTypeError};

@@ -780,9 +780,9 @@ impl VecEnv {
 
     /// Resets the envs `mask` selects (all when `None`), each with its seed (`seed` an int:
     /// env i gets `seed + i`, as at construction; or one seed or `None` per env), episode
-    /// (index or id) and weights where given. Returns `(obs, info)` for all envs (those not reset
-    /// keep their frames; their info entries are masked out); `obs` holds `rgb`, `goal` and,
-    /// where observed, `depth`.
+    /// (index or id) and weights where given. Returns `(obs, info)` for all envs (those not
+    /// reset keep their frames; their info entries are masked out); `obs` holds `rgb`, `goal`
+    /// and, where observed, `depth`.
     #[pyo3(signature = (mask=None, seed=None, episodes=None, weights=None))]
     fn reset<'py>(
         &self,

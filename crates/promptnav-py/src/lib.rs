@@ -7,9 +7,10 @@
 //! - [`house`]: house generation, MJCF emission and one-frame rendering;
 //! - [`policy::Policy`]: a shipped checkpoint stepped from Python.
 //!
-//! Integer arguments are checked by [`args`]. Errors become Python exceptions carrying the message the command line prints after
+//! Errors become Python exceptions carrying the message the command line prints after
 //! `promptnav: error: `: `FileNotFoundError` for a missing file the caller named, `ValueError`
-//! for other bad input, `RuntimeError` for a failure while working ([`errors`]).
+//! for other bad input, `RuntimeError` for a failure while working ([`errors`]). Integer and
+//! weight arguments are checked by [`args`] (a `TypeError` or `ValueError` naming them).
 
 mod args;
 mod env;
