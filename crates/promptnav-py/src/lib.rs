@@ -9,8 +9,10 @@
 //!
 //! Errors become Python exceptions carrying the message the command line prints after
 //! `promptnav: error: `: `FileNotFoundError` for a missing file the caller named, `ValueError`
-//! for other bad input, `RuntimeError` for a failure while working ([`errors`]).
+//! for other bad input, `RuntimeError` for a failure while working ([`errors`]). Integer and
+//! weight arguments are checked by [`args`] (a `TypeError` or `ValueError` naming them).
 
+mod args;
 mod env;
 mod errors;
 mod house;
