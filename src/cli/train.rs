@@ -327,7 +327,7 @@ pub fn run(a: Args) -> crate::cli::Result<()> {
 /// Arguments of `curves`.
 #[derive(clap::Args, Debug)]
 pub struct CurvesArgs {
-    /// A run directory of `promptnav train`, optionally `DIR=LABEL` (repeatable, up to 4);
+    /// A run directory of `promptnav train`, optionally `DIR=LABEL` (repeatable, up to 8);
     /// `DIR1+DIR2` joins consecutive phases (imitation, then the PPO run started from it) into
     /// one curve, the second phase's steps counted after the first's.
     #[arg(long = "run", required = true)]
@@ -348,10 +348,11 @@ pub struct CurvesArgs {
 pub fn curves(a: CurvesArgs) -> crate::cli::Result<()> {
     use crate::train::metrics::read_phases;
     use crate::train::plot::comparison_curves;
-    if a.runs.len() > 4 {
+    if a.runs.len() > crate::train::plot::MAX_CURVES {
         return Err(bad(format!(
-            "--run given {} times; at most 4",
-            a.runs.len()
+            "--run given {} times; at most {}",
+            a.runs.len(),
+            crate::train::plot::MAX_CURVES
         )));
     }
     let mut runs = Vec::new();

@@ -405,6 +405,16 @@ mod tests {
                 (key, serde_json::to_string(r).unwrap())
             })
             .collect();
+        // every policy and configuration plays an episode with the same seed, so paired
+        // comparisons over episodes are common-random-number comparisons
+        let recs = crate::eval::record::read_records(&records).unwrap().records;
+        for r in &recs {
+            assert_eq!(r.seed, episode_seed(7, &r.episode_id), "{}", r.config);
+        }
+        let seeds: std::collections::BTreeSet<u64> = recs.iter().map(|r| r.seed).collect();
+        let episodes: std::collections::BTreeSet<&str> =
+            recs.iter().map(|r| r.episode_id.as_str()).collect();
+        assert_eq!(seeds.len(), episodes.len(), "one seed per episode");
         let mut env = NavEnv::new(bank.clone(), task, env_cfg);
         for job in &all {
             let mut fresh = factory.make(&job.policy, job.config).unwrap();

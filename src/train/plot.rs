@@ -62,7 +62,19 @@ const FRAME: RGBColor = RGBColor(170, 170, 170);
 const LINE: [u8; 3] = [31, 119, 180];
 
 /// Line colours of the runs in a comparison (the first is the single-run colour).
-const COLOURS: [[u8; 3]; 4] = [LINE, [214, 39, 40], [44, 160, 44], [148, 103, 189]];
+const COLOURS: [[u8; 3]; 8] = [
+    LINE,
+    [214, 39, 40],
+    [44, 160, 44],
+    [148, 103, 189],
+    [255, 127, 14],
+    [140, 86, 75],
+    [227, 119, 194],
+    [127, 127, 127],
+];
+
+/// How many runs one comparison plot can draw, one colour each.
+pub const MAX_CURVES: usize = COLOURS.len();
 
 /// A short label for a number: 4 significant digits, scientific for very large or small.
 fn label(v: f64) -> String {
