@@ -13,7 +13,7 @@ use super::tables::{
     estimate_fields, estimate_header, interval_text, split_line, task_title, Column, Estimate, Row,
     Table, TableError,
 };
-use super::text::{csv_line, fixed, json_text, markdown_table, write_files};
+use super::text::{csv_line, fixed, markdown_table, write_report};
 use crate::task::{Objective, TaskKind};
 
 /// Where a value lies against an interval.
@@ -275,14 +275,12 @@ impl GapReport {
     /// # Errors
     /// A file cannot be written.
     pub fn write(&self, dir: &Path, stem: &str) -> Result<Vec<PathBuf>, TableError> {
-        Ok(write_files(
+        Ok(write_report(
             dir,
             stem,
-            &[
-                ("md", &self.to_markdown()),
-                ("csv", &self.to_csv()),
-                ("json", &json_text(self)),
-            ],
+            self,
+            &self.to_markdown(),
+            &self.to_csv(),
         )?)
     }
 }
@@ -294,6 +292,7 @@ mod tests {
     use crate::eval::record::fixtures::objectnav;
     use crate::eval::record::EpisodeRecord;
     use crate::eval::tables::{aggregate, MethodMap, TableOptions};
+    use crate::eval::text::json_text;
     use Objective::*;
 
     /// Two episodes per configuration; sub-rewards in weight order (TE, PE, HE, S, OE) with S

@@ -70,6 +70,22 @@ pub(super) fn write_files(
     Ok(out)
 }
 
+/// Writes a report as `<stem>.md` (`markdown`), `<stem>.csv` (`csv`) and `<stem>.json` (the
+/// value's pretty JSON) into `dir`, each atomically, and returns the paths.
+pub(super) fn write_report<T: Serialize>(
+    dir: &Path,
+    stem: &str,
+    value: &T,
+    markdown: &str,
+    csv: &str,
+) -> Result<Vec<PathBuf>, IoError> {
+    write_files(
+        dir,
+        stem,
+        &[("md", markdown), ("csv", csv), ("json", &json_text(value))],
+    )
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

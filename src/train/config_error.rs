@@ -32,3 +32,18 @@ pub enum ConfigError {
     #[error(transparent)]
     Io(#[from] IoError),
 }
+
+impl ConfigError {
+    /// [`ConfigError::OutOfRange`] as an `Err`, for the checks of a config's fields.
+    pub(super) fn out_of_range<T>(
+        field: &'static str,
+        value: String,
+        why: &str,
+    ) -> Result<T, ConfigError> {
+        Err(ConfigError::OutOfRange {
+            field,
+            value,
+            why: why.to_string(),
+        })
+    }
+}

@@ -30,13 +30,7 @@ impl Curriculum {
     /// # Errors
     /// [`ConfigError::OutOfRange`] naming `curriculum.rooms` or `curriculum.boundaries`.
     pub fn validate(&self) -> Result<(), ConfigError> {
-        let bad = |field: &'static str, value: String, why: &str| {
-            Err(ConfigError::OutOfRange {
-                field,
-                value,
-                why: why.to_string(),
-            })
-        };
+        let bad = ConfigError::out_of_range;
         let rooms = format!("{:?}", self.rooms);
         if self.rooms.is_empty() {
             return bad("curriculum.rooms", rooms, "needs at least one stage");

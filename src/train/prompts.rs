@@ -64,13 +64,7 @@ impl PromptMix {
     /// # Errors
     /// [`ConfigError::OutOfRange`] naming the first bad field (`prompts.…`).
     pub fn validate(&self) -> Result<(), ConfigError> {
-        let bad = |field: &'static str, value: String, why: &str| {
-            Err(ConfigError::OutOfRange {
-                field,
-                value,
-                why: why.to_string(),
-            })
-        };
+        let bad = ConfigError::out_of_range;
         if !(self.alpha.is_finite() && self.alpha > 0.0) {
             return bad(
                 "prompts.alpha",

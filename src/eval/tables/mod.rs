@@ -47,7 +47,7 @@ use serde::{Serialize, Serializer};
 
 use super::configs::{priority_of, standard_factors, table_objectives};
 use super::record::{first_duplicate, split_text, EpisodeRecord, InvalidRecord, RecordKey};
-use super::text::{csv_line, fixed, json_text, markdown_table, write_files};
+use super::text::{csv_line, fixed, json_text, markdown_table, write_report};
 pub use crate::stats::Estimate;
 use crate::stats::{bootstrap, bootstrap_statistics, mean, Statistic};
 use crate::task::nav::{FailureMode, Outcome};

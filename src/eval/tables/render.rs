@@ -272,14 +272,12 @@ impl Table {
     /// # Errors
     /// A file cannot be written (the old one, if any, is kept).
     pub fn write(&self, dir: &Path, stem: &str) -> Result<Vec<PathBuf>, TableError> {
-        Ok(write_files(
+        Ok(write_report(
             dir,
             stem,
-            &[
-                ("md", &self.to_markdown()),
-                ("csv", &self.to_csv()),
-                ("json", &self.to_json()),
-            ],
+            self,
+            &self.to_markdown(),
+            &self.to_csv(),
         )?)
     }
 

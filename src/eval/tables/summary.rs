@@ -251,14 +251,12 @@ impl Summary {
     /// # Errors
     /// A file cannot be written.
     pub fn write(&self, dir: &Path, stem: &str) -> Result<Vec<PathBuf>, TableError> {
-        Ok(write_files(
+        Ok(write_report(
             dir,
             stem,
-            &[
-                ("md", &self.to_markdown()),
-                ("csv", &self.to_csv()),
-                ("json", &json_text(self)),
-            ],
+            self,
+            &self.to_markdown(),
+            &self.to_csv(),
         )?)
     }
 }
