@@ -1,6 +1,6 @@
 #!/usr/bin/env bash
-# Evaluates ObjectNav recipe pilots as the issue about the promptable policy that matches its
-# dedicated set asks: 200 `val` episodes, physics (reference profile), the paper's six
+# Evaluates ObjectNav recipe pilots (runs/objectnav-pilots/README.md, docs/metrics.md for the
+# figures): 200 `val` episodes, physics (reference profile), the paper's six
 # configurations, each pilot beside the shipped Prioritized EmbCLIP set, whose records are
 # played once into EVAL_ROOT/prioritized and reused by every pilot (`eval --reuse`), so the gap
 # report (hypervolume ratio, each ×10 against the dedicated policy) is on the same episodes and
